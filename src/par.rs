@@ -1,0 +1,37 @@
+//! Explicit parallelism switch: every function that can fan out takes a [`Par`] and
+//! returns results in the same order, bit for bit, under `Seq` and `Rayon`.
+
+/// Whether a loop over independent items runs serially or on the rayon pool.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Par {
+    /// One thread, in index order.
+    Seq,
+    /// rayon's global pool (feature `rayon`).
+    #[cfg(feature = "rayon")]
+    Rayon,
+}
+
+impl Default for Par {
+    fn default() -> Self {
+        #[cfg(feature = "rayon")]
+        return Par::Rayon;
+        #[cfg(not(feature = "rayon"))]
+        return Par::Seq;
+    }
+}
+
+/// Maps `f` over `0..n`; item `i` of the result is `f(i)` for any `par`.
+pub fn map_indexed<T, F>(n: usize, par: Par, f: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    match par {
+        Par::Seq => (0..n).map(f).collect(),
+        #[cfg(feature = "rayon")]
+        Par::Rayon => {
+            use rayon::prelude::*;
+            (0..n).into_par_iter().map(f).collect()
+        }
+    }
+}
