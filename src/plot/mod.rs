@@ -1,0 +1,238 @@
+//! PNG/SVG figures with plotters and an embedded font (no system fonts needed).
+//!
+//! One generic chart type serves every figure of the tool: a set of [`Series`] drawn as
+//! lines and/or markers on linear or logarithmic axes. Figure-specific code only builds
+//! the series. Numerical modules never import this one.
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+/// DejaVu Sans (Debian `fonts-dejavu-core`, free licence), embedded so that text renders
+/// on machines without fonts.
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded font is a valid TrueType file; registration cannot fail at run time
+        // unless the asset is corrupted, in which case the drawing errors below say so.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Style {
+    /// Polyline through the points.
+    Line,
+    /// Circles at the points.
+    Markers,
+    /// Polyline with circles.
+    LineMarkers,
+    /// Dashed polyline (reference or exact curves).
+    Dashed,
+}
+
+/// One curve of a chart.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+    /// Drawing style.
+    pub style: Style,
+}
+
+impl Series {
+    /// A series with the given label, points and style.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style) -> Self {
+        Self { label: label.into(), points, style }
+    }
+}
+
+/// Axis scale.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// Linear axis.
+    Linear,
+    /// Base-10 logarithmic axis (non-positive values are dropped).
+    Log,
+}
+
+/// A chart: title, axis labels and scales, series.
+#[derive(Clone, Debug)]
+pub struct Chart {
+    /// Title above the plot area.
+    pub title: String,
+    /// x-axis label (with unit).
+    pub x_label: String,
+    /// y-axis label (with unit).
+    pub y_label: String,
+    /// x-axis scale.
+    pub x_scale: Scale,
+    /// y-axis scale.
+    pub y_scale: Scale,
+    /// Curves.
+    pub series: Vec<Series>,
+}
+
+/// Error of a figure: the file and what went wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot draw figure {path}: {message}")]
+pub struct PlotError {
+    /// Output file.
+    pub path: String,
+    /// What failed.
+    pub message: String,
+}
+
+impl Chart {
+    /// A chart with linear axes and no series.
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            series: Vec::new(),
+        }
+    }
+
+    /// Adds a series (builder style).
+    pub fn with(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+
+    /// Sets both axis scales (builder style).
+    pub fn scales(mut self, x: Scale, y: Scale) -> Self {
+        self.x_scale = x;
+        self.y_scale = y;
+        self
+    }
+
+    /// Writes the chart to `path`; the extension chooses the backend (`.png` or `.svg`).
+    pub fn save(&self, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
+        register_font();
+        let err = |m: String| PlotError { path: path.display().to_string(), message: m };
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        match ext {
+            "png" => {
+                let root = BitMapBackend::new(path, size).into_drawing_area();
+                self.draw(&root).map_err(err)?;
+                root.present().map_err(|e| err(e.to_string()))
+            }
+            "svg" => {
+                let root = SVGBackend::new(path, size).into_drawing_area();
+                self.draw(&root).map_err(err)?;
+                root.present().map_err(|e| err(e.to_string()))
+            }
+            other => Err(err(format!("unknown figure extension '{other}' (allowed: png, svg)"))),
+        }
+    }
+
+    fn range(&self, pick: impl Fn(&(f64, f64)) -> f64, scale: Scale) -> Result<(f64, f64), String> {
+        let values = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(&pick))
+            .filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0));
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        if !lo.is_finite() {
+            return Err("no finite data to plot".into());
+        }
+        Ok(match scale {
+            Scale::Linear => {
+                let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+                (lo - pad, hi + pad)
+            }
+            Scale::Log => {
+                let (l, h) = (lo.log10().floor(), hi.log10().ceil());
+                (10f64.powf(l), 10f64.powf(if h > l { h } else { l + 1.0 }))
+            }
+        })
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+        let (x0, x1) = self.range(|p| p.0, self.x_scale)?;
+        let (y0, y1) = self.range(|p| p.1, self.y_scale)?;
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(&self.title, (FAMILY, 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78);
+        match (self.x_scale, self.y_scale) {
+            (Scale::Linear, Scale::Linear) => {
+                let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+                self.fill(chart)
+            }
+            (Scale::Log, Scale::Linear) => {
+                let chart =
+                    builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(|e| e.to_string())?;
+                self.fill(chart)
+            }
+            (Scale::Linear, Scale::Log) => {
+                let chart =
+                    builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| e.to_string())?;
+                self.fill(chart)
+            }
+            (Scale::Log, Scale::Log) => {
+                let chart = builder
+                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .map_err(|e| e.to_string())?;
+                self.fill(chart)
+            }
+        }
+    }
+
+    fn fill<'a, DB, X, Y>(&self, mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<(), String>
+    where
+        DB: DrawingBackend + 'a,
+        X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+        Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    {
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style((FAMILY, 15))
+            .axis_desc_style((FAMILY, 17))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, s) in self.series.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            let line_style = ShapeStyle { color, filled: false, stroke_width: 2 };
+            let line = |c: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>| {
+                c.draw_series(LineSeries::new(pts.clone(), line_style)).map(|_| ()).map_err(|e| e.to_string())
+            };
+            let anno = match s.style {
+                Style::Line => chart.draw_series(LineSeries::new(pts.clone(), line_style)),
+                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, line_style)),
+                Style::Markers => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))),
+                Style::LineMarkers => {
+                    line(&mut chart)?;
+                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                }
+            }
+            .map_err(|e| e.to_string())?;
+            anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line_style));
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
