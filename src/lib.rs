@@ -1,7 +1,43 @@
 //! # czm-fit
 //!
-//! Cohesive-zone parameter identification for adhesive DCB joints (SSPH/MLPG meshless method).
+//! Computational fracture mechanics of adhesively bonded double cantilever beams (DCB):
+//! a meshless forward model (SSPH basis functions, MLPG local weak form, jump function
+//! at material interfaces, bilinear mixed-mode cohesive zone) and the identification of
+//! the cohesive parameters (τ_cr, K₀) from test records, after Tsai, Guan, Ohanehi,
+//! Dillard, Dillard and Batra, *Int. J. Adhesion & Adhesives* 51 (2014) 67–80.
+//!
+//! Units everywhere: mm, N, MPa (N/mm²), N/mm for energy release rates.
+//!
+//! ## Main types
+//!
+//! | type | module | role |
+//! |---|---|---|
+//! | [`geometry::ParticleSet`] | `geometry` | particle positions and local spacings |
+//! | [`geometry::Body`] | `geometry` | rectangular body made of horizontal material layers |
+//! | [`basis::Ssph`] | `basis` | SSPH shape functions K1, K2, K3 (Eqs. A.1–A.8) |
+//! | [`weak_form::ElasticModel`] | `weak_form` | assembled MLPG system (Eqs. A.29–A.33) |
+//! | [`weak_form::ElasticSolution`] | `weak_form` | displacement, strain, stress, reactions |
+//!
+//! ```
+//! use czm_fit::samples;
+//! use czm_fit::specimen::ExactField;
+//! // 11 × 9 particles on the L = 10, H = 1 beam of §4.1, quadratic patch field.
+//! let (model, field) = samples::quadratic_patch(11, 9, 0.0).unwrap();
+//! let solution = model.solve().unwrap();
+//! let u = solution.displacement([5.0, 0.5]).unwrap();
+//! let exact = field.displacement([5.0, 0.5]);
+//! assert!((u[0] - exact[0]).abs() < 1e-9 && (u[1] - exact[1]).abs() < 1e-9);
+//! ```
 #![warn(missing_docs)]
 
+pub mod basis;
+pub mod error;
+pub mod geometry;
+pub mod material;
 pub mod par;
 pub mod plot;
+pub mod quadrature;
+pub mod samples;
+pub mod specimen;
+
+pub mod weak_form;

@@ -35,3 +35,23 @@ where
         }
     }
 }
+
+/// Like [`map_indexed`], with one mutable workspace per thread made by `init`.
+pub fn map_indexed_with<T, W, I, F>(n: usize, par: Par, init: I, f: F) -> Vec<T>
+where
+    T: Send,
+    I: Fn() -> W + Sync + Send,
+    F: Fn(&mut W, usize) -> T + Sync + Send,
+{
+    match par {
+        Par::Seq => {
+            let mut ws = init();
+            (0..n).map(|i| f(&mut ws, i)).collect()
+        }
+        #[cfg(feature = "rayon")]
+        Par::Rayon => {
+            use rayon::prelude::*;
+            (0..n).into_par_iter().map_init(init, f).collect()
+        }
+    }
+}

@@ -49,7 +49,11 @@ pub struct Series {
 impl Series {
     /// A series with the given label, points and style.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style) -> Self {
-        Self { label: label.into(), points, style }
+        Self {
+            label: label.into(),
+            points,
+            style,
+        }
     }
 }
 
@@ -91,7 +95,11 @@ pub struct PlotError {
 
 impl Chart {
     /// A chart with linear axes and no series.
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Self {
             title: title.into(),
             x_label: x_label.into(),
@@ -118,7 +126,10 @@ impl Chart {
     /// Writes the chart to `path`; the extension chooses the backend (`.png` or `.svg`).
     pub fn save(&self, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
         register_font();
-        let err = |m: String| PlotError { path: path.display().to_string(), message: m };
+        let err = |m: String| PlotError {
+            path: path.display().to_string(),
+            message: m,
+        };
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         match ext {
             "png" => {
@@ -131,7 +142,9 @@ impl Chart {
                 self.draw(&root).map_err(err)?;
                 root.present().map_err(|e| err(e.to_string()))
             }
-            other => Err(err(format!("unknown figure extension '{other}' (allowed: png, svg)"))),
+            other => Err(err(format!(
+                "unknown figure extension '{other}' (allowed: png, svg)"
+            ))),
         }
     }
 
@@ -141,13 +154,19 @@ impl Chart {
             .iter()
             .flat_map(|s| s.points.iter().map(&pick))
             .filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0));
-        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
         if !lo.is_finite() {
             return Err("no finite data to plot".into());
         }
         Ok(match scale {
             Scale::Linear => {
-                let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+                let pad = if hi > lo {
+                    0.05 * (hi - lo)
+                } else {
+                    0.5 * lo.abs().max(1.0)
+                };
                 (lo - pad, hi + pad)
             }
             Scale::Log => {
@@ -157,7 +176,10 @@ impl Chart {
         })
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
         let (x0, x1) = self.range(|p| p.0, self.x_scale)?;
         let (y0, y1) = self.range(|p| p.1, self.y_scale)?;
         root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -169,17 +191,21 @@ impl Chart {
             .y_label_area_size(78);
         match (self.x_scale, self.y_scale) {
             (Scale::Linear, Scale::Linear) => {
-                let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+                let chart = builder
+                    .build_cartesian_2d(x0..x1, y0..y1)
+                    .map_err(|e| e.to_string())?;
                 self.fill(chart)
             }
             (Scale::Log, Scale::Linear) => {
-                let chart =
-                    builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1).map_err(|e| e.to_string())?;
+                let chart = builder
+                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                    .map_err(|e| e.to_string())?;
                 self.fill(chart)
             }
             (Scale::Linear, Scale::Log) => {
-                let chart =
-                    builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| e.to_string())?;
+                let chart = builder
+                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                    .map_err(|e| e.to_string())?;
                 self.fill(chart)
             }
             (Scale::Log, Scale::Log) => {
@@ -191,7 +217,10 @@ impl Chart {
         }
     }
 
-    fn fill<'a, DB, X, Y>(&self, mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<(), String>
+    fn fill<'a, DB, X, Y>(
+        &self,
+        mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    ) -> Result<(), String>
     where
         DB: DrawingBackend + 'a,
         X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
@@ -208,22 +237,38 @@ impl Chart {
             .map_err(|e| e.to_string())?;
         for (k, s) in self.series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
-            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
-            let line_style = ShapeStyle { color, filled: false, stroke_width: 2 };
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
+            let line_style = ShapeStyle {
+                color,
+                filled: false,
+                stroke_width: 2,
+            };
             let line = |c: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>| {
-                c.draw_series(LineSeries::new(pts.clone(), line_style)).map(|_| ()).map_err(|e| e.to_string())
+                c.draw_series(LineSeries::new(pts.clone(), line_style))
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
             };
             let anno = match s.style {
                 Style::Line => chart.draw_series(LineSeries::new(pts.clone(), line_style)),
-                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, line_style)),
-                Style::Markers => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))),
+                Style::Dashed => {
+                    chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, line_style))
+                }
+                Style::Markers => {
+                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                }
                 Style::LineMarkers => {
                     line(&mut chart)?;
                     chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
                 }
             }
             .map_err(|e| e.to_string())?;
-            anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line_style));
+            anno.label(&s.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line_style));
         }
         chart
             .configure_series_labels()

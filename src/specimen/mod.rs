@@ -1,0 +1,10 @@
+//! Builders of the paper's verification cases from closed-form displacement fields.
+//!
+//! ```text
+//! given u(x):  ε = sym ∇u,  σ = D ε,  b = −div σ  (A.18),  t̄ = σ n on Γ_t,  ū = u on Γ_u
+//! ```
+mod fields;
+mod manufactured;
+
+pub use fields::{BimaterialField, ExactField, MmsBeamField, QuadraticField};
+pub use manufactured::{manufactured_spec, ManufacturedCase};

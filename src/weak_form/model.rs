@@ -1,0 +1,260 @@
+//! The assembled MLPG system of one elastic body.
+use std::time::Instant;
+
+use faer::sparse::{SparseColMat, Triplet};
+use serde::{Deserialize, Serialize};
+
+use super::local::{integrate_particle, LocalWorkspace};
+use super::{EdgeCondition, ElasticSolution, VectorField};
+use crate::basis::{Approximation, ApproximationParams, JumpShape, Kernel};
+use crate::error::{InputError, SolveError};
+use crate::geometry::{Body, ParticleSet};
+use crate::material::Plane;
+use crate::par::{map_indexed_with, Par};
+use crate::quadrature::GaussRule;
+
+/// Numerical parameters of the MLPG discretization (defaults from the MMS sensitivity
+/// study in the README).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MlpgParams {
+    /// SSPH approximation (support factor, kernel, jump function).
+    pub approx: ApproximationParams,
+    /// Subdomain half-width / local spacing (β). Requirement: 0.25 ≤ β ≤ 1.5.
+    pub subdomain_factor: f64,
+    /// Gauss points per direction on subdomains and per boundary piece. Requirement: 2 ≤ n ≤ 20.
+    pub quadrature_points: usize,
+    /// Penalty α = penalty_factor × E_max / h_min (A.29). Requirement: 1 ≤ factor ≤ 1e12.
+    pub penalty_factor: f64,
+    /// Plane strain or plane stress.
+    pub plane: Plane,
+}
+
+impl Default for MlpgParams {
+    fn default() -> Self {
+        Self {
+            approx: ApproximationParams {
+                support_factor: 2.5,
+                kernel: Kernel { shape: 0.5 },
+                jump: Some(JumpShape::Ramp),
+            },
+            subdomain_factor: 0.75,
+            quadrature_points: 6,
+            penalty_factor: 1e4,
+            plane: Plane::Strain,
+        }
+    }
+}
+
+impl MlpgParams {
+    /// Checks every range.
+    pub fn validate(&self) -> Result<(), InputError> {
+        self.approx.validate()?;
+        InputError::require(
+            (0.25..=1.5).contains(&self.subdomain_factor),
+            "subdomain_factor",
+            "0.25 ≤ β ≤ 1.5",
+            self.subdomain_factor,
+        )?;
+        InputError::require(
+            (2..=20).contains(&self.quadrature_points),
+            "quadrature_points",
+            "2 ≤ n ≤ 20",
+            self.quadrature_points,
+        )?;
+        InputError::require(
+            (1.0..=1e12).contains(&self.penalty_factor),
+            "penalty_factor",
+            "1 ≤ factor ≤ 1e12",
+            self.penalty_factor,
+        )
+    }
+}
+
+/// A linear elastic boundary-value problem on one body.
+#[derive(Clone)]
+pub struct ModelSpec {
+    /// The body.
+    pub body: Body,
+    /// Its particles.
+    pub particles: ParticleSet,
+    /// Numerical parameters.
+    pub params: MlpgParams,
+    /// Boundary conditions; uncovered boundary is traction-free.
+    pub boundary: Vec<EdgeCondition>,
+    /// Body force b [N/mm³], if any.
+    pub body_force: Option<VectorField>,
+}
+
+/// Sizes and timings of a build (wall seconds unless said otherwise).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct AssemblyStats {
+    /// Particles.
+    pub n_particles: usize,
+    /// Unknowns (2 per particle).
+    pub n_dofs: usize,
+    /// Stored nonzeros of the global matrix.
+    pub nnz: usize,
+    /// Building the support index (neighbour search structure).
+    pub seconds_neighbours: f64,
+    /// Basis evaluations at quadrature points, summed over threads (CPU seconds).
+    pub cpu_seconds_basis: f64,
+    /// Integration and assembly, including the basis evaluations (wall).
+    pub seconds_assembly: f64,
+}
+
+/// The assembled system K û = F of a [`ModelSpec`].
+pub struct ElasticModel {
+    pub(crate) spec: ModelSpec,
+    pub(crate) approx: Approximation,
+    pub(crate) rule: GaussRule,
+    pub(crate) penalty: f64,
+    matrix: SparseColMat<usize, f64>,
+    rhs: Vec<f64>,
+    stats: AssemblyStats,
+}
+
+impl ElasticModel {
+    /// Validates `spec`, evaluates the basis at every quadrature point and assembles the
+    /// global system, in parallel over particles under `par` (same result for any `par`).
+    ///
+    /// # References
+    /// Eqs. A.29 and A.32–A.33.
+    pub fn build(spec: ModelSpec, par: Par) -> Result<Self, SolveError> {
+        spec.params.validate()?;
+        EdgeCondition::validate_all(&spec.boundary, &spec.body)?;
+        InputError::require(
+            !spec.particles.is_empty(),
+            "particles",
+            "at least one particle",
+            0,
+        )?;
+        for (j, p) in spec.particles.positions.iter().enumerate() {
+            InputError::require(
+                spec.body.contains(*p),
+                "particles",
+                "every particle inside the body",
+                format!("particle {j} at {p:?}"),
+            )?;
+        }
+        let t0 = Instant::now();
+        let approx = Approximation::new(
+            &spec.body,
+            spec.particles.clone(),
+            spec.params.approx,
+            spec.params.plane,
+        )?;
+        let seconds_neighbours = t0.elapsed().as_secs_f64();
+        let rule = GaussRule::new(spec.params.quadrature_points)?;
+        let h_min = spec
+            .particles
+            .spacings
+            .iter()
+            .flat_map(|h| h.iter().copied())
+            .fold(f64::INFINITY, f64::min);
+        let penalty = spec.params.penalty_factor * spec.body.max_modulus() / h_min;
+        let n = spec.particles.len();
+        let mut model = Self {
+            spec,
+            approx,
+            rule,
+            penalty,
+            matrix: SparseColMat::try_new_from_triplets(0, 0, &[])
+                .map_err(|e| SolveError::Assembly(format!("{e:?}")))?,
+            rhs: Vec::new(),
+            stats: AssemblyStats {
+                n_particles: n,
+                n_dofs: 2 * n,
+                seconds_neighbours,
+                ..Default::default()
+            },
+        };
+        let t1 = Instant::now();
+        let rows = map_indexed_with(
+            n,
+            par,
+            || LocalWorkspace::new(n),
+            |ws, i| integrate_particle(&model, ws, i),
+        );
+        let mut triplets = Vec::new();
+        let mut rhs = vec![0.0; 2 * n];
+        let mut cpu_basis = 0.0;
+        for (i, row) in rows.into_iter().enumerate() {
+            let row = row?;
+            cpu_basis += row.cpu_seconds_basis;
+            rhs[2 * i] = row.rhs[0];
+            rhs[2 * i + 1] = row.rhs[1];
+            for (j, block) in row.blocks {
+                for (a, block_row) in block.iter().enumerate() {
+                    for (b, &v) in block_row.iter().enumerate() {
+                        if v != 0.0 {
+                            triplets.push(Triplet::new(2 * i + a, 2 * j + b, v));
+                        }
+                    }
+                }
+            }
+        }
+        model.matrix = SparseColMat::try_new_from_triplets(2 * n, 2 * n, &triplets)
+            .map_err(|e| SolveError::Assembly(format!("{e:?}")))?;
+        model.rhs = rhs;
+        model.stats.nnz = model.matrix.compute_nnz();
+        model.stats.cpu_seconds_basis = cpu_basis;
+        model.stats.seconds_assembly = t1.elapsed().as_secs_f64();
+        Ok(model)
+    }
+
+    /// The problem definition.
+    pub fn spec(&self) -> &ModelSpec {
+        &self.spec
+    }
+
+    /// The approximation (basis and jump functions).
+    pub fn approximation(&self) -> &Approximation {
+        &self.approx
+    }
+
+    /// Penalty parameter α [MPa/mm].
+    pub fn penalty(&self) -> f64 {
+        self.penalty
+    }
+
+    /// Sizes and timings of the build.
+    pub fn stats(&self) -> AssemblyStats {
+        self.stats
+    }
+
+    /// The global matrix K.
+    pub fn matrix(&self) -> &SparseColMat<usize, f64> {
+        &self.matrix
+    }
+
+    /// The global right-hand side F.
+    pub fn rhs(&self) -> &[f64] {
+        &self.rhs
+    }
+
+    /// Factorizes K with faer's sparse LU and solves for the fictitious nodal values û.
+    pub fn solve(&self) -> Result<ElasticSolution<'_>, SolveError> {
+        use faer::linalg::solvers::SolveCore;
+        let t0 = Instant::now();
+        let lu = self
+            .matrix
+            .sp_lu()
+            .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
+        let seconds_factorization = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let mut x = faer::Mat::<f64>::from_fn(self.rhs.len(), 1, |i, _| self.rhs[i]);
+        lu.solve_in_place_with_conj(faer::Conj::No, x.as_mut());
+        let seconds_solve = t1.elapsed().as_secs_f64();
+        let u_hat: Vec<f64> = (0..self.rhs.len()).map(|i| x[(i, 0)]).collect();
+        if let Some(dof) = u_hat.iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::NonFinite { dof });
+        }
+        Ok(ElasticSolution::new(
+            self,
+            u_hat,
+            seconds_factorization,
+            seconds_solve,
+        ))
+    }
+}
