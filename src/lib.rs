@@ -37,7 +37,9 @@ pub mod material;
 pub mod par;
 pub mod plot;
 pub mod quadrature;
+pub mod report;
 pub mod samples;
 pub mod specimen;
+pub mod verify;
 
 pub mod weak_form;

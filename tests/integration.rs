@@ -45,3 +45,37 @@ fn quadratic_patch_test_is_exact_on_a_jittered_cloud() {
     println!("jittered 11×9: max rel err u {eu:.2e}, σ {es:.2e}");
     assert!(eu < 1e-8 && es < 1e-8, "u {eu:e}, σ {es:e}");
 }
+
+/// Bimaterial patch (aluminium on epoxy, stiffness ratio 23): the exact piecewise-linear
+/// field under uniform tension normal to the interface and under uniform shear.
+fn bimaterial_errors(jump: Option<czm_fit::basis::JumpShape>, s22: f64, s12: f64) -> (f64, f64) {
+    use czm_fit::specimen::manufactured_spec;
+    use czm_fit::weak_form::{ElasticModel, MlpgParams};
+    let case = samples::bimaterial_case(21, 6, 1.0, s22, s12).unwrap();
+    let mut params = MlpgParams::default();
+    params.approx.jump = jump;
+    let model =
+        ElasticModel::build(manufactured_spec(&case, params), czm_fit::par::Par::Seq).unwrap();
+    max_rel_errors(&model, case.field.as_ref())
+}
+
+#[test]
+fn bimaterial_patch_is_exact_with_the_ramp_jump_function() {
+    use czm_fit::basis::JumpShape;
+    for (name, s22, s12) in [
+        ("tension", 10.0, 0.0),
+        ("shear", 0.0, 5.0),
+        ("both", 10.0, 5.0),
+    ] {
+        let ramp = bimaterial_errors(Some(JumpShape::Ramp), s22, s12);
+        let cubic = bimaterial_errors(Some(JumpShape::Cubic { dm_factor: 4.0 }), s22, s12);
+        let none = bimaterial_errors(None, s22, s12);
+        println!("{name}: ramp u {:.2e} σ {:.2e} | cubic(d_m = 4h) u {:.2e} σ {:.2e} | none u {:.2e} σ {:.2e}", ramp.0, ramp.1, cubic.0, cubic.1, none.0, none.1);
+        assert!(ramp.0 < 1e-6 && ramp.1 < 1e-6, "{name}: ramp {ramp:?}");
+        // Without enrichment the kink cannot be represented: errors are orders larger.
+        assert!(
+            none.0 > 1e3 * ramp.0.max(1e-12) && none.1 > 1e-3,
+            "{name}: none {none:?}"
+        );
+    }
+}

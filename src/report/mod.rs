@@ -1,0 +1,60 @@
+//! Writing results: JSON summaries, CSV tables and figures under an output folder.
+//!
+//! Everything is computed first and written last, so that an error never leaves a
+//! half-written result folder.
+mod mms;
+
+pub use mms::{write_mms_study, write_sensitivity};
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Error while writing results.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    /// A summary could not be serialized.
+    #[error("cannot serialize {what}: {source}")]
+    Json {
+        /// What was serialized.
+        what: &'static str,
+        /// The cause.
+        source: serde_json::Error,
+    },
+}
+
+/// Creates `dir` and writes `contents` to `dir/name`.
+pub(crate) fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, ReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let path = dir.join(name);
+    std::fs::write(&path, contents).map_err(|source| ReportError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    Ok(path)
+}
+
+/// A CSV table: header line and rows of numbers (full precision).
+pub(crate) fn csv(header: &[String], rows: impl Iterator<Item = Vec<f64>>) -> String {
+    let mut s = header.join(",");
+    s.push('\n');
+    for row in rows {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
+        let _ = writeln!(s, "{}", cells.join(","));
+    }
+    s
+}

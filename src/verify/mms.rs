@@ -1,0 +1,278 @@
+//! The manufactured-solution study of §4.1 (Eq. 4.1, Fig. 3).
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{relative_l2_errors, FieldErrors};
+use crate::error::SolveError;
+use crate::par::Par;
+use crate::samples;
+use crate::specimen::{manufactured_spec, ExactField, MmsBeamField};
+use crate::weak_form::{AssemblyStats, ElasticModel, MlpgParams};
+
+/// The paper's three grids (not a uniform refinement: rates among them mean nothing).
+pub const PAPER_GRIDS: [[usize; 2]; 3] = [[11, 9], [21, 9], [21, 11]];
+/// The halving chain over which convergence rates are computed.
+pub const HALVING_CHAIN: [[usize; 2]; 4] = [[21, 11], [41, 21], [81, 41], [161, 81]];
+/// Sample cells for the L2 errors (midpoints of a 400 × 40 grid).
+pub const ERROR_CELLS: [usize; 2] = [400, 40];
+
+/// One grid of the study.
+#[derive(Clone, Debug, Serialize)]
+pub struct MmsLevel {
+    /// Particles along x₁.
+    pub nx: usize,
+    /// Particles along x₂.
+    pub ny: usize,
+    /// nx × ny.
+    pub n_particles: usize,
+    /// Relative L2 errors.
+    #[serde(flatten)]
+    pub errors: FieldErrors,
+    /// Build and solve, wall seconds (without error sampling).
+    pub seconds: f64,
+    /// Breakdown of the build.
+    pub assembly: AssemblyStats,
+    /// LU factorization [s].
+    pub seconds_factorization: f64,
+    /// Triangular solves [s].
+    pub seconds_solve: f64,
+}
+
+/// Values along the lines of Fig. 3 for one grid.
+#[derive(Clone, Debug, Serialize)]
+pub struct MmsProfiles {
+    /// u₂ at x₂ = H/2 for the x₁ of [`MmsProfiles::x1`].
+    pub u2: Vec<f64>,
+    /// σ₁₁ at x₁ = L/2 for the x₂ of [`MmsProfiles::x2`].
+    pub s11: Vec<f64>,
+    /// σ₁₂ at x₁ = L/2.
+    pub s12: Vec<f64>,
+}
+
+impl MmsProfiles {
+    /// Sample abscissae x₁ along x₂ = H/2.
+    pub fn x1() -> Vec<f64> {
+        (0..=100).map(|i| 0.1 * i as f64).collect()
+    }
+
+    /// Sample ordinates x₂ along x₁ = L/2.
+    pub fn x2() -> Vec<f64> {
+        (0..=50).map(|i| 0.02 * i as f64).collect()
+    }
+
+    /// The exact profiles.
+    pub fn exact() -> Self {
+        let f = MmsBeamField { l: 10.0, h: 1.0 };
+        let body = samples::mms_beam_body();
+        let plane = MlpgParams::default().plane;
+        Self {
+            u2: Self::x1()
+                .iter()
+                .map(|&x| f.displacement([x, 0.5])[1])
+                .collect(),
+            s11: Self::x2()
+                .iter()
+                .map(|&y| f.stress(&body, plane, [5.0, y])[0])
+                .collect(),
+            s12: Self::x2()
+                .iter()
+                .map(|&y| f.stress(&body, plane, [5.0, y])[2])
+                .collect(),
+        }
+    }
+}
+
+/// The whole study: levels, rates over the halving chain, parameters.
+#[derive(Clone, Debug, Serialize)]
+pub struct MmsStudy {
+    /// Numerical parameters used.
+    pub params: MlpgParams,
+    /// One entry per grid.
+    pub levels: Vec<MmsLevel>,
+    /// Observed rates log₂(e_k / e_{k+1}) over [`HALVING_CHAIN`], for u and σ.
+    pub rates: Vec<ConvergenceRate>,
+}
+
+/// Rate between two consecutive grids of the halving chain.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ConvergenceRate {
+    /// Coarser grid.
+    pub from: [usize; 2],
+    /// Finer grid (spacing halved).
+    pub to: [usize; 2],
+    /// Rate of the displacement error.
+    pub rate_u: f64,
+    /// Rate of the stress error.
+    pub rate_sigma: f64,
+}
+
+/// Solves the MMS problem on an nx × ny grid (jittered by `jitter` × spacing) and measures
+/// the errors; also returns the Fig. 3 profiles.
+pub fn run_mms_level(
+    nx: usize,
+    ny: usize,
+    jitter: f64,
+    params: MlpgParams,
+    par: Par,
+) -> Result<(MmsLevel, MmsProfiles), SolveError> {
+    let case = samples::mms_case(nx, ny, jitter)?;
+    let t0 = Instant::now();
+    let model = ElasticModel::build(manufactured_spec(&case, params), par)?;
+    let solution = model.solve()?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let errors = relative_l2_errors(&solution, case.field.as_ref(), ERROR_CELLS, par)?;
+    let fields = |x: [f64; 2]| solution.fields(x).map_err(SolveError::Post);
+    let profiles = MmsProfiles {
+        u2: MmsProfiles::x1()
+            .iter()
+            .map(|&x| Ok(fields([x, 0.5])?.displacement[1]))
+            .collect::<Result<_, SolveError>>()?,
+        s11: MmsProfiles::x2()
+            .iter()
+            .map(|&y| Ok(fields([5.0, y])?.stress[0]))
+            .collect::<Result<_, SolveError>>()?,
+        s12: MmsProfiles::x2()
+            .iter()
+            .map(|&y| Ok(fields([5.0, y])?.stress[2]))
+            .collect::<Result<_, SolveError>>()?,
+    };
+    let level = MmsLevel {
+        nx,
+        ny,
+        n_particles: nx * ny,
+        errors,
+        seconds,
+        assembly: model.stats(),
+        seconds_factorization: solution.seconds_factorization,
+        seconds_solve: solution.seconds_solve,
+    };
+    Ok((level, profiles))
+}
+
+/// Rates over consecutive levels of the halving chain present in `levels`.
+pub fn convergence_rates(levels: &[MmsLevel]) -> Vec<ConvergenceRate> {
+    let find = |g: [usize; 2]| levels.iter().find(|l| [l.nx, l.ny] == g);
+    HALVING_CHAIN
+        .windows(2)
+        .filter_map(|w| {
+            let (a, b) = (find(w[0])?, find(w[1])?);
+            Some(ConvergenceRate {
+                from: w[0],
+                to: w[1],
+                rate_u: (a.errors.err_u_l2 / b.errors.err_u_l2).log2(),
+                rate_sigma: (a.errors.err_sigma_l2 / b.errors.err_sigma_l2).log2(),
+            })
+        })
+        .collect()
+}
+
+/// One row of the parameter-sensitivity study: one parameter changed from the defaults.
+#[derive(Clone, Debug, Serialize)]
+pub struct SensitivityRow {
+    /// Name of the parameter varied.
+    pub parameter: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The level (errors and timings) per grid.
+    pub levels: Vec<MmsLevel>,
+    /// Rates over consecutive grids of the halving chain.
+    pub rates: Vec<ConvergenceRate>,
+}
+
+/// The one-at-a-time variations of the sensitivity study around `base`.
+pub fn sensitivity_variations(base: MlpgParams) -> Vec<(&'static str, f64, MlpgParams)> {
+    let mut out = Vec::new();
+    for v in [2.0, 2.5, 3.0, 3.5, 4.0] {
+        let mut p = base;
+        p.approx.support_factor = v;
+        out.push(("support_factor", v, p));
+    }
+    for v in [0.5, 0.75, 1.0] {
+        let mut p = base;
+        p.subdomain_factor = v;
+        out.push(("subdomain_factor", v, p));
+    }
+    for v in [0.3, 0.5, 0.7, 1.0] {
+        let mut p = base;
+        p.approx.kernel.shape = v;
+        out.push(("kernel_shape", v, p));
+    }
+    for v in [3usize, 4, 6, 9] {
+        let mut p = base;
+        p.quadrature_points = v;
+        out.push(("quadrature_points", v as f64, p));
+    }
+    for v in [1e1, 1e2, 1e4, 1e6, 1e8] {
+        let mut p = base;
+        p.penalty_factor = v;
+        out.push(("penalty_factor", v, p));
+    }
+    out
+}
+
+/// Runs every variation of [`sensitivity_variations`] on `grids` (on a cloud jittered by
+/// `jitter`), calling `progress` after each run.
+pub fn run_sensitivity(
+    base: MlpgParams,
+    grids: &[[usize; 2]],
+    jitter: f64,
+    par: Par,
+    progress: &dyn Fn(),
+) -> Result<Vec<SensitivityRow>, SolveError> {
+    sensitivity_variations(base)
+        .into_iter()
+        .map(|(parameter, value, params)| {
+            let levels = grids
+                .iter()
+                .map(|g| {
+                    let level = run_mms_level(g[0], g[1], jitter, params, par).map(|(l, _)| l);
+                    progress();
+                    level
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let rates = convergence_rates(&levels);
+            Ok(SensitivityRow {
+                parameter,
+                value,
+                levels,
+                rates,
+            })
+        })
+        .collect()
+}
+
+/// The grids of `czm-fit verify mms`: the paper's three, then the halving chain.
+pub fn default_grids() -> Vec<[usize; 2]> {
+    let mut g: Vec<[usize; 2]> = PAPER_GRIDS.to_vec();
+    g.extend(HALVING_CHAIN.iter().filter(|h| !PAPER_GRIDS.contains(h)));
+    g
+}
+
+/// Runs the MMS problem on every grid and computes the rates; `progress` is called after
+/// each grid.
+pub fn run_mms_study(
+    grids: &[[usize; 2]],
+    jitter: f64,
+    params: MlpgParams,
+    par: Par,
+    progress: &dyn Fn(),
+) -> Result<(MmsStudy, Vec<MmsProfiles>), SolveError> {
+    let mut levels = Vec::with_capacity(grids.len());
+    let mut profiles = Vec::with_capacity(grids.len());
+    for g in grids {
+        let (l, p) = run_mms_level(g[0], g[1], jitter, params, par)?;
+        levels.push(l);
+        profiles.push(p);
+        progress();
+    }
+    let rates = convergence_rates(&levels);
+    Ok((
+        MmsStudy {
+            params,
+            levels,
+            rates,
+        },
+        profiles,
+    ))
+}
