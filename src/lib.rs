@@ -29,6 +29,8 @@
 //! assert!((u[0] - exact[0]).abs() < 1e-9 && (u[1] - exact[1]).abs() < 1e-9);
 //! ```
 #![warn(missing_docs)]
+// Index loops mirror the matrix formulas of the paper (rows, columns, Voigt components).
+#![allow(clippy::needless_range_loop)]
 
 pub mod basis;
 pub mod error;

@@ -1,4 +1,5 @@
 //! Whole-solver verification: patch tests and bimaterial jump function.
+#![allow(clippy::needless_range_loop)]
 use czm_fit::samples;
 use czm_fit::specimen::ExactField;
 

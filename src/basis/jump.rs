@@ -26,22 +26,17 @@ use serde::{Deserialize, Serialize};
 use crate::error::InputError;
 
 /// Shape of the jump function γ(r).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case", tag = "shape", deny_unknown_fields)]
 pub enum JumpShape {
     /// γ = |r| (exact for piecewise-linear fields; default).
+    #[default]
     Ramp,
     /// Paper's A.17 with d_m = `dm_factor` × the particle spacing normal to the interface.
     Cubic {
         /// d_m / spacing. Requirement: 1 ≤ dm_factor ≤ 20 (paper: 4).
         dm_factor: f64,
     },
-}
-
-impl Default for JumpShape {
-    fn default() -> Self {
-        JumpShape::Ramp
-    }
 }
 
 impl JumpShape {

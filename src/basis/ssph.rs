@@ -113,7 +113,7 @@ impl Ssph {
         c.fill_upper_triangle_with_lower_triangle();
         let g = c.cholesky().ok_or_else(|| ill(0.0))?.inverse();
         let rcond = 1.0 / (one_norm(&c) * one_norm(&g));
-        if !(rcond >= Self::RCOND_LIMIT) {
+        if rcond.is_nan() || rcond < Self::RCOND_LIMIT {
             return Err(ill(rcond));
         }
         let (s1, s2) = (scale[0], scale[1]);

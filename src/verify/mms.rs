@@ -183,7 +183,7 @@ pub struct SensitivityRow {
 /// The one-at-a-time variations of the sensitivity study around `base`.
 pub fn sensitivity_variations(base: MlpgParams) -> Vec<(&'static str, f64, MlpgParams)> {
     let mut out = Vec::new();
-    for v in [2.0, 2.5, 3.0, 3.5, 4.0] {
+    for v in [2.25, 2.5, 3.0, 3.5, 4.0] {
         let mut p = base;
         p.approx.support_factor = v;
         out.push(("support_factor", v, p));
