@@ -81,9 +81,7 @@ fn parse_grid(s: &str) -> Result<[usize; 2], String> {
     };
     let g = [n(a)?, n(b)?];
     if g[0] < 3 || g[1] < 3 {
-        return Err(format!(
-            "grid '{s}': need at least 3 particles per direction"
-        ));
+        return Err(format!("grid '{s}': need at least 3 particles per direction"));
     }
     Ok(g)
 }
@@ -126,9 +124,7 @@ fn progress(quiet: bool, len: usize, what: &str) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(len as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed_precise}")
-    {
+    if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed_precise}") {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_message(what.to_string());
@@ -138,8 +134,7 @@ fn progress(quiet: bool, len: usize, what: &str) -> ProgressBar {
 fn verify_mms(args: &MmsArgs, quiet: bool) -> Result<()> {
     let (params, grids) = (args.params()?, args.grids());
     let bar = progress(quiet, grids.len(), "MMS grids");
-    let (study, profiles) =
-        czm_fit::verify::run_mms_study(&grids, args.jitter, params, args.par(), &|| bar.inc(1))?;
+    let (study, profiles) = czm_fit::verify::run_mms_study(&grids, args.jitter, params, args.par(), &|| bar.inc(1))?;
     bar.finish_and_clear();
     czm_fit::report::write_mms_study(&args.out, &study, &profiles)?;
     println!(
@@ -179,8 +174,7 @@ fn verify_sensitivity(args: &MmsArgs, quiet: bool) -> Result<()> {
     };
     let n = czm_fit::verify::sensitivity_variations(params).len() * grids.len();
     let bar = progress(quiet, n, "sensitivity runs");
-    let rows =
-        czm_fit::verify::run_sensitivity(params, &grids, args.jitter, args.par(), &|| bar.inc(1))?;
+    let rows = czm_fit::verify::run_sensitivity(params, &grids, args.jitter, args.par(), &|| bar.inc(1))?;
     bar.finish_and_clear();
     czm_fit::report::write_sensitivity(&args.out, &rows)?;
     println!(
@@ -216,8 +210,7 @@ fn verify_sensitivity(args: &MmsArgs, quiet: bool) -> Result<()> {
 fn bench_mms(args: &MmsArgs, quiet: bool) -> Result<()> {
     let (params, grids) = (args.params()?, args.grids());
     let bar = progress(quiet, grids.len(), "benchmark grids");
-    let (study, _) =
-        czm_fit::verify::run_mms_study(&grids, args.jitter, params, args.par(), &|| bar.inc(1))?;
+    let (study, _) = czm_fit::verify::run_mms_study(&grids, args.jitter, params, args.par(), &|| bar.inc(1))?;
     bar.finish_and_clear();
     println!(
         "{:>9} {:>9} {:>7} {:>9} {:>10} {:>10} {:>10} {:>9} {:>8} {:>8} {:>10}",
@@ -236,7 +229,7 @@ fn bench_mms(args: &MmsArgs, quiet: bool) -> Result<()> {
     for l in &study.levels {
         let a = &l.assembly;
         println!(
-            "{:>9} {:>9} {:>7} {:>9} {:>10.4} {:>10.3} {:>10.3} {:>9.3} {:>8.4} {:>8.3} {:>10.3e}",
+            "{:>9} {:>9} {:>7} {:>9} {:>10.4} {:>10.3} {:>10.3} {:>9.3} {:>9.3} {:>8.4} {:>8.3} {:>10.3e}",
             format!("{}x{}", l.nx, l.ny),
             a.n_particles,
             a.n_dofs,
@@ -244,8 +237,9 @@ fn bench_mms(args: &MmsArgs, quiet: bool) -> Result<()> {
             a.seconds_neighbours,
             a.cpu_seconds_basis,
             a.seconds_assembly,
-            l.seconds_factorization,
-            l.seconds_solve,
+            l.solve.seconds_symbolic,
+            l.solve.seconds_numeric,
+            l.solve.seconds_solve,
             l.seconds,
             l.errors.err_u_l2
         );
@@ -257,15 +251,9 @@ fn verify_patch() -> Result<()> {
     use czm_fit::basis::JumpShape;
     use czm_fit::specimen::manufactured_spec;
     use czm_fit::weak_form::ElasticModel;
-    let (model, field) =
-        czm_fit::samples::quadratic_patch(11, 9, 0.3).context("quadratic patch")?;
+    let (model, field) = czm_fit::samples::quadratic_patch(11, 9, 0.3).context("quadratic patch")?;
     let sol = model.solve()?;
-    let errors = czm_fit::verify::relative_l2_errors(
-        &sol,
-        &field,
-        czm_fit::verify::ERROR_CELLS,
-        Par::default(),
-    )?;
+    let errors = czm_fit::verify::relative_l2_errors(&sol, &field, czm_fit::verify::ERROR_CELLS, Par::default())?;
     println!(
         "quadratic patch, 11x9 jittered 30 %: err_u {:.2e}, err_sigma {:.2e}",
         errors.err_u_l2, errors.err_sigma_l2
@@ -286,7 +274,10 @@ fn verify_patch() -> Result<()> {
             czm_fit::verify::ERROR_CELLS,
             Par::default(),
         )?;
-        println!("bimaterial patch (Al/epoxy, tension + shear), jump {name:<13}: err_u {:.2e}, err_sigma {:.2e}", e.err_u_l2, e.err_sigma_l2);
+        println!(
+            "bimaterial patch (Al/epoxy, tension + shear), jump {name:<13}: err_u {:.2e}, err_sigma {:.2e}",
+            e.err_u_l2, e.err_sigma_l2
+        );
     }
     Ok(())
 }

@@ -5,24 +5,18 @@ use crate::error::SolveError;
 use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
 use crate::material::{Elastic, Plane};
 use crate::par::Par;
-use crate::specimen::{
-    manufactured_spec, BimaterialField, ManufacturedCase, MmsBeamField, QuadraticField,
-};
+use crate::specimen::{manufactured_spec, BimaterialField, ManufacturedCase, MmsBeamField, QuadraticField};
 use crate::weak_form::{ElasticModel, MlpgParams};
 
 /// The beam of §4.1: L = 10, H = 1 [mm], E = 1 MPa, ν = 0.3.
 pub fn mms_beam_body() -> Body {
-    Body::rectangle([0.0, 10.0], [0.0, 1.0], Elastic { e: 1.0, nu: 0.3 })
-        .expect("constant, valid beam")
+    Body::rectangle([0.0, 10.0], [0.0, 1.0], Elastic { e: 1.0, nu: 0.3 }).expect("constant, valid beam")
 }
 
 /// nx × ny uniform particles on `body`, each interior one jittered by up to `jitter` × spacing.
 pub fn grid(body: &Body, nx: usize, ny: usize, jitter: f64) -> Result<ParticleSet, SolveError> {
     let ([x0, x1], [y0, y1]) = (body.x_range(), body.y_range());
-    let p = ParticleSet::tensor(
-        &uniform_coordinates(x0, x1, nx)?,
-        &uniform_coordinates(y0, y1, ny)?,
-    )?;
+    let p = ParticleSet::tensor(&uniform_coordinates(x0, x1, nx)?, &uniform_coordinates(y0, y1, ny)?)?;
     Ok(p.jittered(body, jitter, 2014)?)
 }
 
@@ -39,11 +33,7 @@ pub fn mms_case(nx: usize, ny: usize, jitter: f64) -> Result<ManufacturedCase, S
 }
 
 /// The quadratic patch test on the §4.1 beam: returns the assembled model and the field.
-pub fn quadratic_patch(
-    nx: usize,
-    ny: usize,
-    jitter: f64,
-) -> Result<(ElasticModel, QuadraticField), SolveError> {
+pub fn quadratic_patch(nx: usize, ny: usize, jitter: f64) -> Result<(ElasticModel, QuadraticField), SolveError> {
     let body = mms_beam_body();
     let field = QuadraticField::default();
     let case = ManufacturedCase {
@@ -53,10 +43,7 @@ pub fn quadratic_patch(
         essential: vec![Edge::Left],
     };
     Ok((
-        ElasticModel::build(
-            manufactured_spec(&case, MlpgParams::default()),
-            Par::default(),
-        )?,
+        ElasticModel::build(manufactured_spec(&case, MlpgParams::default()), Par::default())?,
         field,
     ))
 }
@@ -79,10 +66,7 @@ pub fn bimaterial_case(
         Layer {
             y_bottom: 0.0,
             y_top: thickness,
-            material: Elastic {
-                e: 70_000.0,
-                nu: 0.33,
-            },
+            material: Elastic { e: 70_000.0, nu: 0.33 },
         },
     ];
     let body = Body::layered([0.0, 10.0], layers)?;

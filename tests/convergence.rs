@@ -22,14 +22,7 @@ struct Stored {
 #[test]
 fn mms_errors_and_rates_meet_the_targets_and_match_the_stored_table() {
     let stored: Stored = serde_json::from_str(include_str!("fixtures/mms_errors.json")).unwrap();
-    let (study, _) = run_mms_study(
-        &default_grids(),
-        0.0,
-        MlpgParams::default(),
-        Par::default(),
-        &|| {},
-    )
-    .unwrap();
+    let (study, _) = run_mms_study(&default_grids(), 0.0, MlpgParams::default(), Par::default(), &|| {}).unwrap();
     for l in &study.levels {
         let s = stored
             .levels
@@ -48,13 +41,7 @@ fn mms_errors_and_rates_meet_the_targets_and_match_the_stored_table() {
             );
         }
     }
-    let level = |nx, ny| {
-        study
-            .levels
-            .iter()
-            .find(|l| l.nx == nx && l.ny == ny)
-            .unwrap()
-    };
+    let level = |nx, ny| study.levels.iter().find(|l| l.nx == nx && l.ny == ny).unwrap();
     assert!(level(21, 11).errors.err_u_l2 <= 1e-2);
     assert!(level(21, 11).errors.err_sigma_l2 <= 1e-3);
     assert!(level(81, 41).errors.err_u_l2 <= 1e-3);
@@ -73,10 +60,7 @@ fn penalty_changes_nothing_over_seven_decades() {
             penalty_factor: factor,
             ..MlpgParams::default()
         };
-        run_mms_level(41, 21, 0.0, params, Par::default())
-            .unwrap()
-            .0
-            .errors
+        run_mms_level(41, 21, 0.0, params, Par::default()).unwrap().0.errors
     };
     let reference = run(1e8);
     for factor in [1e1, 1e2, 1e4, 1e6] {
@@ -95,17 +79,9 @@ fn penalty_changes_nothing_over_seven_decades() {
 #[test]
 fn serial_and_parallel_builds_are_bit_identical() {
     let case = czm_fit::samples::mms_case(21, 11, 0.2).unwrap();
-    let seq =
-        ElasticModel::build(manufactured_spec(&case, MlpgParams::default()), Par::Seq).unwrap();
-    let par = ElasticModel::build(
-        manufactured_spec(&case, MlpgParams::default()),
-        Par::default(),
-    )
-    .unwrap();
+    let seq = ElasticModel::build(manufactured_spec(&case, MlpgParams::default()), Par::Seq).unwrap();
+    let par = ElasticModel::build(manufactured_spec(&case, MlpgParams::default()), Par::default()).unwrap();
     assert_eq!(seq.rhs(), par.rhs());
     assert_eq!(seq.matrix().val(), par.matrix().val());
-    assert_eq!(
-        seq.solve().unwrap().nodal_values(),
-        par.solve().unwrap().nodal_values()
-    );
+    assert_eq!(seq.solve().unwrap().nodal_values(), par.solve().unwrap().nodal_values());
 }

@@ -12,10 +12,7 @@ fn max_rel_errors(model: &czm_fit::weak_form::ElasticModel, field: &dyn ExactFie
     let (mut eu, mut es, mut su, mut ss) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for i in 0..=40 {
         for j in 0..=10 {
-            let x = [
-                x0 + (x1 - x0) * i as f64 / 40.0,
-                y0 + (y1 - y0) * j as f64 / 10.0,
-            ];
+            let x = [x0 + (x1 - x0) * i as f64 / 40.0, y0 + (y1 - y0) * j as f64 / 10.0];
             let f = sol.fields(x).unwrap();
             let (u, s) = (field.displacement(x), field.stress(body, plane, x));
             for k in 0..2 {
@@ -55,23 +52,21 @@ fn bimaterial_errors(jump: Option<czm_fit::basis::JumpShape>, s22: f64, s12: f64
     let case = samples::bimaterial_case(21, 6, 1.0, s22, s12).unwrap();
     let mut params = MlpgParams::default();
     params.approx.jump = jump;
-    let model =
-        ElasticModel::build(manufactured_spec(&case, params), czm_fit::par::Par::Seq).unwrap();
+    let model = ElasticModel::build(manufactured_spec(&case, params), czm_fit::par::Par::Seq).unwrap();
     max_rel_errors(&model, case.field.as_ref())
 }
 
 #[test]
 fn bimaterial_patch_is_exact_with_the_ramp_jump_function() {
     use czm_fit::basis::JumpShape;
-    for (name, s22, s12) in [
-        ("tension", 10.0, 0.0),
-        ("shear", 0.0, 5.0),
-        ("both", 10.0, 5.0),
-    ] {
+    for (name, s22, s12) in [("tension", 10.0, 0.0), ("shear", 0.0, 5.0), ("both", 10.0, 5.0)] {
         let ramp = bimaterial_errors(Some(JumpShape::Ramp), s22, s12);
         let cubic = bimaterial_errors(Some(JumpShape::Cubic { dm_factor: 4.0 }), s22, s12);
         let none = bimaterial_errors(None, s22, s12);
-        println!("{name}: ramp u {:.2e} σ {:.2e} | cubic(d_m = 4h) u {:.2e} σ {:.2e} | none u {:.2e} σ {:.2e}", ramp.0, ramp.1, cubic.0, cubic.1, none.0, none.1);
+        println!(
+            "{name}: ramp u {:.2e} σ {:.2e} | cubic(d_m = 4h) u {:.2e} σ {:.2e} | none u {:.2e} σ {:.2e}",
+            ramp.0, ramp.1, cubic.0, cubic.1, none.0, none.1
+        );
         assert!(ramp.0 < 1e-6 && ramp.1 < 1e-6, "{name}: ramp {ramp:?}");
         // Without enrichment the kink cannot be represented: errors are orders larger.
         assert!(

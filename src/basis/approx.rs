@@ -94,10 +94,7 @@ fn strain_of(g: [f64; 2], q: &[[f64; 2]; 2]) -> [[f64; 2]; 3] {
     [
         [g[0] * q[0][0], g[0] * q[0][1]],
         [g[1] * q[1][0], g[1] * q[1][1]],
-        [
-            g[1] * q[0][0] + g[0] * q[1][0],
-            g[1] * q[0][1] + g[0] * q[1][1],
-        ],
+        [g[1] * q[0][0] + g[0] * q[1][0], g[1] * q[0][1] + g[0] * q[1][1]],
     ]
 }
 
@@ -142,9 +139,7 @@ impl Approximation {
         let [x0, x1] = body.x_range();
         let tol = 1e-9 * (x1 - x0);
         InputError::require(
-            nodes_x.len() >= 2
-                && (nodes_x[0] - x0).abs() <= tol
-                && (nodes_x[nodes_x.len() - 1] - x1).abs() <= tol,
+            nodes_x.len() >= 2 && (nodes_x[0] - x0).abs() <= tol && (nodes_x[nodes_x.len() - 1] - x1).abs() <= tol,
             "interface particles",
             "particles on every material interface, from one end of the body to the other",
             format!("interface {k} at x₂ = {y}: {} particles", nodes_x.len()),
@@ -187,9 +182,7 @@ impl Approximation {
                     let mut out = [[0.0; 2]; 2];
                     for (r, voigt) in [(0usize, 2usize), (1, 1)] {
                         for col in 0..2 {
-                            let jump: f64 = (0..3)
-                                .map(|m| (d_up[voigt][m] - d_down[voigt][m]) * b[m][col])
-                                .sum();
+                            let jump: f64 = (0..3).map(|m| (d_up[voigt][m] - d_down[voigt][m]) * b[m][col]).sum();
                             out[r][col] = -jump / a[r];
                         }
                     }
@@ -198,12 +191,7 @@ impl Approximation {
                 .collect();
             q.push(row);
         }
-        Ok(Interface {
-            y,
-            gamma,
-            nodes_x,
-            q,
-        })
+        Ok(Interface { y, gamma, nodes_x, q })
     }
 
     /// The particles.

@@ -22,12 +22,7 @@ pub struct Kernel {
 impl Kernel {
     /// A validated kernel.
     pub fn new(shape: f64) -> Result<Self, InputError> {
-        InputError::require(
-            (0.1..=2.0).contains(&shape),
-            "kernel shape",
-            "0.1 ≤ c ≤ 2",
-            shape,
-        )?;
+        InputError::require((0.1..=2.0).contains(&shape), "kernel shape", "0.1 ≤ c ≤ 2", shape)?;
         Ok(Self { shape })
     }
 

@@ -146,8 +146,7 @@ mod tests {
     use crate::material::Elastic;
 
     fn cloud(nx: usize, ny: usize, jitter: f64, factor: f64) -> Ssph {
-        let body =
-            Body::rectangle([0.0, 10.0], [0.0, 1.0], Elastic::new(1.0, 0.3).unwrap()).unwrap();
+        let body = Body::rectangle([0.0, 10.0], [0.0, 1.0], Elastic::new(1.0, 0.3).unwrap()).unwrap();
         let xs = uniform_coordinates(0.0, 10.0, nx).unwrap();
         let ys = uniform_coordinates(0.0, 1.0, ny).unwrap();
         let p = ParticleSet::tensor(&xs, &ys)
@@ -175,14 +174,7 @@ mod tests {
             .map(|x| [x, 0.0])
             .collect();
         let spacings = vec![[0.5, 0.5]; positions.len()];
-        let s = Ssph::new(
-            ParticleSet {
-                positions,
-                spacings,
-            },
-            3.0,
-            Kernel::new(0.5).unwrap(),
-        );
+        let s = Ssph::new(ParticleSet { positions, spacings }, 3.0, Kernel::new(0.5).unwrap());
         let mut out = SmoothShape::default();
         let err = s.shape_into(&mut out, [5.0, 0.0]).unwrap_err();
         assert!(
@@ -198,14 +190,7 @@ mod tests {
     fn quadratic(x: [f64; 2]) -> [f64; 6] {
         let (a, b) = (x[0], x[1]);
         let f = 1.3 - 0.7 * a + 2.1 * b + 0.4 * a * a - 1.1 * b * b + 0.9 * a * b;
-        [
-            f,
-            -0.7 + 0.8 * a + 0.9 * b,
-            2.1 - 2.2 * b + 0.9 * a,
-            0.8,
-            -2.2,
-            0.9,
-        ]
+        [f, -0.7 + 0.8 * a + 0.9 * b, 2.1 - 2.2 * b + 0.9 * a, 0.8, -2.2, 0.9]
     }
 
     fn check_reproduction(s: &Ssph, seed: u64) {

@@ -55,11 +55,7 @@ pub struct Body {
 
 impl Body {
     /// A homogeneous rectangle.
-    pub fn rectangle(
-        x_range: [f64; 2],
-        y_range: [f64; 2],
-        material: Elastic,
-    ) -> Result<Self, InputError> {
+    pub fn rectangle(x_range: [f64; 2], y_range: [f64; 2], material: Elastic) -> Result<Self, InputError> {
         Self::layered(
             x_range,
             vec![Layer {
@@ -72,21 +68,11 @@ impl Body {
 
     /// A layered rectangle; layers must be contiguous and listed bottom to top.
     pub fn layered(x_range: [f64; 2], layers: Vec<Layer>) -> Result<Self, InputError> {
-        InputError::require(
-            x_range[1] > x_range[0],
-            "x_range",
-            "x₀ < x₁",
-            format!("{x_range:?}"),
-        )?;
+        InputError::require(x_range[1] > x_range[0], "x_range", "x₀ < x₁", format!("{x_range:?}"))?;
         InputError::require(!layers.is_empty(), "layers", "at least one layer", 0)?;
         for (k, l) in layers.iter().enumerate() {
             l.material.validate()?;
-            InputError::require(
-                l.y_top > l.y_bottom,
-                "layers",
-                "y_bottom < y_top in every layer",
-                k,
-            )?;
+            InputError::require(l.y_top > l.y_bottom, "layers", "y_bottom < y_top in every layer", k)?;
             if k > 0 {
                 let gap = (l.y_bottom - layers[k - 1].y_top).abs();
                 InputError::require(
@@ -107,10 +93,7 @@ impl Body {
 
     /// [y₀, y₁] [mm].
     pub fn y_range(&self) -> [f64; 2] {
-        [
-            self.layers[0].y_bottom,
-            self.layers[self.layers.len() - 1].y_top,
-        ]
+        [self.layers[0].y_bottom, self.layers[self.layers.len() - 1].y_top]
     }
 
     /// The layers, bottom to top.
@@ -125,20 +108,14 @@ impl Body {
 
     /// Index of the layer containing x₂ = `y`; a point on an interface belongs to the upper layer.
     pub fn layer_at(&self, y: f64) -> usize {
-        self.layers
-            .iter()
-            .rposition(|l| y >= l.y_bottom)
-            .unwrap_or(0)
+        self.layers.iter().rposition(|l| y >= l.y_bottom).unwrap_or(0)
     }
 
     /// Whether `x` lies in the closed rectangle, up to a relative tolerance.
     pub fn contains(&self, x: [f64; 2]) -> bool {
         let [y0, y1] = self.y_range();
         let tol = 1e-10 * (self.x_range[1] - self.x_range[0]).max(y1 - y0);
-        x[0] >= self.x_range[0] - tol
-            && x[0] <= self.x_range[1] + tol
-            && x[1] >= y0 - tol
-            && x[1] <= y1 + tol
+        x[0] >= self.x_range[0] - tol && x[0] <= self.x_range[1] + tol && x[1] >= y0 - tol && x[1] <= y1 + tol
     }
 
     /// Largest Young's modulus of the layers [MPa].

@@ -53,11 +53,7 @@ impl SupportIndex {
     pub fn query_into(&self, x: [f64; 2], out: &mut Vec<usize>) {
         out.clear();
         let envelope = AABB::from_point(x);
-        out.extend(
-            self.tree
-                .locate_in_envelope_intersecting(&envelope)
-                .map(|g| g.data),
-        );
+        out.extend(self.tree.locate_in_envelope_intersecting(&envelope).map(|g| g.data));
         out.sort_unstable();
     }
 }
@@ -75,16 +71,12 @@ mod tests {
         let index = SupportIndex::new(&p, 2.5);
         let mut got = Vec::new();
         for k in 0..200 {
-            let x = [
-                10.0 * ((k * 37 % 200) as f64 / 200.0),
-                (k * 13 % 100) as f64 / 100.0,
-            ];
+            let x = [10.0 * ((k * 37 % 200) as f64 / 200.0), (k * 13 % 100) as f64 / 100.0];
             index.query_into(x, &mut got);
             let brute: Vec<usize> = (0..p.len())
                 .filter(|&j| {
                     let r = index.radius(j);
-                    (x[0] - p.positions[j][0]).abs() <= r[0]
-                        && (x[1] - p.positions[j][1]).abs() <= r[1]
+                    (x[0] - p.positions[j][0]).abs() <= r[0] && (x[1] - p.positions[j][1]).abs() <= r[1]
                 })
                 .collect();
             assert_eq!(got, brute, "query at {x:?}");

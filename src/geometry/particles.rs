@@ -19,20 +19,14 @@ pub struct ParticleSet {
 pub fn uniform_coordinates(a: f64, b: f64, n: usize) -> Result<Vec<f64>, InputError> {
     InputError::require(n >= 2, "particles per line", "n ≥ 2", n)?;
     InputError::require(b > a, "coordinate range", "a < b", format!("[{a}, {b}]"))?;
-    Ok((0..n)
-        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-        .collect())
+    Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect())
 }
 
 fn local_gaps(c: &[f64]) -> Vec<f64> {
     (0..c.len())
         .map(|i| {
             let left = if i > 0 { c[i] - c[i - 1] } else { 0.0 };
-            let right = if i + 1 < c.len() {
-                c[i + 1] - c[i]
-            } else {
-                0.0
-            };
+            let right = if i + 1 < c.len() { c[i + 1] - c[i] } else { 0.0 };
             left.max(right)
         })
         .collect()
@@ -70,10 +64,7 @@ impl ParticleSet {
                 spacings.push([*hx, *hy]);
             }
         }
-        Ok(Self {
-            positions,
-            spacings,
-        })
+        Ok(Self { positions, spacings })
     }
 
     /// Moves every particle by a uniform random offset of at most `fraction` × its spacing
@@ -94,10 +85,7 @@ impl ParticleSet {
             let tol = [1e-9 * h[0], 1e-9 * h[1]];
             let on_x = (p[0] - x0).abs() < tol[0] || (p[0] - x1).abs() < tol[0];
             let on_y = fixed_y.iter().any(|y| (p[1] - y).abs() < tol[1]);
-            let (dx, dy) = (
-                rng.symmetric() * fraction * h[0],
-                rng.symmetric() * fraction * h[1],
-            );
+            let (dx, dy) = (rng.symmetric() * fraction * h[0], rng.symmetric() * fraction * h[1]);
             if !on_x {
                 p[0] += dx;
             }
@@ -156,8 +144,7 @@ mod tests {
 
     #[test]
     fn jitter_keeps_boundary_particles_on_the_boundary() {
-        let body =
-            Body::rectangle([0.0, 10.0], [0.0, 1.0], Elastic::new(1.0, 0.3).unwrap()).unwrap();
+        let body = Body::rectangle([0.0, 10.0], [0.0, 1.0], Elastic::new(1.0, 0.3).unwrap()).unwrap();
         let xs = uniform_coordinates(0.0, 10.0, 11).unwrap();
         let ys = uniform_coordinates(0.0, 1.0, 5).unwrap();
         let p0 = ParticleSet::tensor(&xs, &ys).unwrap();

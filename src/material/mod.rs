@@ -42,12 +42,7 @@ impl Elastic {
 
     /// Checks E > 0 and 0 ≤ ν < 0.5.
     pub fn validate(&self) -> Result<(), InputError> {
-        InputError::require(
-            self.e.is_finite() && self.e > 0.0,
-            "E",
-            "E > 0 [MPa]",
-            self.e,
-        )?;
+        InputError::require(self.e.is_finite() && self.e > 0.0, "E", "E > 0 [MPa]", self.e)?;
         InputError::require(
             self.nu.is_finite() && (0.0..0.5).contains(&self.nu),
             "nu",
@@ -59,18 +54,11 @@ impl Elastic {
     /// The 3×3 matrix D of Eq. A.25 for the given plane idealization.
     pub fn d_matrix(&self, plane: Plane) -> [[f64; 3]; 3] {
         let (e, nu) = match plane {
-            Plane::Strain => (
-                self.e / (1.0 - self.nu * self.nu),
-                self.nu / (1.0 - self.nu),
-            ),
+            Plane::Strain => (self.e / (1.0 - self.nu * self.nu), self.nu / (1.0 - self.nu)),
             Plane::Stress => (self.e, self.nu),
         };
         let c = e / (1.0 - nu * nu);
-        [
-            [c, c * nu, 0.0],
-            [c * nu, c, 0.0],
-            [0.0, 0.0, c * (1.0 - nu) / 2.0],
-        ]
+        [[c, c * nu, 0.0], [c * nu, c, 0.0], [0.0, 0.0, c * (1.0 - nu) / 2.0]]
     }
 }
 

@@ -95,11 +95,7 @@ pub struct PlotError {
 
 impl Chart {
     /// A chart with linear axes and no series.
-    pub fn new(
-        title: impl Into<String>,
-        x_label: impl Into<String>,
-        y_label: impl Into<String>,
-    ) -> Self {
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
         Self {
             title: title.into(),
             x_label: x_label.into(),
@@ -142,9 +138,7 @@ impl Chart {
                 self.draw(&root).map_err(err)?;
                 root.present().map_err(|e| err(e.to_string()))
             }
-            other => Err(err(format!(
-                "unknown figure extension '{other}' (allowed: png, svg)"
-            ))),
+            other => Err(err(format!("unknown figure extension '{other}' (allowed: png, svg)"))),
         }
     }
 
@@ -154,9 +148,7 @@ impl Chart {
             .iter()
             .flat_map(|s| s.points.iter().map(&pick))
             .filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0));
-        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         if !lo.is_finite() {
             return Err("no finite data to plot".into());
         }
@@ -176,10 +168,7 @@ impl Chart {
         })
     }
 
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
         let (x0, x1) = self.range(|p| p.0, self.x_scale)?;
         let (y0, y1) = self.range(|p| p.1, self.y_scale)?;
         root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -191,9 +180,7 @@ impl Chart {
             .y_label_area_size(78);
         match (self.x_scale, self.y_scale) {
             (Scale::Linear, Scale::Linear) => {
-                let chart = builder
-                    .build_cartesian_2d(x0..x1, y0..y1)
-                    .map_err(|e| e.to_string())?;
+                let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
                 self.fill(chart)
             }
             (Scale::Log, Scale::Linear) => {
@@ -217,10 +204,7 @@ impl Chart {
         }
     }
 
-    fn fill<'a, DB, X, Y>(
-        &self,
-        mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    ) -> Result<(), String>
+    fn fill<'a, DB, X, Y>(&self, mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<(), String>
     where
         DB: DrawingBackend + 'a,
         X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
@@ -255,12 +239,8 @@ impl Chart {
             };
             let anno = match s.style {
                 Style::Line => chart.draw_series(LineSeries::new(pts.clone(), line_style)),
-                Style::Dashed => {
-                    chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, line_style))
-                }
-                Style::Markers => {
-                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                }
+                Style::Dashed => chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, line_style)),
+                Style::Markers => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))),
                 Style::LineMarkers => {
                     line(&mut chart)?;
                     chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))

@@ -73,15 +73,9 @@ impl GaussRule {
     }
 
     /// Points and weights of the tensor rule on the rectangle [x0,x1]×[y0,y1].
-    pub fn on_rectangle(
-        &self,
-        x: [f64; 2],
-        y: [f64; 2],
-    ) -> impl Iterator<Item = ([f64; 2], f64)> + '_ {
-        self.on_interval(x[0], x[1]).flat_map(move |(px, wx)| {
-            self.on_interval(y[0], y[1])
-                .map(move |(py, wy)| ([px, py], wx * wy))
-        })
+    pub fn on_rectangle(&self, x: [f64; 2], y: [f64; 2]) -> impl Iterator<Item = ([f64; 2], f64)> + '_ {
+        self.on_interval(x[0], x[1])
+            .flat_map(move |(px, wx)| self.on_interval(y[0], y[1]).map(move |(py, wy)| ([px, py], wx * wy)))
     }
 }
 
@@ -129,10 +123,7 @@ mod tests {
             }
             // degree 2n is not integrated exactly (the rule is sharp)
             let k = 2 * n as i32;
-            let q: f64 = rule
-                .on_interval(-1.0, 1.0)
-                .map(|(x, w)| w * x.powi(k))
-                .sum();
+            let q: f64 = rule.on_interval(-1.0, 1.0).map(|(x, w)| w * x.powi(k)).sum();
             assert!((q - monomial_integral(k, -1.0, 1.0)).abs() > 1e-12, "n={n}");
         }
     }

@@ -11,29 +11,16 @@ fn label(level: &crate::verify::MmsLevel) -> String {
 
 /// Writes `summary.json`, `fig3_u2.csv`, `fig3_s11.csv`, `fig3_s12.csv`, `fig3.png` and
 /// `convergence.png` into `dir`. `profiles[k]` belongs to `study.levels[k]`.
-pub fn write_mms_study(
-    dir: &Path,
-    study: &MmsStudy,
-    profiles: &[MmsProfiles],
-) -> Result<(), ReportError> {
+pub fn write_mms_study(dir: &Path, study: &MmsStudy, profiles: &[MmsProfiles]) -> Result<(), ReportError> {
     let summary = serde_json::to_string_pretty(study).map_err(|source| ReportError::Json {
         what: "MMS summary",
         source,
     })?;
     let exact = MmsProfiles::exact();
     let names: Vec<String> = study.levels.iter().map(label).collect();
-    let table = |x_name: &str,
-                 x: &[f64],
-                 exact_col: &[f64],
-                 pick: &dyn Fn(&MmsProfiles) -> &Vec<f64>,
-                 q: &str| {
+    let table = |x_name: &str, x: &[f64], exact_col: &[f64], pick: &dyn Fn(&MmsProfiles) -> &Vec<f64>, q: &str| {
         let mut header = vec![x_name.to_string(), format!("{q}_exact")];
-        header.extend(
-            study
-                .levels
-                .iter()
-                .map(|l| format!("{q}_{}x{}", l.nx, l.ny)),
-        );
+        header.extend(study.levels.iter().map(|l| format!("{q}_{}x{}", l.nx, l.ny)));
         let rows = (0..x.len()).map(|i| {
             let mut r = vec![x[i], exact_col[i]];
             r.extend(profiles.iter().map(|p| pick(p)[i]));
@@ -59,8 +46,7 @@ pub fn write_mms_study(
                 .map(|(&a, &b)| if swap { (b, a) } else { (a, b) })
                 .collect()
         };
-        let mut chart =
-            Chart::new(title, xl, yl).with(Series::new("exact (Eq. 4.1)", pts(ex), Style::Line));
+        let mut chart = Chart::new(title, xl, yl).with(Series::new("exact (Eq. 4.1)", pts(ex), Style::Line));
         for (p, name) in profiles.iter().zip(&names).take(3) {
             chart = chart.with(Series::new(name.clone(), pts(pick(p)), Style::Markers));
         }
@@ -102,20 +88,12 @@ pub fn write_mms_study(
     .scales(Scale::Log, Scale::Log)
     .with(Series::new(
         "u",
-        study
-            .levels
-            .iter()
-            .map(|l| (h(l), l.errors.err_u_l2))
-            .collect(),
+        study.levels.iter().map(|l| (h(l), l.errors.err_u_l2)).collect(),
         Style::LineMarkers,
     ))
     .with(Series::new(
         "σ",
-        study
-            .levels
-            .iter()
-            .map(|l| (h(l), l.errors.err_sigma_l2))
-            .collect(),
+        study.levels.iter().map(|l| (h(l), l.errors.err_sigma_l2)).collect(),
         Style::LineMarkers,
     ));
 
@@ -141,14 +119,7 @@ pub fn write_sensitivity(dir: &Path, rows: &[SensitivityRow]) -> Result<(), Repo
         for l in &r.levels {
             text.push_str(&format!(
                 "{},{},{},{},{:e},{:e},{:.4},{}\n",
-                r.parameter,
-                r.value,
-                l.nx,
-                l.ny,
-                l.errors.err_u_l2,
-                l.errors.err_sigma_l2,
-                l.seconds,
-                l.assembly.nnz
+                r.parameter, r.value, l.nx, l.ny, l.errors.err_u_l2, l.errors.err_sigma_l2, l.seconds, l.assembly.nnz
             ));
         }
     }

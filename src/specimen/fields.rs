@@ -71,10 +71,7 @@ impl ExactField for MmsBeamField {
         let g = 3.0 * x1 * (2.0 * l - x1) + x2 * (x2 - h);
         let (g_1, g_2) = (6.0 * l - 6.0 * x1, 2.0 * y);
         let f = x1 * x1 * (3.0 * l - x1) + (l - x1) * y * y + h * h * x1;
-        let (f_1, f_2) = (
-            6.0 * l * x1 - 3.0 * x1 * x1 - y * y + h * h,
-            2.0 * (l - x1) * y,
-        );
+        let (f_1, f_2) = (6.0 * l * x1 - 3.0 * x1 * x1 - y * y + h * h, 2.0 * (l - x1) * y);
         [
             [-0.01 * y * (g_1 * e + g * e1), -0.01 * e * (g + y * g_2)],
             [0.005 * (f_1 * e + f * e1), 0.005 * f_2 * e],
@@ -91,10 +88,7 @@ impl ExactField for MmsBeamField {
         let g = 3.0 * x1 * (2.0 * l - x1) + x2 * (x2 - h);
         let (g_1, g_2, g_11, g_22) = (6.0 * l - 6.0 * x1, 2.0 * y, -6.0, 2.0);
         let f = x1 * x1 * (3.0 * l - x1) + (l - x1) * y * y + h * h * x1;
-        let (f_1, f_2) = (
-            6.0 * l * x1 - 3.0 * x1 * x1 - y * y + h * h,
-            2.0 * (l - x1) * y,
-        );
+        let (f_1, f_2) = (6.0 * l * x1 - 3.0 * x1 * x1 - y * y + h * h, 2.0 * (l - x1) * y);
         let (f_11, f_22, f_12) = (6.0 * l - 6.0 * x1, 2.0 * (l - x1), -2.0 * y);
         let u1_11 = -0.01 * y * (g_11 * e + 2.0 * g_1 * e1 + g * e2);
         let u1_12 = -0.01 * (g_1 * e + (g + y * g_2) * e1);
@@ -102,10 +96,7 @@ impl ExactField for MmsBeamField {
         let u2_11 = 0.005 * (f_11 * e + 2.0 * f_1 * e1 + f * e2);
         let u2_12 = 0.005 * (f_12 * e + f_2 * e1);
         let u2_22 = 0.005 * f_22 * e;
-        [
-            [[u1_11, u1_12], [u1_12, u1_22]],
-            [[u2_11, u2_12], [u2_12, u2_22]],
-        ]
+        [[[u1_11, u1_12], [u1_12, u1_22]], [[u2_11, u2_12], [u2_12, u2_22]]]
     }
 }
 
@@ -187,13 +178,8 @@ impl BimaterialField {
     }
 
     fn layer_strains(&self, y: f64) -> (f64, f64) {
-        let d = self.body.layers()[self.body.layer_at(y)]
-            .material
-            .d_matrix(self.plane);
-        (
-            (self.s22 - d[1][0] * self.e11) / d[1][1],
-            self.s12 / d[2][2],
-        )
+        let d = self.body.layers()[self.body.layer_at(y)].material.d_matrix(self.plane);
+        ((self.s22 - d[1][0] * self.e11) / d[1][1], self.s12 / d[2][2])
     }
 }
 

@@ -8,7 +8,7 @@ use crate::error::SolveError;
 use crate::par::Par;
 use crate::samples;
 use crate::specimen::{manufactured_spec, ExactField, MmsBeamField};
-use crate::weak_form::{AssemblyStats, ElasticModel, MlpgParams};
+use crate::weak_form::{AssemblyStats, ElasticModel, MlpgParams, SolveTimings};
 
 /// The paper's three grids (not a uniform refinement: rates among them mean nothing).
 pub const PAPER_GRIDS: [[usize; 2]; 3] = [[11, 9], [21, 9], [21, 11]];
@@ -33,10 +33,8 @@ pub struct MmsLevel {
     pub seconds: f64,
     /// Breakdown of the build.
     pub assembly: AssemblyStats,
-    /// LU factorization [s].
-    pub seconds_factorization: f64,
-    /// Triangular solves [s].
-    pub seconds_solve: f64,
+    /// Timings of the sparse LU solve.
+    pub solve: SolveTimings,
 }
 
 /// Values along the lines of Fig. 3 for one grid.
@@ -67,10 +65,7 @@ impl MmsProfiles {
         let body = samples::mms_beam_body();
         let plane = MlpgParams::default().plane;
         Self {
-            u2: Self::x1()
-                .iter()
-                .map(|&x| f.displacement([x, 0.5])[1])
-                .collect(),
+            u2: Self::x1().iter().map(|&x| f.displacement([x, 0.5])[1]).collect(),
             s11: Self::x2()
                 .iter()
                 .map(|&y| f.stress(&body, plane, [5.0, y])[0])
@@ -144,8 +139,7 @@ pub fn run_mms_level(
         errors,
         seconds,
         assembly: model.stats(),
-        seconds_factorization: solution.seconds_factorization,
-        seconds_solve: solution.seconds_solve,
+        solve: solution.timings,
     };
     Ok((level, profiles))
 }
@@ -267,12 +261,5 @@ pub fn run_mms_study(
         progress();
     }
     let rates = convergence_rates(&levels);
-    Ok((
-        MmsStudy {
-            params,
-            levels,
-            rates,
-        },
-        profiles,
-    ))
+    Ok((MmsStudy { params, levels, rates }, profiles))
 }

@@ -65,9 +65,7 @@ impl EdgeCondition {
                 format!("condition {k} on {:?}: {:?}", c.edge, c.range),
             )?;
             for (m, d) in conditions.iter().enumerate().skip(k + 1) {
-                let overlap = c.edge == d.edge
-                    && c.range[0] < d.range[1] - tol
-                    && d.range[0] < c.range[1] - tol;
+                let overlap = c.edge == d.edge && c.range[0] < d.range[1] - tol && d.range[0] < c.range[1] - tol;
                 InputError::require(
                     !overlap,
                     "boundary condition range",

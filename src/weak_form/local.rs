@@ -95,10 +95,7 @@ pub(crate) fn integrate_particle(
     let ([x0, x1], [y0, y1]) = (body.x_range(), body.y_range());
     let rx = [(c[0] - test.half[0]).max(x0), (c[0] + test.half[0]).min(x1)];
     let ry = [(c[1] - test.half[1]).max(y0), (c[1] + test.half[1]).min(y1)];
-    let basis_error = |source| SolveError::Basis {
-        particle: i,
-        source,
-    };
+    let basis_error = |source| SolveError::Basis { particle: i, source };
     let mut rhs = [0.0; 2];
     let mut cpu_basis = 0.0;
 
@@ -112,10 +109,7 @@ pub(crate) fn integrate_particle(
         for (xq, wq) in model.rule.on_rectangle(rx, py) {
             let (w, wx, wy) = test.eval(xq);
             let t = Instant::now();
-            model
-                .approx
-                .shape_into(&mut ws.shape, xq)
-                .map_err(basis_error)?;
+            model.approx.shape_into(&mut ws.shape, xq).map_err(basis_error)?;
             cpu_basis += t.elapsed().as_secs_f64();
             for k in 0..ws.shape.ids.len() {
                 let s = d_times_b(&d, &ws.shape.b[k]);
@@ -175,9 +169,7 @@ pub(crate) fn integrate_particle(
                     [line, s]
                 }
             };
-            let d = body.layers()[body.layer_at(at(mid)[1])]
-                .material
-                .d_matrix(plane);
+            let d = body.layers()[body.layer_at(at(mid)[1])].material.d_matrix(plane);
             for (sq, wq) in model.rule.on_interval(a, b) {
                 let xq = at(sq);
                 let (w, _, _) = test.eval(xq);
@@ -190,10 +182,7 @@ pub(crate) fn integrate_particle(
                     .any(|cb| matches!(cb, ComponentBc::Displacement(_)));
                 if essential {
                     let t = Instant::now();
-                    model
-                        .approx
-                        .shape_into(&mut ws.shape, xq)
-                        .map_err(basis_error)?;
+                    model.approx.shape_into(&mut ws.shape, xq).map_err(basis_error)?;
                     cpu_basis += t.elapsed().as_secs_f64();
                 }
                 for (comp, cb) in bc.components.iter().enumerate() {
@@ -206,8 +195,7 @@ pub(crate) fn integrate_particle(
                                 let nk = ws.shape.n[k];
                                 let blk = ws.block(ws.shape.ids[k]);
                                 for col in 0..2 {
-                                    blk[comp][col] +=
-                                        wq * w * (model.penalty * nk[comp][col] - tr[comp][col]);
+                                    blk[comp][col] += wq * w * (model.penalty * nk[comp][col] - tr[comp][col]);
                                 }
                             }
                         }

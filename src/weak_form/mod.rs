@@ -26,6 +26,6 @@ mod solution;
 mod test_function;
 
 pub use bc::{ComponentBc, EdgeCondition, ScalarField, VectorField};
-pub use model::{AssemblyStats, ElasticModel, MlpgParams, ModelSpec};
+pub use model::{AssemblyStats, ElasticModel, MlpgParams, ModelSpec, SolveTimings};
 pub use solution::{ElasticSolution, PointFields};
 pub use test_function::TestFunction;

@@ -103,6 +103,18 @@ pub struct AssemblyStats {
     pub seconds_assembly: f64,
 }
 
+/// Timings of one sparse LU solve [s].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SolveTimings {
+    /// Fill-reducing ordering (COLAMD) and symbolic analysis: reusable for every matrix
+    /// with the same pattern.
+    pub seconds_symbolic: f64,
+    /// Numeric LU factorization.
+    pub seconds_numeric: f64,
+    /// Triangular solves.
+    pub seconds_solve: f64,
+}
+
 /// The assembled system K û = F of a [`ModelSpec`].
 pub struct ElasticModel {
     pub(crate) spec: ModelSpec,
@@ -123,12 +135,7 @@ impl ElasticModel {
     pub fn build(spec: ModelSpec, par: Par) -> Result<Self, SolveError> {
         spec.params.validate()?;
         EdgeCondition::validate_all(&spec.boundary, &spec.body)?;
-        InputError::require(
-            !spec.particles.is_empty(),
-            "particles",
-            "at least one particle",
-            0,
-        )?;
+        InputError::require(!spec.particles.is_empty(), "particles", "at least one particle", 0)?;
         for (j, p) in spec.particles.positions.iter().enumerate() {
             InputError::require(
                 spec.body.contains(*p),
@@ -233,28 +240,31 @@ impl ElasticModel {
         &self.rhs
     }
 
-    /// Factorizes K with faer's sparse LU and solves for the fictitious nodal values û.
+    /// Factorizes K with faer's sparse LU (COLAMD ordering and symbolic analysis, then the
+    /// numeric factorization) and solves for the fictitious nodal values û.
     pub fn solve(&self) -> Result<ElasticSolution<'_>, SolveError> {
         use faer::linalg::solvers::SolveCore;
+        use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
         let t0 = Instant::now();
-        let lu = self
-            .matrix
-            .sp_lu()
-            .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
-        let seconds_factorization = t0.elapsed().as_secs_f64();
+        let symbolic =
+            SymbolicLu::try_new(self.matrix.symbolic()).map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
+        let seconds_symbolic = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
+        let lu = Lu::try_new_with_symbolic(symbolic, self.matrix.as_ref())
+            .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
+        let seconds_numeric = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
         let mut x = faer::Mat::<f64>::from_fn(self.rhs.len(), 1, |i, _| self.rhs[i]);
         lu.solve_in_place_with_conj(faer::Conj::No, x.as_mut());
-        let seconds_solve = t1.elapsed().as_secs_f64();
+        let timings = SolveTimings {
+            seconds_symbolic,
+            seconds_numeric,
+            seconds_solve: t2.elapsed().as_secs_f64(),
+        };
         let u_hat: Vec<f64> = (0..self.rhs.len()).map(|i| x[(i, 0)]).collect();
         if let Some(dof) = u_hat.iter().position(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite { dof });
         }
-        Ok(ElasticSolution::new(
-            self,
-            u_hat,
-            seconds_factorization,
-            seconds_solve,
-        ))
+        Ok(ElasticSolution::new(self, u_hat, timings))
     }
 }

@@ -1,6 +1,6 @@
 //! Post-processing: displacement, strain and stress anywhere, reactions on Γ_u.
 use super::local::traction_rows;
-use super::ElasticModel;
+use super::{ElasticModel, SolveTimings};
 use crate::basis::PointShape;
 use crate::error::{BasisError, InputError, SolveError};
 use crate::geometry::Edge;
@@ -21,25 +21,13 @@ pub struct PointFields {
 pub struct ElasticSolution<'m> {
     model: &'m ElasticModel,
     u_hat: Vec<f64>,
-    /// LU factorization time [s].
-    pub seconds_factorization: f64,
-    /// Triangular solve time [s].
-    pub seconds_solve: f64,
+    /// Timings of the LU solve.
+    pub timings: SolveTimings,
 }
 
 impl<'m> ElasticSolution<'m> {
-    pub(crate) fn new(
-        model: &'m ElasticModel,
-        u_hat: Vec<f64>,
-        seconds_factorization: f64,
-        seconds_solve: f64,
-    ) -> Self {
-        Self {
-            model,
-            u_hat,
-            seconds_factorization,
-            seconds_solve,
-        }
+    pub(crate) fn new(model: &'m ElasticModel, u_hat: Vec<f64>, timings: SolveTimings) -> Self {
+        Self { model, u_hat, timings }
     }
 
     /// Fictitious nodal values û (2 per particle, component fastest).
@@ -111,11 +99,7 @@ impl<'m> ElasticSolution<'m> {
             .fold(f64::INFINITY, f64::min);
         let mut breaks: Vec<f64> = vec![range[0], range[1]];
         if !edge.is_horizontal() {
-            breaks.extend(
-                spec.body
-                    .interfaces()
-                    .filter(|&y| y > range[0] && y < range[1]),
-            );
+            breaks.extend(spec.body.interfaces().filter(|&y| y > range[0] && y < range[1]));
         }
         breaks.sort_by(f64::total_cmp);
         let n = edge.normal();
@@ -129,11 +113,7 @@ impl<'m> ElasticSolution<'m> {
                     w[0] + (w[1] - w[0]) * (k + 1) as f64 / pieces as f64,
                 );
                 for (s, wq) in self.model.rule.on_interval(s0, s1) {
-                    let x = if edge.is_horizontal() {
-                        [s, line]
-                    } else {
-                        [line, s]
-                    };
+                    let x = if edge.is_horizontal() { [s, line] } else { [line, s] };
                     let f = self.fields_with(&mut ws, x).map_err(SolveError::Post)?;
                     let sig = f.stress;
                     let t = traction_rows(n, &[[sig[0], 0.0], [sig[1], 0.0], [sig[2], 0.0]]);

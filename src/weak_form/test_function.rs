@@ -22,10 +22,7 @@ impl TestFunction {
         }
         let m = [1.0 - s[0] * s[0], 1.0 - s[1] * s[1]];
         let f = [m[0] * m[0], m[1] * m[1]];
-        let df = [
-            -4.0 * s[0] * m[0] / self.half[0],
-            -4.0 * s[1] * m[1] / self.half[1],
-        ];
+        let df = [-4.0 * s[0] * m[0] / self.half[0], -4.0 * s[1] * m[1] / self.half[1]];
         (f[0] * f[1], df[0] * f[1], f[0] * df[1])
     }
 }
