@@ -33,6 +33,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod basis;
+pub mod cohesive;
 pub mod error;
 pub mod geometry;
 pub mod material;
