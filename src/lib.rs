@@ -35,10 +35,12 @@
 pub mod basis;
 pub mod error;
 pub mod geometry;
+pub mod io;
 pub mod material;
 pub mod par;
 pub mod plot;
 pub mod quadrature;
+pub mod reduction;
 pub mod report;
 pub mod samples;
 pub mod specimen;

@@ -8,6 +8,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use czm_fit::par::Par;
 use czm_fit::weak_form::MlpgParams;
 
+mod cli_reduce;
+
 /// Cohesive-zone parameter identification for adhesive DCB joints (SSPH/MLPG meshless method).
 #[derive(Parser, Debug)]
 #[command(name = "czm-fit", version, about)]
@@ -27,6 +29,8 @@ enum Command {
     /// Benchmarks: run time against error.
     #[command(subcommand)]
     Bench(Bench),
+    /// Reduce DCB test records with corrected beam theory (Eqs. 3.1–3.4, 6.1).
+    Reduce(cli_reduce::ReduceArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -298,5 +302,6 @@ fn main() -> Result<()> {
         Command::Verify(Verify::Sensitivity(a)) => verify_sensitivity(a, cli.quiet),
         Command::Verify(Verify::Patch) => verify_patch(),
         Command::Bench(Bench::Mms(a)) => bench_mms(a, cli.quiet),
+        Command::Reduce(a) => cli_reduce::run(a),
     }
 }

@@ -1,0 +1,73 @@
+//! `czm-fit reduce`: test-data reduction with corrected beam theory (thin wrapper over
+//! `czm_fit::io::reduce_files` and `czm_fit::io::write_reduce_outputs`).
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use czm_fit::io::{reduce_files, write_reduce_outputs, ReduceConfig};
+
+/// Reduce DCB test records (Eqs. 3.1–3.4) to Δ, G_Ic/G_IIc, Ψ and the R-curve.
+#[derive(Args, Debug)]
+pub struct ReduceArgs {
+    /// Test record files (CSV): mode I `displacement_mm,load_N,crack_length_mm` or mixed
+    /// mode `delta1_mm,delta2_mm,load1_N,load2_N,crack_length_mm`.
+    #[arg(long = "exp", required = true, num_args = 1..)]
+    pub exp: Vec<PathBuf>,
+    /// Specimen config (TOML: width_mm, arm_thickness_mm, modulus_mpa, ...).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder for summary.json, r_curve.csv and the figures.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Specimen width B [mm] (overrides the config).
+    #[arg(long)]
+    pub width_mm: Option<f64>,
+    /// Arm thickness h [mm] (overrides the config).
+    #[arg(long)]
+    pub arm_thickness_mm: Option<f64>,
+    /// Young's modulus E [MPa] (overrides the config; plane_strain from the config still applies).
+    #[arg(long)]
+    pub modulus_mpa: Option<f64>,
+}
+
+/// Builds the config from the file and flags, reduces, then writes the outputs.
+pub fn run(args: &ReduceArgs) -> Result<()> {
+    let mut cfg = match &args.config {
+        Some(p) => ReduceConfig::from_file(p)?,
+        None => match (args.width_mm, args.arm_thickness_mm, args.modulus_mpa) {
+            (Some(b), Some(h), Some(e)) => ReduceConfig::new(b, h, e),
+            _ => bail!("give --config SPECIMEN.toml, or all of --width-mm, --arm-thickness-mm and --modulus-mpa"),
+        },
+    };
+    if let Some(b) = args.width_mm {
+        cfg.width_mm = b;
+    }
+    if let Some(h) = args.arm_thickness_mm {
+        cfg.arm_thickness_mm = h;
+    }
+    if let Some(e) = args.modulus_mpa {
+        cfg.modulus_mpa = e;
+    }
+    cfg.validate().context("specimen (config and flags)")?;
+    let run = reduce_files(&args.exp, &cfg)?;
+    let written = write_reduce_outputs(&run, &args.out)?;
+    for s in &run.summary.specimens {
+        println!(
+            "{}: {} Δ = {:.3} mm (R² {}), G plateau = {:.4} N/mm ±{:.1} % over {} records, Ψ {:.1}–{:.1}°",
+            s.specimen,
+            s.mode,
+            s.delta_mm,
+            s.delta_r2.map_or("given".to_string(), |r| format!("{r:.6}")),
+            s.g_plateau_n_per_mm,
+            100.0 * s.g_spread_rel,
+            s.plateau_points,
+            s.psi_deg_range[0],
+            s.psi_deg_range[1],
+        );
+    }
+    println!("modulus used: {:.1} MPa", run.summary.modulus.used_mpa);
+    for w in written {
+        println!("wrote {}", w.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,102 @@
+//! Files in and out: test records (polars CSV), the reduce specimen config (TOML) and the
+//! reduce outputs (`summary.json`, `r_curve.csv`, figures).
+//!
+//! ```text
+//! experiments/*.csv ─► read_experiment ─► TestRecords ─► reduction ─► write_reduce_outputs
+//! configs/*.toml    ─► ReduceConfig::from_file ─► Beam, ReductionOptions
+//! DIR/summary.json  ─► gic_from_summary (G_Ic for the fit)
+//! ```
+mod experiment;
+mod reduce_config;
+mod reduce_report;
+mod summary;
+
+pub use experiment::{read_experiment, Experiment, ExtraColumn};
+pub use reduce_config::ReduceConfig;
+pub use reduce_report::{gic_from_summary, reduce_files, write_reduce_outputs, ReduceRun};
+pub use summary::{
+    LocusSummary, ModulusSummary, PooledSummaries, PooledSummary, SpecimenSummary, Summary,
+    PLATEAU_RULE,
+};
+
+/// Errors of reading and writing files; each names the file, and the line and column
+/// where a value is at fault.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum IoError {
+    /// The file cannot be opened or read.
+    #[error("{file}: cannot read: {message}")]
+    Open {
+        /// File.
+        file: String,
+        /// Reason.
+        message: String,
+    },
+    /// The CSV parser failed.
+    #[error("{file}: CSV error: {message}")]
+    Csv {
+        /// File.
+        file: String,
+        /// Parser message.
+        message: String,
+    },
+    /// The file has a header but no records.
+    #[error("{file}: no records")]
+    Empty {
+        /// File.
+        file: String,
+    },
+    /// A required column is missing.
+    #[error("{file}: missing column '{column}' (columns found: {found})")]
+    MissingColumn {
+        /// File.
+        file: String,
+        /// Missing column.
+        column: String,
+        /// Columns present.
+        found: String,
+    },
+    /// A column of a known quantity in another unit.
+    #[error("{file}: column '{column}' is not in an accepted unit; use '{expected}'")]
+    UnknownUnit {
+        /// File.
+        file: String,
+        /// Offending column.
+        column: String,
+        /// The accepted name.
+        expected: String,
+    },
+    /// A cell that is missing or not a finite number.
+    #[error("{file}, line {line}, column {column}: '{text}': {why}")]
+    BadValue {
+        /// File.
+        file: String,
+        /// Line in the file (1-based).
+        line: usize,
+        /// Column.
+        column: String,
+        /// Cell text.
+        text: String,
+        /// Reason.
+        why: String,
+    },
+    /// A config or summary that does not parse or validate.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// File.
+        file: String,
+        /// Reason.
+        message: String,
+    },
+    /// The reduction refused the records.
+    #[error(transparent)]
+    Reduction(#[from] crate::reduction::ReductionError),
+    /// Writing an output failed.
+    #[error("{file}: cannot write: {message}")]
+    Write {
+        /// File.
+        file: String,
+        /// Reason.
+        message: String,
+    },
+}

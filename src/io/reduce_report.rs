@@ -1,0 +1,323 @@
+//! The `reduce` run: read every file, reduce every specimen, pool, then write
+//! `summary.json`, `r_curve.csv` and the figures (Figs. 2, R-curve, 16).
+//!
+//! Nothing is written until every file has been read and reduced; the outputs are written
+//! into a temporary folder inside the output folder and moved into place at the end, so an
+//! error leaves no half-done set.
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use super::summary::{build_summary, Summary};
+use super::{read_experiment, ExtraColumn, IoError, ReduceConfig};
+use crate::plot::{Chart, Series, Style};
+use crate::reduction::{pool, reduce_specimen, Locus, Mode, Pooled, SpecimenReduction};
+
+/// The result of a reduce run, before anything is written.
+#[derive(Clone, Debug)]
+pub struct ReduceRun {
+    /// The settings used.
+    pub config: ReduceConfig,
+    /// One reduction per specimen, in input order.
+    pub reductions: Vec<SpecimenReduction>,
+    /// The extra columns of each specimen (row-aligned with its records).
+    pub extras: Vec<Vec<ExtraColumn>>,
+    /// Pooled mode I, mode II and mixed-mode results.
+    pub pooled: [Option<Pooled>; 3],
+    /// The Eq. 6.1 locus (config values, else the pooled mode I/II results).
+    pub locus: Option<Locus>,
+    /// The summary that `summary.json` holds.
+    pub summary: Summary,
+}
+
+/// Reads and reduces every file with one config (library form of `czm-fit reduce`).
+///
+/// # Errors
+/// The first [`IoError`] met (reading, or the reduction of a specimen).
+pub fn reduce_files(files: &[PathBuf], config: &ReduceConfig) -> Result<ReduceRun, IoError> {
+    let beam = config.beam()?;
+    let opts = config.options();
+    if files.is_empty() {
+        return Err(IoError::Invalid {
+            file: "--exp".into(),
+            message: "no experiment file given".into(),
+        });
+    }
+    let (mut reductions, mut extras) = (Vec::new(), Vec::new());
+    for f in files {
+        for exp in read_experiment(f)? {
+            reductions.push(reduce_specimen(&exp.records, &beam, &opts)?);
+            extras.push(exp.extra);
+        }
+    }
+    let pooled = [
+        pool(&reductions, Mode::ModeI),
+        pool(&reductions, Mode::ModeII),
+        pool(&reductions, Mode::Mixed),
+    ];
+    let locus = config.locus(
+        pooled[0].as_ref().map(|p| p.g.mean),
+        pooled[1].as_ref().map(|p| p.g.mean),
+    );
+    let summary = build_summary(config, &reductions, &pooled, locus.as_ref());
+    Ok(ReduceRun {
+        config: config.clone(),
+        reductions,
+        extras,
+        pooled,
+        locus,
+        summary,
+    })
+}
+
+/// Builds the `r_curve.csv` table: one row per record with a crack length.
+fn r_curve_table(run: &ReduceRun) -> Result<DataFrame, PolarsError> {
+    let mut extra_names: Vec<String> = Vec::new();
+    for e in run.extras.iter().flatten() {
+        if !extra_names.contains(&e.name) {
+            extra_names.push(e.name.clone());
+        }
+    }
+    let rows: Vec<(usize, usize)> = run
+        .reductions
+        .iter()
+        .enumerate()
+        .flat_map(|(s, r)| (0..r.points.len()).map(move |k| (s, k)))
+        .collect();
+    let pt = |&(s, k): &(usize, usize)| &run.reductions[s].points[k];
+    let f = |name: &str, g: &dyn Fn(&(usize, usize)) -> f64| {
+        Column::new(name.into(), rows.iter().map(g).collect::<Vec<f64>>())
+    };
+    let mut cols = vec![
+        Column::new(
+            "specimen".into(),
+            rows.iter()
+                .map(|&(s, _)| run.reductions[s].specimen.clone())
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "line".into(),
+            rows.iter().map(|r| pt(r).line as u64).collect::<Vec<_>>(),
+        ),
+        f("crack_length_mm", &|r| pt(r).a),
+        f("opening_mm", &|r| pt(r).opening),
+        f("f_i_N", &|r| pt(r).f_i),
+        f("f_ii_N", &|r| pt(r).f_ii),
+        f("compliance_mm_per_N", &|r| {
+            if pt(r).f_i != 0.0 {
+                pt(r).opening / pt(r).f_i
+            } else {
+                f64::NAN
+            }
+        }),
+        f("delta_mm", &|&(s, _)| run.reductions[s].delta),
+        f("g_i_n_per_mm", &|r| pt(r).g_i),
+        f("g_ii_n_per_mm", &|r| pt(r).g_ii),
+        f("g_total_n_per_mm", &|r| pt(r).g_total()),
+        f("psi_deg", &|r| pt(r).psi_deg),
+        Column::new(
+            "propagating".into(),
+            rows.iter().map(|r| pt(r).propagating).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "plateau".into(),
+            rows.iter().map(|r| pt(r).in_plateau).collect::<Vec<_>>(),
+        ),
+    ];
+    if let Some(l) = &run.locus {
+        cols.push(f("locus_g_total_n_per_mm", &|r| l.g_total(pt(r).psi_deg)));
+        cols.push(f("locus_deviation", &|r| {
+            l.deviation(pt(r).psi_deg, pt(r).g_total())
+        }));
+    }
+    for name in &extra_names {
+        let values: Vec<Option<String>> = rows
+            .iter()
+            .map(|&(s, k)| {
+                let rec = run.reductions[s].points[k].record;
+                run.extras[s]
+                    .iter()
+                    .find(|e| &e.name == name)
+                    .and_then(|e| e.values[rec].clone())
+            })
+            .collect();
+        cols.push(Column::new(format!("input_{name}").into(), values));
+    }
+    DataFrame::new(rows.len(), cols)
+}
+
+/// The three figures: (file name, chart). The locus figure only with mixed or mode II data.
+fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
+    let mut fig2 = Chart::new(
+        "Crack-length correction (Fig. 2)",
+        "crack length a [mm]",
+        "C^(1/3) [(mm/N)^(1/3)]",
+    );
+    let mut rc = Chart::new("Resistance curve", "crack length a [mm]", "G [N/mm]");
+    for r in &run.reductions {
+        if let Some(fit) = &r.fit {
+            let pts = r.fit_points.iter().map(|&(a, c)| (a, c.cbrt())).collect();
+            fig2 = fig2.with(Series::new(
+                format!("{} records", r.specimen),
+                pts,
+                Style::Markers,
+            ));
+            let a_max = r
+                .fit_points
+                .iter()
+                .map(|p| p.0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let line = |a: f64| fit.line.slope * a + fit.line.intercept;
+            let label = format!(
+                "{} fit: Δ = {:.2} mm, R² = {:.5}",
+                r.specimen, fit.delta, fit.line.r2
+            );
+            fig2 = fig2.with(Series::new(
+                label,
+                vec![(-fit.delta, 0.0), (a_max, line(a_max))],
+                Style::Dashed,
+            ));
+        }
+        let (name, g): (&str, fn(&crate::reduction::ReducedPoint) -> f64) = match r.mode {
+            Mode::ModeI => ("G_I", |p| p.g_i),
+            Mode::ModeII => ("G_II", |p| p.g_ii),
+            Mode::Mixed => ("G_total", |p| p.g_total()),
+        };
+        let pts: Vec<(f64, f64)> = r
+            .points
+            .iter()
+            .filter(|p| p.propagating)
+            .map(|p| (p.a, g(p)))
+            .collect();
+        rc = rc.with(Series::new(
+            format!("{} {name}", r.specimen),
+            pts,
+            Style::Markers,
+        ));
+        let plateau: Vec<f64> = r
+            .points
+            .iter()
+            .filter(|p| p.in_plateau)
+            .map(|p| p.a)
+            .collect();
+        if let (Some(a0), Some(a1)) = (plateau.first(), plateau.last()) {
+            let m = match r.mode {
+                Mode::ModeI => r.plateau_g_i.mean,
+                Mode::ModeII => r.plateau_g_ii.mean,
+                Mode::Mixed => r.plateau_g_total.mean,
+            };
+            let label = format!("{} plateau mean {m:.4} N/mm", r.specimen);
+            rc = rc.with(Series::new(label, vec![(*a0, m), (*a1, m)], Style::Line));
+        }
+    }
+    let mut out = vec![("fig2_compliance.png", fig2), ("r_curve.png", rc)];
+    if run.reductions.iter().any(|r| r.mode != Mode::ModeI) {
+        let mut lc = Chart::new(
+            "Mixed-mode failure locus (Fig. 16)",
+            "mode mixity Ψ [deg]",
+            "G_total [N/mm]",
+        );
+        for r in &run.reductions {
+            let pts = r
+                .points
+                .iter()
+                .filter(|p| p.propagating)
+                .map(|p| (p.psi_deg, p.g_total()))
+                .collect();
+            lc = lc.with(Series::new(
+                format!("{} records", r.specimen),
+                pts,
+                Style::Markers,
+            ));
+        }
+        if let Some(l) = &run.locus {
+            let mut curve = Vec::new();
+            l.curve_into(&mut curve, 91);
+            let label = format!("Eq. 6.1: G_Ic {:.4}, G_IIc {:.4} N/mm", l.g_ic, l.g_iic);
+            lc = lc.with(Series::new(label, curve, Style::Dashed));
+        }
+        out.push(("locus.png", lc));
+    }
+    out
+}
+
+/// Writes `summary.json`, `r_curve.csv` and the PNG figures into `out_dir` (created if
+/// needed). Returns the files written.
+///
+/// # Errors
+/// [`IoError::Write`]; on error no output of this run is left in `out_dir`.
+pub fn write_reduce_outputs(run: &ReduceRun, out_dir: &Path) -> Result<Vec<PathBuf>, IoError> {
+    let werr = |p: &Path, m: String| IoError::Write {
+        file: p.display().to_string(),
+        message: m,
+    };
+    std::fs::create_dir_all(out_dir).map_err(|e| werr(out_dir, e.to_string()))?;
+    let tmp = out_dir.join(format!(".reduce-tmp-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).map_err(|e| werr(&tmp, e.to_string()))?;
+    let result = (|| -> Result<Vec<String>, IoError> {
+        let mut names = Vec::new();
+        let json =
+            serde_json::to_string_pretty(&run.summary).map_err(|e| werr(&tmp, e.to_string()))?;
+        let p = tmp.join("summary.json");
+        std::fs::write(&p, json + "\n").map_err(|e| werr(&p, e.to_string()))?;
+        names.push("summary.json".to_string());
+        let p = tmp.join("r_curve.csv");
+        let mut df = r_curve_table(run).map_err(|e| werr(&p, e.to_string()))?;
+        let file = std::fs::File::create(&p).map_err(|e| werr(&p, e.to_string()))?;
+        CsvWriter::new(file)
+            .include_header(true)
+            .finish(&mut df)
+            .map_err(|e| werr(&p, e.to_string()))?;
+        names.push("r_curve.csv".to_string());
+        for (name, chart) in charts(run) {
+            chart
+                .save(&tmp.join(name), (900, 640))
+                .map_err(|e| werr(&tmp.join(name), e.to_string()))?;
+            names.push(name.to_string());
+        }
+        Ok(names)
+    })();
+    let names = match result {
+        Ok(n) => n,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    let mut written = Vec::new();
+    for n in names {
+        let (from, to) = (tmp.join(&n), out_dir.join(&n));
+        std::fs::rename(&from, &to).map_err(|e| werr(&to, e.to_string()))?;
+        written.push(to);
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    Ok(written)
+}
+
+/// G_Ic [N/mm] from a reduce `summary.json`: the pooled mode I plateau mean
+/// (`pooled.mode_i.g_ic_n_per_mm`). For `czm-fit fit --gic-from DIR/summary.json`.
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode I G_Ic.
+pub fn gic_from_summary(path: &Path) -> Result<f64, IoError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::Open {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| IoError::Invalid {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    match v
+        .pointer("/pooled/mode_i/g_ic_n_per_mm")
+        .and_then(serde_json::Value::as_f64)
+    {
+        Some(g) if g.is_finite() && g > 0.0 => Ok(g),
+        _ => Err(IoError::Invalid {
+            file,
+            message: "no positive pooled.mode_i.g_ic_n_per_mm (was a mode I specimen reduced?)"
+                .into(),
+        }),
+    }
+}
