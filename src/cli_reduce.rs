@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use czm_fit::io::{reduce_files, write_reduce_outputs, ReduceConfig};
+use czm_fit::reduction::GiMethod;
 
 /// Reduce DCB test records (Eqs. 3.1–3.4) to Δ, G_Ic/G_IIc, Ψ and the R-curve.
 #[derive(Args, Debug)]
@@ -28,6 +29,9 @@ pub struct ReduceArgs {
     /// Young's modulus E [MPa] (overrides the config; plane_strain from the config still applies).
     #[arg(long)]
     pub modulus_mpa: Option<f64>,
+    /// G_I formula (overrides the config): Eq. 3.2 with the modulus, or the compliance form.
+    #[arg(long, value_parser = ["modulus", "compliance"])]
+    pub g_i_method: Option<String>,
 }
 
 /// Builds the config from the file and flags, reduces, then writes the outputs.
@@ -48,6 +52,11 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
     if let Some(e) = args.modulus_mpa {
         cfg.modulus_mpa = e;
     }
+    match args.g_i_method.as_deref() {
+        Some("modulus") => cfg.g_i_method = GiMethod::Modulus,
+        Some("compliance") => cfg.g_i_method = GiMethod::Compliance,
+        _ => {}
+    }
     cfg.validate().context("specimen (config and flags)")?;
     let run = reduce_files(&args.exp, &cfg)?;
     let written = write_reduce_outputs(&run, &args.out)?;
@@ -65,7 +74,23 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
             s.psi_deg_range[1],
         );
     }
-    println!("modulus used: {:.1} MPa", run.summary.modulus.used_mpa);
+    let used = run.summary.modulus.used_mpa;
+    println!("modulus used: {used:.1} MPa");
+    for s in &run.summary.specimens {
+        // The fitted C^(1/3) slope implies a modulus; far from the one used, Eq. 3.2 and the
+        // measured compliance disagree (see docs/reduce.md).
+        if let Some(e_app) = s
+            .apparent_modulus_mpa
+            .filter(|e| (e / used - 1.0).abs() > 0.05)
+        {
+            eprintln!(
+                "warning: {}: the C^(1/3) slope implies E = {e_app:.0} MPa ({:+.1} % from the modulus used); \
+                 G_I from Eq. 3.2 may be biased, compare g_i_method = \"compliance\"",
+                s.specimen,
+                100.0 * (e_app / used - 1.0)
+            );
+        }
+    }
     for w in written {
         println!("wrote {}", w.display());
     }

@@ -365,3 +365,80 @@ fn command_writes_summary_csv_and_figures_and_flags_override_config() {
     );
     assert!(gic_from_summary(&dir.join("nope.json")).is_err());
 }
+
+#[test]
+fn command_without_config_needs_all_three_flags() {
+    let dir = scratch("cli-flags");
+    let out = dir.join("out");
+    let run = |extra: &[&str]| {
+        bin()
+            .args(["reduce", "--out"])
+            .arg(&out)
+            .args(extra)
+            .arg("--exp")
+            .arg(fixture("pirondi_reference.csv"))
+            .output()
+            .unwrap()
+    };
+    let st = run(&["--width-mm", "25", "--arm-thickness-mm", "10"]);
+    assert!(!st.status.success());
+    assert!(String::from_utf8_lossy(&st.stderr).contains("--modulus-mpa"));
+    assert!(!out.exists());
+    let st = run(&[
+        "--width-mm",
+        "25",
+        "--arm-thickness-mm",
+        "10",
+        "--modulus-mpa",
+        "76923.0769",
+        "--g-i-method",
+        "compliance",
+    ]);
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["g_i_method"], "compliance");
+    assert_eq!(json["modulus"]["plane_strain"], false);
+    assert!(
+        !out.join("locus.png").exists(),
+        "no locus figure for mode I only"
+    );
+}
+
+#[test]
+fn specimen_column_gives_one_reduction_per_specimen_and_a_pooled_result() {
+    let (g, d1, d2) = (0.5, 8.0, 14.0);
+    let one = |id: &str, delta: f64| {
+        cbt_csv(g, delta)
+            .lines()
+            .skip(1)
+            .map(|l| format!("{id},{l}\n"))
+            .collect::<String>()
+    };
+    let text = format!(
+        "specimen,displacement_mm,load_N,crack_length_mm\n{}{}",
+        one("S1", d1),
+        one("S2", d2)
+    );
+    let dir = scratch("spec");
+    let p = dir.join("two.csv");
+    std::fs::write(&p, text).unwrap();
+    let run = reduce_files(&[p], &paper_config()).unwrap();
+    let names: Vec<&str> = run
+        .summary
+        .specimens
+        .iter()
+        .map(|s| s.specimen.as_str())
+        .collect();
+    assert_eq!(names, ["two:S1", "two:S2"]);
+    assert!((run.summary.specimens[0].delta_mm / d1 - 1.0).abs() < 1e-9);
+    assert!((run.summary.specimens[1].delta_mm / d2 - 1.0).abs() < 1e-9);
+    let pooled = run.summary.pooled.mode_i.as_ref().unwrap();
+    assert_eq!((pooled.specimens, pooled.points), (2, 78));
+    assert!((pooled.g_ic_n_per_mm.unwrap() / g - 1.0).abs() < 1e-9);
+    assert!(pooled.delta_r2.unwrap() < 1.0);
+}

@@ -18,16 +18,15 @@
 mod cbt;
 mod compliance;
 mod locus;
+mod plateau;
 mod r_curve;
 mod records;
 
 pub use cbt::{mixity_deg, partition, Beam, GiMethod};
 pub use compliance::{fit_crack_correction, fit_line, CrackCorrection, LineFit};
 pub use locus::Locus;
-pub use r_curve::{
-    median, plateau_run, reduce_specimen, Mode, ReducedPoint, ReductionOptions, SpecimenReduction,
-    Stats,
-};
+pub use plateau::{median, plateau_run, Stats};
+pub use r_curve::{reduce_specimen, Mode, ReducedPoint, ReductionOptions, SpecimenReduction};
 pub use records::{ColumnNames, TestRecords};
 
 /// Errors of the reduction; each names the file and, for a record, its line and column.
