@@ -62,11 +62,11 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
     let written = write_reduce_outputs(&run, &args.out)?;
     for s in &run.summary.specimens {
         println!(
-            "{}: {} Δ = {:.3} mm (R² {}), G plateau = {:.4} N/mm ±{:.1} % over {} records, Ψ {:.1}–{:.1}°",
+            "{}: {} Δ = {:.3} mm ({}), G plateau = {:.4} N/mm ±{:.1} % over {} records, Ψ {:.1}–{:.1}°",
             s.specimen,
             s.mode,
             s.delta_mm,
-            s.delta_r2.map_or("given".to_string(), |r| format!("{r:.6}")),
+            s.delta_r2.map_or("given".to_string(), |r| format!("fit, R² {r:.6}")),
             s.g_plateau_n_per_mm,
             100.0 * s.g_spread_rel,
             s.plateau_points,

@@ -442,3 +442,48 @@ fn specimen_column_gives_one_reduction_per_specimen_and_a_pooled_result() {
     assert!((pooled.g_ic_n_per_mm.unwrap() / g - 1.0).abs() < 1e-9);
     assert!(pooled.delta_r2.unwrap() < 1.0);
 }
+
+#[test]
+fn given_delta_is_used_and_a_rerun_leaves_no_stale_outputs() {
+    let dir = scratch("given");
+    let cfg = dir.join("given.toml");
+    std::fs::write(
+        &cfg,
+        "width_mm = 25.4\narm_thickness_mm = 12.7\nmodulus_mpa = 70000\npoisson_ratio = 0.33\n\
+         plane_strain = true\ndelta_mm = 22.42\nlocus_g_ic_n_per_mm = 0.4663\nlocus_g_iic_n_per_mm = 1.897\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let st = bin()
+        .args(["reduce", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .arg("--exp")
+        .arg(fixture("mixed_R-2_a80_reference.csv"))
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["specimens"][0]["delta_source"], "given");
+    assert_eq!(json["specimens"][0]["delta_mm"], 22.42);
+    assert!(out.join("fig2_compliance.png").is_file() && out.join("locus.png").is_file());
+    // A mode I run into the same folder must not leave the mixed run's locus figure.
+    let st = bin()
+        .args(["reduce", "--config", "configs/paper_specimen.toml", "--out"])
+        .arg(&out)
+        .arg("--exp")
+        .arg(fixture("paper_mode1_a50_reference.csv"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    assert!(!out.join("locus.png").exists());
+    let entries = std::fs::read_dir(&out).unwrap().count();
+    assert_eq!(entries, 4, "summary, csv, two figures; no temporary folder");
+}

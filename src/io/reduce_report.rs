@@ -13,6 +13,15 @@ use super::{read_experiment, ExtraColumn, IoError, ReduceConfig};
 use crate::plot::{Chart, Series, Style};
 use crate::reduction::{pool, reduce_specimen, Locus, Mode, Pooled, SpecimenReduction};
 
+/// Every file a reduce run may write.
+const OUTPUTS: [&str; 5] = [
+    "summary.json",
+    "r_curve.csv",
+    "fig2_compliance.png",
+    "r_curve.png",
+    "locus.png",
+];
+
 /// The result of a reduce run, before anything is written.
 #[derive(Clone, Debug)]
 pub struct ReduceRun {
@@ -155,13 +164,21 @@ fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
     );
     let mut rc = Chart::new("Resistance curve", "crack length a [mm]", "G [N/mm]");
     for r in &run.reductions {
-        if let Some(fit) = &r.fit {
-            let pts = r.fit_points.iter().map(|&(a, c)| (a, c.cbrt())).collect();
+        // The compliance records: the fit records, or (Δ given) the propagation records.
+        let pts: Vec<(f64, f64)> = r
+            .points
+            .iter()
+            .filter(|p| p.propagating && p.f_i > 0.0)
+            .map(|p| (p.a, (p.opening / p.f_i).cbrt()))
+            .collect();
+        if !pts.is_empty() {
             fig2 = fig2.with(Series::new(
                 format!("{} records", r.specimen),
                 pts,
                 Style::Markers,
             ));
+        }
+        if let Some(fit) = &r.fit {
             let a_max = r
                 .fit_points
                 .iter()
@@ -210,7 +227,10 @@ fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
             rc = rc.with(Series::new(label, vec![(*a0, m), (*a1, m)], Style::Line));
         }
     }
-    let mut out = vec![("fig2_compliance.png", fig2), ("r_curve.png", rc)];
+    let mut out = vec![("r_curve.png", rc)];
+    if !fig2.series.is_empty() {
+        out.insert(0, ("fig2_compliance.png", fig2));
+    }
     if run.reductions.iter().any(|r| r.mode != Mode::ModeI) {
         let mut lc = Chart::new(
             "Mixed-mode failure locus (Fig. 16)",
@@ -251,6 +271,7 @@ pub fn write_reduce_outputs(run: &ReduceRun, out_dir: &Path) -> Result<Vec<PathB
         file: p.display().to_string(),
         message: m,
     };
+    let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(|e| werr(out_dir, e.to_string()))?;
     let tmp = out_dir.join(format!(".reduce-tmp-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).map_err(|e| werr(&tmp, e.to_string()))?;
@@ -281,9 +302,20 @@ pub fn write_reduce_outputs(run: &ReduceRun, out_dir: &Path) -> Result<Vec<PathB
         Ok(n) => n,
         Err(e) => {
             let _ = std::fs::remove_dir_all(&tmp);
+            if created {
+                let _ = std::fs::remove_dir(out_dir);
+            }
             return Err(e);
         }
     };
+    // Outputs of an earlier run that this one does not write (e.g. locus.png) would mix
+    // two runs: remove them.
+    for old in OUTPUTS {
+        let p = out_dir.join(old);
+        if p.is_file() && !names.iter().any(|n| n == old) {
+            std::fs::remove_file(&p).map_err(|e| werr(&p, e.to_string()))?;
+        }
+    }
     let mut written = Vec::new();
     for n in names {
         let (from, to) = (tmp.join(&n), out_dir.join(&n));

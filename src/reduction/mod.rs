@@ -15,6 +15,27 @@
 //!
 //! Main entry points: [`reduce_specimen`] (one specimen), [`pool`] (several of one mode),
 //! [`Locus`] (Eq. 6.1).
+//!
+//! ```
+//! use czm_fit::reduction::{reduce_specimen, Beam, ColumnNames, ReductionOptions, TestRecords};
+//! // Beam-theory records of the paper's specimen at G = 0.4663 N/mm and Δ = 12 mm.
+//! let beam = Beam::new(25.4, 12.7, 78_554.6).unwrap();
+//! let a: Vec<f64> = (0..20).map(|i| 50.0 + 3.0 * i as f64).collect();
+//! let f: Vec<f64> = a.iter().map(|x| (0.4663 * 25.4 * beam.modulus * beam.inertia()).sqrt() / (x + 12.0)).collect();
+//! let rec = TestRecords {
+//!     specimen: "cbt".into(),
+//!     source: "generated".into(),
+//!     lines: (2..22).collect(),
+//!     opening: a.iter().zip(&f).map(|(x, p)| beam.compliance(*x, 12.0) * p).collect(),
+//!     load1: f.clone(),
+//!     load2: f,
+//!     crack_length: a.iter().map(|x| Some(*x)).collect(),
+//!     columns: ColumnNames::mode_i(),
+//! };
+//! let red = reduce_specimen(&rec, &beam, &ReductionOptions::default()).unwrap();
+//! assert!((red.delta - 12.0).abs() < 1e-9);
+//! assert!((red.plateau_g_i.mean - 0.4663).abs() < 1e-12);
+//! ```
 mod cbt;
 mod compliance;
 mod locus;
