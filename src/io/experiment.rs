@@ -68,11 +68,13 @@ fn check_unit(file: &str, name: &str) -> Result<(), IoError> {
     Ok(())
 }
 
-/// Lines (1-based) of the header and data rows: every line that is not a comment or blank.
+/// Lines (1-based) of the header and data rows: every line that is not a comment (polars
+/// reads a blank line as a row of empty cells). When the count does not match the table,
+/// rows are numbered as if there were no comments.
 fn data_lines(text: &str) -> Vec<usize> {
     text.lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .filter(|(_, l)| !l.starts_with('#'))
         .map(|(k, _)| k + 1)
         .collect()
 }
@@ -321,6 +323,11 @@ mod tests {
             e.contains("displacement_mm") && e.contains("missing value"),
             "{e}"
         );
+        let e = err(
+            "b.csv",
+            "# c\ndisplacement_mm,load_N,crack_length_mm\n0.1,1,5\n\n0.2,1,5\n",
+        );
+        assert!(e.contains("line 4") && e.contains("missing value"), "{e}");
         let e = err("z.csv", "displacement_mm,load_N,crack_length_mm\n");
         assert!(e.contains("no records"), "{e}");
     }
