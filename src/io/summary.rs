@@ -2,7 +2,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::ReduceConfig;
-use crate::reduction::{GiMethod, Locus, Mode, Pooled, SpecimenReduction, Stats};
+use crate::reduction::{GiMethod, Locus, Mode, Pooled, ReducedPoint, SpecimenReduction, Stats};
 
 /// The plateau rule, as written into the summary.
 pub const PLATEAU_RULE: &str = "propagation records: crack length > first crack length; q = G_I (mode I), \
@@ -63,6 +63,10 @@ pub struct SpecimenSummary {
     pub plateau_a_mm: [f64; 2],
     /// Ψ range over the propagation records [deg].
     pub psi_deg_range: [f64; 2],
+    /// G_I range over the propagation records [N/mm].
+    pub g_i_range_n_per_mm: [f64; 2],
+    /// G_II range over the propagation records [N/mm].
+    pub g_ii_range_n_per_mm: [f64; 2],
     /// Records with a crack length.
     pub records_with_crack_length: usize,
 }
@@ -156,6 +160,12 @@ fn plateau_stats(r: &SpecimenReduction) -> Stats {
     }
 }
 
+/// [min, max] of `f` over the propagation records.
+fn range(r: &SpecimenReduction, f: fn(&ReducedPoint) -> f64) -> [f64; 2] {
+    let v: Vec<f64> = r.points.iter().filter(|p| p.propagating).map(f).collect();
+    Stats::of(&v).map_or([f64::NAN; 2], |s| [s.min, s.max])
+}
+
 fn specimen_summary(r: &SpecimenReduction, cfg: &ReduceConfig) -> SpecimenSummary {
     let q = plateau_stats(r);
     let plateau_a: Vec<f64> = r
@@ -191,6 +201,8 @@ fn specimen_summary(r: &SpecimenReduction, cfg: &ReduceConfig) -> SpecimenSummar
             plateau_a.last().copied().unwrap_or(f64::NAN),
         ],
         psi_deg_range: [r.propagation_psi_deg.min, r.propagation_psi_deg.max],
+        g_i_range_n_per_mm: range(r, |p| p.g_i),
+        g_ii_range_n_per_mm: range(r, |p| p.g_ii),
         records_with_crack_length: r.points.len(),
     }
 }
