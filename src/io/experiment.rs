@@ -263,16 +263,21 @@ pub fn read_experiment(path: &Path) -> Result<Vec<Experiment>, IoError> {
 mod tests {
     use super::*;
 
-    fn write(name: &str, text: &str) -> std::path::PathBuf {
+    /// Writes `text` to a temporary file, reads it, and removes the file (tests leave
+    /// nothing behind).
+    fn read_tmp(name: &str, text: &str) -> Result<Vec<Experiment>, IoError> {
         let dir = std::env::temp_dir().join(format!("czm-fit-exp-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
-        p
+        let out = read_experiment(&p);
+        let _ = std::fs::remove_file(&p);
+        let _ = std::fs::remove_dir(&dir);
+        out
     }
 
     fn err(name: &str, text: &str) -> String {
-        read_experiment(&write(name, text)).unwrap_err().to_string()
+        read_tmp(name, text).unwrap_err().to_string()
     }
 
     #[test]
@@ -334,11 +339,11 @@ mod tests {
 
     #[test]
     fn mode_i_file_with_extra_columns_and_unmeasured_crack() {
-        let p = write(
+        let exps = read_tmp(
             "ok.csv",
             "# c\ndisplacement_mm,load_N,crack_length_mm,note\n0.1,10,,a\n0.2,20,5.5,b\n",
-        );
-        let exps = read_experiment(&p).unwrap();
+        )
+        .unwrap();
         assert_eq!(exps.len(), 1);
         let r = &exps[0].records;
         assert_eq!(r.specimen, "ok");
@@ -357,7 +362,7 @@ mod tests {
     fn mixed_file_with_specimen_column_splits_specimens() {
         let text = "specimen,delta1_mm,delta2_mm,load1_N,load2_N,crack_length_mm\n\
                     A,0.2,-0.1,10,4,80\nB,0.4,-0.2,20,8,80\nA,0.4,-0.2,20,8,81\n";
-        let exps = read_experiment(&write("mm.csv", text)).unwrap();
+        let exps = read_tmp("mm.csv", text).unwrap();
         assert_eq!(exps.len(), 2);
         let a = &exps[0].records;
         assert_eq!(a.specimen, "mm:A");
