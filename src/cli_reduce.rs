@@ -79,10 +79,7 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
     for s in &run.summary.specimens {
         // The fitted C^(1/3) slope implies a modulus; far from the one used, Eq. 3.2 and the
         // measured compliance disagree (see docs/reduce.md).
-        if let Some(e_app) = s
-            .apparent_modulus_mpa
-            .filter(|e| (e / used - 1.0).abs() > 0.05)
-        {
+        if let Some(e_app) = s.apparent_modulus_mpa.filter(|e| (e / used - 1.0).abs() > 0.05) {
             eprintln!(
                 "warning: {}: the C^(1/3) slope implies E = {e_app:.0} MPa ({:+.1} % from the modulus used); \
                  G_I from Eq. 3.2 may be biased, compare g_i_method = \"compliance\"",

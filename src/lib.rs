@@ -44,6 +44,7 @@ pub mod quadrature;
 pub mod reduction;
 pub mod report;
 pub mod samples;
+pub mod solver;
 pub mod specimen;
 pub mod verify;
 

@@ -7,14 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use czm_fit::io::{read_experiment, reduce_files, ReduceConfig};
-use czm_fit::reduction::{
-    mixity_deg, partition, reduce_specimen, Beam, GiMethod, Mode, ReductionOptions,
-};
+use czm_fit::reduction::{mixity_deg, partition, reduce_specimen, Beam, GiMethod, Mode, ReductionOptions};
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
 }
 
 /// A temporary folder removed when dropped, so that tests leave no files or figures behind.
@@ -75,10 +71,7 @@ fn assert_names(e: &str, parts: &[&str]) {
 
 #[test]
 fn negative_crack_length_is_an_error_with_file_line_column() {
-    let e = reduce_err(
-        "neg.csv",
-        &cbt_csv(0.4, 10.0).replacen("\n0,0,50\n", "\n0,0,-50\n", 1),
-    );
+    let e = reduce_err("neg.csv", &cbt_csv(0.4, 10.0).replacen("\n0,0,50\n", "\n0,0,-50\n", 1));
     assert_names(&e, &["neg.csv", "line 2", "crack_length_mm", "≥ 0"]);
 }
 
@@ -86,15 +79,9 @@ fn negative_crack_length_is_an_error_with_file_line_column() {
 fn decreasing_crack_length_is_an_error_with_file_line_column() {
     let text = cbt_csv(0.4, 10.0);
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    lines[10] = lines[10]
-        .rsplit_once(',')
-        .map(|(h, _)| format!("{h},51"))
-        .unwrap();
+    lines[10] = lines[10].rsplit_once(',').map(|(h, _)| format!("{h},51")).unwrap();
     let e = reduce_err("dec.csv", &(lines.join("\n") + "\n"));
-    assert_names(
-        &e,
-        &["dec.csv", "line 11", "crack_length_mm", "must not decrease"],
-    );
+    assert_names(&e, &["dec.csv", "line 11", "crack_length_mm", "must not decrease"]);
 }
 
 #[test]
@@ -124,19 +111,13 @@ fn nan_is_an_error_with_file_line_column() {
 fn missing_column_is_an_error_naming_it() {
     let e = reduce_err("miss.csv", "displacement_mm,crack_length_mm\n0.1,50\n");
     assert_names(&e, &["miss.csv", "missing column 'load_N'"]);
-    let e = reduce_err(
-        "miss2.csv",
-        "delta1_mm,delta2_mm,load1_N,load2_N\n0.1,0.1,1,1\n",
-    );
+    let e = reduce_err("miss2.csv", "delta1_mm,delta2_mm,load1_N,load2_N\n0.1,0.1,1,1\n");
     assert_names(&e, &["miss2.csv", "missing column 'crack_length_mm'"]);
 }
 
 #[test]
 fn unknown_unit_is_an_error_naming_file_and_column() {
-    let e = reduce_err(
-        "unit.csv",
-        "displacement_mm,load_kN,crack_length_mm\n0.1,1,50\n",
-    );
+    let e = reduce_err("unit.csv", "displacement_mm,load_kN,crack_length_mm\n0.1,1,50\n");
     assert_names(&e, &["unit.csv", "load_kN", "load_N"]);
 }
 
@@ -148,12 +129,7 @@ fn fewer_than_three_points_for_the_delta_fit_is_an_error() {
     );
     assert_names(
         &e,
-        &[
-            "few.csv",
-            "2 propagation record",
-            "crack_length_mm",
-            "at least 3",
-        ],
+        &["few.csv", "2 propagation record", "crack_length_mm", "at least 3"],
     );
 }
 
@@ -201,8 +177,7 @@ fn beam_theory_mixed_records_partition_and_mixity_are_exact() {
             0.2 * opening - 0.3
         );
         let gi = fi * fi * (a + delta).powi(2) / (beam.width * beam.modulus * beam.inertia());
-        let gii = 9.0 * fii * fii * (a + 0.42 * delta).powi(2)
-            / (beam.modulus * beam.width.powi(2) * 12.7f64.powi(3));
+        let gii = 9.0 * fii * fii * (a + 0.42 * delta).powi(2) / (beam.modulus * beam.width.powi(2) * 12.7f64.powi(3));
         expected.push((a, fi, fii, gi, gii, (gii / gi).sqrt().atan().to_degrees()));
     }
     let dir = scratch("mixed");
@@ -317,12 +292,7 @@ fn specimen_column_gives_one_reduction_per_specimen_and_a_pooled_result() {
     let p = dir.join("two.csv");
     std::fs::write(&p, text).unwrap();
     let run = reduce_files(&[p], &paper_config()).unwrap();
-    let names: Vec<&str> = run
-        .summary
-        .specimens
-        .iter()
-        .map(|s| s.specimen.as_str())
-        .collect();
+    let names: Vec<&str> = run.summary.specimens.iter().map(|s| s.specimen.as_str()).collect();
     assert_eq!(names, ["two:S1", "two:S2"]);
     assert!((run.summary.specimens[0].delta_mm / d1 - 1.0).abs() < 1e-9);
     assert!((run.summary.specimens[1].delta_mm / d2 - 1.0).abs() < 1e-9);

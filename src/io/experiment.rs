@@ -103,11 +103,7 @@ pub fn read_experiment(path: &Path) -> Result<Vec<Experiment>, IoError> {
         .into_reader_with_file_handle(Cursor::new(bytes.clone()))
         .finish()
         .map_err(csv_err)?;
-    let names: Vec<String> = df
-        .get_column_names()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
     for name in &names {
         check_unit(&file, name)?;
     }
@@ -138,11 +134,7 @@ pub fn read_experiment(path: &Path) -> Result<Vec<Experiment>, IoError> {
             })
         }
     };
-    let number = |name: &str,
-                  i: usize,
-                  cell: &Option<String>,
-                  optional: bool|
-     -> Result<Option<f64>, IoError> {
+    let number = |name: &str, i: usize, cell: &Option<String>, optional: bool| -> Result<Option<f64>, IoError> {
         let bad = |why: &str| IoError::BadValue {
             file: file.clone(),
             line: line_of(i),
@@ -282,10 +274,7 @@ mod tests {
 
     #[test]
     fn unknown_unit_names_file_and_column() {
-        let e = err(
-            "u.csv",
-            "displacement_mm,load_kN,crack_length_mm\n0.1,1,5\n",
-        );
+        let e = err("u.csv", "displacement_mm,load_kN,crack_length_mm\n0.1,1,5\n");
         assert!(
             e.contains("u.csv") && e.contains("load_kN") && e.contains("load_N"),
             "{e}"
@@ -298,10 +287,7 @@ mod tests {
     fn missing_column_is_named() {
         let e = err("m.csv", "displacement_mm,load_N\n0.1,1\n");
         assert!(e.contains("m.csv") && e.contains("crack_length_mm"), "{e}");
-        let e = err(
-            "m2.csv",
-            "delta1_mm,delta2_mm,load1_N,crack_length_mm\n0.1,0.1,1,5\n",
-        );
+        let e = err("m2.csv", "delta1_mm,delta2_mm,load1_N,crack_length_mm\n0.1,0.1,1,5\n");
         assert!(e.contains("load2_N"), "{e}");
     }
 
@@ -312,22 +298,13 @@ mod tests {
             "# comment\ndisplacement_mm,load_N,crack_length_mm\n0.1,1,5\n0.2,nan,5\n",
         );
         assert!(
-            e.contains("n.csv")
-                && e.contains("line 4")
-                && e.contains("load_N")
-                && e.contains("NaN"),
+            e.contains("n.csv") && e.contains("line 4") && e.contains("load_N") && e.contains("NaN"),
             "{e}"
         );
-        let e = err(
-            "t.csv",
-            "displacement_mm,load_N,crack_length_mm\n0.1,abc,5\n",
-        );
+        let e = err("t.csv", "displacement_mm,load_N,crack_length_mm\n0.1,abc,5\n");
         assert!(e.contains("line 2") && e.contains("not a number"), "{e}");
         let e = err("e.csv", "displacement_mm,load_N,crack_length_mm\n,1,5\n");
-        assert!(
-            e.contains("displacement_mm") && e.contains("missing value"),
-            "{e}"
-        );
+        assert!(e.contains("displacement_mm") && e.contains("missing value"), "{e}");
         let e = err(
             "b.csv",
             "# c\ndisplacement_mm,load_N,crack_length_mm\n0.1,1,5\n\n0.2,1,5\n",

@@ -15,8 +15,7 @@ pub use experiment::{read_experiment, Experiment, ExtraColumn};
 pub use reduce_config::ReduceConfig;
 pub use reduce_report::{gic_from_summary, reduce_files, write_reduce_outputs, ReduceRun};
 pub use summary::{
-    LocusSummary, ModulusSummary, PooledSummaries, PooledSummary, SpecimenSummary, Summary,
-    PLATEAU_RULE,
+    LocusSummary, ModulusSummary, PooledSummaries, PooledSummary, SpecimenSummary, Summary, PLATEAU_RULE,
 };
 
 /// Errors of reading and writing files; each names the file, and the line and column

@@ -173,14 +173,10 @@ mod tests {
     #[test]
     fn unknown_field_and_bad_ranges_are_refused() {
         let base = "width_mm = 25.4\narm_thickness_mm = 12.7\nmodulus_mpa = 70000\n";
-        assert!(parse(&format!("{base}colour = 1\n"))
+        assert!(parse(&format!("{base}colour = 1\n")).unwrap_err().contains("colour"));
+        assert!(parse("width_mm = 0\narm_thickness_mm = 1\nmodulus_mpa = 1\n")
             .unwrap_err()
-            .contains("colour"));
-        assert!(
-            parse("width_mm = 0\narm_thickness_mm = 1\nmodulus_mpa = 1\n")
-                .unwrap_err()
-                .contains("width_mm > 0")
-        );
+            .contains("width_mm > 0"));
         assert!(parse(&format!("{base}plane_strain = true\n"))
             .unwrap_err()
             .contains("poisson_ratio given"));

@@ -135,9 +135,7 @@ fn r_curve_table(run: &ReduceRun) -> Result<DataFrame, PolarsError> {
     ];
     if let Some(l) = &run.locus {
         cols.push(f("locus_g_total_n_per_mm", &|r| l.g_total(pt(r).psi_deg)));
-        cols.push(f("locus_deviation", &|r| {
-            l.deviation(pt(r).psi_deg, pt(r).g_total())
-        }));
+        cols.push(f("locus_deviation", &|r| l.deviation(pt(r).psi_deg, pt(r).g_total())));
     }
     for name in &extra_names {
         let values: Vec<Option<String>> = rows
@@ -172,23 +170,12 @@ fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
             .map(|p| (p.a, (p.opening / p.f_i).cbrt()))
             .collect();
         if !pts.is_empty() {
-            fig2 = fig2.with(Series::new(
-                format!("{} records", r.specimen),
-                pts,
-                Style::Markers,
-            ));
+            fig2 = fig2.with(Series::new(format!("{} records", r.specimen), pts, Style::Markers));
         }
         if let Some(fit) = &r.fit {
-            let a_max = r
-                .fit_points
-                .iter()
-                .map(|p| p.0)
-                .fold(f64::NEG_INFINITY, f64::max);
+            let a_max = r.fit_points.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
             let line = |a: f64| fit.line.slope * a + fit.line.intercept;
-            let label = format!(
-                "{} fit: Δ = {:.2} mm, R² = {:.5}",
-                r.specimen, fit.delta, fit.line.r2
-            );
+            let label = format!("{} fit: Δ = {:.2} mm, R² = {:.5}", r.specimen, fit.delta, fit.line.r2);
             fig2 = fig2.with(Series::new(
                 label,
                 vec![(-fit.delta, 0.0), (a_max, line(a_max))],
@@ -200,23 +187,9 @@ fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
             Mode::ModeII => ("G_II", |p| p.g_ii),
             Mode::Mixed => ("G_total", |p| p.g_total()),
         };
-        let pts: Vec<(f64, f64)> = r
-            .points
-            .iter()
-            .filter(|p| p.propagating)
-            .map(|p| (p.a, g(p)))
-            .collect();
-        rc = rc.with(Series::new(
-            format!("{} {name}", r.specimen),
-            pts,
-            Style::Markers,
-        ));
-        let plateau: Vec<f64> = r
-            .points
-            .iter()
-            .filter(|p| p.in_plateau)
-            .map(|p| p.a)
-            .collect();
+        let pts: Vec<(f64, f64)> = r.points.iter().filter(|p| p.propagating).map(|p| (p.a, g(p))).collect();
+        rc = rc.with(Series::new(format!("{} {name}", r.specimen), pts, Style::Markers));
+        let plateau: Vec<f64> = r.points.iter().filter(|p| p.in_plateau).map(|p| p.a).collect();
         if let (Some(a0), Some(a1)) = (plateau.first(), plateau.last()) {
             let m = match r.mode {
                 Mode::ModeI => r.plateau_g_i.mean,
@@ -244,11 +217,7 @@ fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
                 .filter(|p| p.propagating)
                 .map(|p| (p.psi_deg, p.g_total()))
                 .collect();
-            lc = lc.with(Series::new(
-                format!("{} records", r.specimen),
-                pts,
-                Style::Markers,
-            ));
+            lc = lc.with(Series::new(format!("{} records", r.specimen), pts, Style::Markers));
         }
         if let Some(l) = &run.locus {
             let mut curve = Vec::new();
@@ -277,8 +246,7 @@ pub fn write_reduce_outputs(run: &ReduceRun, out_dir: &Path) -> Result<Vec<PathB
     std::fs::create_dir_all(&tmp).map_err(|e| werr(&tmp, e.to_string()))?;
     let result = (|| -> Result<Vec<String>, IoError> {
         let mut names = Vec::new();
-        let json =
-            serde_json::to_string_pretty(&run.summary).map_err(|e| werr(&tmp, e.to_string()))?;
+        let json = serde_json::to_string_pretty(&run.summary).map_err(|e| werr(&tmp, e.to_string()))?;
         let p = tmp.join("summary.json");
         std::fs::write(&p, json + "\n").map_err(|e| werr(&p, e.to_string()))?;
         names.push("summary.json".to_string());
@@ -348,8 +316,7 @@ pub fn gic_from_summary(path: &Path) -> Result<f64, IoError> {
         Some(g) if g.is_finite() && g > 0.0 => Ok(g),
         _ => Err(IoError::Invalid {
             file,
-            message: "no positive pooled.mode_i.g_ic_n_per_mm (was a mode I specimen reduced?)"
-                .into(),
+            message: "no positive pooled.mode_i.g_ic_n_per_mm (was a mode I specimen reduced?)".into(),
         }),
     }
 }

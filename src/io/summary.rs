@@ -168,12 +168,7 @@ fn range(r: &SpecimenReduction, f: fn(&ReducedPoint) -> f64) -> [f64; 2] {
 
 fn specimen_summary(r: &SpecimenReduction, cfg: &ReduceConfig) -> SpecimenSummary {
     let q = plateau_stats(r);
-    let plateau_a: Vec<f64> = r
-        .points
-        .iter()
-        .filter(|p| p.in_plateau)
-        .map(|p| p.a)
-        .collect();
+    let plateau_a: Vec<f64> = r.points.iter().filter(|p| p.in_plateau).map(|p| p.a).collect();
     let beam = cfg.beam().ok();
     SpecimenSummary {
         specimen: r.specimen.clone(),
@@ -183,10 +178,7 @@ fn specimen_summary(r: &SpecimenReduction, cfg: &ReduceConfig) -> SpecimenSummar
         delta_source: if r.fit.is_some() { "fit" } else { "given" }.into(),
         delta_r2: r.fit.map(|f| f.line.r2),
         delta_fit_points: r.fit.map_or(0, |f| f.line.n),
-        apparent_modulus_mpa: r
-            .fit
-            .zip(beam)
-            .map(|(f, b)| b.apparent_modulus(f.line.slope)),
+        apparent_modulus_mpa: r.fit.zip(beam).map(|(f, b)| b.apparent_modulus(f.line.slope)),
         g_ic_n_per_mm: (r.mode == Mode::ModeI).then_some(q.mean),
         g_iic_n_per_mm: (r.mode == Mode::ModeII).then_some(q.mean),
         g_plateau_n_per_mm: q.mean,

@@ -78,10 +78,7 @@ impl Beam {
             self.arm_thickness.is_finite() && self.arm_thickness > 0.0,
             "arm_thickness_mm > 0",
         )?;
-        req(
-            self.modulus.is_finite() && self.modulus > 0.0,
-            "modulus_mpa > 0",
-        )
+        req(self.modulus.is_finite() && self.modulus > 0.0, "modulus_mpa > 0")
     }
 
     /// Second moment of area of one arm, I = B h³/12 [mm⁴].
@@ -116,9 +113,7 @@ impl Beam {
     /// Eq. 3.2 (Tsai et al. 2014, after Blackman et al. [21]).
     pub fn g_i(&self, method: GiMethod, f_i: f64, opening: f64, a: f64, delta: f64) -> f64 {
         match method {
-            GiMethod::Modulus => {
-                f_i * f_i * (a + delta).powi(2) / (self.width * self.modulus * self.inertia())
-            }
+            GiMethod::Modulus => f_i * f_i * (a + delta).powi(2) / (self.width * self.modulus * self.inertia()),
             GiMethod::Compliance => 3.0 * f_i * opening / (2.0 * self.width * (a + delta)),
         }
     }

@@ -87,11 +87,7 @@ pub struct CrackCorrection {
 ///
 /// # References
 /// §3.2 and Fig. 2 (Tsai et al. 2014).
-pub fn fit_crack_correction(
-    context: &str,
-    a: &[f64],
-    c: &[f64],
-) -> Result<CrackCorrection, ReductionError> {
+pub fn fit_crack_correction(context: &str, a: &[f64], c: &[f64]) -> Result<CrackCorrection, ReductionError> {
     if a.len() < 3 {
         return Err(ReductionError::TooFewPoints {
             file: context.to_string(),
@@ -108,9 +104,7 @@ pub fn fit_crack_correction(
     }
     let line = fit_line(a, &y).ok_or_else(|| degenerate("all crack lengths are equal"))?;
     if line.slope.is_nan() || line.slope <= 0.0 {
-        return Err(degenerate(
-            "C^(1/3) does not increase with the crack length",
-        ));
+        return Err(degenerate("C^(1/3) does not increase with the crack length"));
     }
     Ok(CrackCorrection {
         delta: line.intercept / line.slope,
@@ -125,10 +119,7 @@ mod tests {
     #[test]
     fn too_few_points_is_an_error() {
         let e = fit_crack_correction("f.csv", &[1.0, 2.0], &[1.0, 2.0]).unwrap_err();
-        assert!(
-            matches!(e, ReductionError::TooFewPoints { found: 2, .. }),
-            "{e}"
-        );
+        assert!(matches!(e, ReductionError::TooFewPoints { found: 2, .. }), "{e}");
         assert!(e.to_string().contains("f.csv"));
     }
 

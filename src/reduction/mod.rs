@@ -91,7 +91,9 @@ pub enum ReductionError {
         why: String,
     },
     /// Pure mode II records carry no mode I compliance; Δ must be given.
-    #[error("{file}: pure mode II records (F_I = 0) give no compliance C = δ/F_I; give delta_mm (e.g. from a mode I test)")]
+    #[error(
+        "{file}: pure mode II records (F_I = 0) give no compliance C = δ/F_I; give delta_mm (e.g. from a mode I test)"
+    )]
     ModeIINeedsDelta {
         /// Source file.
         file: String,
@@ -136,10 +138,7 @@ pub fn pool(reds: &[SpecimenReduction], mode: Mode) -> Option<Pooled> {
     if of.is_empty() {
         return None;
     }
-    let plateau = || {
-        of.iter()
-            .flat_map(|r| r.points.iter().filter(|p| p.in_plateau))
-    };
+    let plateau = || of.iter().flat_map(|r| r.points.iter().filter(|p| p.in_plateau));
     let q = |p: &ReducedPoint| match mode {
         Mode::ModeI => p.g_i,
         Mode::ModeII => p.g_ii,

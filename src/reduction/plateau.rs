@@ -100,9 +100,6 @@ mod tests {
         assert!(median(&[]).is_nan());
         assert!(Stats::of(&[]).is_none());
         let s = Stats::of(&[1.0, 2.0, 3.0]).unwrap();
-        assert_eq!(
-            (s.mean, s.std, s.min, s.max, s.spread_rel),
-            (2.0, 1.0, 1.0, 3.0, 0.5)
-        );
+        assert_eq!((s.mean, s.std, s.min, s.max, s.spread_rel), (2.0, 1.0, 1.0, 3.0, 0.5));
     }
 }

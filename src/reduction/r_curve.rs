@@ -141,9 +141,7 @@ pub fn reduce_specimen(
         }
     }
     rec.validate()?;
-    let measured: Vec<usize> = (0..rec.len())
-        .filter(|&j| rec.crack_length[j].is_some())
-        .collect();
+    let measured: Vec<usize> = (0..rec.len()).filter(|&j| rec.crack_length[j].is_some()).collect();
     let a_of = |j: usize| rec.crack_length[j].unwrap_or(f64::NAN);
     let a0 = measured.first().map(|&j| a_of(j)).unwrap_or(f64::NAN);
     let prop: Vec<usize> = measured.iter().copied().filter(|&j| a_of(j) > a0).collect();
@@ -153,10 +151,7 @@ pub fn reduce_specimen(
             found: prop.len(),
         });
     }
-    let loads: Vec<(f64, f64)> = prop
-        .iter()
-        .map(|&j| partition(rec.load1[j], rec.load2[j]))
-        .collect();
+    let loads: Vec<(f64, f64)> = prop.iter().map(|&j| partition(rec.load1[j], rec.load2[j])).collect();
     let max_i = loads.iter().map(|l| l.0.abs()).fold(0.0, f64::max);
     let max_ii = loads.iter().map(|l| l.1.abs()).fold(0.0, f64::max);
     let mode = if max_ii <= 1e-9 * max_i {
@@ -219,9 +214,7 @@ pub fn reduce_specimen(
         Mode::ModeII => p.g_ii,
         Mode::Mixed => p.g_total(),
     };
-    let prop_idx: Vec<usize> = (0..points.len())
-        .filter(|&k| points[k].propagating)
-        .collect();
+    let prop_idx: Vec<usize> = (0..points.len()).filter(|&k| points[k].propagating).collect();
     let q: Vec<f64> = prop_idx.iter().map(|&k| quantity(&points[k])).collect();
     let (start, len) = plateau_run(&q, opts.plateau_band);
     if len < 3 {
@@ -282,27 +275,16 @@ mod tests {
             .iter()
             .map(|ai| (g * b.width * b.modulus * b.inertia()).sqrt() / (ai + delta))
             .collect();
-        let d: Vec<f64> = a
-            .iter()
-            .zip(&f)
-            .map(|(ai, fi)| b.compliance(*ai, delta) * fi)
-            .collect();
+        let d: Vec<f64> = a.iter().zip(&f).map(|(ai, fi)| b.compliance(*ai, delta) * fi).collect();
         let crack: Vec<Option<f64>> = a.iter().map(|x| Some(*x)).collect();
         records(&d, &f, &crack)
     }
 
     #[test]
     fn too_few_propagation_records_is_an_error() {
-        let r = records(
-            &[0.1, 0.2, 0.3],
-            &[1.0, 2.0, 2.0],
-            &[Some(5.0), Some(6.0), Some(7.0)],
-        );
+        let r = records(&[0.1, 0.2, 0.3], &[1.0, 2.0, 2.0], &[Some(5.0), Some(6.0), Some(7.0)]);
         let e = reduce_specimen(&r, &beam(), &ReductionOptions::default()).unwrap_err();
-        assert!(
-            matches!(e, ReductionError::TooFewPoints { found: 2, .. }),
-            "{e}"
-        );
+        assert!(matches!(e, ReductionError::TooFewPoints { found: 2, .. }), "{e}");
         assert!(
             e.to_string().contains("s.csv") && e.to_string().contains("crack_length_mm"),
             "{e}"
@@ -317,10 +299,7 @@ mod tests {
         let e = reduce_specimen(&r, &beam(), &ReductionOptions::default())
             .unwrap_err()
             .to_string();
-        assert!(
-            e.contains("line 7") && e.contains("load_N") && e.contains("F_I"),
-            "{e}"
-        );
+        assert!(e.contains("line 7") && e.contains("load_N") && e.contains("F_I"), "{e}");
     }
 
     #[test]
@@ -374,11 +353,7 @@ mod tests {
             let red = reduce_specimen(&cbt_records(g, delta), &beam(), &opts).unwrap();
             assert_eq!(red.mode, Mode::ModeI);
             assert!((red.delta / delta - 1.0).abs() <= 1e-9, "{}", red.delta);
-            assert!(
-                (red.plateau_g_i.mean / g - 1.0).abs() <= 1e-9,
-                "{:?}",
-                red.plateau_g_i
-            );
+            assert!((red.plateau_g_i.mean / g - 1.0).abs() <= 1e-9, "{:?}", red.plateau_g_i);
             assert!(red
                 .points
                 .iter()

@@ -77,13 +77,7 @@ impl TestRecords {
     }
 
     /// A bad-record error at record `j`.
-    pub(crate) fn bad(
-        &self,
-        j: usize,
-        column: &str,
-        value: f64,
-        requirement: String,
-    ) -> ReductionError {
+    pub(crate) fn bad(&self, j: usize, column: &str, value: f64, requirement: String) -> ReductionError {
         ReductionError::BadRecord {
             file: self.source.clone(),
             line: self.lines.get(j).copied().unwrap_or(j + 1),
@@ -109,9 +103,7 @@ impl TestRecords {
         .iter()
         .any(|&m| m != n)
         {
-            return Err(ReductionError::Requirement(
-                "all record vectors have the same length",
-            ));
+            return Err(ReductionError::Requirement("all record vectors have the same length"));
         }
         let c = &self.columns;
         let mut last: Option<(f64, usize)> = None;
@@ -127,12 +119,7 @@ impl TestRecords {
                 }
             }
             if self.load1[j] == 0.0 && self.load2[j] == 0.0 && self.opening[j] != 0.0 {
-                return Err(self.bad(
-                    j,
-                    &c.load1,
-                    0.0,
-                    "a non-zero load where the opening is non-zero".into(),
-                ));
+                return Err(self.bad(j, &c.load1, 0.0, "a non-zero load where the opening is non-zero".into()));
             }
             if let Some(a) = self.crack_length[j] {
                 if !a.is_finite() {
@@ -143,9 +130,7 @@ impl TestRecords {
                 }
                 if let Some((prev, line)) = last {
                     if a < prev {
-                        let why = format!(
-                            "crack length must not decrease (it was {prev} at line {line})"
-                        );
+                        let why = format!("crack length must not decrease (it was {prev} at line {line})");
                         return Err(self.bad(j, &c.crack_length, a, why));
                     }
                 }
@@ -183,21 +168,14 @@ pub(crate) mod tests {
         let r = records(&[0.1, 0.2], &[1.0, 2.0], &[Some(1.0), Some(-1.0)]);
         let e = err_text(&r);
         assert!(
-            e.contains("s.csv")
-                && e.contains("line 3")
-                && e.contains("crack_length_mm")
-                && e.contains("≥ 0"),
+            e.contains("s.csv") && e.contains("line 3") && e.contains("crack_length_mm") && e.contains("≥ 0"),
             "{e}"
         );
     }
 
     #[test]
     fn decreasing_crack_length_is_refused() {
-        let r = records(
-            &[0.1, 0.2, 0.3],
-            &[1.0, 2.0, 2.0],
-            &[Some(5.0), None, Some(4.0)],
-        );
+        let r = records(&[0.1, 0.2, 0.3], &[1.0, 2.0, 2.0], &[Some(5.0), None, Some(4.0)]);
         let e = err_text(&r);
         assert!(
             e.contains("line 4") && e.contains("must not decrease") && e.contains("line 2"),

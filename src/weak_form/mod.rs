@@ -20,6 +20,7 @@
 //! to round-off. A Gaussian test function (the paper's literal recipe) leaves a quadrature
 //! error that the bending mode of a slender beam amplifies (see the README).
 mod bc;
+mod functional;
 mod local;
 mod model;
 mod solution;

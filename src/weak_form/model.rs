@@ -1,6 +1,7 @@
 //! The assembled MLPG system of one elastic body.
 use std::time::Instant;
 
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, Triplet};
 use serde::{Deserialize, Serialize};
 
@@ -240,11 +241,19 @@ impl ElasticModel {
         &self.rhs
     }
 
-    /// Factorizes K with faer's sparse LU (COLAMD ordering and symbolic analysis, then the
-    /// numeric factorization) and solves for the fictitious nodal values û.
-    pub fn solve(&self) -> Result<ElasticSolution<'_>, SolveError> {
-        use faer::linalg::solvers::SolveCore;
-        use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+    /// A solution view of given nodal values û (e.g. reconstructed from a condensed solve).
+    pub fn solution_from(&self, u_hat: Vec<f64>) -> Result<ElasticSolution<'_>, SolveError> {
+        InputError::require(
+            u_hat.len() == self.rhs.len(),
+            "nodal values",
+            "one value per dof",
+            u_hat.len(),
+        )?;
+        Ok(ElasticSolution::new(self, u_hat, SolveTimings::default()))
+    }
+
+    /// Sparse LU of K (COLAMD ordering and symbolic analysis, then numeric factorization).
+    pub fn factorize(&self) -> Result<(Lu<usize, f64>, SolveTimings), SolveError> {
         let t0 = Instant::now();
         let symbolic =
             SymbolicLu::try_new(self.matrix.symbolic()).map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
@@ -252,15 +261,25 @@ impl ElasticModel {
         let t1 = Instant::now();
         let lu = Lu::try_new_with_symbolic(symbolic, self.matrix.as_ref())
             .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
-        let seconds_numeric = t1.elapsed().as_secs_f64();
+        Ok((
+            lu,
+            SolveTimings {
+                seconds_symbolic,
+                seconds_numeric: t1.elapsed().as_secs_f64(),
+                seconds_solve: 0.0,
+            },
+        ))
+    }
+
+    /// Factorizes K with faer's sparse LU (COLAMD ordering and symbolic analysis, then the
+    /// numeric factorization) and solves for the fictitious nodal values û.
+    pub fn solve(&self) -> Result<ElasticSolution<'_>, SolveError> {
+        use faer::linalg::solvers::SolveCore;
+        let (lu, mut timings) = self.factorize()?;
         let t2 = Instant::now();
         let mut x = faer::Mat::<f64>::from_fn(self.rhs.len(), 1, |i, _| self.rhs[i]);
         lu.solve_in_place_with_conj(faer::Conj::No, x.as_mut());
-        let timings = SolveTimings {
-            seconds_symbolic,
-            seconds_numeric,
-            seconds_solve: t2.elapsed().as_secs_f64(),
-        };
+        timings.seconds_solve = t2.elapsed().as_secs_f64();
         let u_hat: Vec<f64> = (0..self.rhs.len()).map(|i| x[(i, 0)]).collect();
         if let Some(dof) = u_hat.iter().position(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite { dof });

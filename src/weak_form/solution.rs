@@ -1,8 +1,7 @@
 //! Post-processing: displacement, strain and stress anywhere, reactions on Γ_u.
-use super::local::traction_rows;
 use super::{ElasticModel, SolveTimings};
 use crate::basis::PointShape;
-use crate::error::{BasisError, InputError, SolveError};
+use crate::error::{BasisError, SolveError};
 use crate::geometry::Edge;
 use crate::material::stress;
 
@@ -79,48 +78,15 @@ impl<'m> ElasticSolution<'m> {
         Ok(self.fields(x)?.displacement)
     }
 
-    /// Resultant force per unit width [N/mm] of the tractions t = σ n on the part
-    /// `range` of `edge` (the reaction where displacements are prescribed), by Gauss
-    /// quadrature on pieces of at most one particle spacing, split at interfaces.
+    /// Resultant force per unit width [N/mm] of the tractions t = σ n on the part `range`
+    /// of `edge` (the reaction where displacements are prescribed); see
+    /// [`ElasticModel::edge_traction_functional`].
     pub fn reaction(&self, edge: Edge, range: [f64; 2]) -> Result<[f64; 2], SolveError> {
-        let spec = &self.model.spec;
-        let (line, [a, b]) = spec.body.edge_line(edge);
-        InputError::require(
-            range[0] < range[1] && range[0] >= a && range[1] <= b,
-            "reaction range",
-            "a range within the edge",
-            format!("{range:?}"),
-        )?;
-        let h_min = spec
-            .particles
-            .spacings
-            .iter()
-            .map(|h| if edge.is_horizontal() { h[0] } else { h[1] })
-            .fold(f64::INFINITY, f64::min);
-        let mut breaks: Vec<f64> = vec![range[0], range[1]];
-        if !edge.is_horizontal() {
-            breaks.extend(spec.body.interfaces().filter(|&y| y > range[0] && y < range[1]));
-        }
-        breaks.sort_by(f64::total_cmp);
-        let n = edge.normal();
-        let mut ws = PointShape::default();
+        let functional = self.model.edge_traction_functional(edge, range)?;
         let mut force = [0.0; 2];
-        for w in breaks.windows(2) {
-            let pieces = ((w[1] - w[0]) / h_min).ceil().max(1.0) as usize;
-            for k in 0..pieces {
-                let (s0, s1) = (
-                    w[0] + (w[1] - w[0]) * k as f64 / pieces as f64,
-                    w[0] + (w[1] - w[0]) * (k + 1) as f64 / pieces as f64,
-                );
-                for (s, wq) in self.model.rule.on_interval(s0, s1) {
-                    let x = if edge.is_horizontal() { [s, line] } else { [line, s] };
-                    let f = self.fields_with(&mut ws, x).map_err(SolveError::Post)?;
-                    let sig = f.stress;
-                    let t = traction_rows(n, &[[sig[0], 0.0], [sig[1], 0.0], [sig[2], 0.0]]);
-                    force[0] += wq * t[0][0];
-                    force[1] += wq * t[1][0];
-                }
-            }
+        for (dof, c) in functional {
+            force[0] += c[0] * self.u_hat[dof];
+            force[1] += c[1] * self.u_hat[dof];
         }
         Ok(force)
     }

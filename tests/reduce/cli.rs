@@ -49,11 +49,7 @@ fn command_writes_summary_csv_and_figures_and_flags_override_config() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     for f in [
         "summary.json",
         "r_curve.csv",
@@ -67,24 +63,12 @@ fn command_writes_summary_csv_and_figures_and_flags_override_config() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["modulus"]["given_mpa"], 71000.0);
-    assert!(
-        (json["modulus"]["used_mpa"].as_f64().unwrap() - 71000.0 / (1.0 - 0.33f64.powi(2))).abs()
-            < 1e-6
-    );
+    assert!((json["modulus"]["used_mpa"].as_f64().unwrap() - 71000.0 / (1.0 - 0.33f64.powi(2))).abs() < 1e-6);
     assert!((g / 0.4663 - 1.0).abs() < 0.05);
-    assert!(
-        json["pooled"]["mixed"]["psi_deg_range"][1]
-            .as_f64()
-            .unwrap()
-            > 40.0
-    );
+    assert!(json["pooled"]["mixed"]["psi_deg_range"][1].as_f64().unwrap() > 40.0);
     let csv = std::fs::read_to_string(out.join("r_curve.csv")).unwrap();
     let header = csv.lines().next().unwrap();
-    assert!(
-        header.contains("g_i_n_per_mm")
-            && header.contains("locus_deviation")
-            && header.contains("input_psi_deg")
-    );
+    assert!(header.contains("g_i_n_per_mm") && header.contains("locus_deviation") && header.contains("input_psi_deg"));
     assert!(gic_from_summary(&dir.join("nope.json")).is_err());
 }
 
@@ -116,19 +100,12 @@ fn command_without_config_needs_all_three_flags() {
         "--g-i-method",
         "compliance",
     ]);
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["g_i_method"], "compliance");
     assert_eq!(json["modulus"]["plane_strain"], false);
-    assert!(
-        !out.join("locus.png").exists(),
-        "no locus figure for mode I only"
-    );
+    assert!(!out.join("locus.png").exists(), "no locus figure for mode I only");
 }
 
 #[test]
@@ -151,11 +128,7 @@ fn given_delta_is_used_and_a_rerun_leaves_no_stale_outputs() {
         .arg(fixture("mixed_R-2_a80_reference.csv"))
         .output()
         .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["specimens"][0]["delta_source"], "given");

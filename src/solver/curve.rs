@@ -1,0 +1,87 @@
+//! The result of a forward run: load–displacement curve and what happened along it.
+use serde::Serialize;
+
+/// One converged load step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CurvePoint {
+    /// Load-line opening δ = δ₁ + δ₂ [mm].
+    pub displacement_mm: f64,
+    /// Load of the upper arm for the specimen width [N].
+    pub load_n: f64,
+    /// Furthest fully failed point, from the load line [mm] (a₀ before any failure).
+    pub crack_length_mm: f64,
+    /// Furthest damaged point, from the load line [mm].
+    pub process_zone_mm: f64,
+    /// σ₁₁ at 0.01 mm ahead of the crack tip on the line [MPa] (NaN unless requested).
+    pub t_stress_mpa: f64,
+    /// Energy dissipated in the cohesive zone, for the specimen width [N·mm].
+    pub dissipated_nmm: f64,
+    /// External work ∫ F dδ for the specimen width [N·mm].
+    pub external_work_nmm: f64,
+    /// Newton iterations of the step.
+    pub newton_iterations: usize,
+}
+
+/// Solver statistics of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct RunStats {
+    /// Converged steps.
+    pub steps: usize,
+    /// Newton iterations, all steps.
+    pub newton_iterations: usize,
+    /// Step cuts after failed Newton solves.
+    pub cutbacks: usize,
+    /// Largest process zone (unknowns iterated on).
+    pub max_active: usize,
+    /// Points that failed completely.
+    pub failed_points: usize,
+    /// Per-parameter setup: dense LU of A = I + S diag(k) and M = A⁻¹S [s].
+    pub seconds_parameter_setup: f64,
+    /// Load stepping [s].
+    pub seconds_stepping: f64,
+}
+
+/// A load–displacement curve with crack length, energies and statistics.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Curve {
+    /// Converged steps, starting at the unloaded state.
+    pub points: Vec<CurvePoint>,
+    /// Statistics.
+    pub stats: RunStats,
+}
+
+impl Curve {
+    /// The step of largest load.
+    pub fn peak(&self) -> Option<CurvePoint> {
+        self.points.iter().copied().max_by(|a, b| a.load_n.total_cmp(&b.load_n))
+    }
+
+    /// Largest relative energy-balance error |W − (½Fδ + D)| / W over the steps with
+    /// W > 1 % of the final work (Clapeyron: the stored energy of the secant state is ½Fδ).
+    pub fn energy_balance_error(&self) -> f64 {
+        let w_end = self.points.last().map_or(0.0, |p| p.external_work_nmm);
+        self.points
+            .iter()
+            .filter(|p| p.external_work_nmm > 0.01 * w_end)
+            .map(|p| {
+                let stored = 0.5 * p.load_n * p.displacement_mm;
+                (p.external_work_nmm - stored - p.dissipated_nmm).abs() / p.external_work_nmm
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Load at opening `d` by linear interpolation (None outside the curve).
+    pub fn load_at(&self, d: f64) -> Option<f64> {
+        let p = &self.points;
+        let k = p
+            .windows(2)
+            .position(|w| w[0].displacement_mm <= d && d <= w[1].displacement_mm)?;
+        let (a, b) = (p[k], p[k + 1]);
+        let t = if b.displacement_mm > a.displacement_mm {
+            (d - a.displacement_mm) / (b.displacement_mm - a.displacement_mm)
+        } else {
+            0.0
+        };
+        Some(a.load_n + t * (b.load_n - a.load_n))
+    }
+}

@@ -1,0 +1,25 @@
+//! Nonlinear forward model: elastic bodies joined by a cohesive line (Eqs. A.21–A.23,
+//! A.29, A.32), solved by condensation onto the line.
+//!
+//! ```text
+//! bulk (linear, per body, assembled once):   K u = λ f₁ − C τ          C = Pᵀ W (test functions × weights on Γc)
+//! separation at the line points:             v = Φ u                   (Φ: SSPH values; ×2 for the mode I mirror)
+//! condensed (per geometry, once):            X = K⁻¹ C,  S = Φ X,  g₁ = Φ K⁻¹ f₁
+//! per parameter set (k = K0 per unknown):    A = I + S diag(k),  M = A⁻¹ S,  h = A⁻¹ g₁
+//! per load step:                             v = λ h − M r(v),   r = τ(v) − k v
+//! ```
+//! r vanishes at intact points (τ = K0 v, also in contact) and, once a point has failed and
+//! its stiffness has been removed from A (a Sherman–Morrison update of M and h), there too.
+//! Newton therefore iterates only on the process zone D (the damaged, not yet failed
+//! points): (I + M_DD (T_D − diag k_D)) Δv_D = −(v_D − λ h_D + M_DD r_D), a small dense
+//! system. Nothing that depends on the bulk is refactorized after the setup, and the setup
+//! does not depend on (τ_cr, K₀, G_c): a new parameter set costs one dense LU of A.
+mod condensed;
+mod curve;
+mod line;
+mod stepping;
+
+pub use condensed::{CondensedModel, LoadOutput, SetupStats};
+pub use curve::{Curve, CurvePoint, RunStats};
+pub use line::{CohesiveLine, Coupling};
+pub use stepping::{run, SolverError, SteppingParams};

@@ -1,0 +1,365 @@
+//! Double cantilever beam specimens (§4.3, §5.1) from a TOML config.
+//!
+//! ```text
+//!   load line (x₁ = 0)            crack tip (x₁ = a₀)                     clamp (x₁ = L − x_LL)
+//!   ↑ δ₁  ┌──────────────────────────┬────────────────────────────────────────┐  ┐
+//!         │ upper arm (h, E, ν)      │                                        │  │ h
+//!   ──────┴────── pre-crack ─────────┴══════ cohesive line (bonded) ══════════┘  ┘ ← x₂ = 0
+//!   (mode I: mirror image below; δ = δ₁ + δ₂ = 2 u₂ at the load line)
+//! ```
+//! x₁ runs from the load line (the overhang beyond it carries no load and is not modelled),
+//! so a₀ is measured from the load line as in DESIGN.md. The load line moves vertically as a
+//! whole (u₂ = λ on the whole cross-section, u₁ and rotation free); the far end face is
+//! clamped. Particles are graded along x₁: `crack_path_dx` over the crack path (from a
+//! little behind a₀ to the predicted final crack length, see [`DcbConfig::fine_zone`]),
+//! growing geometrically (ratio `grading`) to the coarse `adherend[0]` elsewhere. The cohesive
+//! line is graded the same way between `cohesive` and `cohesive_coarse`.
+use serde::{Deserialize, Serialize};
+
+use crate::cohesive::{CohesiveParams, MixedModeLaw};
+use crate::error::{InputError, SolveError};
+use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
+use crate::material::Elastic;
+use crate::par::Par;
+use crate::solver::{CohesiveLine, CondensedModel, Coupling, LoadOutput, SteppingParams};
+use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
+
+/// Geometry of the specimen [mm].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DcbGeometry {
+    /// Thickness h of one arm. Requirement: > 0.
+    pub arm_thickness_mm: f64,
+    /// Width B. Requirement: > 0.
+    pub width_mm: f64,
+    /// Total length L. Requirement: > load_line + crack_length.
+    pub length_mm: f64,
+    /// Distance x_LL of the load line from the cracked end. Requirement: ≥ 0.
+    #[serde(default)]
+    pub load_line_mm: f64,
+    /// Initial crack a₀ from the load line. Requirement: > 0.
+    pub crack_length_mm: f64,
+}
+
+/// A continuum adhesive layer of thickness t with the cohesive line at its mid-plane.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdhesiveLayer {
+    /// Thickness t [mm]. Requirement: > 0.
+    pub thickness_mm: f64,
+    /// Young's modulus [MPa].
+    pub e: f64,
+    /// Poisson's ratio.
+    pub nu: f64,
+    /// Particle spacing (dx, dy) in the layer [mm]; dy also sets the first adherend rows.
+    pub spacing: [f64; 2],
+}
+
+/// Mode I cohesive parameters (mode II ones default to the same values).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DcbCohesive {
+    /// τ_cr [MPa].
+    pub tau_mpa: f64,
+    /// K₀ [N/mm³].
+    pub k0_n_per_mm3: f64,
+    /// G_Ic [N/mm].
+    pub g_ic_n_per_mm: f64,
+}
+
+/// Particle spacings [mm] (Table 2 names) and grading.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DcbDiscretization {
+    /// Coarse adherend spacing (dx, dy). Requirement: both > 0, dy ≤ h/2.
+    pub adherend: [f64; 2],
+    /// Adherend dx over the crack path (default: `adherend[0]`, a uniform grid).
+    #[serde(default)]
+    pub crack_path_dx: Option<f64>,
+    /// Cohesive-line spacing dxc over the crack path. Requirement: > 0.
+    pub cohesive: f64,
+    /// Cohesive-line spacing elsewhere (default: the coarse adherend dx).
+    #[serde(default)]
+    pub cohesive_coarse: Option<f64>,
+    /// Largest ratio of consecutive spacings in the transitions. Requirement: 1 < r ≤ 2.
+    #[serde(default = "DcbDiscretization::default_grading")]
+    pub grading: f64,
+    /// End of the fine zone, from the load line (default: predicted by beam theory).
+    #[serde(default)]
+    pub fine_zone_end_mm: Option<f64>,
+    /// Gauss points per cohesive segment. Requirement: 1 ≤ n ≤ 4.
+    #[serde(default = "DcbDiscretization::default_points")]
+    pub points_per_segment: usize,
+}
+
+impl DcbDiscretization {
+    fn default_grading() -> f64 {
+        1.2
+    }
+    fn default_points() -> usize {
+        1
+    }
+}
+
+/// A whole DCB case: specimen, materials, law, discretization and loading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DcbConfig {
+    /// Geometry.
+    pub specimen: DcbGeometry,
+    /// Adherend material.
+    pub adherend: Elastic,
+    /// Continuum adhesive layer; absent = zero thickness (cohesive line at the interface).
+    #[serde(default)]
+    pub adhesive: Option<AdhesiveLayer>,
+    /// Cohesive law (mode I).
+    pub cohesive: DcbCohesive,
+    /// Particles.
+    pub discretization: DcbDiscretization,
+    /// Load stepping.
+    pub loading: SteppingParams,
+    /// MLPG parameters (defaults of the MMS study).
+    #[serde(default)]
+    pub numerics: Option<MlpgParams>,
+}
+
+/// Coordinates from `a` to `b` with spacing `fine` on [z0, z1] growing by at most `ratio`
+/// per particle to `coarse` away from it; the ends are exact.
+pub fn graded_line(a: f64, b: f64, zone: [f64; 2], fine: f64, coarse: f64, ratio: f64) -> Vec<f64> {
+    let target = |x: f64| {
+        let dist = if x < zone[0] {
+            zone[0] - x
+        } else if x > zone[1] {
+            x - zone[1]
+        } else {
+            0.0
+        };
+        (fine + (ratio - 1.0) * dist).min(coarse.max(fine))
+    };
+    let mut xs = vec![a];
+    let mut x = a;
+    while b - x > 1e-9 * (b - a) {
+        let h = target(x + 0.5 * target(x));
+        if x + 1.5 * h > b {
+            // last step: end exactly at b (one or two spacings of about h)
+            if b - x > 1.25 * h {
+                xs.push(0.5 * (x + b));
+            }
+            xs.push(b);
+            break;
+        }
+        x += h;
+        xs.push(x);
+    }
+    xs
+}
+
+impl DcbConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let g = &self.specimen;
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        InputError::require(
+            pos(g.arm_thickness_mm),
+            "specimen.arm_thickness_mm",
+            "> 0",
+            g.arm_thickness_mm,
+        )?;
+        InputError::require(pos(g.width_mm), "specimen.width_mm", "> 0", g.width_mm)?;
+        InputError::require(
+            pos(g.crack_length_mm),
+            "specimen.crack_length_mm",
+            "> 0",
+            g.crack_length_mm,
+        )?;
+        InputError::require(g.load_line_mm >= 0.0, "specimen.load_line_mm", "≥ 0", g.load_line_mm)?;
+        InputError::require(
+            g.length_mm > g.load_line_mm + g.crack_length_mm + g.arm_thickness_mm,
+            "specimen.length_mm",
+            "> load_line + crack_length + arm_thickness (a bonded ligament)",
+            g.length_mm,
+        )?;
+        self.adherend.validate()?;
+        let d = &self.discretization;
+        InputError::require(
+            pos(d.adherend[0]) && pos(d.adherend[1]),
+            "discretization.adherend",
+            "dx, dy > 0",
+            format!("{:?}", d.adherend),
+        )?;
+        InputError::require(
+            d.adherend[1] <= 0.5 * g.arm_thickness_mm,
+            "discretization.adherend",
+            "dy ≤ h/2 (at least 3 rows)",
+            d.adherend[1],
+        )?;
+        InputError::require(pos(d.cohesive), "discretization.cohesive", "> 0", d.cohesive)?;
+        InputError::require(
+            d.grading > 1.0 && d.grading <= 2.0,
+            "discretization.grading",
+            "1 < r ≤ 2",
+            d.grading,
+        )?;
+        if let Some(v) = d.crack_path_dx {
+            InputError::require(pos(v), "discretization.crack_path_dx", "> 0", v)?;
+        }
+        if let Some(v) = d.cohesive_coarse {
+            InputError::require(pos(v), "discretization.cohesive_coarse", "> 0", v)?;
+        }
+        if let Some(a) = &self.adhesive {
+            InputError::require(pos(a.thickness_mm), "adhesive.thickness_mm", "> 0", a.thickness_mm)?;
+            Elastic::new(a.e, a.nu)?;
+            InputError::require(
+                pos(a.spacing[0]) && pos(a.spacing[1]),
+                "adhesive.spacing",
+                "dx, dy > 0",
+                format!("{:?}", a.spacing),
+            )?;
+        }
+        MixedModeLaw::new(self.cohesive_params()).map_err(|e| InputError::Requirement {
+            field: "cohesive",
+            requirement: "a valid bilinear law",
+            value: e.to_string(),
+        })?;
+        self.loading.validate()?;
+        if let Some(n) = &self.numerics {
+            n.validate()?;
+        }
+        Ok(())
+    }
+
+    /// The cohesive parameters (mode II = mode I).
+    pub fn cohesive_params(&self) -> CohesiveParams {
+        let c = self.cohesive;
+        CohesiveParams::isotropic(c.k0_n_per_mm3, c.tau_mpa, c.g_ic_n_per_mm)
+    }
+
+    /// Modelled arm length from the load line to the clamp [mm].
+    pub fn modelled_length(&self) -> f64 {
+        self.specimen.length_mm - self.specimen.load_line_mm
+    }
+
+    /// The fine zone [start, end] along x₁: from a₀ − h/2 to the crack length that corrected
+    /// beam theory predicts at the final opening, (a + 0.67h)² = 3 (δ/2) √(E′I/G_c), plus 2h.
+    pub fn fine_zone(&self) -> [f64; 2] {
+        let g = &self.specimen;
+        let h = g.arm_thickness_mm;
+        let e = self.adherend.e / (1.0 - self.adherend.nu * self.adherend.nu);
+        let i = h.powi(3) / 12.0;
+        let predicted =
+            (3.0 * 0.5 * self.loading.max_opening_mm * (e * i / self.cohesive.g_ic_n_per_mm).sqrt()).sqrt() - 0.67 * h;
+        let end = self
+            .discretization
+            .fine_zone_end_mm
+            .unwrap_or(predicted.max(g.crack_length_mm) + 2.0 * h);
+        [(g.crack_length_mm - 0.5 * h).max(0.0), end.min(self.modelled_length())]
+    }
+
+    /// Builds and condenses the mode I (mirror) model. Only the geometry and the
+    /// discretization are used: the cohesive parameters enter at [`crate::solver::run`].
+    pub fn build(&self, par: Par) -> Result<CondensedModel, SolveError> {
+        self.validate()?;
+        let g = &self.specimen;
+        let d = &self.discretization;
+        let (h, lm) = (g.arm_thickness_mm, self.modelled_length());
+        let zone = self.fine_zone();
+        let dx_fine = d.crack_path_dx.unwrap_or(d.adherend[0]).min(d.adherend[0]);
+        let xs = graded_line(0.0, lm, zone, dx_fine, d.adherend[0], d.grading);
+        let rows =
+            |y0: f64, y1: f64, dy: f64| uniform_coordinates(y0, y1, ((y1 - y0) / dy).round().max(1.0) as usize + 1);
+        let (body, ys) = match &self.adhesive {
+            None => (
+                Body::rectangle([0.0, lm], [0.0, h], self.adherend)?,
+                rows(0.0, h, d.adherend[1])?,
+            ),
+            Some(a) => {
+                let half = 0.5 * a.thickness_mm;
+                let layers = vec![
+                    Layer {
+                        y_bottom: 0.0,
+                        y_top: half,
+                        material: Elastic::new(a.e, a.nu)?,
+                    },
+                    Layer {
+                        y_bottom: half,
+                        y_top: half + h,
+                        material: self.adherend,
+                    },
+                ];
+                let lower = rows(0.0, half, a.spacing[1])?;
+                let upper = graded_line(
+                    half,
+                    half + h,
+                    [half, half],
+                    a.spacing[1].max(half / 2.0),
+                    d.adherend[1],
+                    d.grading,
+                );
+                (
+                    Body::layered([0.0, lm], layers)?,
+                    lower.into_iter().chain(upper.into_iter().skip(1)).collect(),
+                )
+            }
+        };
+        let [y0, y1] = body.y_range();
+        let particles = ParticleSet::tensor(&xs, &ys)?;
+        let params = self.numerics.unwrap_or_default();
+        let boundary = vec![
+            EdgeCondition {
+                edge: Edge::Left,
+                range: [y0, y1],
+                components: [ComponentBc::traction(0.0), ComponentBc::displacement(1.0)],
+            },
+            EdgeCondition {
+                edge: Edge::Right,
+                range: [y0, y1],
+                components: [ComponentBc::displacement(0.0), ComponentBc::displacement(0.0)],
+            },
+        ];
+        let spec = ModelSpec {
+            body,
+            particles,
+            params,
+            boundary,
+            body_force: None,
+        };
+        let model = ElasticModel::build(spec, par)?;
+        let coarse_c = d.cohesive_coarse.unwrap_or(d.adherend[0]);
+        let breaks = graded_line(g.crack_length_mm, lm, zone, d.cohesive, coarse_c, d.grading);
+        let line = CohesiveLine {
+            y: 0.0,
+            breaks,
+            points_per_segment: d.points_per_segment,
+            coupling: Coupling::Mirror { body: 0 },
+        };
+        let load = LoadOutput {
+            body: 0,
+            edge: Edge::Left,
+            range: [y0, y1],
+        };
+        CondensedModel::new(vec![model], line, load, g.width_mm, 2.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn graded_line_hits_the_ends_and_respects_the_spacings() {
+        let xs = graded_line(0.0, 100.0, [40.0, 60.0], 0.25, 4.0, 1.2);
+        assert_eq!(xs[0], 0.0);
+        assert_eq!(*xs.last().unwrap(), 100.0);
+        for w in xs.windows(2) {
+            let hgap = w[1] - w[0];
+            assert!(hgap > 0.0 && hgap <= 4.0 * 1.3, "{hgap}");
+            if w[0] >= 40.0 && w[1] <= 60.0 {
+                assert!((hgap - 0.25).abs() < 1e-9, "fine gap {hgap} at {}", w[0]);
+            }
+        }
+        for w in xs.windows(3) {
+            let r = (w[2] - w[1]) / (w[1] - w[0]);
+            assert!(r < 1.35 && r > 1.0 / 1.35, "ratio {r} at {}", w[1]);
+        }
+    }
+}
