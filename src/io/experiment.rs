@@ -258,7 +258,7 @@ mod tests {
     /// Writes `text` to a temporary file, reads it, and removes the file (tests leave
     /// nothing behind).
     fn read_tmp(name: &str, text: &str) -> Result<Vec<Experiment>, IoError> {
-        let dir = std::env::temp_dir().join(format!("czm-fit-exp-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("czm-fit-exp-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();

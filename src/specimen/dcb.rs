@@ -124,7 +124,9 @@ pub struct DcbConfig {
 }
 
 /// Coordinates from `a` to `b` with spacing `fine` on [z0, z1] growing by at most `ratio`
-/// per particle to `coarse` away from it; the ends are exact.
+/// per particle to `coarse` away from it. The marched sequence is stretched linearly so
+/// that it ends exactly at `b` (every spacing changes by less than half the last one
+/// divided by b − a).
 pub fn graded_line(a: f64, b: f64, zone: [f64; 2], fine: f64, coarse: f64, ratio: f64) -> Vec<f64> {
     let target = |x: f64| {
         let dist = if x < zone[0] {
@@ -138,18 +140,23 @@ pub fn graded_line(a: f64, b: f64, zone: [f64; 2], fine: f64, coarse: f64, ratio
     };
     let mut xs = vec![a];
     let mut x = a;
-    while b - x > 1e-9 * (b - a) {
+    loop {
         let h = target(x + 0.5 * target(x));
-        if x + 1.5 * h > b {
-            // last step: end exactly at b (one or two spacings of about h)
-            if b - x > 1.25 * h {
-                xs.push(0.5 * (x + b));
+        if x + h >= b {
+            // end at whichever of x and x + h is closer to b, then stretch
+            if b - x > 0.5 * h || xs.len() == 1 {
+                xs.push(x + h);
             }
-            xs.push(b);
             break;
         }
         x += h;
         xs.push(x);
+    }
+    let last = xs[xs.len() - 1];
+    let stretch = (b - a) / (last - a);
+    let n = xs.len();
+    for (k, v) in xs.iter_mut().enumerate() {
+        *v = if k + 1 == n { b } else { a + (*v - a) * stretch };
     }
     xs
 }
@@ -353,8 +360,9 @@ mod tests {
         for w in xs.windows(2) {
             let hgap = w[1] - w[0];
             assert!(hgap > 0.0 && hgap <= 4.0 * 1.3, "{hgap}");
-            if w[0] >= 40.0 && w[1] <= 60.0 {
-                assert!((hgap - 0.25).abs() < 1e-9, "fine gap {hgap} at {}", w[0]);
+            // the stretch to end at b shifts the zone by under 2 %
+            if w[0] >= 40.0 && w[1] <= 58.0 {
+                assert!((hgap - 0.25).abs() < 0.03 * 0.25, "fine gap {hgap} at {}", w[0]);
             }
         }
         for w in xs.windows(3) {
