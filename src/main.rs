@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use czm_fit::par::Par;
 use czm_fit::weak_form::MlpgParams;
 
+mod cli_forward;
 mod cli_reduce;
 
 /// Cohesive-zone parameter identification for adhesive DCB joints (SSPH/MLPG meshless method).
@@ -31,6 +32,8 @@ enum Command {
     Bench(Bench),
     /// Reduce DCB test records with corrected beam theory (Eqs. 3.1–3.4, 6.1).
     Reduce(cli_reduce::ReduceArgs),
+    /// Forward run of a DCB case: curve.csv, summary.json, curve.png.
+    Simulate(cli_forward::SimulateArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -41,12 +44,18 @@ enum Verify {
     Sensitivity(MmsArgs),
     /// Quadratic patch test and bimaterial patch test with the jump function.
     Patch,
+    /// Cohesive patch test of §4.2 (Fig. 5): reaction per area against the law.
+    Cohesive(cli_forward::CohesiveArgs),
+    /// Pirondi/Alfano DCB of §4.3 (Fig. 6) against the independent reference.
+    Pirondi(cli_forward::PirondiArgs),
 }
 
 #[derive(Subcommand, Debug)]
 enum Bench {
     /// Per grid: particles, DOFs, time for neighbours, basis, assembly, factorization and solve, and the error.
     Mms(MmsArgs),
+    /// DCB forward model: run time against error for a ladder of distributions.
+    Forward(cli_forward::BenchForwardArgs),
 }
 
 #[derive(Args, Debug)]
@@ -123,7 +132,7 @@ impl MmsArgs {
     }
 }
 
-fn progress(quiet: bool, len: usize, what: &str) -> ProgressBar {
+pub(crate) fn progress(quiet: bool, len: usize, what: &str) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
@@ -294,5 +303,9 @@ fn main() -> Result<()> {
         Command::Verify(Verify::Patch) => verify_patch(),
         Command::Bench(Bench::Mms(a)) => bench_mms(a, cli.quiet),
         Command::Reduce(a) => cli_reduce::run(a),
+        Command::Simulate(a) => cli_forward::simulate(a),
+        Command::Verify(Verify::Cohesive(a)) => cli_forward::verify_cohesive(a),
+        Command::Verify(Verify::Pirondi(a)) => cli_forward::verify_pirondi(a, cli.quiet),
+        Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a),
     }
 }

@@ -99,3 +99,41 @@ pub enum IoError {
         message: String,
     },
 }
+
+/// Reads and validates a DCB case (`configs/*.toml`).
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] naming the file and the field.
+pub fn read_dcb_config(path: &std::path::Path) -> Result<crate::specimen::DcbConfig, IoError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::Open {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let cfg: crate::specimen::DcbConfig = toml::from_str(&text).map_err(|e| IoError::Invalid {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    cfg.validate().map_err(|e| IoError::Invalid {
+        file,
+        message: e.to_string(),
+    })?;
+    Ok(cfg)
+}
+
+/// Reads a load–displacement curve (`displacement_mm`, `load_N`) as (opening, load) pairs.
+pub fn read_load_curve(path: &std::path::Path) -> Result<Vec<(f64, f64)>, IoError> {
+    let specimens = read_experiment(path)?;
+    let records = &specimens
+        .first()
+        .ok_or(IoError::Empty {
+            file: path.display().to_string(),
+        })?
+        .records;
+    Ok(records
+        .opening
+        .iter()
+        .copied()
+        .zip(records.load1.iter().copied())
+        .collect())
+}

@@ -2,8 +2,10 @@
 //!
 //! Everything is computed first and written last, so that an error never leaves a
 //! half-written result folder.
+mod forward;
 mod mms;
 
+pub use forward::{curve_csv, write_cohesive_patch, write_pirondi, write_simulation, SimulationSummary};
 pub use mms::{write_mms_study, write_sensitivity};
 
 use std::fmt::Write as _;

@@ -11,11 +11,13 @@ use crate::error::{InputError, SolveError};
 use crate::geometry::Edge;
 use crate::weak_form::ElasticModel;
 
-/// Where the reported load is measured: the t₂ resultant on part of an edge of one body.
+/// Where the reported load is measured: a traction resultant on part of an edge of one body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoadOutput {
     /// Body index.
     pub body: usize,
+    /// Component of the resultant: 0 for t₁, 1 for t₂.
+    pub component: usize,
     /// Edge.
     pub edge: Edge,
     /// Range along the edge [mm].
@@ -138,12 +140,13 @@ impl CondensedModel {
         let off = offsets[load.body];
         let mut f_b = 0.0;
         let mut s_f = vec![0.0; ni];
+        let comp = load.component.min(1);
         for &(dof, c) in &functional {
-            f_b += c[1] * xf[off + dof];
+            f_b += c[comp] * xf[off + dof];
         }
         for (j, sf) in s_f.iter_mut().enumerate() {
             let col = x.col(j);
-            *sf = functional.iter().map(|&(dof, c)| c[1] * col[off + dof]).sum();
+            *sf = functional.iter().map(|&(dof, c)| c[comp] * col[off + dof]).sum();
         }
         let seconds_condensation = t1.elapsed().as_secs_f64();
         let stats = SetupStats {

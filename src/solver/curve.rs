@@ -18,6 +18,8 @@ pub struct CurvePoint {
     pub dissipated_nmm: f64,
     /// External work ∫ F dδ for the specimen width [N·mm].
     pub external_work_nmm: f64,
+    /// Length-weighted mean separation (δn, δs) over the cohesive line [mm].
+    pub mean_separation_mm: [f64; 2],
     /// Newton iterations of the step.
     pub newton_iterations: usize,
 }
@@ -84,4 +86,29 @@ impl Curve {
         };
         Some(a.load_n + t * (b.load_n - a.load_n))
     }
+}
+
+/// E_f of Eq. 5.2: ‖f_ref − f_num‖ / ‖f_ref‖ at `n` equally spaced openings over the range
+/// of `reference` ((opening, load) pairs, increasing opening) that `curve` also covers.
+/// None when the curves do not overlap.
+pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -> Option<f64> {
+    let interp = |pts: &[(f64, f64)], d: f64| -> Option<f64> {
+        let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
+        let (a, b) = (pts[k], pts[k + 1]);
+        let t = if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 };
+        Some(a.1 + t * (b.1 - a.1))
+    };
+    let lo = reference.first()?.0.max(curve.points.first()?.displacement_mm);
+    let hi = reference.last()?.0.min(curve.points.last()?.displacement_mm);
+    if hi <= lo || n < 2 {
+        return None;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..n {
+        let d = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+        let (f_ref, f_num) = (interp(reference, d)?, curve.load_at(d)?);
+        num += (f_ref - f_num).powi(2);
+        den += f_ref * f_ref;
+    }
+    (den > 0.0).then(|| (num / den).sqrt())
 }

@@ -20,6 +20,6 @@ mod line;
 mod stepping;
 
 pub use condensed::{CondensedModel, LoadOutput, SetupStats};
-pub use curve::{Curve, CurvePoint, RunStats};
+pub use curve::{relative_load_misfit, Curve, CurvePoint, RunStats};
 pub use line::{CohesiveLine, Coupling};
 pub use stepping::{run, SolverError, SteppingParams};

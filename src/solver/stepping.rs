@@ -400,6 +400,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         t_stress_mpa: f64::NAN,
         dissipated_nmm: 0.0,
         external_work_nmm: 0.0,
+        mean_separation_mm: [0.0; 2],
         newton_iterations: 0,
     });
     let (mut lambda, mut step, mut cuts_in_row) = (0.0f64, nominal, 0usize);
@@ -458,8 +459,13 @@ fn record(
     let n_points = st.damage.len();
     let mut tau = vec![0.0; n_points * nc];
     let (mut dissipated, mut crack, mut zone) = (0.0, model.line.breaks[0], model.line.breaks[0]);
+    let (mut mean, mut length) = ([0.0; 2], 0.0);
     for g in 0..n_points {
-        let t = st.law.respond(st.delta(&st.v, g), st.damage[g]).traction;
+        let delta = st.delta(&st.v, g);
+        let w = model.ops.w[g];
+        mean = [mean[0] + w * delta[0], mean[1] + w * delta[1]];
+        length += w;
+        let t = st.law.respond(delta, st.damage[g]).traction;
         tau[g * nc..(g + 1) * nc].copy_from_slice(&t[..nc]);
         let d = st.damage[g];
         if d > 0.0 {
@@ -496,6 +502,7 @@ fn record(
         t_stress_mpa,
         dissipated_nmm: b * dissipated,
         external_work_nmm: work,
+        mean_separation_mm: [mean[0] / length, mean[1] / length],
         newton_iterations: iterations,
     })
 }

@@ -247,7 +247,9 @@ impl DcbConfig {
     }
 
     /// The fine zone [start, end] along x₁: from a₀ − h/2 to the crack length that corrected
-    /// beam theory predicts at the final opening, (a + 0.67h)² = 3 (δ/2) √(E′I/G_c), plus 2h.
+    /// beam theory predicts at the final opening, (a + 0.67h)² = 3 (δ/2) √(E′I/G_c), plus the
+    /// process-zone length of a slender DCB, l_cz ≈ (E′h³G_c/τ²)^¼ (the process zone runs
+    /// ahead of the crack tip and must stay on fine particles).
     pub fn fine_zone(&self) -> [f64; 2] {
         let g = &self.specimen;
         let h = g.arm_thickness_mm;
@@ -341,6 +343,7 @@ impl DcbConfig {
         };
         let load = LoadOutput {
             body: 0,
+            component: 1,
             edge: Edge::Left,
             range: [y0, y1],
         };

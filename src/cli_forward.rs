@@ -1,0 +1,289 @@
+//! CLI of the forward model: `simulate`, `verify cohesive`, `verify pirondi`, `bench forward`.
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use czm_fit::cohesive::MixedModeLaw;
+use czm_fit::io::{read_dcb_config, read_load_curve};
+use czm_fit::par::Par;
+use czm_fit::report::{write_cohesive_patch, write_pirondi, write_simulation, SimulationSummary};
+use czm_fit::solver::{relative_load_misfit, run};
+
+/// Arguments of `czm-fit simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// DCB case (TOML), e.g. configs/paper_mode1_a50.toml.
+    #[arg(long)]
+    config: PathBuf,
+    /// Override τ_cr [MPa].
+    #[arg(long)]
+    tau: Option<f64>,
+    /// Override K₀ [N/mm³].
+    #[arg(long)]
+    k0: Option<f64>,
+    /// Override G_Ic [N/mm].
+    #[arg(long)]
+    gic: Option<f64>,
+    /// Reference curve (displacement_mm, load_N) drawn dashed in the plot, with E_f reported.
+    #[arg(long)]
+    reference: Option<PathBuf>,
+    /// Compute the T-stress along the curve (reconstructs the bulk at every step).
+    #[arg(long)]
+    t_stress: bool,
+    /// Output folder.
+    #[arg(long, default_value = "results/simulate")]
+    out: PathBuf,
+}
+
+/// `czm-fit simulate`.
+pub fn simulate(args: &SimulateArgs) -> Result<()> {
+    let mut cfg = read_dcb_config(&args.config)?;
+    if let Some(t) = args.tau {
+        cfg.cohesive.tau_mpa = t;
+    }
+    if let Some(k) = args.k0 {
+        cfg.cohesive.k0_n_per_mm3 = k;
+    }
+    if let Some(g) = args.gic {
+        cfg.cohesive.g_ic_n_per_mm = g;
+    }
+    cfg.loading.t_stress |= args.t_stress;
+    cfg.validate().context("after the command-line overrides")?;
+    let reference = args.reference.as_deref().map(read_load_curve).transpose()?;
+    let law = MixedModeLaw::new(cfg.cohesive_params())?;
+    let t0 = Instant::now();
+    let model = cfg.build(Par::default())?;
+    let seconds_setup = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let curve = run(&model, &law, &cfg.loading)?;
+    let seconds_run = t1.elapsed().as_secs_f64();
+    let peak = curve.peak().context("empty curve")?;
+    let summary = SimulationSummary {
+        config: args.config.display().to_string(),
+        tau_mpa: cfg.cohesive.tau_mpa,
+        k0_n_per_mm3: cfg.cohesive.k0_n_per_mm3,
+        g_ic_n_per_mm: cfg.cohesive.g_ic_n_per_mm,
+        peak_load_n: peak.load_n,
+        opening_at_peak_mm: peak.displacement_mm,
+        final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),
+        energy_balance_error: curve.energy_balance_error(),
+        setup: model.stats(),
+        run: curve.stats,
+        seconds_setup,
+        seconds_run,
+    };
+    let named = reference.as_deref().map(|r| ("reference", r));
+    write_simulation(&args.out, &summary, &curve, named)?;
+    println!(
+        "peak {:.2} N at {:.4} mm; {} particles, {} dofs, {} interface unknowns; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
+        peak.load_n,
+        peak.displacement_mm,
+        summary.setup.n_particles,
+        summary.setup.n_dofs,
+        summary.setup.n_interface,
+        seconds_setup,
+        seconds_run,
+        curve.stats.steps,
+        curve.stats.newton_iterations,
+        summary.energy_balance_error
+    );
+    if let Some(r) = &reference {
+        let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        println!(
+            "against the reference: peak {:+.3} %, E_f {:.4}",
+            100.0 * (peak.load_n / p_ref - 1.0),
+            relative_load_misfit(r, &curve, 100).unwrap_or(f64::NAN)
+        );
+    }
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Arguments of `czm-fit verify cohesive`.
+#[derive(Args, Debug)]
+pub struct CohesiveArgs {
+    /// Output folder.
+    #[arg(long, default_value = "results/cohesive_patch")]
+    out: PathBuf,
+}
+
+/// `czm-fit verify cohesive`.
+pub fn verify_cohesive(args: &CohesiveArgs) -> Result<()> {
+    let m1 = czm_fit::verify::run_cohesive_patch(1, 240, Par::default())?;
+    let m2 = czm_fit::verify::run_cohesive_patch(2, 240, Par::default())?;
+    write_cohesive_patch(&args.out, &m1, &m2)?;
+    println!(
+        "cohesive patch test: max rel error mode I {:.3e}, mode II {:.3e} (of τ_cr)",
+        m1.max_rel_error, m2.max_rel_error
+    );
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Arguments of `czm-fit verify pirondi`.
+#[derive(Args, Debug)]
+pub struct PirondiArgs {
+    /// The case.
+    #[arg(long, default_value = "configs/pirondi.toml")]
+    config: PathBuf,
+    /// Independent reference curve.
+    #[arg(long, default_value = "experiments/pirondi_reference.csv")]
+    reference: PathBuf,
+    /// Distributions dx:dy:dxc, comma separated (default: 1:1:0.1,0.5:1:0.05; the paper's
+    /// third, 0.5:1:0.01, needs a process zone of about 4000 interface unknowns, see README).
+    #[arg(long, value_delimiter = ',', value_parser = parse_spacing)]
+    distributions: Vec<[f64; 3]>,
+    /// Output folder.
+    #[arg(long, default_value = "results/pirondi")]
+    out: PathBuf,
+}
+
+fn parse_spacing(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(':')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("'{s}': expected dx:dy:dxc in mm"))?;
+    match v.as_slice() {
+        [a, b, c] if *a > 0.0 && *b > 0.0 && *c > 0.0 => Ok([*a, *b, *c]),
+        _ => Err(format!("'{s}': expected three positive spacings dx:dy:dxc in mm")),
+    }
+}
+
+/// `czm-fit verify pirondi`.
+pub fn verify_pirondi(args: &PirondiArgs, quiet: bool) -> Result<()> {
+    let cfg = read_dcb_config(&args.config)?;
+    let reference = read_load_curve(&args.reference)?;
+    let p_ref = reference.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let spacings = if args.distributions.is_empty() {
+        czm_fit::verify::PIRONDI_DISTRIBUTIONS[..2].to_vec()
+    } else {
+        args.distributions.clone()
+    };
+    let bar = crate::progress(quiet, spacings.len(), "distributions");
+    let runs = czm_fit::verify::run_distributions(&cfg, &spacings, &reference, Par::default(), &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    write_pirondi(&args.out, &runs, &reference, p_ref)?;
+    println!(
+        "reference peak {:.2} N ({:.3} N/mm)",
+        p_ref,
+        p_ref / cfg.specimen.width_mm
+    );
+    println!(
+        "{:>4} {:>16} {:>10} {:>9} {:>9} {:>8} {:>8} {:>8}",
+        "name", "dx, dy, dxc", "peak [N]", "peak/B", "err [%]", "E_f", "energy", "time [s]"
+    );
+    for r in &runs {
+        println!(
+            "{:>4} {:>16} {:>10.2} {:>9.3} {:>+9.3} {:>8.4} {:>8.1e} {:>8.2}",
+            r.name,
+            format!("{}, {}, {}", r.spacing[0], r.spacing[1], r.spacing[2]),
+            r.peak_load_n,
+            r.peak_load_n_per_mm,
+            100.0 * r.rel_err_peak_vs_reference,
+            r.e_f_vs_reference,
+            r.energy_balance_error,
+            r.seconds
+        );
+    }
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Arguments of `czm-fit bench forward`.
+#[derive(Args, Debug)]
+pub struct BenchForwardArgs {
+    /// The case.
+    #[arg(long, default_value = "configs/paper_mode1_a50.toml")]
+    config: PathBuf,
+    /// Reference curve for the error column.
+    #[arg(long, default_value = "experiments/paper_mode1_a50_reference.csv")]
+    reference: PathBuf,
+}
+
+/// `czm-fit bench forward`: a ladder of graded distributions of the case, each with setup
+/// and run times, the peak error against the finest run and against the reference, and the
+/// cost of a second run with other (τ_cr, K₀) on the same setup.
+pub fn bench_forward(args: &BenchForwardArgs) -> Result<()> {
+    let base = read_dcb_config(&args.config)?;
+    let reference = read_load_curve(&args.reference)?;
+    let p_ref = reference.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    // (coarse dx, dy, crack-path dx, dxc)
+    let ladder = [
+        [4.0, 2.0, 2.0, 0.5],
+        [4.0, 2.0, 1.0, 0.25],
+        [2.0, 1.0, 1.0, 0.25],
+        [2.0, 1.0, 0.5, 0.125],
+        [1.0, 0.5, 0.5, 0.125],
+    ];
+    let law = MixedModeLaw::new(base.cohesive_params())?;
+    let other = {
+        let mut p = base.cohesive_params();
+        p.tau_i *= 1.2;
+        p.tau_ii *= 1.2;
+        p.k0_i *= 0.8;
+        p.k0_ii *= 0.8;
+        MixedModeLaw::new(p)?
+    };
+    let mut rows = Vec::new();
+    for s in ladder {
+        let mut cfg = base.clone();
+        cfg.discretization.adherend = [s[0], s[1]];
+        cfg.discretization.crack_path_dx = Some(s[2]);
+        cfg.discretization.cohesive = s[3];
+        let t0 = Instant::now();
+        let model = cfg.build(Par::default())?;
+        let setup = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let curve = run(&model, &law, &cfg.loading)?;
+        let first = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        run(&model, &other, &cfg.loading)?;
+        let second = t2.elapsed().as_secs_f64();
+        let peak = curve.peak().context("empty curve")?.load_n;
+        let e_f = relative_load_misfit(&reference, &curve, 100).unwrap_or(f64::NAN);
+        rows.push((s, model.stats(), setup, first, second, peak, e_f, curve.stats));
+    }
+    let finest = rows.last().map_or(f64::NAN, |r| r.5);
+    println!(
+        "{:>22} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8} {:>6} {:>7} {:>10} {:>10} {:>8}",
+        "dx,dy,dx_path,dxc",
+        "particles",
+        "dofs",
+        "n_int",
+        "setup[s]",
+        "run[s]",
+        "2nd[s]",
+        "steps",
+        "newton",
+        "peak err*",
+        "peak err^",
+        "E_f^"
+    );
+    for (s, st, setup, first, second, peak, e_f, rs) in &rows {
+        println!(
+            "{:>22} {:>9} {:>6} {:>6} {:>8.2} {:>7.2} {:>8.2} {:>6} {:>7} {:>+9.3}% {:>+9.3}% {:>8.4}",
+            format!("{},{},{},{}", s[0], s[1], s[2], s[3]),
+            st.n_particles,
+            st.n_dofs,
+            st.n_interface,
+            setup,
+            first,
+            second,
+            rs.steps,
+            rs.newton_iterations,
+            100.0 * (peak / finest - 1.0),
+            100.0 * (peak / p_ref - 1.0),
+            e_f
+        );
+    }
+    println!(
+        "* against the finest run; ^ against the independent reference ({} , peak {:.2} N)",
+        args.reference.display(),
+        p_ref
+    );
+    println!("2nd: a run with τ_cr × 1.2 and K₀ × 0.8 on the same setup (parameter setup + stepping only)");
+    Ok(())
+}

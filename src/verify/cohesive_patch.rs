@@ -1,0 +1,152 @@
+//! Cohesive patch test (§4.2, Figs. 4–5): two stiff blocks bonded by the cohesive law, the
+//! lower one clamped at its base, the upper one displaced normally (mode I) or tangentially
+//! (mode II) on its top face. The reaction per unit area must follow the law at the
+//! separation the solver finds, through the whole softening branch.
+//!
+//! ```text
+//!        u = (0, λ) or (λ, 0) on top
+//!   ┌──────────────────────┐
+//!   │ upper block E = 1e6  │ H
+//!   ╞══════ cohesive ══════╡ x₂ = 0   K0 = 1000 N/mm³, τ = 5 MPa, G_Ic = 0.05, G_IIc = 0.1 N/mm
+//!   │ lower block E = 1e6  │ H
+//!   └──────────────────────┘ clamped
+//! ```
+use serde::Serialize;
+
+use crate::cohesive::{CohesiveParams, MixedModeLaw};
+use crate::error::SolveError;
+use crate::geometry::{uniform_coordinates, Body, Edge, ParticleSet};
+use crate::material::Elastic;
+use crate::par::Par;
+use crate::solver::{run, CohesiveLine, CondensedModel, Coupling, LoadOutput, SolverError, SteppingParams};
+use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
+
+/// The law of §4.2 in the units of DESIGN.md.
+pub fn patch_law_params() -> CohesiveParams {
+    CohesiveParams {
+        k0_i: 1000.0,
+        tau_i: 5.0,
+        g_ic: 0.05,
+        k0_ii: 1000.0,
+        tau_ii: 5.0,
+        g_iic: 0.1,
+    }
+}
+
+/// Result of one loading direction.
+#[derive(Clone, Debug, Serialize)]
+pub struct PatchCurve {
+    /// 1 (normal) or 2 (tangential).
+    pub mode: u8,
+    /// Mean separation in the loading direction per step [mm].
+    pub separation_mm: Vec<f64>,
+    /// Reaction per unit area from the solver [MPa].
+    pub traction_mpa: Vec<f64>,
+    /// The law at the same separations (monotonic history) [MPa].
+    pub law_mpa: Vec<f64>,
+    /// max |traction − law| / τ_cr over all steps.
+    pub max_rel_error: f64,
+}
+
+/// Runs the patch test in `mode` (1 or 2) with `steps` equal steps to 1.2 v_f.
+pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, SolverError> {
+    let (l, h) = (2.0, 0.5);
+    let block = Elastic { e: 1e6, nu: 0.33 };
+    let xs = uniform_coordinates(0.0, l, 11)?;
+    // Lateral edges are rollers across the loading direction (mode I: u₁ = 0, t₂ = 0;
+    // mode II: u₂ = 0, t₁ = 0), so that the exact field is uniform along x₁ and linear in x₂
+    // in each block: the MLPG patch test then makes any error the cohesive coupling's own.
+    let lateral = || {
+        if mode == 1 {
+            [ComponentBc::displacement(0.0), ComponentBc::traction(0.0)]
+        } else {
+            [ComponentBc::traction(0.0), ComponentBc::displacement(0.0)]
+        }
+    };
+    let make = |y: [f64; 2], top: bool| -> Result<ElasticModel, SolveError> {
+        let body = Body::rectangle([0.0, l], y, block)?;
+        let particles = ParticleSet::tensor(&xs, &uniform_coordinates(y[0], y[1], 6)?)?;
+        let mut boundary = vec![
+            EdgeCondition::whole(&body, Edge::Left, lateral()),
+            EdgeCondition::whole(&body, Edge::Right, lateral()),
+        ];
+        boundary.push(if top {
+            let load = |c: u8| {
+                if c == mode {
+                    ComponentBc::displacement(1.0)
+                } else {
+                    ComponentBc::displacement(0.0)
+                }
+            };
+            EdgeCondition::whole(&body, Edge::Top, [load(2), load(1)])
+        } else {
+            EdgeCondition::whole(
+                &body,
+                Edge::Bottom,
+                [ComponentBc::displacement(0.0), ComponentBc::displacement(0.0)],
+            )
+        });
+        ElasticModel::build(
+            ModelSpec {
+                body,
+                particles,
+                params: MlpgParams::default(),
+                boundary,
+                body_force: None,
+            },
+            par,
+        )
+    };
+    let upper = make([0.0, h], true)?;
+    let lower = make([-h, 0.0], false)?;
+    // Segment ends at every multiple of 0.05 mm include the subdomain edges x_I ± 0.75·0.2 of
+    // the particles, and 3 Gauss points integrate the quartic test functions exactly.
+    let breaks = uniform_coordinates(0.0, l, 41)?;
+    let line = CohesiveLine {
+        y: 0.0,
+        breaks,
+        points_per_segment: 3,
+        coupling: Coupling::TwoBodies { upper: 0, lower: 1 },
+    };
+    let component = if mode == 1 { 1 } else { 0 };
+    let load = LoadOutput {
+        body: 0,
+        component,
+        edge: Edge::Top,
+        range: [0.0, l],
+    };
+    let model = CondensedModel::new(vec![upper, lower], line, load, 1.0, 1.0)?;
+    let p = patch_law_params();
+    let law = MixedModeLaw::new(p).map_err(|e| crate::error::InputError::Requirement {
+        field: "patch law",
+        requirement: "valid",
+        value: e.to_string(),
+    })?;
+    let vf = if mode == 1 {
+        2.0 * p.g_ic / p.tau_i
+    } else {
+        2.0 * p.g_iic / p.tau_ii
+    };
+    let curve = run(&model, &law, &SteppingParams::new(1.2 * vf, steps))?;
+    let c = if mode == 1 { 0 } else { 1 };
+    let mut damage = 0.0;
+    let (mut sep, mut num, mut exact, mut err) = (Vec::new(), Vec::new(), Vec::new(), 0.0f64);
+    for pt in &curve.points {
+        let s = pt.mean_separation_mm;
+        let r = law.respond(s, damage);
+        damage = r.damage;
+        // The top-face resultant acts on the upper block: t = +τ (it pulls the interface open).
+        let t = pt.load_n / l;
+        sep.push(s[c]);
+        num.push(t);
+        exact.push(r.traction[c]);
+        err = err.max((t - r.traction[c]).abs() / if mode == 1 { p.tau_i } else { p.tau_ii });
+    }
+    Ok(PatchCurve {
+        mode,
+        separation_mm: sep,
+        traction_mpa: num,
+        law_mpa: exact,
+        max_rel_error: err,
+    })
+}
