@@ -75,3 +75,134 @@ fn bimaterial_patch_is_exact_with_the_ramp_jump_function() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Cohesive zone and DCB forward model (§4.2, §4.3, §5.1)
+// ---------------------------------------------------------------------------------------
+
+use czm_fit::cohesive::MixedModeLaw;
+use czm_fit::par::Par;
+use czm_fit::solver::{relative_load_misfit, run, SteppingParams};
+
+fn config(path: &str) -> czm_fit::specimen::DcbConfig {
+    czm_fit::io::read_dcb_config(std::path::Path::new(path)).unwrap()
+}
+
+fn reference(path: &str) -> Vec<(f64, f64)> {
+    czm_fit::io::read_load_curve(std::path::Path::new(path)).unwrap()
+}
+
+/// §4.2: the reaction per unit area follows the exact bilinear law through the whole
+/// softening branch. The blocks' exact field is linear in x₂, so the MLPG part is exact
+/// (patch test) and the error is the cohesive coupling's own: Newton tolerance 1e-9 and
+/// round-off, far below the paper's 4.1e-5 / 6.3e-5.
+#[test]
+fn cohesive_patch_test_follows_the_law() {
+    for mode in [1u8, 2] {
+        let r = czm_fit::verify::run_cohesive_patch(mode, 120, Par::default()).unwrap();
+        assert!(r.max_rel_error <= 1e-6, "mode {mode}: {:e}", r.max_rel_error);
+        // the run went through onset, softening and complete failure
+        let peak = r.traction_mpa.iter().cloned().fold(0.0, f64::max);
+        assert!((peak - 5.0).abs() < 0.05, "peak traction {peak}");
+        assert!(
+            r.traction_mpa.last().unwrap().abs() < 1e-6 * 5.0,
+            "{:?}",
+            r.traction_mpa.last()
+        );
+    }
+}
+
+/// §4.3 against the independent FE reference (synthetic, ../shared/data): peak within 2 %,
+/// E_f within 3 %, energy balance within 1 %.
+#[test]
+fn pirondi_matches_the_independent_reference() {
+    let cfg = config("configs/pirondi.toml");
+    let reference = reference("experiments/pirondi_reference.csv");
+    let runs =
+        czm_fit::verify::run_distributions(&cfg, &[[1.0, 1.0, 0.1]], &reference, Par::default(), &|| {}).unwrap();
+    let r = &runs[0];
+    println!(
+        "Pirondi d1: peak {:.2} N ({:+.3} %), E_f {:.4}, energy {:.2e}",
+        r.peak_load_n,
+        100.0 * r.rel_err_peak_vs_reference,
+        r.e_f_vs_reference,
+        r.energy_balance_error
+    );
+    assert!(r.rel_err_peak_vs_reference.abs() < 0.02);
+    assert!(r.e_f_vs_reference < 0.03);
+    assert!(r.energy_balance_error < 0.01);
+}
+
+/// §5.1 paper specimen, zero thickness, τ = 11.6, K₀ = 2940, G_Ic = 0.4663: peak within 2 %
+/// of the reference, initial slope within 1 % (the soft interface adds compliance: Δ ≈ 11.9
+/// mm), energy balance within 1 %; a second parameter set on the same setup reproduces a
+/// fresh build exactly.
+#[test]
+fn paper_specimen_matches_the_reference_and_reuses_its_setup() {
+    let cfg = config("configs/paper_mode1_a50.toml");
+    let reference = reference("experiments/paper_mode1_a50_reference.csv");
+    let model = cfg.build(Par::default()).unwrap();
+    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let curve = run(&model, &law, &cfg.loading).unwrap();
+    let p_ref = reference.iter().map(|p| p.1).fold(0.0, f64::max);
+    let peak = curve.peak().unwrap().load_n;
+    let slope = curve.points[1].load_n / curve.points[1].displacement_mm;
+    let slope_ref = reference[1].1 / reference[1].0;
+    let e_f = relative_load_misfit(&reference, &curve, 100).unwrap();
+    println!(
+        "paper a0=50: peak {peak:.2} N vs {p_ref:.2}, slope {slope:.1} vs {slope_ref:.1}, E_f {e_f:.4}, energy {:.2e}",
+        curve.energy_balance_error()
+    );
+    assert!((peak / p_ref - 1.0).abs() < 0.02);
+    assert!(e_f < 0.03);
+    assert!(curve.energy_balance_error() < 0.01);
+    // the first step is still linear only if it is below onset; check on a tiny opening
+    let tiny = SteppingParams::new(0.0075, 2);
+    let linear = run(&model, &law, &tiny).unwrap();
+    let s = linear.points[1].load_n / linear.points[1].displacement_mm;
+    assert!((s / slope_ref - 1.0).abs() < 0.01, "initial slope {s} vs {slope_ref}");
+    let _ = slope;
+    // reuse: other parameters, then the original again, on the same setup
+    let mut p = cfg.cohesive_params();
+    p.tau_i = 15.0;
+    p.k0_i = 2000.0;
+    let other = run(&model, &MixedModeLaw::new(p).unwrap(), &cfg.loading).unwrap();
+    assert!(other.peak().unwrap().load_n > peak);
+    let again = run(&model, &law, &cfg.loading).unwrap();
+    let key = |c: &czm_fit::solver::Curve| -> Vec<[f64; 4]> {
+        c.points
+            .iter()
+            .map(|p| [p.displacement_mm, p.load_n, p.crack_length_mm, p.dissipated_nmm])
+            .collect()
+    };
+    assert_eq!(
+        key(&again),
+        key(&curve),
+        "a second run on the same setup must reproduce the first bit for bit"
+    );
+}
+
+/// Before any damage, with a very stiff interface the compliance follows corrected beam
+/// theory with the Williams correction Δ ≈ 0.67 h (isotropic arms): C = 2(a + Δ)³/(3E′I B).
+#[test]
+fn stiff_interface_compliance_matches_corrected_beam_theory() {
+    let mut cfg = config("configs/pirondi.toml");
+    cfg.cohesive.k0_n_per_mm3 = 1e6;
+    cfg.cohesive.tau_mpa = 50.0; // no damage in the elastic check
+    for a0 in [40.0, 60.0] {
+        cfg.specimen.crack_length_mm = a0;
+        cfg.loading = SteppingParams::new(0.01, 2);
+        let model = cfg.build(Par::default()).unwrap();
+        let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+        let p = curve.points[2];
+        let (h, b) = (cfg.specimen.arm_thickness_mm, cfg.specimen.width_mm);
+        let e = cfg.adherend.e / (1.0 - cfg.adherend.nu * cfg.adherend.nu);
+        let cbt = 2.0 * (a0 + 0.67 * h).powi(3) / (3.0 * e * h.powi(3) / 12.0 * b);
+        let c = p.displacement_mm / p.load_n;
+        println!(
+            "a0 = {a0}: compliance {c:.4e} vs CBT {cbt:.4e} ({:+.2} %)",
+            100.0 * (c / cbt - 1.0)
+        );
+        assert!((c / cbt - 1.0).abs() < 0.02, "a0 {a0}: {c} vs {cbt}");
+    }
+}
