@@ -206,3 +206,59 @@ fn stiff_interface_compliance_matches_corrected_beam_theory() {
         assert!((c / cbt - 1.0).abs() < 0.02, "a0 {a0}: {c} vs {cbt}");
     }
 }
+
+/// Snap-back: compliant blocks (E = 100 MPa, 5 mm each) store more elastic energy at the
+/// peak than the softening interface can take; the top displacement must decrease after
+/// the peak. Displacement control stops with a clear error; path following (opening
+/// control) traces the branch down to complete failure.
+#[test]
+fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
+    use czm_fit::material::Elastic;
+    let block = Elastic { e: 100.0, nu: 0.3 };
+    let stepping = SteppingParams::new(0.6, 300);
+    let err = match czm_fit::verify::run_cohesive_patch_with(1, block, 5.0, &stepping, Par::default()) {
+        Ok(r) => panic!(
+            "displacement control passed a snap-back: max law error {:e}",
+            r.max_rel_error
+        ),
+        Err(e) => e,
+    };
+    assert!(err.to_string().contains("did not converge"), "{err}");
+    let path = SteppingParams {
+        path_following: true,
+        ..stepping
+    };
+    let r = czm_fit::verify::run_cohesive_patch_with(1, block, 5.0, &path, Par::default()).unwrap();
+    let peak = r
+        .opening_mm
+        .iter()
+        .zip(&r.traction_mpa)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap();
+    let min_after_peak = r
+        .opening_mm
+        .iter()
+        .skip_while(|&&d| d < *peak.0)
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "snap-back: peak at opening {:.4}, opening falls to {:.4}",
+        peak.0, min_after_peak
+    );
+    assert!(min_after_peak < 0.9 * peak.0, "no snap-back traced");
+    // Up to the peak the interface opens uniformly and follows the law exactly; beyond it the
+    // softening interface may localize under the control of one point (a physical
+    // bifurcation), so the mean separation no longer determines the traction there.
+    let k_peak = r
+        .traction_mpa
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap()
+        .0;
+    let pre_peak = (0..=k_peak)
+        .map(|k| (r.traction_mpa[k] - r.law_mpa[k]).abs() / 5.0)
+        .fold(0.0, f64::max);
+    assert!(pre_peak < 1e-6, "pre-peak law error {pre_peak:e}");
+    assert!(r.traction_mpa.last().unwrap().abs() < 1e-6 * 5.0);
+}

@@ -11,11 +11,11 @@ use crate::verify::{DistributionRun, PatchCurve};
 /// `curve.csv` text: one line per converged step.
 pub fn curve_csv(curve: &Curve) -> String {
     let mut s = String::from(
-        "displacement_mm,load_N,crack_length_mm,process_zone_mm,t_stress_MPa,dissipated_energy_Nmm,external_work_Nmm,newton_iterations\n",
+        "displacement_mm,load_N,crack_length_mm,process_zone_mm,t_stress_MPa,dissipated_energy_Nmm,external_work_Nmm,newton_iterations,path_controlled\n",
     );
     for p in &curve.points {
         s.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}\n",
             p.displacement_mm,
             p.load_n,
             p.crack_length_mm,
@@ -23,7 +23,8 @@ pub fn curve_csv(curve: &Curve) -> String {
             p.t_stress_mpa,
             p.dissipated_nmm,
             p.external_work_nmm,
-            p.newton_iterations
+            p.newton_iterations,
+            u8::from(p.path_controlled)
         ));
     }
     s

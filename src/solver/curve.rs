@@ -22,6 +22,8 @@ pub struct CurvePoint {
     pub mean_separation_mm: [f64; 2],
     /// Newton iterations of the step.
     pub newton_iterations: usize,
+    /// Whether the step was under opening (path-following) control.
+    pub path_controlled: bool,
 }
 
 /// Solver statistics of a run.

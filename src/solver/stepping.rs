@@ -29,6 +29,14 @@ pub struct SteppingParams {
     /// Reconstruct the bulk at every step for the T-stress (costs one dense product per step).
     #[serde(default)]
     pub t_stress: bool,
+    /// Path following: once the interface is damaged, control the normal separation of the
+    /// most open unfailed point (local crack-opening control) instead of the load-line
+    /// displacement, so that a snap-back (decreasing opening) is traced.
+    #[serde(default)]
+    pub path_following: bool,
+    /// Increment of the controlled separation [mm] (default (v_f − v₀)/10 of mode I).
+    #[serde(default)]
+    pub control_step_mm: Option<f64>,
 }
 
 impl SteppingParams {
@@ -51,6 +59,8 @@ impl SteppingParams {
             max_iterations: Self::default_iterations(),
             max_cutbacks: Self::default_cutbacks(),
             t_stress: false,
+            path_following: false,
+            control_step_mm: None,
         }
     }
 
@@ -80,7 +90,11 @@ impl SteppingParams {
             "3 ≤ n ≤ 200",
             self.max_iterations,
         )?;
-        InputError::require(self.max_cutbacks <= 40, "max_cutbacks", "≤ 40", self.max_cutbacks)
+        InputError::require(self.max_cutbacks <= 40, "max_cutbacks", "≤ 40", self.max_cutbacks)?;
+        if let Some(c) = self.control_step_mm {
+            InputError::require(c.is_finite() && c > 0.0, "control_step_mm", "> 0", c)?;
+        }
+        Ok(())
     }
 }
 
@@ -108,6 +122,17 @@ pub enum SolverError {
         cutbacks: usize,
         /// Last residual.
         residual: f64,
+    },
+    /// Path following did not reach the final opening within the step budget.
+    #[error(
+        "path following stopped after {steps} steps at opening {opening_mm:.6} mm without reaching the final \
+         opening; raise control_step_mm or lower max_opening_mm"
+    )]
+    PathNotCompleted {
+        /// Steps taken.
+        steps: usize,
+        /// Opening reached [mm].
+        opening_mm: f64,
     },
     /// Removing the stiffness of failed points left the interface system singular.
     #[error("removing the stiffness of the failed point at x₁ = {x_mm:.4} mm makes the system singular (nothing holds the body)")]
@@ -148,6 +173,16 @@ impl<'a> State<'a> {
         self.law.respond(self.delta(v, g), self.damage[g])
     }
 
+    /// The normal-separation unknown of the most open active, unfailed point (the crack
+    /// tip's process zone), if any.
+    fn control_unknown(&self) -> Option<usize> {
+        self.active
+            .iter()
+            .filter(|&&g| !self.folded[g] && self.damage[g] < 1.0)
+            .max_by(|&&a, &&b| self.v[a * self.nc].total_cmp(&self.v[b * self.nc]))
+            .map(|&g| g * self.nc)
+    }
+
     fn unknowns(&self) -> Vec<usize> {
         let nc = self.nc;
         self.active
@@ -185,9 +220,31 @@ impl<'a> State<'a> {
     }
 
     /// Newton on the active unknowns at load λ; `v` holds the initial guess for them.
-    fn newton(&self, lambda: f64, v: &mut [f64], tol: f64, max_it: usize) -> Result<usize, f64> {
+    /// Newton on the active unknowns; `v` holds the initial guess. Under displacement
+    /// control λ is given; under opening control (`control` = (unknown, target)) that
+    /// unknown is fixed at its target and λ is solved for instead (its Jacobian column is
+    /// ∂F/∂λ = −h).
+    fn newton(
+        &self,
+        lambda: &mut f64,
+        v: &mut [f64],
+        control: Option<(usize, f64)>,
+        tol: f64,
+        max_it: usize,
+    ) -> Result<usize, f64> {
         let du = self.unknowns();
         let n = du.len();
+        let slot = control.and_then(|(i, _)| du.iter().position(|&j| j == i));
+        if let Some((i, target)) = control {
+            v[i] = target;
+            if slot.is_none() {
+                // no active point holds the control: linear, v_c = λ h_c
+                if self.h[i].abs() < f64::MIN_POSITIVE {
+                    return Err(f64::NAN);
+                }
+                *lambda = target / self.h[i];
+            }
+        }
         if n == 0 {
             return Ok(0);
         }
@@ -208,7 +265,7 @@ impl<'a> State<'a> {
             let mut f = vec![0.0; n];
             let mut vmax = scale;
             for (a, &i) in du.iter().enumerate() {
-                let mut s = v[i] - lambda * self.h[i];
+                let mut s = v[i] - *lambda * self.h[i];
                 for (b, &j) in du.iter().enumerate() {
                     s += self.m[(i, j)] * r[b];
                 }
@@ -243,24 +300,43 @@ impl<'a> State<'a> {
                     jac[(a, b)] = s;
                 }
             }
+            if let Some(c) = slot {
+                for a in 0..n {
+                    jac[(a, c)] = -self.h[du[a]];
+                }
+            }
             let mut rhs = Mat::<f64>::from_fn(n, 1, |a, _| -f[a]);
             jac.partial_piv_lu()
                 .solve_in_place_with_conj(faer::Conj::No, rhs.as_mut());
             for (a, &i) in du.iter().enumerate() {
-                v[i] += rhs[(a, 0)];
+                if Some(a) == slot {
+                    *lambda += rhs[(a, 0)];
+                } else {
+                    v[i] += rhs[(a, 0)];
+                }
             }
         }
         Err(last)
     }
 
     /// Newton, then adds newly damaged (and closing failed) points and repeats.
-    fn solve_step(&mut self, lambda: f64, v: &mut [f64], tol: f64, max_it: usize) -> Result<usize, f64> {
+    fn solve_step(
+        &mut self,
+        lambda: &mut f64,
+        v: &mut [f64],
+        control: Option<(usize, f64)>,
+        tol: f64,
+        max_it: usize,
+    ) -> Result<usize, f64> {
         let mut iterations = 0;
         for _pass in 0..10_000 {
-            iterations += self.newton(lambda, v, tol, max_it)?;
+            iterations += self.newton(lambda, v, control, tol, max_it)?;
             let du = self.unknowns();
             let r = self.residual_terms(v);
-            self.full_field(lambda, &du, &r, v);
+            self.full_field(*lambda, &du, &r, v);
+            if let Some((i, target)) = control {
+                v[i] = target;
+            }
             let mut added = false;
             for g in 0..self.in_active.len() {
                 if self.in_active[g] {
@@ -402,27 +478,58 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         external_work_nmm: 0.0,
         mean_separation_mm: [0.0; 2],
         newton_iterations: 0,
+        path_controlled: false,
     });
     let (mut lambda, mut step, mut cuts_in_row) = (0.0f64, nominal, 0usize);
+    // Opening control: increments of the separation of the most open unfailed point.
+    let v_scale = p.tau_i / p.k0_i;
+    let control_nominal = params
+        .control_step_mm
+        .unwrap_or(0.1 * (2.0 * p.g_ic / p.tau_i - v_scale));
+    let mut control_step = control_nominal;
+    let max_steps = 50 * params.steps;
     let mut trial_v = vec![0.0; ni];
     while lambda < lambda_max * (1.0 - 1e-12) {
-        let target = (lambda + step).min(lambda_max);
-        for (i, t) in trial_v.iter_mut().enumerate() {
-            *t = st.v[i] + (target - lambda) * st.h[i];
+        if curve.stats.steps >= max_steps {
+            return Err(SolverError::PathNotCompleted {
+                steps: max_steps,
+                opening_mm: lambda * model.opening_per_lambda,
+            });
         }
-        match st.solve_step(target, &mut trial_v, params.tolerance, params.max_iterations) {
+        let control = if params.path_following {
+            st.control_unknown()
+        } else {
+            None
+        };
+        let mut trial_lambda = lambda;
+        let control = control.map(|i| (i, st.v[i] + control_step));
+        if control.is_none() {
+            trial_lambda = (lambda + step).min(lambda_max);
+        }
+        for (i, t) in trial_v.iter_mut().enumerate() {
+            *t = st.v[i] + (trial_lambda - lambda) * st.h[i];
+        }
+        match st.solve_step(
+            &mut trial_lambda,
+            &mut trial_v,
+            control,
+            params.tolerance,
+            params.max_iterations,
+        ) {
             Ok(iterations) => {
                 st.v.clone_from(&trial_v);
                 st.commit()?;
-                lambda = target;
+                lambda = trial_lambda;
                 curve.stats.steps += 1;
                 curve.stats.newton_iterations += iterations;
                 curve.stats.max_active = curve.stats.max_active.max(st.active.len() * nc);
-                let point = record(&st, lambda, iterations, curve.points.last(), params.t_stress)?;
+                let mut point = record(&st, lambda, iterations, curve.points.last(), params.t_stress)?;
+                point.path_controlled = control.is_some();
                 curve.points.push(point);
                 cuts_in_row = 0;
                 if iterations <= 6 {
                     step = (step * 1.5).min(nominal);
+                    control_step = (control_step * 1.5).min(control_nominal);
                 }
             }
             Err(residual) => {
@@ -431,12 +538,13 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
                 if cuts_in_row > params.max_cutbacks {
                     return Err(SolverError::NoConvergence {
                         step: curve.stats.steps + 1,
-                        opening_mm: target * model.opening_per_lambda,
+                        opening_mm: trial_lambda * model.opening_per_lambda,
                         cutbacks: cuts_in_row - 1,
                         residual,
                     });
                 }
                 step *= 0.5;
+                control_step *= 0.5;
             }
         }
     }
@@ -504,5 +612,6 @@ fn record(
         external_work_nmm: work,
         mean_separation_mm: [mean[0] / length, mean[1] / length],
         newton_iterations: iterations,
+        path_controlled: false,
     })
 }

@@ -46,12 +46,38 @@ pub struct PatchCurve {
     pub law_mpa: Vec<f64>,
     /// max |traction − law| / τ_cr over all steps.
     pub max_rel_error: f64,
+    /// Displacement of the top face per step [mm].
+    pub opening_mm: Vec<f64>,
 }
 
-/// Runs the patch test in `mode` (1 or 2) with `steps` equal steps to 1.2 v_f.
+/// Runs the patch test of §4.2 in `mode` (1 or 2) with `steps` equal steps to 1.2 v_f.
 pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, SolverError> {
-    let (l, h) = (2.0, 0.5);
-    let block = Elastic { e: 1e6, nu: 0.33 };
+    let p = patch_law_params();
+    let vf = if mode == 1 {
+        2.0 * p.g_ic / p.tau_i
+    } else {
+        2.0 * p.g_iic / p.tau_ii
+    };
+    run_cohesive_patch_with(
+        mode,
+        Elastic { e: 1e6, nu: 0.33 },
+        0.5,
+        &SteppingParams::new(1.2 * vf, steps),
+        par,
+    )
+}
+
+/// The patch test with blocks of material `block` and height `h` [mm] each, under
+/// `stepping` (compliant blocks store more energy than the interface can dissipate after
+/// the peak: the response snaps back and needs path following).
+pub fn run_cohesive_patch_with(
+    mode: u8,
+    block: Elastic,
+    h: f64,
+    stepping: &SteppingParams,
+    par: Par,
+) -> Result<PatchCurve, SolverError> {
+    let l = 2.0;
     let xs = uniform_coordinates(0.0, l, 11)?;
     // Lateral edges are rollers across the loading direction (mode I: u₁ = 0, t₂ = 0;
     // mode II: u₂ = 0, t₁ = 0), so that the exact field is uniform along x₁ and linear in x₂
@@ -122,12 +148,7 @@ pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve
         requirement: "valid",
         value: e.to_string(),
     })?;
-    let vf = if mode == 1 {
-        2.0 * p.g_ic / p.tau_i
-    } else {
-        2.0 * p.g_iic / p.tau_ii
-    };
-    let curve = run(&model, &law, &SteppingParams::new(1.2 * vf, steps))?;
+    let curve = run(&model, &law, stepping)?;
     let c = if mode == 1 { 0 } else { 1 };
     let mut damage = 0.0;
     let (mut sep, mut num, mut exact, mut err) = (Vec::new(), Vec::new(), Vec::new(), 0.0f64);
@@ -148,5 +169,6 @@ pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve
         traction_mpa: num,
         law_mpa: exact,
         max_rel_error: err,
+        opening_mm: curve.points.iter().map(|p| p.displacement_mm).collect(),
     })
 }

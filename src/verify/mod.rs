@@ -5,7 +5,7 @@ mod errors;
 mod mms;
 mod pirondi;
 
-pub use cohesive_patch::{patch_law_params, run_cohesive_patch, PatchCurve};
+pub use cohesive_patch::{patch_law_params, run_cohesive_patch, run_cohesive_patch_with, PatchCurve};
 pub use errors::{relative_l2_errors, FieldErrors};
 pub use mms::{
     convergence_rates, default_grids, run_mms_level, run_mms_study, run_sensitivity, sensitivity_variations,
