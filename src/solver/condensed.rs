@@ -3,6 +3,7 @@
 use std::time::Instant;
 
 use faer::linalg::solvers::SolveCore;
+use faer::sparse::linalg::solvers::Lu;
 use faer::Mat;
 use serde::Serialize;
 
@@ -31,8 +32,10 @@ pub struct SetupStats {
     pub n_particles: usize,
     /// Bulk unknowns.
     pub n_dofs: usize,
-    /// Interface unknowns (points × components).
+    /// Interface unknowns (nodes × components).
     pub n_interface: usize,
+    /// Traction sub-point unknowns (sub-points × components).
+    pub n_traction_points: usize,
     /// Assembly of the bodies (basis evaluations included).
     pub seconds_assembly: f64,
     /// Sparse LU (ordering, symbolic and numeric) of the bodies.
@@ -44,20 +47,19 @@ pub struct SetupStats {
 /// Everything about a specimen that does not depend on the cohesive parameters.
 pub struct CondensedModel {
     pub(crate) bodies: Vec<ElasticModel>,
+    lus: Vec<Lu<usize, f64>>,
     pub(crate) offsets: Vec<usize>,
     pub(crate) line: CohesiveLine,
     pub(crate) ops: LineOperators,
-    /// K⁻¹ C (global dofs × interface unknowns).
-    pub(crate) x: Mat<f64>,
-    /// K⁻¹ f₁ (unit load parameter).
+    /// K⁻¹ f₁ (unit load parameter), global dofs.
     pub(crate) xf: Vec<f64>,
-    /// S = Φ K⁻¹ C.
+    /// S = Φ K⁻¹ C: node unknowns × sub-point unknowns.
     pub(crate) s: Mat<f64>,
     /// g₁ = Φ K⁻¹ f₁.
     pub(crate) g1: Vec<f64>,
     /// Load per unit width at unit load parameter and zero traction, F_b = ℓ·K⁻¹f₁.
     pub(crate) f_b: f64,
-    /// Sensitivity of the load per unit width to the tractions, s_F = ℓᵀ K⁻¹ C.
+    /// Sensitivity of the load per unit width to the sub-point tractions, s_F = ℓᵀ K⁻¹ C.
     pub(crate) s_f: Vec<f64>,
     /// Specimen width B [mm] (loads are reported per specimen).
     pub(crate) width: f64,
@@ -69,7 +71,8 @@ pub struct CondensedModel {
 
 impl CondensedModel {
     /// Factorizes the bodies (assembled with unit load data), builds the line operators and
-    /// condenses. `assembly_seconds` is reported in the stats.
+    /// condenses with adjoint solves: Y = K⁻ᵀ Φᵀ (one solve per node unknown), then
+    /// S = Yᵀ C and g₁ = Yᵀ f₁; the load row s_F = (K⁻ᵀ ℓ)ᵀ C needs one more.
     pub fn new(
         bodies: Vec<ElasticModel>,
         line: CohesiveLine,
@@ -93,66 +96,72 @@ impl CondensedModel {
         let seconds_factorization = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let ops = line.operators(&bodies, &offsets)?;
-        let ni = ops.phi.len();
-        // X = K⁻¹ [C | f₁], body by body (K is block diagonal).
-        let mut x = Mat::<f64>::zeros(n_dofs, ni);
+        let (ni, nq) = (ops.phi.len(), ops.c.len());
+        let functional = bodies[load.body].edge_traction_functional(load.edge, load.range)?;
+        let comp = load.component.min(1);
+        // Adjoint right-hand sides, body by body (K is block diagonal): [Φᵀ | ℓ].
+        let mut y = Mat::<f64>::zeros(n_dofs, ni + 1);
         let mut xf = vec![0.0; n_dofs];
         for (b, (body, lu)) in bodies.iter().zip(&lus).enumerate() {
             let (off, n) = (offsets[b], body.rhs().len());
             let mut rhs = Mat::<f64>::zeros(n, ni + 1);
-            for (i, col) in ops.c.iter().enumerate() {
-                for &(dof, v) in col {
+            for (i, row) in ops.phi.iter().enumerate() {
+                for &(dof, v) in row {
                     if dof >= off && dof < off + n {
                         rhs[(dof - off, i)] += v;
                     }
                 }
             }
-            for (k, &f) in body.rhs().iter().enumerate() {
-                rhs[(k, ni)] = f;
-            }
-            lu.solve_in_place_with_conj(faer::Conj::No, rhs.as_mut());
-            for i in 0..ni {
-                for k in 0..n {
-                    x[(off + k, i)] = rhs[(k, i)];
+            if b == load.body {
+                for &(dof, c) in &functional {
+                    rhs[(dof, ni)] += c[comp];
                 }
             }
+            lu.solve_transpose_in_place_with_conj(faer::Conj::No, rhs.as_mut());
+            let mut f = Mat::<f64>::from_fn(n, 1, |k, _| body.rhs()[k]);
+            lu.solve_in_place_with_conj(faer::Conj::No, f.as_mut());
             for k in 0..n {
-                xf[off + k] = rhs[(k, ni)];
+                xf[off + k] = f[(k, 0)];
+                for i in 0..=ni {
+                    y[(off + k, i)] = rhs[(k, i)];
+                }
             }
         }
         if let Some(dof) = xf.iter().position(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite { dof });
         }
-        let mut s = Mat::<f64>::zeros(ni, ni);
-        let mut g1 = vec![0.0; ni];
-        let apply_phi =
-            |col: &dyn Fn(usize) -> f64, i: usize| ops.phi[i].iter().map(|&(dof, p)| p * col(dof)).sum::<f64>();
-        for j in 0..ni {
-            let col = x.col(j);
-            for i in 0..ni {
-                s[(i, j)] = apply_phi(&|dof| col[dof], i);
+        // S_iq = Σ_dof Y_dof,i C_q,dof ;  s_F,q = Σ_dof Y_dof,ℓ C_q,dof
+        let yt = y.transpose().to_owned(); // column dof holds (Y_dof,i)_i contiguously
+        let mut s = Mat::<f64>::zeros(ni, nq);
+        let mut s_f = vec![0.0; nq];
+        for (q, col) in ops.c.iter().enumerate() {
+            let mut sq = s.col_mut(q);
+            for &(dof, v) in col {
+                let yd = yt.col(dof);
+                for i in 0..ni {
+                    sq[i] += yd[i] * v;
+                }
+                s_f[q] += yd[ni] * v;
             }
         }
-        for (i, g) in g1.iter_mut().enumerate() {
-            *g = apply_phi(&|dof| xf[dof], i);
-        }
-        let functional = bodies[load.body].edge_traction_functional(load.edge, load.range)?;
-        let off = offsets[load.body];
+        let f1: Vec<f64> = bodies.iter().flat_map(|b| b.rhs().iter().copied()).collect();
+        let mut g1 = vec![0.0; ni];
         let mut f_b = 0.0;
-        let mut s_f = vec![0.0; ni];
-        let comp = load.component.min(1);
-        for &(dof, c) in &functional {
-            f_b += c[comp] * xf[off + dof];
-        }
-        for (j, sf) in s_f.iter_mut().enumerate() {
-            let col = x.col(j);
-            *sf = functional.iter().map(|&(dof, c)| c[comp] * col[off + dof]).sum();
+        for (k, &f) in f1.iter().enumerate() {
+            if f != 0.0 {
+                let yd = yt.col(k);
+                for (i, g) in g1.iter_mut().enumerate() {
+                    *g += yd[i] * f;
+                }
+                f_b += yd[ni] * f;
+            }
         }
         let seconds_condensation = t1.elapsed().as_secs_f64();
         let stats = SetupStats {
             n_particles: bodies.iter().map(|b| b.spec().particles.len()).sum(),
             n_dofs,
             n_interface: ni,
+            n_traction_points: nq,
             seconds_assembly: bodies
                 .iter()
                 .map(|b| b.stats().seconds_assembly + b.stats().seconds_neighbours)
@@ -162,10 +171,10 @@ impl CondensedModel {
         };
         Ok(Self {
             bodies,
+            lus,
             offsets,
             line,
             ops,
-            x,
             xf,
             s,
             g1,
@@ -193,21 +202,25 @@ impl CondensedModel {
         &self.line
     }
 
-    /// x₁ of the interface quadrature points [mm].
-    pub fn point_positions(&self) -> &[f64] {
-        &self.ops.x
-    }
-
-    /// Nodal values of every body for load parameter λ and interface tractions τ
-    /// (u = λ K⁻¹f₁ − K⁻¹C τ).
+    /// Nodal values of every body for load parameter λ and sub-point tractions τ
+    /// (u = λ K⁻¹f₁ − K⁻¹ C τ): one solve per body.
     pub fn reconstruct(&self, lambda: f64, tau: &[f64]) -> Vec<f64> {
-        let mut u: Vec<f64> = self.xf.iter().map(|v| lambda * v).collect();
-        for (j, &t) in tau.iter().enumerate() {
-            if t != 0.0 {
-                let col = self.x.col(j);
-                for (k, uk) in u.iter_mut().enumerate() {
-                    *uk -= col[k] * t;
+        let n_dofs = self.xf.len();
+        let mut rhs = vec![0.0; n_dofs];
+        for (q, col) in self.ops.c.iter().enumerate() {
+            if tau[q] != 0.0 {
+                for &(dof, v) in col {
+                    rhs[dof] += v * tau[q];
                 }
+            }
+        }
+        let mut u: Vec<f64> = self.xf.iter().map(|v| lambda * v).collect();
+        for (b, lu) in self.lus.iter().enumerate() {
+            let (off, n) = (self.offsets[b], self.bodies[b].rhs().len());
+            let mut x = Mat::<f64>::from_fn(n, 1, |k, _| rhs[off + k]);
+            lu.solve_in_place_with_conj(faer::Conj::No, x.as_mut());
+            for k in 0..n {
+                u[off + k] -= x[(k, 0)];
             }
         }
         u

@@ -142,76 +142,81 @@ pub enum SolverError {
     },
 }
 
-/// Mutable state of a run on a condensed model.
+/// Mutable state of a run on a condensed model (see the module doc of `solver`).
 struct State<'a> {
     model: &'a CondensedModel,
     law: MixedModeLaw,
     nc: usize,
-    /// Current stiffness of each unknown inside A (K0, or 0 once the point failed).
+    /// Stiffness of each sub-point unknown inside A (K0, or 0 once the point failed).
     k: Vec<f64>,
+    /// M = A⁻¹ S (node unknowns × sub-point unknowns) and h = A⁻¹ g₁.
     m: Mat<f64>,
     h: Vec<f64>,
+    /// Per sub-point: committed damage, folded (failed, stiffness removed), active.
     damage: Vec<f64>,
     folded: Vec<bool>,
     active: Vec<usize>,
     in_active: Vec<bool>,
-    /// All unknowns at the last converged step, and the trial ones.
+    /// Node unknowns at the last converged step.
     v: Vec<f64>,
 }
 
 impl<'a> State<'a> {
-    fn delta(&self, v: &[f64], g: usize) -> [f64; 2] {
-        if self.nc == 1 {
-            [v[g], 0.0]
-        } else {
-            [v[2 * g], v[2 * g + 1]]
+    /// Separation (δn, δs) at sub-point q from node values `v`.
+    fn delta(&self, v: &[f64], q: usize) -> [f64; 2] {
+        let sp = &self.model.ops.sub[q];
+        let (a, b) = (sp.node * self.nc, (sp.node + 1) * self.nc);
+        let mut d = [0.0; 2];
+        for c in 0..self.nc {
+            d[c] = sp.psi[0] * v[a + c] + sp.psi[1] * v[b + c];
         }
+        d
     }
 
-    /// Traction of point g (per unknown) and its tangent, with committed damage.
-    fn respond(&self, v: &[f64], g: usize) -> crate::cohesive::LawResponse {
-        self.law.respond(self.delta(v, g), self.damage[g])
+    fn respond(&self, v: &[f64], q: usize) -> crate::cohesive::LawResponse {
+        self.law.respond(self.delta(v, q), self.damage[q])
     }
 
-    /// The normal-separation unknown of the most open active, unfailed point (the crack
-    /// tip's process zone), if any.
-    fn control_unknown(&self) -> Option<usize> {
-        self.active
+    /// Node unknowns touched by the active sub-points, ascending.
+    fn node_unknowns(&self) -> Vec<usize> {
+        let mut nodes: Vec<usize> = self
+            .active
             .iter()
-            .filter(|&&g| !self.folded[g] && self.damage[g] < 1.0)
-            .max_by(|&&a, &&b| self.v[a * self.nc].total_cmp(&self.v[b * self.nc]))
-            .map(|&g| g * self.nc)
-    }
-
-    fn unknowns(&self) -> Vec<usize> {
+            .flat_map(|&q| [self.model.ops.sub[q].node, self.model.ops.sub[q].node + 1])
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
         let nc = self.nc;
-        self.active
-            .iter()
-            .flat_map(|&g| (0..nc).map(move |c| g * nc + c))
+        nodes
+            .into_iter()
+            .flat_map(|n| (0..nc).map(move |c| n * nc + c))
             .collect()
     }
 
-    /// r_i = τ_i − k_i v_i on the active unknowns.
-    fn residual_terms(&self, v: &[f64]) -> Vec<f64> {
+    /// Sub-point unknowns of the active set and their r = τ − k v at node values `v`.
+    fn residual_terms(&self, v: &[f64]) -> (Vec<usize>, Vec<f64>) {
+        let mut qu = Vec::with_capacity(self.active.len() * self.nc);
         let mut r = Vec::with_capacity(self.active.len() * self.nc);
-        for &g in &self.active {
-            let t = self.respond(v, g).traction;
+        for &q in &self.active {
+            let d = self.delta(v, q);
+            let t = self.law.respond(d, self.damage[q]).traction;
             for c in 0..self.nc {
-                let i = g * self.nc + c;
-                r.push(t[c] - self.k[i] * v[i]);
+                let e = q * self.nc + c;
+                qu.push(e);
+                r.push(t[c] - self.k[e] * d[c]);
             }
         }
-        r
+        (qu, r)
     }
 
-    /// v = λ h − M_{:,D} r_D for all unknowns.
-    fn full_field(&self, lambda: f64, du: &[usize], r: &[f64], v: &mut [f64]) {
+    /// v = λ h − M_{:,Q} r_Q for all node unknowns.
+    fn full_field(&self, lambda: f64, qu: &[usize], r: &[f64], v: &mut [f64]) {
         for (i, vi) in v.iter_mut().enumerate() {
             *vi = lambda * self.h[i];
         }
-        for (a, &j) in du.iter().enumerate() {
+        for (a, &e) in qu.iter().enumerate() {
             if r[a] != 0.0 {
-                let col = self.m.col(j);
+                let col = self.m.col(e);
                 for (i, vi) in v.iter_mut().enumerate() {
                     *vi -= col[i] * r[a];
                 }
@@ -219,11 +224,20 @@ impl<'a> State<'a> {
         }
     }
 
-    /// Newton on the active unknowns at load λ; `v` holds the initial guess for them.
-    /// Newton on the active unknowns; `v` holds the initial guess. Under displacement
-    /// control λ is given; under opening control (`control` = (unknown, target)) that
-    /// unknown is fixed at its target and λ is solved for instead (its Jacobian column is
-    /// ∂F/∂λ = −h).
+    /// The normal unknown of the most open node next to an unfailed damaged sub-point.
+    fn control_unknown(&self) -> Option<usize> {
+        self.active
+            .iter()
+            .filter(|&&q| !self.folded[q] && self.damage[q] < 1.0)
+            .flat_map(|&q| [self.model.ops.sub[q].node, self.model.ops.sub[q].node + 1])
+            .max_by(|&a, &b| self.v[a * self.nc].total_cmp(&self.v[b * self.nc]))
+            .map(|n| n * self.nc)
+    }
+
+    /// Newton on the node unknowns next to the active sub-points; `v` holds the initial
+    /// guess. Under displacement control λ is given; under opening control (`control` =
+    /// (unknown, target)) that unknown is fixed at its target and λ is solved for instead
+    /// (its Jacobian column is ∂F/∂λ = −h).
     fn newton(
         &self,
         lambda: &mut f64,
@@ -232,13 +246,12 @@ impl<'a> State<'a> {
         tol: f64,
         max_it: usize,
     ) -> Result<usize, f64> {
-        let du = self.unknowns();
+        let du = self.node_unknowns();
         let n = du.len();
         let slot = control.and_then(|(i, _)| du.iter().position(|&j| j == i));
         if let Some((i, target)) = control {
             v[i] = target;
             if slot.is_none() {
-                // no active point holds the control: linear, v_c = λ h_c
                 if self.h[i].abs() < f64::MIN_POSITIVE {
                     return Err(f64::NAN);
                 }
@@ -248,26 +261,34 @@ impl<'a> State<'a> {
         if n == 0 {
             return Ok(0);
         }
+        let nc = self.nc;
+        let mut pos = vec![usize::MAX; self.h.len()];
+        for (a, &i) in du.iter().enumerate() {
+            pos[i] = a;
+        }
         let scale = self.law.params().tau_i / self.law.params().k0_i;
         let mut last = f64::INFINITY;
         for it in 0..=max_it {
-            let mut r = Vec::with_capacity(n);
-            let mut tan = Vec::with_capacity(n);
-            for &g in &self.active {
-                let resp = self.respond(v, g);
-                for c in 0..self.nc {
-                    let i = g * self.nc + c;
-                    r.push(resp.traction[c] - self.k[i] * v[i]);
-                    tan.push(resp.tangent[c]);
+            let mut qu = Vec::with_capacity(self.active.len() * nc);
+            let mut r = Vec::with_capacity(qu.capacity());
+            let mut tan = Vec::with_capacity(self.active.len());
+            for &q in &self.active {
+                let d = self.delta(v, q);
+                let resp = self.law.respond(d, self.damage[q]);
+                for c in 0..nc {
+                    let e = q * nc + c;
+                    qu.push(e);
+                    r.push(resp.traction[c] - self.k[e] * d[c]);
                 }
+                tan.push(resp.tangent);
             }
-            // F_a = v_a − λ h_a + Σ_b M_ab r_b
+            // F_a = v_a − λ h_a + Σ_e M_ae r_e
             let mut f = vec![0.0; n];
             let mut vmax = scale;
             for (a, &i) in du.iter().enumerate() {
                 let mut s = v[i] - *lambda * self.h[i];
-                for (b, &j) in du.iter().enumerate() {
-                    s += self.m[(i, j)] * r[b];
+                for (b, &e) in qu.iter().enumerate() {
+                    s += self.m[(i, e)] * r[b];
                 }
                 f[a] = s;
                 vmax = vmax.max(v[i].abs());
@@ -283,21 +304,26 @@ impl<'a> State<'a> {
                 return Err(norm);
             }
             last = norm;
-            // J_ab = δ_ab + Σ_c M_ac (T_cb − k_b δ_cb), T block diagonal per point
-            let nc = self.nc;
-            let mut jac = Mat::<f64>::zeros(n, n);
-            for (b, &j) in du.iter().enumerate() {
-                let (point, cb) = (b / nc, b % nc);
-                for a in 0..n {
-                    let mut s = if a == b { 1.0 } else { 0.0 };
-                    for cc in 0..nc {
-                        let c_idx = point * nc + cc;
-                        let t = tan[c_idx][cb] - if cc == cb { self.k[j] } else { 0.0 };
-                        if t != 0.0 {
-                            s += self.m[(du[a], du[c_idx])] * t;
+            // J = I + M_{D,Q} R′,  R′_(q,ce),(node,c) = (T_q − k)_{ce,c} ψ_node
+            let mut jac = Mat::<f64>::from_fn(n, n, |a, b| if a == b { 1.0 } else { 0.0 });
+            for (k, &q) in self.active.iter().enumerate() {
+                let sp = &self.model.ops.sub[q];
+                for ce in 0..nc {
+                    let e = q * nc + ce;
+                    for c in 0..nc {
+                        let t = tan[k][ce][c] - if ce == c { self.k[e] } else { 0.0 };
+                        if t == 0.0 {
+                            continue;
+                        }
+                        for (side, psi) in [(sp.node, sp.psi[0]), (sp.node + 1, sp.psi[1])] {
+                            let b = pos[side * nc + c];
+                            let coef = t * psi;
+                            let col_m = self.m.col(e);
+                            for (a, &i) in du.iter().enumerate() {
+                                jac[(a, b)] += col_m[i] * coef;
+                            }
                         }
                     }
-                    jac[(a, b)] = s;
                 }
             }
             if let Some(c) = slot {
@@ -319,7 +345,7 @@ impl<'a> State<'a> {
         Err(last)
     }
 
-    /// Newton, then adds newly damaged (and closing failed) points and repeats.
+    /// Newton, then adds newly damaged (and closing failed) sub-points and repeats.
     fn solve_step(
         &mut self,
         lambda: &mut f64,
@@ -331,26 +357,25 @@ impl<'a> State<'a> {
         let mut iterations = 0;
         for _pass in 0..10_000 {
             iterations += self.newton(lambda, v, control, tol, max_it)?;
-            let du = self.unknowns();
-            let r = self.residual_terms(v);
-            self.full_field(*lambda, &du, &r, v);
+            let (qu, r) = self.residual_terms(v);
+            self.full_field(*lambda, &qu, &r, v);
             if let Some((i, target)) = control {
                 v[i] = target;
             }
             let mut added = false;
-            for g in 0..self.in_active.len() {
-                if self.in_active[g] {
+            for q in 0..self.in_active.len() {
+                if self.in_active[q] {
                     continue;
                 }
-                let d = self.delta(v, g);
-                let enters = if self.folded[g] {
+                let d = self.delta(v, q);
+                let enters = if self.folded[q] {
                     d[0] < 0.0
                 } else {
                     self.law.respond(d, 0.0).damage > 0.0
                 };
                 if enters {
-                    self.in_active[g] = true;
-                    self.active.push(g);
+                    self.in_active[q] = true;
+                    self.active.push(q);
                     added = true;
                 }
             }
@@ -362,65 +387,74 @@ impl<'a> State<'a> {
         Err(f64::INFINITY)
     }
 
-    /// Commits damage and folds the failed open points out of A (Woodbury update of M, h).
+    /// Commits damage and folds the failed open sub-points out of A:
+    /// M ← M + M_{:,P} (diag(1/k_P) − Ψ_P M_{:,P})⁻¹ Ψ_P M,  h likewise (Woodbury).
     fn commit(&mut self) -> Result<(), SolverError> {
         let mut fold = Vec::new();
-        for &g in &self.active {
-            let resp = self.respond(&self.v, g);
-            self.damage[g] = resp.damage;
-            if resp.damage >= 1.0 && self.delta(&self.v, g)[0] >= 0.0 && !self.folded[g] {
-                fold.push(g);
+        for &q in &self.active {
+            let resp = self.respond(&self.v, q);
+            self.damage[q] = resp.damage;
+            if resp.damage >= 1.0 && self.delta(&self.v, q)[0] >= 0.0 && !self.folded[q] {
+                fold.push(q);
             }
         }
         if fold.is_empty() {
             return Ok(());
         }
         let nc = self.nc;
-        let p: Vec<usize> = fold.iter().flat_map(|&g| (0..nc).map(move |c| g * nc + c)).collect();
-        let (ni, q) = (self.h.len(), p.len());
-        // M ← M + M_{:,P} (diag(1/k_P) − M_PP)⁻¹ M_{P,:},  h ← h + M_{:,P} (…)⁻¹ h_P
-        let cmat = Mat::<f64>::from_fn(
-            q,
-            q,
-            |a, b| if a == b { 1.0 / self.k[p[a]] } else { 0.0 } - self.m[(p[a], p[b])],
-        );
-        if !(0..q).all(|a| cmat[(a, a)].is_finite()) {
-            return Err(SolverError::Singular {
-                x_mm: self.model.ops.x[fold[0]],
-            });
+        let p: Vec<usize> = fold.iter().flat_map(|&q| (0..nc).map(move |c| q * nc + c)).collect();
+        let (ni, nq, np) = (self.h.len(), self.k.len(), p.len());
+        // Ψ_P rows: (q, c) → ψ over the node unknowns of its segment
+        let psi_row = |e: usize| {
+            let (q, c) = (e / nc, e % nc);
+            let sp = &self.model.ops.sub[q];
+            [(sp.node * nc + c, sp.psi[0]), ((sp.node + 1) * nc + c, sp.psi[1])]
+        };
+        let cmat = Mat::<f64>::from_fn(np, np, |a, b| {
+            let diag = if a == b { 1.0 / self.k[p[a]] } else { 0.0 };
+            diag - psi_row(p[a]).iter().map(|&(i, w)| w * self.m[(i, p[b])]).sum::<f64>()
+        });
+        let singular = || SolverError::Singular {
+            x_mm: self.model.ops.sub[fold[0]].x,
+        };
+        if !(0..np).all(|a| cmat[(a, a)].is_finite()) {
+            return Err(singular());
         }
-        let mut z = Mat::<f64>::from_fn(q, ni + 1, |a, j| if j < ni { self.m[(p[a], j)] } else { self.h[p[a]] });
-        let lu = cmat.partial_piv_lu();
-        lu.solve_in_place_with_conj(faer::Conj::No, z.as_mut());
+        // Z = C⁻¹ [Ψ_P M | Ψ_P h]
+        let mut z = Mat::<f64>::from_fn(np, nq + 1, |a, j| {
+            psi_row(p[a])
+                .iter()
+                .map(|&(i, w)| w * if j < nq { self.m[(i, j)] } else { self.h[i] })
+                .sum::<f64>()
+        });
+        cmat.partial_piv_lu()
+            .solve_in_place_with_conj(faer::Conj::No, z.as_mut());
         if z.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
-            return Err(SolverError::Singular {
-                x_mm: self.model.ops.x[fold[0]],
-            });
+            return Err(singular());
         }
-        let u = Mat::<f64>::from_fn(ni, q, |i, a| self.m[(i, p[a])]);
+        let u = Mat::<f64>::from_fn(ni, np, |i, a| self.m[(i, p[a])]);
         faer::linalg::matmul::matmul(
             self.m.as_mut(),
             Accum::Add,
             u.as_ref(),
-            z.as_ref().subcols(0, ni),
+            z.as_ref().subcols(0, nq),
             1.0,
             faer::Par::Seq,
         );
         for i in 0..ni {
-            let dh: f64 = (0..q).map(|a| u[(i, a)] * z[(a, ni)]).sum();
-            self.h[i] += dh;
+            self.h[i] += (0..np).map(|a| u[(i, a)] * z[(a, nq)]).sum::<f64>();
         }
-        for &i in &p {
-            self.k[i] = 0.0;
+        for &e in &p {
+            self.k[e] = 0.0;
         }
-        for &g in &fold {
-            self.folded[g] = true;
-            self.in_active[g] = false;
+        for &q in &fold {
+            self.folded[q] = true;
+            self.in_active[q] = false;
         }
         let mut active = std::mem::take(&mut self.active);
-        active.retain(|&g| !self.folded[g] || self.delta(&self.v, g)[0] < 0.0);
-        for &g in &active {
-            self.in_active[g] = true;
+        active.retain(|&q| !self.folded[q] || self.delta(&self.v, q)[0] < 0.0);
+        for &q in &active {
+            self.in_active[q] = true;
         }
         self.active = active;
         Ok(())
@@ -436,20 +470,34 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     params.validate()?;
     let t0 = Instant::now();
     let nc = model.ops.nc;
-    let ni = model.g1.len();
-    let n_points = ni / nc;
+    let (ni, nq) = (model.g1.len(), model.s_f.len());
     let p = law.params();
-    let k: Vec<f64> = (0..ni).map(|i| if i % nc == 0 { p.k0_i } else { p.k0_ii }).collect();
-    let a = Mat::<f64>::from_fn(ni, ni, |i, j| if i == j { 1.0 } else { 0.0 } + model.s[(i, j)] * k[j]);
+    let k: Vec<f64> = (0..nq).map(|e| if e % nc == 0 { p.k0_i } else { p.k0_ii }).collect();
+    // A = I + S diag(k) Ψ
+    let mut a = Mat::<f64>::from_fn(ni, ni, |i, j| if i == j { 1.0 } else { 0.0 });
+    for (q, sp) in model.ops.sub.iter().enumerate() {
+        for c in 0..nc {
+            let e = q * nc + c;
+            let col_s = model.s.col(e);
+            for (node, psi) in [(sp.node, sp.psi[0]), (sp.node + 1, sp.psi[1])] {
+                let coef = k[e] * psi;
+                let mut col_a = a.col_mut(node * nc + c);
+                for i in 0..ni {
+                    col_a[i] += col_s[i] * coef;
+                }
+            }
+        }
+    }
     let lu = a.partial_piv_lu();
-    let mut mh = Mat::<f64>::from_fn(ni, ni + 1, |i, j| if j < ni { model.s[(i, j)] } else { model.g1[i] });
+    let mut mh = Mat::<f64>::from_fn(ni, nq + 1, |i, j| if j < nq { model.s[(i, j)] } else { model.g1[i] });
     lu.solve_in_place_with_conj(faer::Conj::No, mh.as_mut());
-    let m = mh.as_ref().subcols(0, ni).to_owned();
-    let h: Vec<f64> = (0..ni).map(|i| mh[(i, ni)]).collect();
+    let m = mh.as_ref().subcols(0, nq).to_owned();
+    let h: Vec<f64> = (0..ni).map(|i| mh[(i, nq)]).collect();
     if h.iter().any(|x| !x.is_finite()) {
         return Err(SolverError::Singular { x_mm: f64::NAN });
     }
     let seconds_parameter_setup = t0.elapsed().as_secs_f64();
+    let n_sub = model.ops.sub.len();
     let mut st = State {
         model,
         law: *law,
@@ -457,14 +505,14 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         k,
         m,
         h,
-        damage: vec![0.0; n_points],
-        folded: vec![false; n_points],
+        damage: vec![0.0; n_sub],
+        folded: vec![false; n_sub],
         active: Vec::new(),
-        in_active: vec![false; n_points],
+        in_active: vec![false; n_sub],
         v: vec![0.0; ni],
     };
     let t1 = Instant::now();
-    let a0 = model.line.breaks[0];
+    let a0 = model.line.nodes[0];
     let lambda_max = params.max_opening_mm / model.opening_per_lambda;
     let nominal = lambda_max / params.steps as f64;
     let mut curve = Curve::default();
@@ -564,24 +612,23 @@ fn record(
 ) -> Result<CurvePoint, SolverError> {
     let model = st.model;
     let nc = st.nc;
-    let n_points = st.damage.len();
-    let mut tau = vec![0.0; n_points * nc];
-    let (mut dissipated, mut crack, mut zone) = (0.0, model.line.breaks[0], model.line.breaks[0]);
+    let sub = &model.ops.sub;
+    let mut tau = vec![0.0; sub.len() * nc];
+    let a0 = model.line.nodes[0];
+    let (mut dissipated, mut crack, mut zone) = (0.0, a0, a0);
     let (mut mean, mut length) = ([0.0; 2], 0.0);
-    for g in 0..n_points {
-        let delta = st.delta(&st.v, g);
-        let w = model.ops.w[g];
-        mean = [mean[0] + w * delta[0], mean[1] + w * delta[1]];
-        length += w;
-        let t = st.law.respond(delta, st.damage[g]).traction;
-        tau[g * nc..(g + 1) * nc].copy_from_slice(&t[..nc]);
-        let d = st.damage[g];
+    for (q, sp) in sub.iter().enumerate() {
+        let delta = st.delta(&st.v, q);
+        mean = [mean[0] + sp.w * delta[0], mean[1] + sp.w * delta[1]];
+        length += sp.w;
+        let t = st.law.respond(delta, st.damage[q]).traction;
+        tau[q * nc..(q + 1) * nc].copy_from_slice(&t[..nc]);
+        let d = st.damage[q];
         if d > 0.0 {
-            let x = model.ops.x[g];
-            dissipated += model.ops.w[g] * st.law.dissipated(st.delta(&st.v, g), d);
-            zone = f64::max(zone, x);
+            dissipated += sp.w * st.law.dissipated(delta, d);
+            zone = f64::max(zone, sp.x);
             if d >= 1.0 {
-                crack = f64::max(crack, x);
+                crack = f64::max(crack, sp.x);
             }
         }
     }

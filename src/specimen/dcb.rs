@@ -81,6 +81,10 @@ pub struct DcbDiscretization {
     /// Cohesive-line spacing elsewhere (default: the coarse adherend dx).
     #[serde(default)]
     pub cohesive_coarse: Option<f64>,
+    /// Spacing of the separation unknowns on the crack path (default: a quarter of
+    /// `crack_path_dx`, at least `cohesive`); the traction is integrated at `cohesive`.
+    #[serde(default)]
+    pub cohesive_nodes: Option<f64>,
     /// Largest ratio of consecutive spacings in the transitions. Requirement: 1 < r ≤ 2.
     #[serde(default = "DcbDiscretization::default_grading")]
     pub grading: f64,
@@ -213,6 +217,9 @@ impl DcbConfig {
         if let Some(v) = d.cohesive_coarse {
             InputError::require(pos(v), "discretization.cohesive_coarse", "> 0", v)?;
         }
+        if let Some(v) = d.cohesive_nodes {
+            InputError::require(pos(v), "discretization.cohesive_nodes", "> 0", v)?;
+        }
         if let Some(a) = &self.adhesive {
             InputError::require(pos(a.thickness_mm), "adhesive.thickness_mm", "> 0", a.thickness_mm)?;
             Elastic::new(a.e, a.nu)?;
@@ -334,10 +341,22 @@ impl DcbConfig {
         };
         let model = ElasticModel::build(spec, par)?;
         let coarse_c = d.cohesive_coarse.unwrap_or(d.adherend[0]);
-        let breaks = graded_line(g.crack_length_mm, lm, zone, d.cohesive, coarse_c, d.grading);
+        // Separation unknowns at about a quarter of the crack-path particle spacing (what the
+        // bulk resolves), never finer than dxc; the traction is integrated at dxc.
+        let node_spacing = d.cohesive_nodes.unwrap_or(0.25 * dx_fine).max(d.cohesive);
+        let sub_segments = (node_spacing / d.cohesive - 1e-9).ceil().max(1.0) as usize;
+        let nodes = graded_line(
+            g.crack_length_mm,
+            lm,
+            zone,
+            node_spacing,
+            coarse_c.max(node_spacing),
+            d.grading,
+        );
         let line = CohesiveLine {
             y: 0.0,
-            breaks,
+            nodes,
+            sub_segments,
             points_per_segment: d.points_per_segment,
             coupling: Coupling::Mirror { body: 0 },
         };

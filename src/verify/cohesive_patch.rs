@@ -130,7 +130,8 @@ pub fn run_cohesive_patch_with(
     let breaks = uniform_coordinates(0.0, l, 41)?;
     let line = CohesiveLine {
         y: 0.0,
-        breaks,
+        nodes: breaks,
+        sub_segments: 1,
         points_per_segment: 3,
         coupling: Coupling::TwoBodies { upper: 0, lower: 1 },
     };
