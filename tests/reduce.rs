@@ -207,15 +207,21 @@ fn reference(file: &str, cfg: &ReduceConfig) -> (f64, f64, f64) {
 #[test]
 fn paper_specimen_reference_recovers_g_ic_within_3_percent() {
     // Synthetic (independent plane-strain FE): B 25.4, h 12.7, E 70000, ν 0.33, G_c 0.4663.
-    let (g, delta, r2) = reference("paper_mode1_a50_reference.csv", &paper_config());
+    let mut modulus = paper_config();
+    modulus.g_i_method = GiMethod::Modulus;
+    let (g, delta, r2) = reference("paper_mode1_a50_reference.csv", &modulus);
     let err = g / 0.4663 - 1.0;
     eprintln!(
         "paper a50, Eq. 3.2 with E': G_c {g:.5} ({:+.2} %), Δ {delta:.3} mm, R² {r2:.7}",
         100.0 * err
     );
     assert!(err.abs() < 0.03 && r2 > 0.9999);
-    let mut cfg = paper_config();
-    cfg.g_i_method = GiMethod::Compliance;
+    let cfg = paper_config();
+    assert_eq!(
+        cfg.g_i_method,
+        GiMethod::Compliance,
+        "the default is the compliance form"
+    );
     let (g, _, _) = reference("paper_mode1_a50_reference.csv", &cfg);
     eprintln!(
         "paper a50, compliance form: G_c {g:.5} ({:+.2} %)",

@@ -28,7 +28,8 @@ pub struct ReduceConfig {
     /// Reduce with E′ = E/(1−ν²) (plane-strain records). Default false.
     #[serde(default)]
     pub plane_strain: bool,
-    /// G_I formula: "modulus" (Eq. 3.2, default) or "compliance" (3 F_I δ / (2 B (a+Δ))).
+    /// G_I formula: "compliance" (3 F_I δ / (2 B (a+Δ)), ISO 25217 CBT, default) or
+    /// "modulus" (Eq. 3.2 with the given E).
     #[serde(default)]
     pub g_i_method: GiMethod,
     /// A given Δ [mm] instead of the C^{1/3} fit (required for pure mode II records).
@@ -59,7 +60,7 @@ impl ReduceConfig {
             modulus_mpa,
             poisson_ratio: None,
             plane_strain: false,
-            g_i_method: GiMethod::Modulus,
+            g_i_method: GiMethod::Compliance,
             delta_mm: None,
             plateau_band: Self::default_band(),
             locus_g_ic_n_per_mm: None,

@@ -27,10 +27,15 @@ use super::ReductionError;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum GiMethod {
-    /// Eq. 3.2 with the given modulus: G_I = F_I² (a + Δ)² / (B E I). The paper's choice.
-    #[default]
+    /// Eq. 3.2 with the given modulus: G_I = F_I² (a + Δ)² / (B E I), the paper's literal
+    /// formula. It trusts E: where the measured C^{1/3} slope departs from beam theory (a long
+    /// process zone near the clamp, as in the Pirondi specimen) it is off by the slope's
+    /// error squared and more (+9 % on the Pirondi reference).
     Modulus,
-    /// Compliance form of CBT: G_I = 3 F_I δ / (2 B (a + Δ)); needs no modulus.
+    /// Compliance form of CBT (ISO 25217, ref. [21]): G_I = 3 F_I δ / (2 B (a + Δ)), with the
+    /// measured opening; needs no modulus. Equal to Eq. 3.2 when C = 2(a + Δ)³/(3EI) holds
+    /// exactly, and within 3 % of the true G_c on both independent references. Default.
+    #[default]
     Compliance,
 }
 

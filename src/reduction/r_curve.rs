@@ -45,7 +45,7 @@ pub struct ReductionOptions {
 impl Default for ReductionOptions {
     fn default() -> Self {
         Self {
-            method: GiMethod::Modulus,
+            method: GiMethod::Compliance,
             given_delta: None,
             plateau_band: 0.10,
         }
