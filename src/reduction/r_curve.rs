@@ -331,7 +331,7 @@ mod tests {
         assert_eq!(plateau_run(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.1), (2, 1));
         let mut r = cbt_records(0.5, 10.0);
         for (j, f) in r.load1.iter_mut().enumerate() {
-            *f *= 1.0 + 0.5 * j as f64;
+            *f *= 1.3f64.powi(j as i32); // G grows ≥ 30 % per record under either formula
         }
         r.load2 = r.load1.clone();
         let given = ReductionOptions {
