@@ -226,7 +226,7 @@ fn bench_mms(args: &MmsArgs, quiet: bool) -> Result<()> {
     let (study, _) = czm_fit::verify::run_mms_study(&grids, args.jitter, params, args.par(), &|| bar.inc(1))?;
     bar.finish_and_clear();
     println!(
-        "{:>9} {:>9} {:>7} {:>9} {:>10} {:>10} {:>10} {:>9} {:>8} {:>8} {:>10}",
+        "{:>9} {:>9} {:>7} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8} {:>8} {:>10}",
         "grid",
         "particles",
         "dofs",
@@ -234,7 +234,8 @@ fn bench_mms(args: &MmsArgs, quiet: bool) -> Result<()> {
         "neighb[s]",
         "basis[cpu]",
         "assemb[s]",
-        "factor[s]",
+        "order[s]",
+        "numeric[s]",
         "solve[s]",
         "total[s]",
         "err_u"
