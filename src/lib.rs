@@ -34,6 +34,7 @@
 
 pub mod basis;
 pub mod cohesive;
+pub mod doe;
 pub mod error;
 pub mod geometry;
 pub mod io;

@@ -8,18 +8,23 @@ use indicatif::{ProgressBar, ProgressStyle};
 use czm_fit::par::Par;
 use czm_fit::weak_form::MlpgParams;
 
+mod cli_fit;
 mod cli_forward;
 mod cli_reduce;
 
 /// Cohesive-zone parameter identification for adhesive DCB joints (SSPH/MLPG meshless method).
 #[derive(Parser, Debug)]
 #[command(name = "czm-fit", version, about)]
+#[command(args_conflicts_with_subcommands = true)]
 struct Cli {
     /// No progress bars.
     #[arg(long, short, global = true)]
     quiet: bool,
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// Without a subcommand: fit (τ_cr, K₀) to an experiment, e.g. `czm-fit --exp experiments/mode1.csv --lambda 0.5`.
+    #[command(flatten)]
+    fit: cli_fit::FitArgs,
 }
 
 #[derive(Subcommand, Debug)]
@@ -34,6 +39,8 @@ enum Command {
     Reduce(cli_reduce::ReduceArgs),
     /// Forward run of a DCB case: curve.csv, summary.json, curve.png.
     Simulate(cli_forward::SimulateArgs),
+    /// Fits at several λ with one cache of forward runs: the Table 3 analogue.
+    Sweep(cli_fit::SweepArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -298,13 +305,17 @@ fn verify_patch() -> Result<()> {
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
-    match &cli.command {
+    let Some(command) = &cli.command else {
+        return cli_fit::run_fit(&cli.fit, cli.quiet);
+    };
+    match command {
         Command::Verify(Verify::Mms(a)) => verify_mms(a, cli.quiet),
         Command::Verify(Verify::Sensitivity(a)) => verify_sensitivity(a, cli.quiet),
         Command::Verify(Verify::Patch) => verify_patch(),
         Command::Bench(Bench::Mms(a)) => bench_mms(a, cli.quiet),
         Command::Reduce(a) => cli_reduce::run(a),
         Command::Simulate(a) => cli_forward::simulate(a),
+        Command::Sweep(a) => cli_fit::run_sweep(a, cli.quiet),
         Command::Verify(Verify::Cohesive(a)) => cli_forward::verify_cohesive(a),
         Command::Verify(Verify::Pirondi(a)) => cli_forward::verify_pirondi(a, cli.quiet),
         Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a),

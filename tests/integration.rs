@@ -262,3 +262,80 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
     assert!(pre_peak < 1e-6, "pre-peak law error {pre_peak:e}");
     assert!(r.traction_mpa.last().unwrap().abs() < 1e-6 * 5.0);
 }
+
+// ---------------------------------------------------------------------------------------
+// Identification (§5.1, Eqs. 5.1–5.2)
+// ---------------------------------------------------------------------------------------
+
+use czm_fit::doe::{fit, sweep, DcbForward, Experiment, FitOptions, ForwardModel, Region, RunCache};
+
+/// The paper specimen on a coarse (fast) discretization, as a forward model.
+fn coarse_paper_model() -> DcbForward {
+    let mut cfg = config("configs/paper_mode1_a50.toml");
+    cfg.discretization.adherend = [4.0, 2.0];
+    cfg.discretization.crack_path_dx = Some(2.0);
+    cfg.discretization.cohesive = 0.5;
+    cfg.loading.steps = 100;
+    cfg.loading.max_opening_mm = 3.05;
+    let model = cfg.build(Par::default()).unwrap();
+    DcbForward::new(
+        model,
+        cfg.cohesive_params(),
+        cfg.loading,
+        "coarse paper specimen".into(),
+    )
+}
+
+/// A noise-free "experiment" made by the same model at known parameters, resampled at 200
+/// equally spaced openings.
+fn synthetic(model: &DcbForward, tau: f64, k0: f64) -> Experiment {
+    let c = model.simulate(tau, k0).unwrap();
+    let pts = (1..=200)
+        .map(|i| 0.015 * i as f64)
+        .map(|d| (d, c.load_at(d).unwrap()))
+        .collect();
+    Experiment::new(pts).unwrap()
+}
+
+/// Noise-free data from the same model at (12.3 MPa, 2600 N/mm³), inside the region and off
+/// the design points: the fit recovers τ_cr within 1 % and K₀ within 5 %.
+#[test]
+fn identification_recovers_known_parameters_from_noise_free_data() {
+    let model = coarse_paper_model();
+    let (tau, k0) = (12.3, 2600.0);
+    let exp = synthetic(&model, tau, k0);
+    assert_eq!(exp.peak_n, exp.raw_peak_n, "no smoothing of a record without scatter");
+    let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
+    let cache = RunCache::default();
+    let r = fit(&model, &exp, 0.5, &opts, &cache, &|| {}).unwrap();
+    println!(
+        "recovered τ {:.4} (truth {tau}), K0 {:.1} (truth {k0}); Y {:.2e}; {} runs",
+        r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3, r.refined.y, r.forward_runs
+    );
+    assert!((r.refined.tau_cr_mpa / tau - 1.0).abs() < 0.01);
+    assert!((r.refined.k0_n_per_mm3 / k0 - 1.0).abs() < 0.05);
+    assert!(r.refined.y <= r.surface_optimum.y);
+    // the design ran as a rotatable CCD: 4 factorial, 4 axial, 1 centre point
+    assert_eq!(r.design.iter().filter(|d| d.stage == 0).count(), 9);
+}
+
+/// A λ sweep reuses the design's forward runs; bad λ is refused.
+#[test]
+fn sweep_reuses_the_design_runs_and_refuses_bad_lambda() {
+    let model = coarse_paper_model();
+    let exp = synthetic(&model, 11.0, 3200.0);
+    let mut opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
+    opts.refine_iterations = 5;
+    let cache = RunCache::default();
+    let results = sweep(&model, &exp, &[0.0, 1.0], &opts, &cache, &|| {}).unwrap();
+    let design_points = results[0].design.len();
+    assert!(
+        cache.hits() >= design_points,
+        "{} hits for {design_points} design points",
+        cache.hits()
+    );
+    assert!(fit(&model, &exp, 1.5, &opts, &cache, &|| {})
+        .unwrap_err()
+        .to_string()
+        .contains("λ"));
+}

@@ -85,6 +85,16 @@ fn data_lines(text: &str) -> Vec<usize> {
 /// # Errors
 /// [`IoError`] naming the file, and the line and column where a value is at fault.
 pub fn read_experiment(path: &Path) -> Result<Vec<Experiment>, IoError> {
+    read_records(path, true)
+}
+
+/// Like [`read_experiment`] for a load–displacement curve: `crack_length_mm` may be absent
+/// (every crack length is then "not measured").
+pub fn read_curve_records(path: &Path) -> Result<Vec<Experiment>, IoError> {
+    read_records(path, false)
+}
+
+fn read_records(path: &Path, require_crack: bool) -> Result<Vec<Experiment>, IoError> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| IoError::Open {
         file: file.clone(),
@@ -176,10 +186,14 @@ pub fn read_experiment(path: &Path) -> Result<Vec<Experiment>, IoError> {
         let f = numbers("load_N", &required("load_N")?)?;
         (d, f.clone(), f, ColumnNames::mode_i())
     };
-    let crack_cells = required("crack_length_mm")?;
     let mut crack = Vec::with_capacity(height);
-    for (i, c) in crack_cells.iter().enumerate() {
-        crack.push(number("crack_length_mm", i, c, true)?);
+    if require_crack || names.iter().any(|n| n == "crack_length_mm") {
+        let crack_cells = required("crack_length_mm")?;
+        for (i, c) in crack_cells.iter().enumerate() {
+            crack.push(number("crack_length_mm", i, c, true)?);
+        }
+    } else {
+        crack.resize(height, None);
     }
     let used: Vec<&str> = if mixed {
         MIXED.to_vec()

@@ -11,7 +11,7 @@ mod reduce_config;
 mod reduce_report;
 mod summary;
 
-pub use experiment::{read_experiment, Experiment, ExtraColumn};
+pub use experiment::{read_curve_records, read_experiment, Experiment, ExtraColumn};
 pub use reduce_config::ReduceConfig;
 pub use reduce_report::{gic_from_summary, reduce_files, write_reduce_outputs, ReduceRun};
 pub use summary::{
@@ -123,7 +123,7 @@ pub fn read_dcb_config(path: &std::path::Path) -> Result<crate::specimen::DcbCon
 
 /// Reads a load–displacement curve (`displacement_mm`, `load_N`) as (opening, load) pairs.
 pub fn read_load_curve(path: &std::path::Path) -> Result<Vec<(f64, f64)>, IoError> {
-    let specimens = read_experiment(path)?;
+    let specimens = read_curve_records(path)?;
     let records = &specimens
         .first()
         .ok_or(IoError::Empty {

@@ -261,3 +261,141 @@ impl Chart {
         Ok(())
     }
 }
+
+/// A filled contour (heat map) of a scalar field over a rectangle, with marked points.
+pub struct Heatmap<'a> {
+    /// Title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// x range.
+    pub x_range: [f64; 2],
+    /// y range.
+    pub y_range: [f64; 2],
+    /// The field.
+    pub field: &'a dyn Fn(f64, f64) -> f64,
+    /// Marker sets: label and points.
+    pub markers: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// A perceptually ordered colour ramp (dark blue → teal → yellow) for t ∈ [0, 1].
+fn ramp(t: f64) -> RGBColor {
+    let stops = [
+        (0.0, (38, 24, 95)),
+        (0.35, (33, 120, 142)),
+        (0.7, (94, 201, 98)),
+        (1.0, (253, 231, 37)),
+    ];
+    let t = t.clamp(0.0, 1.0);
+    let k = stops.windows(2).position(|w| t <= w[1].0).unwrap_or(stops.len() - 2);
+    let (a, b) = (stops[k], stops[k + 1]);
+    let s = (t - a.0) / (b.0 - a.0);
+    let mix = |x: u8, y: u8| (x as f64 + s * (y as f64 - x as f64)).round() as u8;
+    RGBColor(mix(a.1 .0, b.1 .0), mix(a.1 .1, b.1 .1), mix(a.1 .2, b.1 .2))
+}
+
+impl Heatmap<'_> {
+    /// Writes a PNG (the colour scale runs over the field's range on a 120 × 120 grid).
+    pub fn save(&self, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
+        register_font();
+        let err = |m: String| PlotError {
+            path: path.display().to_string(),
+            message: m,
+        };
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let n = 120;
+        let [x0, x1] = self.x_range;
+        let [y0, y1] = self.y_range;
+        let cell = |i: usize, a: f64, b: f64| a + (b - a) * i as f64 / n as f64;
+        let mut values = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                values.push((self.field)(
+                    cell(i, x0, x1) + 0.5 * (x1 - x0) / n as f64,
+                    cell(j, y0, y1) + 0.5 * (y1 - y0) / n as f64,
+                ));
+            }
+        }
+        let (lo, hi) = values
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, (FAMILY, 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style((FAMILY, 15))
+            .axis_desc_style((FAMILY, 17))
+            .disable_mesh()
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series((0..n * n).map(|k| {
+                let (i, j) = (k / n, k % n);
+                let t = if hi > lo { (values[k] - lo) / (hi - lo) } else { 0.5 };
+                Rectangle::new(
+                    [
+                        (cell(i, x0, x1), cell(j, y0, y1)),
+                        (cell(i + 1, x0, x1), cell(j + 1, y0, y1)),
+                    ],
+                    ramp(t).filled(),
+                )
+            }))
+            .map_err(|e| err(e.to_string()))?;
+        let marker_colors = [WHITE, RED, BLACK, MAGENTA];
+        for (k, (label, pts)) in self.markers.iter().enumerate() {
+            let color = marker_colors[k % marker_colors.len()];
+            let size = if k == 0 { 4 } else { 7 };
+            chart
+                .draw_series(pts.iter().map(|&p| {
+                    Circle::new(
+                        p,
+                        size,
+                        ShapeStyle {
+                            color: color.to_rgba(),
+                            filled: k == 0,
+                            stroke_width: 2,
+                        },
+                    )
+                }))
+                .map_err(|e| err(e.to_string()))?
+                .label(label.as_str())
+                .legend(move |(x, y)| {
+                    Circle::new(
+                        (x + 10, y),
+                        size,
+                        ShapeStyle {
+                            color: color.to_rgba(),
+                            filled: k == 0,
+                            stroke_width: 2,
+                        },
+                    )
+                });
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        root.draw(&Text::new(
+            format!("Y from {lo:.4} (dark) to {hi:.4} (light)"),
+            (90, size.1 as i32 - 18),
+            (FAMILY, 14),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))
+    }
+}

@@ -2,9 +2,11 @@
 //!
 //! Everything is computed first and written last, so that an error never leaves a
 //! half-written result folder.
+mod fit;
 mod forward;
 mod mms;
 
+pub use fit::{write_fit, write_sweep};
 pub use forward::{curve_csv, write_cohesive_patch, write_pirondi, write_simulation, SimulationSummary};
 pub use mms::{write_mms_study, write_sensitivity};
 

@@ -1,0 +1,416 @@
+//! The fit: sequential central composite designs, response surfaces and the argmin
+//! refinement, with every forward run cached for the whole process.
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use serde::Serialize;
+
+use super::{ccd_points, CcdKind, Experiment, ForwardModel, ObjectiveParts, QuadraticSurface, Region, StationaryKind};
+use crate::error::InputError;
+use crate::par::{map_indexed, Par};
+use crate::solver::{Curve, SolverError};
+
+/// Controls of a fit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FitOptions {
+    /// Initial region (coded ±1).
+    pub region: Region,
+    /// Design variant.
+    pub kind: CcdKind,
+    /// Centre replicates (≥ 1; the model is deterministic, so replicates only weigh the centre).
+    pub centre: usize,
+    /// Displacements n of Eq. 5.2. Requirement: ≥ 10.
+    pub n_points: usize,
+    /// Budget of forward runs for the designs (sequential RSM stops when it is spent).
+    pub max_design_runs: usize,
+    /// Nelder–Mead iterations of the refinement.
+    pub refine_iterations: u64,
+    /// Design points serial or in parallel.
+    #[serde(skip)]
+    pub par: Par,
+}
+
+impl FitOptions {
+    /// Defaults around `region`: rotatable CCD, one centre point, n = 100, 3 designs at most,
+    /// 60 refinement iterations.
+    pub fn new(region: Region) -> Self {
+        Self {
+            region,
+            kind: CcdKind::Rotatable,
+            centre: 1,
+            n_points: 100,
+            max_design_runs: 27,
+            refine_iterations: 60,
+            par: Par::default(),
+        }
+    }
+}
+
+/// A cached forward run: the curve, or the run's error message.
+pub type CachedRun = Arc<Result<Curve, String>>;
+
+/// Forward runs shared by every fit of a process, keyed by (τ_cr, K₀) bit patterns (one
+/// model and discretization per cache).
+#[derive(Default)]
+pub struct RunCache {
+    runs: Mutex<HashMap<(u64, u64), CachedRun>>,
+    computed: AtomicUsize,
+    hits: AtomicUsize,
+}
+
+impl RunCache {
+    /// The curve for (τ, K₀): from the cache, or computed once and stored (failures too).
+    pub fn curve(&self, model: &dyn ForwardModel, tau: f64, k0: f64) -> CachedRun {
+        let key = (tau.to_bits(), k0.to_bits());
+        if let Some(c) = self.runs.lock().map(|m| m.get(&key).cloned()).ok().flatten() {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return c;
+        }
+        let c = Arc::new(model.simulate(tau, k0).map_err(|e: SolverError| e.to_string()));
+        self.computed.fetch_add(1, Ordering::Relaxed);
+        if let Ok(mut m) = self.runs.lock() {
+            m.insert(key, c.clone());
+        }
+        c
+    }
+
+    /// Forward runs computed so far.
+    pub fn forward_runs(&self) -> usize {
+        self.computed.load(Ordering::Relaxed)
+    }
+
+    /// Requests answered from the cache.
+    pub fn hits(&self) -> usize {
+        self.hits.load(Ordering::Relaxed)
+    }
+}
+
+/// One evaluated design point.
+#[derive(Clone, Debug, Serialize)]
+pub struct DesignPoint {
+    /// Design (stage) index.
+    pub stage: usize,
+    /// Coded point in its stage's region.
+    pub coded: [f64; 2],
+    /// τ_cr [MPa].
+    pub tau_cr_mpa: f64,
+    /// K₀ [N/mm³].
+    pub k0_n_per_mm3: f64,
+    /// E_f, E_p (NaN when the forward run failed).
+    pub e_f: f64,
+    /// E_p.
+    pub e_p: f64,
+    /// Y at the fit's λ.
+    pub y: f64,
+    /// The forward run's error, if it failed.
+    pub error: Option<String>,
+}
+
+/// One design with its surface.
+#[derive(Clone, Debug, Serialize)]
+pub struct Stage {
+    /// Region of the design.
+    pub region: Region,
+    /// Surface fitted to its points.
+    pub surface: QuadraticSurface,
+    /// Stationary point (coded) and its nature.
+    pub stationary: [f64; 2],
+    /// Minimum, maximum, saddle or ridge.
+    pub kind: StationaryKind,
+    /// Whether a minimum lies inside the design's extent.
+    pub minimum_inside: bool,
+}
+
+/// An optimum with its true objective.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Optimum {
+    /// τ_cr [MPa].
+    pub tau_cr_mpa: f64,
+    /// K₀ [N/mm³].
+    pub k0_n_per_mm3: f64,
+    /// Y = λE_f + (1−λ)E_p from a forward run at the point.
+    pub y: f64,
+    /// E_f.
+    pub e_f: f64,
+    /// E_p.
+    pub e_p: f64,
+}
+
+/// The result of one fit at one λ.
+#[derive(Clone, Debug, Serialize)]
+pub struct FitResult {
+    /// λ of Eq. 5.2.
+    pub lambda: f64,
+    /// Forward model description.
+    pub model: String,
+    /// P_exp (smoothed) and the raw largest sample [N].
+    pub p_exp_n: f64,
+    /// Largest sample of the record [N].
+    pub p_exp_raw_n: f64,
+    /// Every design point, all stages.
+    pub design: Vec<DesignPoint>,
+    /// The designs.
+    pub stages: Vec<Stage>,
+    /// Minimum of the last response surface.
+    pub surface_optimum: Optimum,
+    /// Nelder–Mead refinement on the true objective.
+    pub refined: Optimum,
+    /// What the sequential RSM did.
+    pub notes: Vec<String>,
+    /// Forward runs computed in the process so far (cache).
+    pub forward_runs: usize,
+    /// Cache hits so far.
+    pub cache_hits: usize,
+    /// Wall time of this fit [s].
+    pub seconds: f64,
+}
+
+/// Objective parts of (τ, K₀), or the run's error.
+fn evaluate(
+    model: &dyn ForwardModel,
+    exp: &Experiment,
+    n: usize,
+    cache: &RunCache,
+    p: [f64; 2],
+) -> Result<ObjectiveParts, String> {
+    let curve = cache.curve(model, p[0], p[1]);
+    match curve.as_ref() {
+        Ok(c) => exp.compare(c, n).map_err(|e| e.to_string()),
+        Err(e) => Err(e.clone()),
+    }
+}
+
+struct TrueObjective<'a> {
+    model: &'a dyn ForwardModel,
+    exp: &'a Experiment,
+    n: usize,
+    lambda: f64,
+    cache: &'a RunCache,
+    region: Region,
+}
+
+impl CostFunction for TrueObjective<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    /// Y at a coded point of the box region; outside it (the bound) Y grows with the distance.
+    fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
+        let outside = (x[0].abs() - 1.0).max(0.0) + (x[1].abs() - 1.0).max(0.0);
+        let inside = self.region.natural([x[0].clamp(-1.0, 1.0), x[1].clamp(-1.0, 1.0)]);
+        let y = evaluate(self.model, self.exp, self.n, self.cache, inside)
+            .map(|o| o.y(self.lambda))
+            .unwrap_or(f64::INFINITY);
+        Ok(y + outside)
+    }
+}
+
+/// Fits (τ_cr, K₀) to `exp` at weight `lambda` with `model`.
+///
+/// # References
+/// §5.1, Eqs. 5.1–5.2; the sequential RSM and the refinement are described in the module doc
+/// of `doe` and in the README.
+pub fn fit(
+    model: &dyn ForwardModel,
+    exp: &Experiment,
+    lambda: f64,
+    opts: &FitOptions,
+    cache: &RunCache,
+    progress: &(dyn Fn() + Sync),
+) -> Result<FitResult, InputError> {
+    InputError::require((0.0..=1.0).contains(&lambda), "lambda", "0 ≤ λ ≤ 1", lambda)?;
+    InputError::require(opts.n_points >= 10, "n_points", "≥ 10", opts.n_points)?;
+    let t0 = Instant::now();
+    let mut region = opts.region;
+    let (mut design, mut stages, mut notes) = (Vec::new(), Vec::new(), Vec::new());
+    let coded = ccd_points(opts.kind, opts.centre);
+    let extent = if opts.kind == CcdKind::Rotatable {
+        opts.kind.alpha()
+    } else {
+        1.0
+    };
+    let mut runs_used = 0;
+    let surface_x = loop {
+        let stage = stages.len();
+        let natural: Vec<[f64; 2]> = coded.iter().map(|&x| region.natural(x)).collect();
+        for p in &natural {
+            InputError::require(
+                p[0] > 0.0 && p[1] > 0.0,
+                "design region",
+                "all design points with τ_cr > 0 and K₀ > 0",
+                format!("{p:?} (narrow the ranges)"),
+            )?;
+        }
+        let parts = map_indexed(natural.len(), opts.par, |i| {
+            let r = evaluate(model, exp, opts.n_points, cache, natural[i]);
+            progress();
+            r
+        });
+        runs_used += natural.len();
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for (i, r) in parts.into_iter().enumerate() {
+            let (e_f, e_p, y, error) = match r {
+                Ok(o) => (o.e_f, o.e_p, o.y(lambda), None),
+                Err(e) => (f64::NAN, f64::NAN, f64::NAN, Some(e)),
+            };
+            if y.is_finite() {
+                xs.push(coded[i]);
+                ys.push(y);
+            }
+            design.push(DesignPoint {
+                stage,
+                coded: coded[i],
+                tau_cr_mpa: natural[i][0],
+                k0_n_per_mm3: natural[i][1],
+                e_f,
+                e_p,
+                y,
+                error,
+            });
+        }
+        let surface = QuadraticSurface::fit(&xs, &ys)?;
+        let (xs_stat, kind) = surface.stationary();
+        let inside = kind == StationaryKind::Minimum && xs_stat[0].abs() <= extent && xs_stat[1].abs() <= extent;
+        stages.push(Stage {
+            region,
+            surface: surface.clone(),
+            stationary: xs_stat,
+            kind,
+            minimum_inside: inside,
+        });
+        if inside {
+            notes.push(format!("design {stage}: minimum of the surface inside the region"));
+            break xs_stat;
+        }
+        // Not a minimum inside: recentre on the best design point, shrink if it is the centre.
+        let best = design
+            .iter()
+            .filter(|d| d.stage == stage && d.y.is_finite())
+            .min_by(|a, b| a.y.total_cmp(&b.y))
+            .map(|d| d.coded)
+            .unwrap_or([0.0, 0.0]);
+        if runs_used + coded.len() > opts.max_design_runs {
+            notes.push(format!("design {stage}: {kind:?} not inside the region and the budget of {} runs is spent; using the best design point", opts.max_design_runs));
+            break best;
+        }
+        let is_centre = best[0] == 0.0 && best[1] == 0.0;
+        let factor = if is_centre { 0.5 } else { 1.0 };
+        notes.push(format!(
+            "design {stage}: {kind:?} not inside the region; recentred on coded {best:?}, size × {factor}"
+        ));
+        region = region.recentred(best, factor);
+    };
+    let to_opt = |p: [f64; 2]| -> Optimum {
+        match evaluate(model, exp, opts.n_points, cache, p) {
+            Ok(o) => Optimum {
+                tau_cr_mpa: p[0],
+                k0_n_per_mm3: p[1],
+                y: o.y(lambda),
+                e_f: o.e_f,
+                e_p: o.e_p,
+            },
+            Err(_) => Optimum {
+                tau_cr_mpa: p[0],
+                k0_n_per_mm3: p[1],
+                y: f64::NAN,
+                e_f: f64::NAN,
+                e_p: f64::NAN,
+            },
+        }
+    };
+    let clamp = |x: [f64; 2]| [x[0].clamp(-extent, extent), x[1].clamp(-extent, extent)];
+    let start = region.natural(clamp(surface_x));
+    let surface_optimum = to_opt(start);
+    // Refinement: Nelder–Mead on the true objective inside the design's extent.
+    let box_region = Region {
+        tau: [
+            region.natural([-extent, 0.0])[0].max(1e-6),
+            region.natural([extent, 0.0])[0],
+        ],
+        k0: [
+            region.natural([0.0, -extent])[1].max(1e-6),
+            region.natural([0.0, extent])[1],
+        ],
+    };
+    let problem = TrueObjective {
+        model,
+        exp,
+        n: opts.n_points,
+        lambda,
+        cache,
+        region: box_region,
+    };
+    // Nelder–Mead in the coded coordinates of the box (both parameters on one scale).
+    let s0 = box_region.coded(start);
+    let h = 0.1;
+    let simplex = vec![vec![s0[0], s0[1]], vec![s0[0] + h, s0[1]], vec![s0[0], s0[1] + h]];
+    let refined = match NelderMead::new(simplex).with_sd_tolerance(1e-9).map(|s| {
+        Executor::new(problem, s)
+            .configure(|st| st.max_iters(opts.refine_iterations))
+            .run()
+    }) {
+        Ok(Ok(res)) => {
+            let best = res
+                .state()
+                .get_best_param()
+                .cloned()
+                .unwrap_or_else(|| vec![s0[0], s0[1]]);
+            let p = box_region.natural([best[0].clamp(-1.0, 1.0), best[1].clamp(-1.0, 1.0)]);
+            let o = to_opt(p);
+            if o.y.is_finite() && (o.y <= surface_optimum.y || !surface_optimum.y.is_finite()) {
+                o
+            } else {
+                surface_optimum
+            }
+        }
+        _ => {
+            notes.push("refinement failed; reporting the surface optimum".into());
+            surface_optimum
+        }
+    };
+    Ok(FitResult {
+        lambda,
+        model: model.describe(),
+        p_exp_n: exp.peak_n,
+        p_exp_raw_n: exp.raw_peak_n,
+        design,
+        stages,
+        surface_optimum,
+        refined,
+        notes,
+        forward_runs: cache.forward_runs(),
+        cache_hits: cache.hits(),
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Fits at every λ with one shared cache. The first design does not depend on λ: its runs
+/// are computed once, in parallel, then the fits (whose refinements are sequential by
+/// nature) run in parallel over λ, each with serial design stages.
+pub fn sweep(
+    model: &dyn ForwardModel,
+    exp: &Experiment,
+    lambdas: &[f64],
+    opts: &FitOptions,
+    cache: &RunCache,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<FitResult>, InputError> {
+    let first: Vec<[f64; 2]> = ccd_points(opts.kind, opts.centre)
+        .into_iter()
+        .map(|x| opts.region.natural(x))
+        .collect();
+    let _warm = map_indexed(first.len(), opts.par, |i| {
+        let c = cache.curve(model, first[i][0], first[i][1]);
+        progress();
+        c
+    });
+    let inner = FitOptions { par: Par::Seq, ..*opts };
+    map_indexed(lambdas.len(), opts.par, |k| {
+        fit(model, exp, lambdas[k], &inner, cache, progress)
+    })
+    .into_iter()
+    .collect()
+}

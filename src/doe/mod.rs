@@ -1,0 +1,20 @@
+//! Identification of (τ_cr, K₀): central composite design, quadratic response surface
+//! (Eq. 5.1) of the objective (Eq. 5.2), sequential RSM and an argmin refinement (§5.1).
+//!
+//! ```text
+//! coded x = (x₁, x₂) ↔ natural (τ_cr, K₀):  τ = τ_c + x₁ Δτ,  K₀ = K_c + x₂ ΔK
+//! Y(x) ≈ β₀ + β₁x₁ + β₂x₂ + β₁₁x₁² + β₂₂x₂² + β₁₂x₁x₂                     (5.1)
+//! Y = λ E_f + (1 − λ) E_p,  E_f = ‖f_exp − f_num‖/‖f_exp‖,  E_p = |P_exp − P_num|/P_exp   (5.2)
+//! ```
+//! The driver knows the forward model only through [`ForwardModel`].
+mod design;
+mod driver;
+mod forward;
+mod objective;
+mod surface;
+
+pub use design::{ccd_points, CcdKind, Region};
+pub use driver::{fit, sweep, DesignPoint, FitOptions, FitResult, Optimum, RunCache};
+pub use forward::{DcbForward, ForwardModel};
+pub use objective::{Experiment, ObjectiveParts};
+pub use surface::{QuadraticSurface, StationaryKind};

@@ -1,0 +1,262 @@
+//! The objective of Eq. 5.2 between an experimental and a computed load–displacement curve.
+//!
+//! ```text
+//! E_f = √Σ(f_exp − f_num)² / √Σ f_exp²   at n equally spaced openings over the experiment's range
+//! E_p = |P_exp − P_num| / P_exp,  P_num the largest computed load at the record's openings
+//! Y   = λ E_f + (1 − λ) E_p
+//! ```
+//! **Peak of a noisy record.** The largest sample of a record with scatter s is biased
+//! upward (by about 2 s for 1.5 % noise and tens of samples near the peak: +2.2 % on the
+//! shipped synthetic experiment), and E_p carries that bias straight into τ_cr. P_exp is
+//! therefore the largest value of the record smoothed by local quadratic regression
+//! (Savitzky–Golay, degree 2) over a window of ±3 % of the opening range around each sample
+//! (at least 7 samples). A wider window flattens the sharp DCB peak (curvature bias, −0.5 %
+//! at ±4 %), a narrower one lets noise through (+1 % at ±1.5 %); on the shipped record ±3 %
+//! gives +0.2 %. A record without scatter needs no smoothing (which would only flatten its
+//! peak): the scatter is estimated from the deviations y_i − (y_{i−1} + y_{i+1})/2
+//! (σ ≈ 1.4826·median|dev|/√1.5) and below 0.1 % of the peak the largest sample is used.
+//! The raw maximum is reported beside P_exp.
+use serde::Serialize;
+
+use crate::error::InputError;
+use crate::solver::Curve;
+
+/// A validated experimental curve (opening δ₁+δ₂ [mm], load [N]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Experiment {
+    /// (opening, load), strictly increasing opening.
+    pub points: Vec<(f64, f64)>,
+    /// Smoothed peak load P_exp [N].
+    pub peak_n: f64,
+    /// Largest sample [N].
+    pub raw_peak_n: f64,
+}
+
+/// E_f, E_p and the peaks of one comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ObjectiveParts {
+    /// E_f of Eq. 5.2.
+    pub e_f: f64,
+    /// E_p of Eq. 5.2.
+    pub e_p: f64,
+    /// Computed peak load over the experiment's range [N].
+    pub p_num: f64,
+}
+
+impl ObjectiveParts {
+    /// Y = λ E_f + (1 − λ) E_p.
+    pub fn y(&self, lambda: f64) -> f64 {
+        lambda * self.e_f + (1.0 - lambda) * self.e_p
+    }
+}
+
+fn interp(pts: &[(f64, f64)], d: f64) -> Option<f64> {
+    let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
+    let (a, b) = (pts[k], pts[k + 1]);
+    let t = if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 };
+    Some(a.1 + t * (b.1 - a.1))
+}
+
+/// Value at u = 0 of the least-squares quadratic through `pts` (u, y).
+fn local_quadratic_at_zero(pts: &[(f64, f64)]) -> Option<f64> {
+    let (mut s, mut t) = ([0.0f64; 5], [0.0f64; 3]);
+    for &(u, y) in pts {
+        let mut up = 1.0;
+        for sk in &mut s {
+            *sk += up;
+            up *= u;
+        }
+        t[0] += y;
+        t[1] += u * y;
+        t[2] += u * u * y;
+    }
+    let m = nalgebra::Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
+    m.lu().solve(&nalgebra::Vector3::new(t[0], t[1], t[2])).map(|c| c[0])
+}
+
+impl Experiment {
+    /// Validates `points`: at least 10, finite, openings ≥ 0 and strictly increasing, some
+    /// positive load.
+    pub fn new(points: Vec<(f64, f64)>) -> Result<Self, InputError> {
+        InputError::require(points.len() >= 10, "experiment", "at least 10 records", points.len())?;
+        for (k, &(d, f)) in points.iter().enumerate() {
+            InputError::require(
+                d.is_finite() && f.is_finite(),
+                "experiment",
+                "finite openings and loads",
+                format!("record {}", k + 1),
+            )?;
+            InputError::require(
+                d >= 0.0,
+                "experiment displacement_mm",
+                "≥ 0",
+                format!("{d} at record {}", k + 1),
+            )?;
+            if k > 0 {
+                InputError::require(
+                    d > points[k - 1].0,
+                    "experiment displacement_mm",
+                    "strictly increasing",
+                    format!("{d} at record {}", k + 1),
+                )?;
+            }
+        }
+        let raw = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        InputError::require(raw > 0.0, "experiment load_N", "some positive load", raw)?;
+        let mut dev: Vec<f64> = points
+            .windows(3)
+            .map(|w| {
+                let t = (w[1].0 - w[0].0) / (w[2].0 - w[0].0);
+                (w[1].1 - (w[0].1 + t * (w[2].1 - w[0].1))).abs()
+            })
+            .collect();
+        dev.sort_by(f64::total_cmp);
+        let sigma = 1.4826 * dev[dev.len() / 2] / 1.5f64.sqrt();
+        if sigma < 1e-3 * raw {
+            return Ok(Self {
+                points,
+                peak_n: raw,
+                raw_peak_n: raw,
+            });
+        }
+        let half = 0.03 * (points[points.len() - 1].0 - points[0].0);
+        let mut peak_n = f64::NEG_INFINITY;
+        for (k, &(d, _)) in points.iter().enumerate() {
+            let mut window: Vec<(f64, f64)> = points
+                .iter()
+                .map(|p| (p.0 - d, p.1))
+                .filter(|p| p.0.abs() <= half)
+                .collect();
+            if window.len() < 7 {
+                let (lo, hi) = (k.saturating_sub(3), (k + 4).min(points.len()));
+                window = points[lo..hi].iter().map(|p| (p.0 - d, p.1)).collect();
+            }
+            if let Some(v) = local_quadratic_at_zero(&window) {
+                peak_n = peak_n.max(v);
+            }
+        }
+        if !peak_n.is_finite() {
+            peak_n = raw;
+        }
+        Ok(Self {
+            points,
+            peak_n,
+            raw_peak_n: raw,
+        })
+    }
+
+    /// Opening range [mm].
+    pub fn range(&self) -> [f64; 2] {
+        [self.points[0].0, self.points[self.points.len() - 1].0]
+    }
+
+    /// E_f and E_p of `curve` at `n` openings. The curve must cover the experiment's range.
+    pub fn compare(&self, curve: &Curve, n: usize) -> Result<ObjectiveParts, InputError> {
+        InputError::require(n >= 2, "n_points", "≥ 2", n)?;
+        let num: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
+        let [lo, hi] = self.range();
+        let end = num.last().map_or(0.0, |p| p.0);
+        InputError::require(
+            end >= hi * (1.0 - 1e-9),
+            "forward run",
+            "a curve covering the experiment's range",
+            format!("ends at {end} mm < {hi} mm"),
+        )?;
+        let (mut e2, mut f2) = (0.0, 0.0);
+        for i in 0..n {
+            let d = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+            let (fe, fnum) = (interp(&self.points, d).unwrap_or(0.0), interp(&num, d).unwrap_or(0.0));
+            e2 += (fe - fnum).powi(2);
+            f2 += fe * fe;
+        }
+        // computed peak sampled like the record: the largest computed load at the record's openings
+        let p_num = self
+            .points
+            .iter()
+            .filter_map(|p| interp(&num, p.0))
+            .fold(f64::NEG_INFINITY, f64::max);
+        Ok(ObjectiveParts {
+            e_f: (e2 / f2).sqrt(),
+            e_p: (self.peak_n - p_num).abs() / self.peak_n,
+            p_num,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::CurvePoint;
+
+    fn curve(pts: &[(f64, f64)]) -> Curve {
+        let mut c = Curve::default();
+        for &(d, f) in pts {
+            c.points.push(CurvePoint {
+                displacement_mm: d,
+                load_n: f,
+                crack_length_mm: 0.0,
+                process_zone_mm: 0.0,
+                t_stress_mpa: f64::NAN,
+                dissipated_nmm: 0.0,
+                external_work_nmm: 0.0,
+                mean_separation_mm: [0.0; 2],
+                newton_iterations: 0,
+                path_controlled: false,
+            });
+        }
+        c
+    }
+
+    #[test]
+    fn bad_records_are_refused() {
+        let ok: Vec<(f64, f64)> = (0..20).map(|i| (i as f64 * 0.1, 1.0)).collect();
+        assert!(Experiment::new(ok.clone()).is_ok());
+        let mut bad = ok.clone();
+        bad[5].0 = bad[4].0;
+        assert!(Experiment::new(bad)
+            .unwrap_err()
+            .to_string()
+            .contains("strictly increasing"));
+        let mut bad = ok.clone();
+        bad[3].1 = f64::NAN;
+        assert!(Experiment::new(bad).is_err());
+        let mut bad = ok.clone();
+        bad[0].0 = -0.1;
+        assert!(Experiment::new(bad).is_err());
+        assert!(Experiment::new(ok[..5].to_vec()).is_err());
+    }
+
+    #[test]
+    fn eq_5_2_on_hand_computed_curves() {
+        // exp: f = 1 + d on [0, 1]; num: f = 1.1 (1 + d)  ⇒ E_f = 0.1 exactly, E_p = 0.1
+        let exp: Vec<(f64, f64)> = (0..=10).map(|i| (0.1 * i as f64, 1.0 + 0.1 * i as f64)).collect();
+        let e = Experiment::new(exp).unwrap();
+        assert!((e.raw_peak_n - 2.0).abs() < 1e-12);
+        let num: Vec<(f64, f64)> = (0..=20)
+            .map(|i| (0.05 * i as f64, 1.1 * (1.0 + 0.05 * i as f64)))
+            .collect();
+        let parts = e.compare(&curve(&num), 11).unwrap();
+        assert!((parts.e_f - 0.1).abs() < 1e-12, "{parts:?}");
+        assert!((parts.y(0.5) - 0.5 * (parts.e_f + parts.e_p)).abs() < 1e-15);
+        // a run that stops early is an error, never a short comparison
+        assert!(e.compare(&curve(&num[..10]), 11).is_err());
+    }
+
+    #[test]
+    fn smoothed_peak_removes_the_upward_bias_of_noise() {
+        // A parabola-topped curve with ±1.5 % alternating scatter: the raw maximum is biased
+        // up by the scatter, the parabola through the peak window is not.
+        let pts: Vec<(f64, f64)> = (0..200)
+            .map(|i| {
+                let d = 0.01 * i as f64;
+                let f = 100.0 - 50.0 * (d - 1.0).powi(2);
+                (d, f * (1.0 + if i % 2 == 0 { 0.015 } else { -0.015 }))
+            })
+            .collect();
+        let e = Experiment::new(pts).unwrap();
+        assert!(e.raw_peak_n > 101.0);
+        // the ±3 % window holds 13 samples: the scatter left after smoothing is below
+        // 1.5 %/√13 ≈ 0.4 %, far below the raw maximum's bias
+        assert!((e.peak_n - 100.0).abs() < 0.4, "{}", e.peak_n);
+    }
+}

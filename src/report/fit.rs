@@ -1,0 +1,156 @@
+//! Files of the identification: `fit.json`, `design.csv`, `curves.csv`, figures, Table 3.
+use std::path::Path;
+
+use super::{write_file, ReportError};
+use crate::doe::{Experiment, FitResult};
+use crate::plot::{Chart, Heatmap, Series, Style};
+use crate::solver::Curve;
+
+/// Writes the outputs of one fit; `fitted` is the curve at the refined optimum.
+pub fn write_fit(
+    dir: &Path,
+    exp: &Experiment,
+    result: &FitResult,
+    fitted: &Curve,
+    inputs: &serde_json::Value,
+) -> Result<(), ReportError> {
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "inputs": inputs, "result": result }))
+        .map_err(|source| ReportError::Json { what: "fit", source })?;
+    let mut design = String::from("stage,x1,x2,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y,error\n");
+    for d in &result.design {
+        design.push_str(&format!(
+            "{},{},{},{},{},{:e},{:e},{:e},{}\n",
+            d.stage,
+            d.coded[0],
+            d.coded[1],
+            d.tau_cr_mpa,
+            d.k0_n_per_mm3,
+            d.e_f,
+            d.e_p,
+            d.y,
+            d.error.as_deref().unwrap_or("").replace(',', ";")
+        ));
+    }
+    let mut curves = String::from("displacement_mm,load_exp_N,load_fit_N\n");
+    for &(d, f) in &exp.points {
+        curves.push_str(&format!("{d:e},{f:e},{:e}\n", fitted.load_at(d).unwrap_or(f64::NAN)));
+    }
+    let label = format!(
+        "fit: τ_cr = {:.2} MPa, K₀ = {:.0} N/mm³ (λ = {})",
+        result.refined.tau_cr_mpa, result.refined.k0_n_per_mm3, result.lambda
+    );
+    let chart = Chart::new(
+        "Figs. 8–9 analogue: experiment and fitted curve",
+        "load-line opening δ₁ + δ₂ [mm]",
+        "load F [N]",
+    )
+    .with(Series::new(
+        "experiment (synthetic)",
+        exp.points.clone(),
+        Style::Markers,
+    ))
+    .with(Series::new(
+        label,
+        fitted
+            .points
+            .iter()
+            .filter(|p| p.displacement_mm <= exp.range()[1])
+            .map(|p| (p.displacement_mm, p.load_n))
+            .collect(),
+        Style::Line,
+    ));
+    let last = result.stages.last().expect("a fit has at least one design");
+    let (r, s) = (last.region, &last.surface);
+    let alpha = result
+        .design
+        .iter()
+        .filter(|d| d.stage + 1 == result.stages.len())
+        .map(|d| d.coded[0].abs().max(d.coded[1].abs()))
+        .fold(1.0, f64::max);
+    let (xr, yr) = (
+        [r.natural([-alpha, 0.0])[0], r.natural([alpha, 0.0])[0]],
+        [r.natural([0.0, -alpha])[1], r.natural([0.0, alpha])[1]],
+    );
+    let field = |t: f64, k: f64| s.value(r.coded([t, k]));
+    let heat = Heatmap {
+        title: format!(
+            "Fig. 10 analogue: response surface of Y (λ = {}, R² = {:.4})",
+            result.lambda, s.r2
+        ),
+        x_label: "τ_cr [MPa]".into(),
+        y_label: "K₀ [N/mm³]".into(),
+        x_range: xr,
+        y_range: yr,
+        field: &field,
+        markers: vec![
+            (
+                "design points".into(),
+                result
+                    .design
+                    .iter()
+                    .filter(|d| d.stage + 1 == result.stages.len())
+                    .map(|d| (d.tau_cr_mpa, d.k0_n_per_mm3))
+                    .collect(),
+            ),
+            (
+                "surface optimum".into(),
+                vec![(result.surface_optimum.tau_cr_mpa, result.surface_optimum.k0_n_per_mm3)],
+            ),
+            (
+                "refined optimum".into(),
+                vec![(result.refined.tau_cr_mpa, result.refined.k0_n_per_mm3)],
+            ),
+        ],
+    };
+    write_file(dir, "fit.json", &json)?;
+    write_file(dir, "design.csv", &design)?;
+    write_file(dir, "curves.csv", &curves)?;
+    chart.save(&dir.join("fit_curve.png"), (900, 600))?;
+    heat.save(&dir.join("surface.png"), (900, 700))?;
+    Ok(())
+}
+
+/// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment and the fitted curve per λ).
+pub fn write_sweep(dir: &Path, exp: &Experiment, results: &[FitResult], curves: &[Curve]) -> Result<(), ReportError> {
+    let mut csv = String::from("lambda,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y\n");
+    let mut md = String::from("| λ | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | Y |\n|---|---|---|---|---|---|\n");
+    for r in results {
+        let o = r.refined;
+        csv.push_str(&format!(
+            "{},{},{},{:e},{:e},{:e}\n",
+            r.lambda, o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y
+        ));
+        md.push_str(&format!(
+            "| {} | {:.2} | {:.0} | {:.4} | {:.4} | {:.4} |\n",
+            r.lambda, o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y
+        ));
+    }
+    let mut chart = Chart::new(
+        "Fig. 9 analogue: experiment and fits per λ",
+        "load-line opening δ₁ + δ₂ [mm]",
+        "load F [N]",
+    )
+    .with(Series::new(
+        "experiment (synthetic)",
+        exp.points.clone(),
+        Style::Markers,
+    ));
+    for (r, c) in results.iter().zip(curves) {
+        chart = chart.with(Series::new(
+            format!(
+                "λ = {}: τ {:.2}, K₀ {:.0}",
+                r.lambda, r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3
+            ),
+            c.points
+                .iter()
+                .filter(|p| p.displacement_mm <= exp.range()[1])
+                .map(|p| (p.displacement_mm, p.load_n))
+                .collect(),
+            Style::Line,
+        ));
+    }
+    write_file(dir, "table3.csv", &csv)?;
+    write_file(dir, "table3.md", &md)?;
+    chart.save(&dir.join("fig9.png"), (900, 600))?;
+    Ok(())
+}
