@@ -105,19 +105,25 @@ pub enum IoError {
 /// # Errors
 /// [`IoError::Open`] or [`IoError::Invalid`] naming the file and the field.
 pub fn read_dcb_config(path: &std::path::Path) -> Result<crate::specimen::DcbConfig, IoError> {
+    read_toml(path, crate::specimen::DcbConfig::validate)
+}
+
+/// Reads a TOML file into `T` and validates it; every error names the file.
+pub(crate) fn read_toml<T: serde::de::DeserializeOwned, E: std::fmt::Display>(
+    path: &std::path::Path,
+    validate: impl Fn(&T) -> Result<(), E>,
+) -> Result<T, IoError> {
     let file = path.display().to_string();
+    let invalid = |message: String| IoError::Invalid {
+        file: file.clone(),
+        message,
+    };
     let text = std::fs::read_to_string(path).map_err(|e| IoError::Open {
         file: file.clone(),
         message: e.to_string(),
     })?;
-    let cfg: crate::specimen::DcbConfig = toml::from_str(&text).map_err(|e| IoError::Invalid {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    cfg.validate().map_err(|e| IoError::Invalid {
-        file,
-        message: e.to_string(),
-    })?;
+    let cfg: T = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+    validate(&cfg).map_err(|e| invalid(e.to_string()))?;
     Ok(cfg)
 }
 

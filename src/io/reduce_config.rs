@@ -73,20 +73,7 @@ impl ReduceConfig {
     /// # Errors
     /// [`IoError::Open`] or [`IoError::Invalid`] naming the file and field.
     pub fn from_file(path: &Path) -> Result<Self, IoError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| IoError::Open {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        let cfg: Self = toml::from_str(&text).map_err(|e| IoError::Invalid {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        cfg.validate().map_err(|e| IoError::Invalid {
-            file,
-            message: e.to_string(),
-        })?;
-        Ok(cfg)
+        super::read_toml(path, Self::validate)
     }
 
     /// Checks every field against its documented range.

@@ -193,20 +193,24 @@ impl<'a> State<'a> {
             .collect()
     }
 
-    /// Sub-point unknowns of the active set and their r = τ − k v at node values `v`.
-    fn residual_terms(&self, v: &[f64]) -> (Vec<usize>, Vec<f64>) {
-        let mut qu = Vec::with_capacity(self.active.len() * self.nc);
-        let mut r = Vec::with_capacity(self.active.len() * self.nc);
+    /// Sub-point unknowns of the active set, their r = τ − k v at node values `v`, and the
+    /// law's tangent per active sub-point.
+    fn linearize(&self, v: &[f64]) -> (Vec<usize>, Vec<f64>, Vec<[[f64; 2]; 2]>) {
+        let nc = self.nc;
+        let mut qu = Vec::with_capacity(self.active.len() * nc);
+        let mut r = Vec::with_capacity(self.active.len() * nc);
+        let mut tan = Vec::with_capacity(self.active.len());
         for &q in &self.active {
             let d = self.delta(v, q);
-            let t = self.law.respond(d, self.damage[q]).traction;
-            for c in 0..self.nc {
-                let e = q * self.nc + c;
+            let resp = self.law.respond(d, self.damage[q]);
+            for c in 0..nc {
+                let e = q * nc + c;
                 qu.push(e);
-                r.push(t[c] - self.k[e] * d[c]);
+                r.push(resp.traction[c] - self.k[e] * d[c]);
             }
+            tan.push(resp.tangent);
         }
-        (qu, r)
+        (qu, r, tan)
     }
 
     /// v = λ h − M_{:,Q} r_Q for all node unknowns.
@@ -269,19 +273,7 @@ impl<'a> State<'a> {
         let scale = self.law.params().tau_i / self.law.params().k0_i;
         let mut last = f64::INFINITY;
         for it in 0..=max_it {
-            let mut qu = Vec::with_capacity(self.active.len() * nc);
-            let mut r = Vec::with_capacity(qu.capacity());
-            let mut tan = Vec::with_capacity(self.active.len());
-            for &q in &self.active {
-                let d = self.delta(v, q);
-                let resp = self.law.respond(d, self.damage[q]);
-                for c in 0..nc {
-                    let e = q * nc + c;
-                    qu.push(e);
-                    r.push(resp.traction[c] - self.k[e] * d[c]);
-                }
-                tan.push(resp.tangent);
-            }
+            let (qu, r, tan) = self.linearize(v);
             // F_a = v_a − λ h_a + Σ_e M_ae r_e
             let mut f = vec![0.0; n];
             let mut vmax = scale;
@@ -357,7 +349,7 @@ impl<'a> State<'a> {
         let mut iterations = 0;
         for _pass in 0..10_000 {
             iterations += self.newton(lambda, v, control, tol, max_it)?;
-            let (qu, r) = self.residual_terms(v);
+            let (qu, r, _) = self.linearize(v);
             self.full_field(*lambda, &qu, &r, v);
             if let Some((i, target)) = control {
                 v[i] = target;
