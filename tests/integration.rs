@@ -339,3 +339,24 @@ fn sweep_reuses_the_design_runs_and_refuses_bad_lambda() {
         .to_string()
         .contains("λ"));
 }
+
+/// Regression: crack-path particles as fine as the cohesive spacing (dx = dxc = 0.25). The
+/// traction is then integrated at dx/4 so that every test function sees several traction
+/// points; with one point per particle spacing the peak was 8.5 % low and 7 % of the energy
+/// went missing.
+#[test]
+fn fine_crack_path_particles_keep_the_cohesive_integral_resolved() {
+    let mut cfg = config("configs/paper_mode1_a50.toml");
+    cfg.discretization.crack_path_dx = Some(0.25);
+    cfg.discretization.cohesive = 0.25;
+    cfg.loading = SteppingParams::new(1.0, 50);
+    let model = cfg.build(Par::default()).unwrap();
+    let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+    let peak = curve.peak().unwrap().load_n;
+    println!(
+        "dx = dxc = 0.25: peak {peak:.2} N, energy {:.2e}",
+        curve.energy_balance_error()
+    );
+    assert!((peak / 892.88 - 1.0).abs() < 0.02);
+    assert!(curve.energy_balance_error() < 0.01);
+}

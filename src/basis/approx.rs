@@ -233,8 +233,12 @@ impl Approximation {
             let i = xs.partition_point(|&xc| xc <= x[0]).clamp(1, xs.len() - 1) - 1;
             let l = xs[i + 1] - xs[i];
             let t = (x[0] - xs[i]) / l;
-            for (node, weight, dweight) in [(i, 1.0 - t, -1.0 / l), (i + 1, t, 1.0 / l)] {
-                let (a, grad) = (weight * g, [dweight * g, weight * dg]);
+            for (node, weight) in [(i, 1.0 - t), (i + 1, t)] {
+                // The strain takes q as locally constant along the interface (the paper's V_J, A.32,
+                // with s = 0 in A.30): the derivative of the linear interpolation of q is a
+                // piecewise-constant artifact whose kinks, times the ramp over the whole arm,
+                // the smooth basis cannot represent (the layered DCB was 3.5 % too stiff with it).
+                let (a, grad) = (weight * g, [0.0, weight * dg]);
                 for (j, q) in &iface.q[node] {
                     let n = [[a * q[0][0], a * q[0][1]], [a * q[1][0], a * q[1][1]]];
                     out.add(*j, n, strain_of(grad, q));

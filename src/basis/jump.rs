@@ -9,17 +9,18 @@
 //!   G(g) = [[g₁, 0], [0, g₂], [g₂, g₁]] (strain of q ⊗ g),  N = [[n₁, 0, n₂], [0, n₂, n₁]]
 //! ```
 //! (the paper's A has ½(D¹ + D²) and ∂r/∂x: the same matrix up to the factor γ′(0⁺)).
+//! As in the paper's V_J (A.32, with s = 0 in A.30) the strain of the enrichment is
+//! q(x₁) ∇γ: q is taken as locally constant along the interface, its interpolation only
+//! carries the value from one interface particle to the next.
 //!
 //! Two shapes of γ are offered:
 //! - [`JumpShape::Cubic`], the paper's A.17: γ = (1 − |r|/d_m)³ / 6 for |r| < d_m. Its slope
 //!   γ′ = −sign(r)(1 − |r|/d_m)²/(2d_m) holds a sign(r)·r² part that no quadratic basis
-//!   can cancel, so even a piecewise-linear bimaterial field is not reproduced exactly, and
-//!   γ(0) = 1/6 ≠ 0 makes the q′(x₁) part of the strain differ from the continuity condition.
+//!   can cancel, so even a piecewise-linear bimaterial field is not reproduced exactly.
 //! - [`JumpShape::Ramp`], γ = |r| over the whole body: the d_m → ∞ limit of A.17 after
 //!   removing its constant and scaling by −2d_m. Its slope is a pure step, so the exact
 //!   piecewise-linear field lies in the approximation space and the patch tests pass to
-//!   round-off; γ(0) = 0 makes the continuity condition consistent with the full strain.
-//!   This is the default. With several interfaces in one body, each q is found from the
+//!   round-off. This is the default. With several interfaces in one body, each q is found from the
 //!   smooth part only (exact for one interface per body, as in every DCB of DESIGN.md).
 use serde::{Deserialize, Serialize};
 

@@ -76,7 +76,8 @@ pub struct DcbDiscretization {
     /// Adherend dx over the crack path (default: `adherend[0]`, a uniform grid).
     #[serde(default)]
     pub crack_path_dx: Option<f64>,
-    /// Cohesive-line spacing dxc over the crack path. Requirement: > 0.
+    /// Cohesive-line spacing dxc over the crack path (traction integration points; refined to
+    /// a quarter of `crack_path_dx` if coarser). Requirement: > 0.
     pub cohesive: f64,
     /// Cohesive-line spacing elsewhere (default: the coarse adherend dx).
     #[serde(default)]
@@ -342,9 +343,13 @@ impl DcbConfig {
         let model = ElasticModel::build(spec, par)?;
         let coarse_c = d.cohesive_coarse.unwrap_or(d.adherend[0]);
         // Separation unknowns at about a quarter of the crack-path particle spacing (what the
-        // bulk resolves), never finer than dxc; the traction is integrated at dxc.
-        let node_spacing = d.cohesive_nodes.unwrap_or(0.25 * dx_fine).max(d.cohesive);
-        let sub_segments = (node_spacing / d.cohesive - 1e-9).ceil().max(1.0) as usize;
+        // bulk resolves), never finer than the traction spacing. The traction is integrated
+        // at dxc, but at least 4 points per particle spacing: a test function spans 2β = 1.5
+        // spacings and must see several traction points (with dx = dxc = 0.25 and one point
+        // per spacing the paper specimen loses 8.5 % of its peak and 7 % of its energy).
+        let traction_spacing = d.cohesive.min(0.25 * dx_fine);
+        let node_spacing = d.cohesive_nodes.unwrap_or(0.25 * dx_fine).max(traction_spacing);
+        let sub_segments = (node_spacing / traction_spacing - 1e-9).ceil().max(1.0) as usize;
         let nodes = graded_line(
             g.crack_length_mm,
             lm,
