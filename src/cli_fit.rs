@@ -29,10 +29,10 @@ pub struct FitArgs {
     #[arg(long, default_value = "ssph", value_parser = ["ssph"])]
     pub model: String,
     /// τ_cr range low,high [MPa] (coded ±1 of the design).
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [8.0, 16.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [8.0, 16.0])]
     pub tau_range: Vec<f64>,
     /// K₀ range low,high [N/mm³].
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1500.0, 4500.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1500.0, 4500.0])]
     pub k0_range: Vec<f64>,
     /// Displacements n of Eq. 5.2.
     #[arg(long, default_value_t = 100)]
@@ -56,7 +56,14 @@ pub struct SweepArgs {
     /// The λ values.
     #[arg(long, value_delimiter = ',', default_values_t = [0.0, 0.5, 1.0])]
     lambdas: Vec<f64>,
+    /// Instead of a λ sweep: fit at --lambda for each particle distribution of Table 2
+    /// (1: adherend 4×2, dxc 0.1; 2: 2×1, 0.05; 3: 2×1, 0.01), the Table 4 analogue.
+    #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=3))]
+    distributions: Vec<u8>,
 }
+
+/// Table 2 of the paper: adherend (dx, dy) and cohesive dxc [mm].
+const TABLE2: [([f64; 2], f64); 3] = [([4.0, 2.0], 0.1), ([2.0, 1.0], 0.05), ([2.0, 1.0], 0.01)];
 
 struct Prepared {
     cfg: DcbConfig,
@@ -67,6 +74,11 @@ struct Prepared {
 }
 
 fn prepare(args: &FitArgs) -> Result<Prepared> {
+    prepare_with(args, None)
+}
+
+/// Like [`prepare`], with the adherend and cohesive spacings of a Table 2 distribution.
+fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result<Prepared> {
     let exp_path = args
         .exp
         .clone()
@@ -77,6 +89,11 @@ fn prepare(args: &FitArgs) -> Result<Prepared> {
     };
     if let Some(p) = &args.gic_from {
         cfg.cohesive.g_ic_n_per_mm = czm_fit::io::gic_from_summary(p)?;
+    }
+    if let Some((adherend, dxc)) = distribution {
+        cfg.discretization.adherend = adherend;
+        cfg.discretization.crack_path_dx = None;
+        cfg.discretization.cohesive = dxc;
     }
     let exp = Experiment::new(read_load_curve(&exp_path)?).with_context(|| format!("{}", exp_path.display()))?;
     // The forward runs cover the experiment's range at the config's step density.
@@ -179,8 +196,60 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
+/// `czm-fit sweep --exp FILE --distributions 1,2,3`: the Table 4 analogue (E_f, E_p at λ
+/// per particle distribution).
+fn run_distributions(args: &SweepArgs, quiet: bool) -> Result<()> {
+    if !(0.0..=1.0).contains(&args.fit.lambda) {
+        bail!("--lambda {}: λ must lie in [0, 1]", args.fit.lambda);
+    }
+    faer::set_global_parallelism(faer::Par::Seq);
+    let mut rows = Vec::new();
+    let mut stem = String::new();
+    for &k in &args.distributions {
+        let (adherend, dxc) = TABLE2[k as usize - 1];
+        let p = prepare_with(&args.fit, Some((adherend, dxc)))?;
+        stem = p
+            .exp_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let cache = RunCache::default();
+        let bar = crate::progress(quiet, 9 + 60, &format!("distribution {k}"));
+        let r = fit(&p.model, &p.exp, args.fit.lambda, &p.opts, &cache, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        rows.push((k, adherend, dxc, r));
+    }
+    let out = args
+        .fit
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("results/table4-{stem}")));
+    let mut csv = String::from("distribution,adherend_dx_mm,adherend_dy_mm,cohesive_dxc_mm,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y,forward_runs,seconds\n");
+    let mut md = String::from("| distribution | adherend (dx, dy) | dxc | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | seconds |\n|---|---|---|---|---|---|---|---|\n");
+    for (k, a, dxc, r) in &rows {
+        let o = r.refined;
+        csv.push_str(&format!(
+            "{k},{},{},{dxc},{},{},{:e},{:e},{:e},{},{:.2}\n",
+            a[0], a[1], o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y, r.forward_runs, r.seconds
+        ));
+        md.push_str(&format!(
+            "| {k} | {}, {} | {dxc} | {:.2} | {:.0} | {:.4} | {:.4} | {:.1} |\n",
+            a[0], a[1], o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, r.seconds
+        ));
+    }
+    std::fs::create_dir_all(&out).with_context(|| format!("{}", out.display()))?;
+    std::fs::write(out.join("table4.csv"), &csv).with_context(|| format!("{}", out.display()))?;
+    std::fs::write(out.join("table4.md"), &md).with_context(|| format!("{}", out.display()))?;
+    print!("{md}");
+    println!("λ = {}; wrote {}", args.fit.lambda, out.display());
+    Ok(())
+}
+
 /// `czm-fit sweep --exp FILE --lambdas 0,0.5,1`: the Table 3 analogue.
 pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
+    if !args.distributions.is_empty() {
+        return run_distributions(args, quiet);
+    }
     if let Some(l) = args.lambdas.iter().find(|l| !(0.0..=1.0).contains(*l)) {
         bail!("--lambdas: {l} is outside [0, 1]");
     }

@@ -360,3 +360,54 @@ fn fine_crack_path_particles_keep_the_cohesive_integral_resolved() {
     assert!((peak / 892.88 - 1.0).abs() < 0.02);
     assert!(curve.energy_balance_error() < 0.01);
 }
+
+/// The fit command refuses bad input with a message naming the problem and writes nothing.
+#[test]
+fn fit_command_refuses_bad_input_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("czm-fit-badfit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let good: String = std::iter::once("displacement_mm,load_N\n".to_string())
+        .chain((1..=20).map(|i| format!("{},{}\n", 0.01 * i as f64, 10.0 * i as f64)))
+        .collect();
+    let cases = [
+        (write("nan.csv", &good.replace("0.05,50", "0.05,nan")), vec![], "nan"),
+        (
+            write("missing.csv", "displacement_mm,force_N\n0.1,1\n"),
+            vec![],
+            "load_N",
+        ),
+        (
+            write("backwards.csv", &good.replace("0.05,50", "0.01,50")),
+            vec![],
+            "increasing",
+        ),
+        (write("ok.csv", &good), vec!["--lambda", "1.5"], "λ"),
+        (write("ok2.csv", &good), vec!["--tau-range", "5,5"], "tau range"),
+    ];
+    for (file, extra, needle) in cases {
+        let output = std::process::Command::new(env!("CARGO_BIN_EXE_czm-fit"))
+            .arg("--exp")
+            .arg(&file)
+            .args(&extra)
+            .arg("--out")
+            .arg(&out)
+            .arg("-q")
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{file:?} {extra:?} succeeded");
+        assert!(
+            err.to_lowercase().contains(&needle.to_lowercase()),
+            "{file:?} {extra:?}: {err}"
+        );
+        assert!(!out.exists(), "{file:?}: output written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -298,10 +298,18 @@ pub fn fit(
         }
         let is_centre = best[0] == 0.0 && best[1] == 0.0;
         let factor = if is_centre { 0.5 } else { 1.0 };
+        let mut next = region.recentred(best, factor);
+        // keep every design point physical: shrink about the (physical) new centre
+        let mut shrink = 1.0;
+        while coded.iter().any(|&x| next.natural(x).iter().any(|v| *v <= 0.0)) && shrink > 1e-3 {
+            shrink *= 0.7;
+            next = region.recentred(best, factor * shrink);
+        }
         notes.push(format!(
-            "design {stage}: {kind:?} not inside the region; recentred on coded {best:?}, size × {factor}"
+            "design {stage}: {kind:?} not inside the region; recentred on coded {best:?}, size × {:.3}",
+            factor * shrink
         ));
-        region = region.recentred(best, factor);
+        region = next;
     };
     let to_opt = |p: [f64; 2]| -> Optimum {
         match evaluate(model, exp, opts.n_points, cache, p) {
