@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use czm_fit::doe::{fit, sweep, CcdKind, DcbForward, Experiment, FitOptions, ForwardModel, Region, RunCache};
+use czm_fit::doe::{
+    fit, sweep, BeamForward, CcdKind, DcbForward, Experiment, FitOptions, ForwardModel, Region, RunCache,
+};
 use czm_fit::io::{read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
 use czm_fit::report::{write_fit, write_sweep};
@@ -25,8 +27,8 @@ pub struct FitArgs {
     /// DCB case (default: the paper's §5.1 specimen, embedded).
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Forward model (the fast beam model is not available yet).
-    #[arg(long, default_value = "ssph", value_parser = ["ssph"])]
+    /// Forward model: the SSPH/MLPG DCB, or the fast Timoshenko beam on the cohesive foundation.
+    #[arg(long, default_value = "ssph", value_parser = ["ssph", "beam"])]
     pub model: String,
     /// τ_cr range low,high [MPa] (coded ±1 of the design).
     #[arg(long, value_delimiter = ',', default_values_t = [8.0, 16.0])]
@@ -69,7 +71,7 @@ struct Prepared {
     cfg: DcbConfig,
     exp: Experiment,
     exp_path: PathBuf,
-    model: DcbForward,
+    model: Box<dyn ForwardModel>,
     opts: FitOptions,
 }
 
@@ -116,13 +118,22 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
         n_points: args.n_points,
         ..FitOptions::new(region)
     };
-    let condensed = cfg.build(Par::default())?;
-    let d = cfg.discretization;
-    let description = format!(
-        "ssph: adherend {:?}, crack path dx {:?}, dxc {}, {} steps to {:.3} mm",
-        d.adherend, d.crack_path_dx, d.cohesive, cfg.loading.steps, cfg.loading.max_opening_mm
-    );
-    let model = DcbForward::new(condensed, cfg.cohesive_params(), cfg.loading, description);
+    let model: Box<dyn ForwardModel> = if args.model == "beam" {
+        Box::new(BeamForward::new(cfg.build_beam()?, cfg.cohesive_params(), cfg.loading))
+    } else {
+        let condensed = cfg.build(Par::default())?;
+        let d = cfg.discretization;
+        let description = format!(
+            "ssph: adherend {:?}, crack path dx {:?}, dxc {}, {} steps to {:.3} mm",
+            d.adherend, d.crack_path_dx, d.cohesive, cfg.loading.steps, cfg.loading.max_opening_mm
+        );
+        Box::new(DcbForward::new(
+            condensed,
+            cfg.cohesive_params(),
+            cfg.loading,
+            description,
+        ))
+    };
     Ok(Prepared {
         cfg,
         exp,
@@ -160,7 +171,7 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
     faer::set_global_parallelism(faer::Par::Seq);
     let cache = RunCache::default();
     let bar = crate::progress(quiet, 9 + 40, "forward runs");
-    let result = fit(&p.model, &p.exp, args.lambda, &p.opts, &cache, &|| bar.inc(1))?;
+    let result = fit(p.model.as_ref(), &p.exp, args.lambda, &p.opts, &cache, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let fitted = p
         .model
@@ -215,7 +226,9 @@ fn run_distributions(args: &SweepArgs, quiet: bool) -> Result<()> {
             .unwrap_or_default();
         let cache = RunCache::default();
         let bar = crate::progress(quiet, 9 + 60, &format!("distribution {k}"));
-        let r = fit(&p.model, &p.exp, args.fit.lambda, &p.opts, &cache, &|| bar.inc(1))?;
+        let r = fit(p.model.as_ref(), &p.exp, args.fit.lambda, &p.opts, &cache, &|| {
+            bar.inc(1)
+        })?;
         bar.finish_and_clear();
         rows.push((k, adherend, dxc, r));
     }
@@ -258,7 +271,7 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
     let cache = RunCache::default();
     let bar = crate::progress(quiet, args.lambdas.len() * 49, "forward runs");
     let t0 = std::time::Instant::now();
-    let results = sweep(&p.model, &p.exp, &args.lambdas, &p.opts, &cache, &|| bar.inc(1))?;
+    let results = sweep(p.model.as_ref(), &p.exp, &args.lambdas, &p.opts, &cache, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let curves = results
         .iter()

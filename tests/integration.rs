@@ -411,3 +411,68 @@ fn fit_command_refuses_bad_input_and_writes_nothing() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The fast beam model: during steady propagation the load follows LEFM with the
+/// compliance-based crack length (G = P²a_eff²/(B E′I), a_eff = (3E′IC/2)^⅓) within 2 % of
+/// G_c, and its peak is within 3 % of the SSPH model's on the paper specimen.
+#[test]
+fn beam_model_follows_lefm_and_the_ssph_peak() {
+    let cfg = config("configs/paper_mode1_a50.toml");
+    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let beam = cfg.build_beam().unwrap().run(&law, &cfg.loading).unwrap();
+    let (h, b) = (cfg.specimen.arm_thickness_mm, cfg.specimen.width_mm);
+    let e = cfg.adherend.e / (1.0 - cfg.adherend.nu * cfg.adherend.nu);
+    let i = b * h.powi(3) / 12.0;
+    let mut checked = 0;
+    for p in beam
+        .points
+        .iter()
+        .filter(|p| p.crack_length_mm > cfg.specimen.crack_length_mm + 20.0)
+    {
+        let a_eff = (1.5 * e * i * p.displacement_mm / p.load_n).cbrt();
+        let g = p.load_n.powi(2) * a_eff.powi(2) / (b * e * i);
+        assert!(
+            (g / cfg.cohesive.g_ic_n_per_mm - 1.0).abs() < 0.02,
+            "G {g} at opening {}",
+            p.displacement_mm
+        );
+        checked += 1;
+    }
+    assert!(checked > 50, "propagation steps checked: {checked}");
+    assert!(beam.energy_balance_error() < 0.01);
+    let ssph = run(&cfg.build(Par::default()).unwrap(), &law, &cfg.loading).unwrap();
+    let (pb, ps) = (beam.peak().unwrap().load_n, ssph.peak().unwrap().load_n);
+    println!(
+        "beam peak {pb:.2} N, SSPH {ps:.2} N ({:+.2} %)",
+        100.0 * (pb / ps - 1.0)
+    );
+    assert!((pb / ps - 1.0).abs() < 0.03);
+}
+
+/// Noise-free data from the beam model at known parameters: the fit with the beam model
+/// recovers τ_cr within 1 % and K₀ within 5 %.
+#[test]
+fn identification_with_the_beam_model_recovers_known_parameters() {
+    use czm_fit::doe::BeamForward;
+    let mut cfg = config("configs/paper_mode1_a50.toml");
+    cfg.loading.max_opening_mm = 3.05;
+    cfg.loading.steps = 100;
+    let model = BeamForward::new(cfg.build_beam().unwrap(), cfg.cohesive_params(), cfg.loading);
+    let (tau, k0) = (10.7, 3400.0);
+    let c = model.simulate(tau, k0).unwrap();
+    let exp = Experiment::new(
+        (1..=200)
+            .map(|i| 0.015 * i as f64)
+            .map(|d| (d, c.load_at(d).unwrap()))
+            .collect(),
+    )
+    .unwrap();
+    let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
+    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    println!(
+        "beam fit: τ {:.4} (truth {tau}), K0 {:.1} (truth {k0})",
+        r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3
+    );
+    assert!((r.refined.tau_cr_mpa / tau - 1.0).abs() < 0.01);
+    assert!((r.refined.k0_n_per_mm3 / k0 - 1.0).abs() < 0.05);
+}

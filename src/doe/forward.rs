@@ -1,7 +1,7 @@
 //! The seam between the identification driver and the forward model.
 use crate::cohesive::{CohesiveParams, MixedModeLaw};
 use crate::error::InputError;
-use crate::solver::{run, CondensedModel, Curve, SolverError, SteppingParams};
+use crate::solver::{run, BeamModel, CondensedModel, Curve, SolverError, SteppingParams};
 
 /// A forward model: cohesive parameters in, load–displacement curve out. The driver knows
 /// nothing else about it. Implementations must be deterministic (the run cache relies on it).
@@ -55,5 +55,42 @@ impl ForwardModel for DcbForward {
 
     fn describe(&self) -> String {
         self.description.clone()
+    }
+}
+
+/// The fast beam model (Timoshenko arm on the cohesive foundation) as a forward model.
+pub struct BeamForward {
+    model: BeamModel,
+    base: CohesiveParams,
+    stepping: SteppingParams,
+}
+
+impl BeamForward {
+    /// Wraps a beam model; `base` supplies G_Ic and the mode II values.
+    pub fn new(model: BeamModel, base: CohesiveParams, stepping: SteppingParams) -> Self {
+        Self { model, base, stepping }
+    }
+}
+
+impl ForwardModel for BeamForward {
+    fn simulate(&self, tau_cr: f64, k0: f64) -> Result<Curve, SolverError> {
+        let p = CohesiveParams {
+            tau_i: tau_cr,
+            k0_i: k0,
+            ..self.base
+        };
+        let law = MixedModeLaw::new(p).map_err(|e| InputError::Requirement {
+            field: "cohesive parameters",
+            requirement: "a valid bilinear law",
+            value: e.to_string(),
+        })?;
+        self.model.run(&law, &self.stepping)
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "beam: Timoshenko arm on the cohesive foundation, {} steps",
+            self.stepping.steps
+        )
     }
 }

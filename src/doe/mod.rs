@@ -15,6 +15,6 @@ mod surface;
 
 pub use design::{ccd_points, CcdKind, Region};
 pub use driver::{fit, sweep, DesignPoint, FitOptions, FitResult, Optimum, RunCache};
-pub use forward::{DcbForward, ForwardModel};
+pub use forward::{BeamForward, DcbForward, ForwardModel};
 pub use objective::{Experiment, ObjectiveParts};
 pub use surface::{QuadraticSurface, StationaryKind};

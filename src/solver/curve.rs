@@ -26,6 +26,24 @@ pub struct CurvePoint {
     pub path_controlled: bool,
 }
 
+impl CurvePoint {
+    /// The unloaded state of a specimen with initial crack `a0` [mm].
+    pub fn unloaded(a0: f64) -> Self {
+        Self {
+            displacement_mm: 0.0,
+            load_n: 0.0,
+            crack_length_mm: a0,
+            process_zone_mm: a0,
+            t_stress_mpa: f64::NAN,
+            dissipated_nmm: 0.0,
+            external_work_nmm: 0.0,
+            mean_separation_mm: [0.0; 2],
+            newton_iterations: 0,
+            path_controlled: false,
+        }
+    }
+}
+
 /// Solver statistics of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct RunStats {

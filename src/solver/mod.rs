@@ -14,11 +14,13 @@
 //! points): (I + M_DD (T_D − diag k_D)) Δv_D = −(v_D − λ h_D + M_DD r_D), a small dense
 //! system. Nothing that depends on the bulk is refactorized after the setup, and the setup
 //! does not depend on (τ_cr, K₀, G_c): a new parameter set costs one dense LU of A.
+mod beam;
 mod condensed;
 mod curve;
 mod line;
 mod stepping;
 
+pub use beam::BeamModel;
 pub use condensed::{CondensedModel, LoadOutput, SetupStats};
 pub use curve::{relative_load_misfit, Curve, CurvePoint, RunStats};
 pub use line::{CohesiveLine, Coupling};

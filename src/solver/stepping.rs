@@ -508,18 +508,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     let lambda_max = params.max_opening_mm / model.opening_per_lambda;
     let nominal = lambda_max / params.steps as f64;
     let mut curve = Curve::default();
-    curve.points.push(CurvePoint {
-        displacement_mm: 0.0,
-        load_n: 0.0,
-        crack_length_mm: a0,
-        process_zone_mm: a0,
-        t_stress_mpa: f64::NAN,
-        dissipated_nmm: 0.0,
-        external_work_nmm: 0.0,
-        mean_separation_mm: [0.0; 2],
-        newton_iterations: 0,
-        path_controlled: false,
-    });
+    curve.points.push(CurvePoint::unloaded(a0));
     let (mut lambda, mut step, mut cuts_in_row) = (0.0f64, nominal, 0usize);
     // Opening control: increments of the separation of the most open unfailed point.
     let v_scale = p.tau_i / p.k0_i;

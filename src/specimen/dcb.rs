@@ -21,7 +21,7 @@ use crate::error::{InputError, SolveError};
 use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
 use crate::material::Elastic;
 use crate::par::Par;
-use crate::solver::{CohesiveLine, CondensedModel, Coupling, LoadOutput, SteppingParams};
+use crate::solver::{BeamModel, CohesiveLine, CondensedModel, Coupling, LoadOutput, SteppingParams};
 use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
 
 /// Geometry of the specimen [mm].
@@ -372,6 +372,33 @@ impl DcbConfig {
             range: [y0, y1],
         };
         CondensedModel::new(vec![model], line, load, g.width_mm, 2.0)
+    }
+}
+
+impl DcbConfig {
+    /// The fast beam model of the same specimen (mode I, zero thickness): Timoshenko arm
+    /// with nodes at the cohesive spacing over the fine zone, graded to the coarse adherend dx.
+    pub fn build_beam(&self) -> Result<BeamModel, InputError> {
+        self.validate()?;
+        let g = &self.specimen;
+        let d = &self.discretization;
+        let (e, nu) = (self.adherend.e, self.adherend.nu);
+        let nodes = graded_line(
+            0.0,
+            self.modelled_length(),
+            self.fine_zone(),
+            d.cohesive,
+            d.adherend[0].max(d.cohesive),
+            d.grading,
+        );
+        BeamModel::new(
+            g.arm_thickness_mm,
+            e / (1.0 - nu * nu),
+            e / (2.0 * (1.0 + nu)),
+            nodes,
+            g.crack_length_mm,
+            g.width_mm,
+        )
     }
 }
 
