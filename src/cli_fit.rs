@@ -39,6 +39,9 @@ pub struct FitArgs {
     /// Displacements n of Eq. 5.2.
     #[arg(long, default_value_t = 100)]
     pub n_points: usize,
+    /// Centre replicates of the design (≥ 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=9))]
+    pub centre: u8,
     /// Design: rotatable, face-centred or inscribed.
     #[arg(long, default_value = "rotatable", value_parser = ["rotatable", "face-centred", "inscribed"])]
     pub design: String,
