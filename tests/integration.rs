@@ -476,3 +476,24 @@ fn identification_with_the_beam_model_recovers_known_parameters() {
     assert!((r.refined.tau_cr_mpa / tau - 1.0).abs() < 0.01);
     assert!((r.refined.k0_n_per_mm3 / k0 - 1.0).abs() < 0.05);
 }
+
+/// §5.1 with the continuum adhesive layer (3 GPa, ν 0.3, 0.3 mm) and the same K₀: the
+/// reference README says the peak moves by only +0.06 % from the zero-thickness one and the
+/// compliance-based Δ grows from 11.86 to 12.21 mm, i.e. the initial slope drops by the
+/// factor (61.86/62.21)³. Both within 1 %.
+#[test]
+fn continuum_adhesive_layer_matches_the_reference_shifts() {
+    let cfg = config("configs/paper_mode1_a50_adhesive.toml");
+    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let model = cfg.build(Par::default()).unwrap();
+    let curve = run(&model, &law, &cfg.loading).unwrap();
+    let reference = reference("experiments/paper_mode1_a50_reference.csv");
+    let peak_ref = reference.iter().map(|p| p.1).fold(0.0, f64::max) * 1.0006;
+    let slope_ref = reference[1].1 / reference[1].0 * (61.86f64 / 62.21).powi(3);
+    let peak = curve.peak().unwrap().load_n;
+    let slope = curve.points[1].load_n / curve.points[1].displacement_mm;
+    println!("adhesive layer: peak {peak:.2} vs {peak_ref:.2}, slope {slope:.1} vs {slope_ref:.1}");
+    assert!((peak / peak_ref - 1.0).abs() < 0.01);
+    assert!((slope / slope_ref - 1.0).abs() < 0.01);
+    assert!(curve.energy_balance_error() < 0.01);
+}

@@ -151,8 +151,10 @@ impl Approximation {
             format!("interface {k} at x₂ = {y}"),
         )?;
         let spacing = nodes.iter().map(|&j| p.spacings[j][1]).fold(0.0, f64::max);
-        let gamma = JumpFunction::new(shape, spacing);
         let layers = body.layers();
+        let thinner_below = layers[k].y_top - layers[k].y_bottom < layers[k + 1].y_top - layers[k + 1].y_bottom;
+        // The ramp sits on the thinner layer's side only (an adhesive layer, not the arm).
+        let gamma = JumpFunction::new(shape, spacing).one_sided(if thinner_below { -1.0 } else { 1.0 });
         let (d_up, d_down) = (
             layers[k + 1].material.d_matrix(plane),
             layers[k].material.d_matrix(plane),
@@ -235,9 +237,7 @@ impl Approximation {
             let t = (x[0] - xs[i]) / l;
             for (node, weight) in [(i, 1.0 - t), (i + 1, t)] {
                 // The strain takes q as locally constant along the interface (the paper's V_J, A.32,
-                // with s = 0 in A.30): the derivative of the linear interpolation of q is a
-                // piecewise-constant artifact whose kinks, times the ramp over the whole arm,
-                // the smooth basis cannot represent (the layered DCB was 3.5 % too stiff with it).
+                // with s = 0 in A.30).
                 let (a, grad) = (weight * g, [0.0, weight * dg]);
                 for (j, q) in &iface.q[node] {
                     let n = [[a * q[0][0], a * q[0][1]], [a * q[1][0], a * q[1][1]]];

@@ -17,11 +17,16 @@
 //! - [`JumpShape::Cubic`], the paper's A.17: γ = (1 − |r|/d_m)³ / 6 for |r| < d_m. Its slope
 //!   γ′ = −sign(r)(1 − |r|/d_m)²/(2d_m) holds a sign(r)·r² part that no quadratic basis
 //!   can cancel, so even a piecewise-linear bimaterial field is not reproduced exactly.
-//! - [`JumpShape::Ramp`], γ = |r| over the whole body: the d_m → ∞ limit of A.17 after
-//!   removing its constant and scaling by −2d_m. Its slope is a pure step, so the exact
-//!   piecewise-linear field lies in the approximation space and the patch tests pass to
-//!   round-off. This is the default. With several interfaces in one body, each q is found from the
-//!   smooth part only (exact for one interface per body, as in every DCB of DESIGN.md).
+//! - [`JumpShape::Ramp`], a ramp on the side of the thinner of the two layers only,
+//!   γ = max(±r, 0): |r| (the d_m → ∞ limit of A.17 after removing its constant and scaling
+//!   by −2d_m) minus a linear function, so it spans the same kinked fields. Its slope is a
+//!   pure step, so the exact piecewise-linear field lies in the approximation space and the
+//!   patch tests pass to round-off; confined to the thin layer (an adhesive, not the 12.7 mm
+//!   arm) it leaves the bending of the thick layer to the smooth basis. A two-sided |r| over
+//!   the whole arm made the layered DCB's initial slope 17 % low (with q taken as locally
+//!   constant) or 43 % high (with the derivative of its linear interpolation). This is the
+//!   default. With several interfaces in one body, each q is found from the smooth part only
+//!   (exact for one interface per body, as in every DCB of DESIGN.md).
 use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
@@ -30,7 +35,7 @@ use crate::error::InputError;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case", tag = "shape", deny_unknown_fields)]
 pub enum JumpShape {
-    /// γ = |r| (exact for piecewise-linear fields; default).
+    /// Ramp on the thinner layer's side, γ = max(±r, 0) (exact for piecewise-linear fields; default).
     #[default]
     Ramp,
     /// Paper's A.17 with d_m = `dm_factor` × the particle spacing normal to the interface.
@@ -61,6 +66,9 @@ impl JumpShape {
 pub struct JumpFunction {
     shape: JumpShape,
     d: f64,
+    /// Ramp only: 0 for |r| (both sides), +1 or −1 for the ramp on that side of the
+    /// interface alone, max(side·r, 0).
+    side: f64,
 }
 
 impl JumpFunction {
@@ -70,7 +78,17 @@ impl JumpFunction {
             JumpShape::Ramp => f64::INFINITY,
             JumpShape::Cubic { dm_factor } => dm_factor * spacing,
         };
-        Self { shape, d }
+        Self { shape, d, side: 0.0 }
+    }
+
+    /// The ramp confined to one side of the interface (`side` = +1 above, −1 below):
+    /// γ = max(side·r, 0). It spans the same kinked fields as |r| (|r| = side·r + 2γ), so the
+    /// patch tests stay exact, but leaves the other layer unenriched.
+    pub fn one_sided(self, side: f64) -> Self {
+        Self {
+            side: side.signum(),
+            ..self
+        }
     }
 
     /// Length scale d_m [mm] (infinite for the ramp).
@@ -83,7 +101,15 @@ impl JumpFunction {
     pub fn eval(&self, r: f64) -> (f64, f64) {
         let sign = if r >= 0.0 { 1.0 } else { -1.0 };
         match self.shape {
-            JumpShape::Ramp => (r.abs(), sign),
+            JumpShape::Ramp if self.side == 0.0 => (r.abs(), sign),
+            JumpShape::Ramp => {
+                let on = if self.side > 0.0 { r >= 0.0 } else { r < 0.0 };
+                if on {
+                    (self.side * r, self.side)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
             JumpShape::Cubic { .. } => {
                 let t = r.abs() / self.d;
                 if t >= 1.0 {
