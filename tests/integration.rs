@@ -497,3 +497,23 @@ fn continuum_adhesive_layer_matches_the_reference_shifts() {
     assert!((slope / slope_ref - 1.0).abs() < 0.01);
     assert!(curve.energy_balance_error() < 0.01);
 }
+
+/// Mixed mode (§6.2): R = −2, a₀ = 80, both arms, vise clamp over 25 mm; the top-arm peak
+/// against the independent reference within 3 % (issue 6 target), energy balance within 1 %.
+#[test]
+fn mixed_mode_r_minus_2_matches_the_independent_reference() {
+    let cfg = config("configs/mixed_R-2_a80.toml");
+    let reference = reference("experiments/mixed_R-2_a80_reference.csv");
+    let model = cfg.build(Par::default()).unwrap();
+    let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+    let p_ref = reference.iter().map(|p| p.1).fold(0.0, f64::max);
+    let peak = curve.peak().unwrap().load_n;
+    println!(
+        "R = −2: peak {peak:.2} N vs {p_ref:.2} N ({:+.2} %), energy {:.2e}",
+        100.0 * (peak / p_ref - 1.0),
+        curve.energy_balance_error()
+    );
+    assert!((peak / p_ref - 1.0).abs() < 0.03);
+    assert!(curve.energy_balance_error() < 0.01);
+    assert!(relative_load_misfit(&reference, &curve, 100).unwrap() < 0.03);
+}

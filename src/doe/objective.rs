@@ -194,14 +194,7 @@ mod tests {
             c.points.push(CurvePoint {
                 displacement_mm: d,
                 load_n: f,
-                crack_length_mm: 0.0,
-                process_zone_mm: 0.0,
-                t_stress_mpa: f64::NAN,
-                dissipated_nmm: 0.0,
-                external_work_nmm: 0.0,
-                mean_separation_mm: [0.0; 2],
-                newton_iterations: 0,
-                path_controlled: false,
+                ..CurvePoint::unloaded(0.0)
             });
         }
         c

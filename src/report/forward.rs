@@ -11,11 +11,11 @@ use crate::verify::{DistributionRun, PatchCurve};
 /// `curve.csv` text: one line per converged step.
 pub fn curve_csv(curve: &Curve) -> String {
     let mut s = String::from(
-        "displacement_mm,load_N,crack_length_mm,process_zone_mm,t_stress_MPa,dissipated_energy_Nmm,external_work_Nmm,newton_iterations,path_controlled\n",
+        "displacement_mm,load_N,crack_length_mm,process_zone_mm,t_stress_MPa,dissipated_energy_Nmm,external_work_Nmm,newton_iterations,path_controlled,delta1_mm,delta2_mm,load1_N,load2_N\n",
     );
     for p in &curve.points {
         s.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{}\n",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{:e},{:e},{:e}\n",
             p.displacement_mm,
             p.load_n,
             p.crack_length_mm,
@@ -24,7 +24,11 @@ pub fn curve_csv(curve: &Curve) -> String {
             p.dissipated_nmm,
             p.external_work_nmm,
             p.newton_iterations,
-            u8::from(p.path_controlled)
+            u8::from(p.path_controlled),
+            p.delta1_mm,
+            p.delta2_mm,
+            p.load_n,
+            p.load2_n
         ));
     }
     s

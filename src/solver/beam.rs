@@ -152,6 +152,9 @@ impl BeamModel {
                     curve.points.push(CurvePoint {
                         displacement_mm: opening,
                         load_n: load,
+                        delta1_mm: lambda,
+                        delta2_mm: lambda,
+                        load2_n: load,
                         crack_length_mm: crack,
                         process_zone_mm: zone,
                         t_stress_mpa: f64::NAN,

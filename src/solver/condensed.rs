@@ -25,6 +25,19 @@ pub struct LoadOutput {
     pub range: [f64; 2],
 }
 
+/// One loaded arm: where its load is measured, the sign that makes it the arm's load in the
+/// DESIGN.md convention (F₁ upward on the top arm, F₂ downward on the bottom one), and its
+/// load-line displacement per unit load parameter λ (δ₁ or δ₂).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadArm {
+    /// The traction resultant.
+    pub output: LoadOutput,
+    /// +1 or −1.
+    pub sign: f64,
+    /// δ_k / λ.
+    pub displacement_per_lambda: f64,
+}
+
 /// Sizes and timings of a setup [s].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct SetupStats {
@@ -57,15 +70,16 @@ pub struct CondensedModel {
     pub(crate) s: Mat<f64>,
     /// g₁ = Φ K⁻¹ f₁.
     pub(crate) g1: Vec<f64>,
-    /// Load per unit width at unit load parameter and zero traction, F_b = ℓ·K⁻¹f₁.
-    pub(crate) f_b: f64,
-    /// Sensitivity of the load per unit width to the sub-point tractions, s_F = ℓᵀ K⁻¹ C.
-    pub(crate) s_f: Vec<f64>,
+    /// Per arm: load per unit width at unit λ and zero traction, F_b = ℓ·K⁻¹f₁.
+    pub(crate) f_b: Vec<f64>,
+    /// Per arm: sensitivity of the load to the sub-point tractions, s_F = ℓᵀ K⁻¹ C.
+    pub(crate) s_f: Vec<Vec<f64>>,
+    /// The loaded arms (one for the mirror model: its image carries the same load).
+    pub(crate) arms: Vec<LoadArm>,
     /// Specimen width B [mm] (loads are reported per specimen).
     pub(crate) width: f64,
     /// Load-line opening per unit load parameter (2 for the mirror model).
     pub(crate) opening_per_lambda: f64,
-    pub(crate) load: LoadOutput,
     stats: SetupStats,
 }
 
@@ -76,12 +90,17 @@ impl CondensedModel {
     pub fn new(
         bodies: Vec<ElasticModel>,
         line: CohesiveLine,
-        load: LoadOutput,
+        arms: Vec<LoadArm>,
         width: f64,
         opening_per_lambda: f64,
     ) -> Result<Self, SolveError> {
         InputError::require(width > 0.0, "width", "B > 0 [mm]", width)?;
-        InputError::require(load.body < bodies.len(), "load body", "an existing body", load.body)?;
+        InputError::require(
+            !arms.is_empty() && arms.iter().all(|a| a.output.body < bodies.len()),
+            "load arms",
+            "at least one, on existing bodies",
+            arms.len(),
+        )?;
         let mut offsets = Vec::with_capacity(bodies.len());
         let mut n_dofs = 0;
         for b in &bodies {
@@ -97,14 +116,17 @@ impl CondensedModel {
         let t1 = Instant::now();
         let ops = line.operators(&bodies, &offsets)?;
         let (ni, nq) = (ops.phi.len(), ops.c.len());
-        let functional = bodies[load.body].edge_traction_functional(load.edge, load.range)?;
-        let comp = load.component.min(1);
-        // Adjoint right-hand sides, body by body (K is block diagonal): [Φᵀ | ℓ].
-        let mut y = Mat::<f64>::zeros(n_dofs, ni + 1);
+        let functionals = arms
+            .iter()
+            .map(|a| bodies[a.output.body].edge_traction_functional(a.output.edge, a.output.range))
+            .collect::<Result<Vec<_>, _>>()?;
+        let na = arms.len();
+        // Adjoint right-hand sides, body by body (K is block diagonal): [Φᵀ | ℓ per arm].
+        let mut y = Mat::<f64>::zeros(n_dofs, ni + na);
         let mut xf = vec![0.0; n_dofs];
         for (b, (body, lu)) in bodies.iter().zip(&lus).enumerate() {
             let (off, n) = (offsets[b], body.rhs().len());
-            let mut rhs = Mat::<f64>::zeros(n, ni + 1);
+            let mut rhs = Mat::<f64>::zeros(n, ni + na);
             for (i, row) in ops.phi.iter().enumerate() {
                 for &(dof, v) in row {
                     if dof >= off && dof < off + n {
@@ -112,9 +134,11 @@ impl CondensedModel {
                     }
                 }
             }
-            if b == load.body {
-                for &(dof, c) in &functional {
-                    rhs[(dof, ni)] += c[comp];
+            for (k, (arm, functional)) in arms.iter().zip(&functionals).enumerate() {
+                if b == arm.output.body {
+                    for &(dof, c) in functional {
+                        rhs[(dof, ni + k)] += arm.sign * c[arm.output.component.min(1)];
+                    }
                 }
             }
             lu.solve_transpose_in_place_with_conj(faer::Conj::No, rhs.as_mut());
@@ -122,7 +146,7 @@ impl CondensedModel {
             lu.solve_in_place_with_conj(faer::Conj::No, f.as_mut());
             for k in 0..n {
                 xf[off + k] = f[(k, 0)];
-                for i in 0..=ni {
+                for i in 0..ni + na {
                     y[(off + k, i)] = rhs[(k, i)];
                 }
             }
@@ -133,7 +157,7 @@ impl CondensedModel {
         // S_iq = Σ_dof Y_dof,i C_q,dof ;  s_F,q = Σ_dof Y_dof,ℓ C_q,dof
         let yt = y.transpose().to_owned(); // column dof holds (Y_dof,i)_i contiguously
         let mut s = Mat::<f64>::zeros(ni, nq);
-        let mut s_f = vec![0.0; nq];
+        let mut s_f = vec![vec![0.0; nq]; na];
         for (q, col) in ops.c.iter().enumerate() {
             let mut sq = s.col_mut(q);
             for &(dof, v) in col {
@@ -141,19 +165,23 @@ impl CondensedModel {
                 for i in 0..ni {
                     sq[i] += yd[i] * v;
                 }
-                s_f[q] += yd[ni] * v;
+                for (k, sf) in s_f.iter_mut().enumerate() {
+                    sf[q] += yd[ni + k] * v;
+                }
             }
         }
         let f1: Vec<f64> = bodies.iter().flat_map(|b| b.rhs().iter().copied()).collect();
         let mut g1 = vec![0.0; ni];
-        let mut f_b = 0.0;
+        let mut f_b = vec![0.0; na];
         for (k, &f) in f1.iter().enumerate() {
             if f != 0.0 {
                 let yd = yt.col(k);
                 for (i, g) in g1.iter_mut().enumerate() {
                     *g += yd[i] * f;
                 }
-                f_b += yd[ni] * f;
+                for (a, fb) in f_b.iter_mut().enumerate() {
+                    *fb += yd[ni + a] * f;
+                }
             }
         }
         let seconds_condensation = t1.elapsed().as_secs_f64();
@@ -180,9 +208,9 @@ impl CondensedModel {
             g1,
             f_b,
             s_f,
+            arms,
             width,
             opening_per_lambda,
-            load,
             stats,
         })
     }

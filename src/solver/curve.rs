@@ -6,8 +6,14 @@ use serde::Serialize;
 pub struct CurvePoint {
     /// Load-line opening δ = δ₁ + δ₂ [mm].
     pub displacement_mm: f64,
-    /// Load of the upper arm for the specimen width [N].
+    /// Load of the upper arm for the specimen width [N] (= `load1_n`).
     pub load_n: f64,
+    /// Load-line displacement of the top arm δ₁ (upward) [mm].
+    pub delta1_mm: f64,
+    /// Load-line displacement of the bottom arm δ₂ (downward) [mm].
+    pub delta2_mm: f64,
+    /// Load of the bottom arm F₂ (downward) for the specimen width [N].
+    pub load2_n: f64,
     /// Furthest fully failed point, from the load line [mm] (a₀ before any failure).
     pub crack_length_mm: f64,
     /// Furthest damaged point, from the load line [mm].
@@ -16,7 +22,7 @@ pub struct CurvePoint {
     pub t_stress_mpa: f64,
     /// Energy dissipated in the cohesive zone, for the specimen width [N·mm].
     pub dissipated_nmm: f64,
-    /// External work ∫ F dδ for the specimen width [N·mm].
+    /// External work ∫ (F₁ dδ₁ + F₂ dδ₂) for the specimen width [N·mm].
     pub external_work_nmm: f64,
     /// Length-weighted mean separation (δn, δs) over the cohesive line [mm].
     pub mean_separation_mm: [f64; 2],
@@ -32,6 +38,9 @@ impl CurvePoint {
         Self {
             displacement_mm: 0.0,
             load_n: 0.0,
+            delta1_mm: 0.0,
+            delta2_mm: 0.0,
+            load2_n: 0.0,
             crack_length_mm: a0,
             process_zone_mm: a0,
             t_stress_mpa: f64::NAN,
@@ -78,15 +87,15 @@ impl Curve {
         self.points.iter().copied().max_by(|a, b| a.load_n.total_cmp(&b.load_n))
     }
 
-    /// Largest relative energy-balance error |W − (½Fδ + D)| / W over the steps with
-    /// W > 1 % of the final work (Clapeyron: the stored energy of the secant state is ½Fδ).
+    /// Largest relative energy-balance error |W − (½(F₁δ₁ + F₂δ₂) + D)| / W over the steps
+    /// with W > 1 % of the final work (Clapeyron: the stored energy of the secant state).
     pub fn energy_balance_error(&self) -> f64 {
         let w_end = self.points.last().map_or(0.0, |p| p.external_work_nmm);
         self.points
             .iter()
             .filter(|p| p.external_work_nmm > 0.01 * w_end)
             .map(|p| {
-                let stored = 0.5 * p.load_n * p.displacement_mm;
+                let stored = 0.5 * (p.load_n * p.delta1_mm + p.load2_n * p.delta2_mm);
                 (p.external_work_nmm - stored - p.dissipated_nmm).abs() / p.external_work_nmm
             })
             .fold(0.0, f64::max)

@@ -21,7 +21,7 @@ mod line;
 mod stepping;
 
 pub use beam::BeamModel;
-pub use condensed::{CondensedModel, LoadOutput, SetupStats};
+pub use condensed::{CondensedModel, LoadArm, LoadOutput, SetupStats};
 pub use curve::{relative_load_misfit, Curve, CurvePoint, RunStats};
 pub use line::{CohesiveLine, Coupling};
 pub use stepping::{run, SolverError, SteppingParams};

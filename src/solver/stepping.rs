@@ -154,6 +154,10 @@ struct State<'a> {
     h: Vec<f64>,
     /// Per sub-point: committed damage, folded (failed, stiffness removed), active.
     damage: Vec<f64>,
+    /// Per sub-point: energy dissipated per unit area so far, accumulated step by step with
+    /// the closed form of the law at each step's mode mix (exact on proportional steps, so
+    /// exact in pure modes; path-dependent mixes are summed, not guessed from the end state).
+    dissipated: Vec<f64>,
     folded: Vec<bool>,
     active: Vec<usize>,
     in_active: Vec<bool>,
@@ -385,6 +389,11 @@ impl<'a> State<'a> {
         let mut fold = Vec::new();
         for &q in &self.active {
             let resp = self.respond(&self.v, q);
+            if resp.damage > self.damage[q] {
+                let delta = self.delta(&self.v, q);
+                self.dissipated[q] +=
+                    self.law.dissipated(delta, resp.damage) - self.law.dissipated(delta, self.damage[q]);
+            }
             self.damage[q] = resp.damage;
             if resp.damage >= 1.0 && self.delta(&self.v, q)[0] >= 0.0 && !self.folded[q] {
                 fold.push(q);
@@ -462,7 +471,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     params.validate()?;
     let t0 = Instant::now();
     let nc = model.ops.nc;
-    let (ni, nq) = (model.g1.len(), model.s_f.len());
+    let (ni, nq) = (model.g1.len(), model.s.ncols());
     let p = law.params();
     let k: Vec<f64> = (0..nq).map(|e| if e % nc == 0 { p.k0_i } else { p.k0_ii }).collect();
     // A = I + S diag(k) Ψ
@@ -498,6 +507,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         m,
         h,
         damage: vec![0.0; n_sub],
+        dissipated: vec![0.0; n_sub],
         folded: vec![false; n_sub],
         active: Vec::new(),
         in_active: vec![false; n_sub],
@@ -606,7 +616,7 @@ fn record(
         tau[q * nc..(q + 1) * nc].copy_from_slice(&t[..nc]);
         let d = st.damage[q];
         if d > 0.0 {
-            dissipated += sp.w * st.law.dissipated(delta, d);
+            dissipated += sp.w * st.dissipated[q];
             zone = f64::max(zone, sp.x);
             if d >= 1.0 {
                 crack = f64::max(crack, sp.x);
@@ -614,14 +624,25 @@ fn record(
         }
     }
     let b = model.width;
-    let load = b * (lambda * model.f_b - model.s_f.iter().zip(&tau).map(|(s, t)| s * t).sum::<f64>());
+    let arm_load =
+        |k: usize| b * (lambda * model.f_b[k] - model.s_f[k].iter().zip(&tau).map(|(s, t)| s * t).sum::<f64>());
+    let load = arm_load(0);
+    let delta1 = lambda * model.arms[0].displacement_per_lambda;
+    // the mirror model's image arm carries the same load and displacement
+    let (load2, delta2) = match model.arms.get(1) {
+        Some(a) => (arm_load(1), lambda * a.displacement_per_lambda),
+        None if matches!(model.line.coupling, super::Coupling::Mirror { .. }) => (load, delta1),
+        None => (0.0, 0.0),
+    };
     let opening = lambda * model.opening_per_lambda;
     let work = prev.map_or(0.0, |p| {
-        p.external_work_nmm + 0.5 * (p.load_n + load) * (opening - p.displacement_mm)
+        p.external_work_nmm
+            + 0.5 * (p.load_n + load) * (delta1 - p.delta1_mm)
+            + 0.5 * (p.load2_n + load2) * (delta2 - p.delta2_mm)
     });
     let t_stress_mpa = if t_stress {
         let u = model.reconstruct(lambda, &tau);
-        let body = model.load.body;
+        let body = model.arms[0].output.body;
         let off = model.offsets[body];
         let n = model.bodies[body].rhs().len();
         let sol = model.bodies[body].solution_from(u[off..off + n].to_vec())?;
@@ -633,6 +654,9 @@ fn record(
     Ok(CurvePoint {
         displacement_mm: opening,
         load_n: load,
+        delta1_mm: delta1,
+        delta2_mm: delta2,
+        load2_n: load2,
         crack_length_mm: crack,
         process_zone_mm: zone,
         t_stress_mpa,

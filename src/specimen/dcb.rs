@@ -21,7 +21,7 @@ use crate::error::{InputError, SolveError};
 use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
 use crate::material::Elastic;
 use crate::par::Par;
-use crate::solver::{BeamModel, CohesiveLine, CondensedModel, Coupling, LoadOutput, SteppingParams};
+use crate::solver::{BeamModel, CohesiveLine, CondensedModel, Coupling, LoadArm, LoadOutput, SteppingParams};
 use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
 
 /// Geometry of the specimen [mm].
@@ -39,6 +39,21 @@ pub struct DcbGeometry {
     pub load_line_mm: f64,
     /// Initial crack a₀ from the load line. Requirement: > 0.
     pub crack_length_mm: f64,
+    /// Displacement ratio R = Δδ₁/Δδ₂ of the two load lines (+1 pure mode I; DESIGN.md).
+    /// R = 1 uses the symmetry (one arm); otherwise both arms are modelled. Requirement:
+    /// R > 0 or R < −1 (the load-line opening δ₁ + δ₂ must grow with δ₁).
+    #[serde(default = "DcbGeometry::default_ratio")]
+    pub ratio_r: f64,
+    /// Vise: the bonded end is clamped over this length on the outer faces of both arms
+    /// [mm]; absent = the far end face is clamped.
+    #[serde(default)]
+    pub clamp_length_mm: Option<f64>,
+}
+
+impl DcbGeometry {
+    fn default_ratio() -> f64 {
+        1.0
+    }
 }
 
 /// A continuum adhesive layer of thickness t with the cohesive line at its mid-plane.
@@ -65,6 +80,15 @@ pub struct DcbCohesive {
     pub k0_n_per_mm3: f64,
     /// G_Ic [N/mm].
     pub g_ic_n_per_mm: f64,
+    /// Mode II τ_II [MPa] (default: τ_cr).
+    #[serde(default)]
+    pub tau_ii_mpa: Option<f64>,
+    /// Mode II K₀_II [N/mm³] (default: K₀).
+    #[serde(default)]
+    pub k0_ii_n_per_mm3: Option<f64>,
+    /// G_IIc [N/mm] (default: G_Ic).
+    #[serde(default)]
+    pub g_iic_n_per_mm: Option<f64>,
 }
 
 /// Particle spacings [mm] (Table 2 names) and grading.
@@ -192,6 +216,32 @@ impl DcbConfig {
             g.length_mm,
         )?;
         self.adherend.validate()?;
+        InputError::require(
+            g.ratio_r.is_finite() && (g.ratio_r > 0.0 || g.ratio_r < -1.0),
+            "specimen.ratio_r",
+            "R > 0 or R < −1 (pure mode II, R = −1, needs opening control: not supported yet)",
+            g.ratio_r,
+        )?;
+        if let Some(c) = g.clamp_length_mm {
+            InputError::require(
+                c > 0.0 && c < g.length_mm - g.load_line_mm - g.crack_length_mm,
+                "specimen.clamp_length_mm",
+                "0 < clamp < bonded length",
+                c,
+            )?;
+            InputError::require(
+                self.adhesive.is_none(),
+                "adhesive",
+                "zero thickness with a vise clamp (two-arm model)",
+                "layer",
+            )?;
+        }
+        InputError::require(
+            g.ratio_r == 1.0 || self.adhesive.is_none(),
+            "adhesive",
+            "zero thickness for R ≠ 1 (the two-arm model has no continuum layer yet)",
+            "layer",
+        )?;
         let d = &self.discretization;
         InputError::require(
             pos(d.adherend[0]) && pos(d.adherend[1]),
@@ -243,10 +293,17 @@ impl DcbConfig {
         Ok(())
     }
 
-    /// The cohesive parameters (mode II = mode I).
+    /// The cohesive parameters (mode II defaults to mode I).
     pub fn cohesive_params(&self) -> CohesiveParams {
         let c = self.cohesive;
-        CohesiveParams::isotropic(c.k0_n_per_mm3, c.tau_mpa, c.g_ic_n_per_mm)
+        CohesiveParams {
+            k0_i: c.k0_n_per_mm3,
+            tau_i: c.tau_mpa,
+            g_ic: c.g_ic_n_per_mm,
+            k0_ii: c.k0_ii_n_per_mm3.unwrap_or(c.k0_n_per_mm3),
+            tau_ii: c.tau_ii_mpa.unwrap_or(c.tau_mpa),
+            g_iic: c.g_iic_n_per_mm.unwrap_or(c.g_ic_n_per_mm),
+        }
     }
 
     /// Modelled arm length from the load line to the clamp [mm].
@@ -319,8 +376,28 @@ impl DcbConfig {
             }
         };
         let [y0, y1] = body.y_range();
-        let particles = ParticleSet::tensor(&xs, &ys)?;
         let params = self.numerics.unwrap_or_default();
+        let coarse_c = d.cohesive_coarse.unwrap_or(d.adherend[0]);
+        // Separation unknowns at about a quarter of the crack-path particle spacing (what the
+        // bulk resolves), never finer than the traction spacing. The traction is integrated
+        // at dxc, but at least 4 points per particle spacing: a test function spans 2β = 1.5
+        // spacings and must see several traction points (with dx = dxc = 0.25 and one point
+        // per spacing the paper specimen loses 8.5 % of its peak and 7 % of its energy).
+        let traction_spacing = d.cohesive.min(0.25 * dx_fine);
+        let node_spacing = d.cohesive_nodes.unwrap_or(0.25 * dx_fine).max(traction_spacing);
+        let sub_segments = (node_spacing / traction_spacing - 1e-9).ceil().max(1.0) as usize;
+        let nodes = graded_line(
+            g.crack_length_mm,
+            lm,
+            zone,
+            node_spacing,
+            coarse_c.max(node_spacing),
+            d.grading,
+        );
+        if self.is_two_arm() {
+            return self.build_two_arms(par, &xs, &ys, params, nodes, sub_segments);
+        }
+        let particles = ParticleSet::tensor(&xs, &ys)?;
         let boundary = vec![
             EdgeCondition {
                 edge: Edge::Left,
@@ -341,23 +418,6 @@ impl DcbConfig {
             body_force: None,
         };
         let model = ElasticModel::build(spec, par)?;
-        let coarse_c = d.cohesive_coarse.unwrap_or(d.adherend[0]);
-        // Separation unknowns at about a quarter of the crack-path particle spacing (what the
-        // bulk resolves), never finer than the traction spacing. The traction is integrated
-        // at dxc, but at least 4 points per particle spacing: a test function spans 2β = 1.5
-        // spacings and must see several traction points (with dx = dxc = 0.25 and one point
-        // per spacing the paper specimen loses 8.5 % of its peak and 7 % of its energy).
-        let traction_spacing = d.cohesive.min(0.25 * dx_fine);
-        let node_spacing = d.cohesive_nodes.unwrap_or(0.25 * dx_fine).max(traction_spacing);
-        let sub_segments = (node_spacing / traction_spacing - 1e-9).ceil().max(1.0) as usize;
-        let nodes = graded_line(
-            g.crack_length_mm,
-            lm,
-            zone,
-            node_spacing,
-            coarse_c.max(node_spacing),
-            d.grading,
-        );
         let line = CohesiveLine {
             y: 0.0,
             nodes,
@@ -371,11 +431,121 @@ impl DcbConfig {
             edge: Edge::Left,
             range: [y0, y1],
         };
-        CondensedModel::new(vec![model], line, load, g.width_mm, 2.0)
+        let arm = LoadArm {
+            output: load,
+            sign: 1.0,
+            displacement_per_lambda: 1.0,
+        };
+        CondensedModel::new(vec![model], line, vec![arm], g.width_mm, 2.0)
     }
 }
 
 impl DcbConfig {
+    /// Whether both arms are modelled (R ≠ 1 or a vise clamp).
+    pub fn is_two_arm(&self) -> bool {
+        self.specimen.ratio_r != 1.0 || self.specimen.clamp_length_mm.is_some()
+    }
+
+    /// Load-line opening δ₁ + δ₂ per unit δ₁: 1 + 1/R.
+    pub fn opening_per_delta1(&self) -> f64 {
+        1.0 + 1.0 / self.specimen.ratio_r
+    }
+
+    /// Both arms with their own particles on the cohesive line x₂ = 0: δ₁ = λ on the upper
+    /// arm's load line, δ₂ = λ/R (downward positive) on the lower one; the far end face, or
+    /// the outer faces over the clamp length (vise), clamped.
+    fn build_two_arms(
+        &self,
+        par: Par,
+        xs: &[f64],
+        ys: &[f64],
+        params: MlpgParams,
+        nodes: Vec<f64>,
+        sub_segments: usize,
+    ) -> Result<CondensedModel, SolveError> {
+        let g = &self.specimen;
+        let (h, lm) = (g.arm_thickness_mm, self.modelled_length());
+        let clamp = |edge: Edge| {
+            let range = match g.clamp_length_mm {
+                Some(c) => [lm - c, lm],
+                None => [-h, h],
+            };
+            EdgeCondition {
+                edge,
+                range,
+                components: [ComponentBc::displacement(0.0), ComponentBc::displacement(0.0)],
+            }
+        };
+        let arm = |upper: bool| -> Result<ElasticModel, SolveError> {
+            let y = if upper { [0.0, h] } else { [-h, 0.0] };
+            let body = Body::rectangle([0.0, lm], y, self.adherend)?;
+            let arm_ys: Vec<f64> = if upper {
+                ys.to_vec()
+            } else {
+                ys.iter().rev().map(|v| -v).collect()
+            };
+            let particles = ParticleSet::tensor(xs, &arm_ys)?;
+            let load = if upper { 1.0 } else { -1.0 / g.ratio_r };
+            let mut boundary = vec![EdgeCondition {
+                edge: Edge::Left,
+                range: y,
+                components: [ComponentBc::traction(0.0), ComponentBc::displacement(load)],
+            }];
+            boundary.push(match (g.clamp_length_mm, upper) {
+                (Some(_), true) => clamp(Edge::Top),
+                (Some(_), false) => clamp(Edge::Bottom),
+                (None, _) => EdgeCondition {
+                    range: y,
+                    ..clamp(Edge::Right)
+                },
+            });
+            ElasticModel::build(
+                ModelSpec {
+                    body,
+                    particles,
+                    params,
+                    boundary,
+                    body_force: None,
+                },
+                par,
+            )
+        };
+        let bodies = vec![arm(true)?, arm(false)?];
+        let line = CohesiveLine {
+            y: 0.0,
+            nodes,
+            sub_segments,
+            points_per_segment: self.discretization.points_per_segment,
+            coupling: Coupling::TwoBodies { upper: 0, lower: 1 },
+        };
+        let load = LoadOutput {
+            body: 0,
+            component: 1,
+            edge: Edge::Left,
+            range: [0.0, h],
+        };
+        // F₂ is downward positive: minus the upward t₂ resultant on the lower load line
+        let lower = LoadOutput {
+            body: 1,
+            component: 1,
+            edge: Edge::Left,
+            range: [-h, 0.0],
+        };
+        let arms = vec![
+            LoadArm {
+                output: load,
+                sign: 1.0,
+                displacement_per_lambda: 1.0,
+            },
+            LoadArm {
+                output: lower,
+                sign: -1.0,
+                displacement_per_lambda: 1.0 / g.ratio_r,
+            },
+        ];
+        CondensedModel::new(bodies, line, arms, g.width_mm, self.opening_per_delta1())
+    }
+
     /// The fast beam model of the same specimen (mode I, zero thickness): Timoshenko arm
     /// with nodes at the cohesive spacing over the fine zone, graded to the coarse adherend dx.
     pub fn build_beam(&self) -> Result<BeamModel, InputError> {

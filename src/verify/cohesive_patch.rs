@@ -142,7 +142,12 @@ pub fn run_cohesive_patch_with(
         edge: Edge::Top,
         range: [0.0, l],
     };
-    let model = CondensedModel::new(vec![upper, lower], line, load, 1.0, 1.0)?;
+    let arm = crate::solver::LoadArm {
+        output: load,
+        sign: 1.0,
+        displacement_per_lambda: 1.0,
+    };
+    let model = CondensedModel::new(vec![upper, lower], line, vec![arm], 1.0, 1.0)?;
     let p = patch_law_params();
     let law = MixedModeLaw::new(p).map_err(|e| crate::error::InputError::Requirement {
         field: "patch law",
