@@ -134,6 +134,9 @@ pub enum SolverError {
         /// Opening reached [mm].
         opening_mm: f64,
     },
+    /// The interface system A = I + S diag(K₀) Ψ of a parameter set is singular.
+    #[error("the interface system I + S diag(K0) Ψ is singular for these cohesive parameters (K0 too large for the discretization?)")]
+    SingularInterface,
     /// Removing the stiffness of failed points left the interface system singular.
     #[error("removing the stiffness of the failed point at x₁ = {x_mm:.4} mm makes the system singular (nothing holds the body)")]
     Singular {
@@ -495,7 +498,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     let m = mh.as_ref().subcols(0, nq).to_owned();
     let h: Vec<f64> = (0..ni).map(|i| mh[(i, nq)]).collect();
     if h.iter().any(|x| !x.is_finite()) {
-        return Err(SolverError::Singular { x_mm: f64::NAN });
+        return Err(SolverError::SingularInterface);
     }
     let seconds_parameter_setup = t0.elapsed().as_secs_f64();
     let n_sub = model.ops.sub.len();
