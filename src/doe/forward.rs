@@ -13,6 +13,22 @@ pub trait ForwardModel: Sync {
     fn describe(&self) -> String;
 }
 
+/// The law of `base` with the mode I strength and stiffness replaced.
+fn mode_i_law(base: &CohesiveParams, tau_cr: f64, k0: f64) -> Result<MixedModeLaw, SolverError> {
+    let p = CohesiveParams {
+        tau_i: tau_cr,
+        k0_i: k0,
+        ..*base
+    };
+    MixedModeLaw::new(p).map_err(|e| {
+        SolverError::from(InputError::Requirement {
+            field: "cohesive parameters",
+            requirement: "a valid bilinear law",
+            value: e.to_string(),
+        })
+    })
+}
+
 /// The SSPH/MLPG DCB model: the condensed setup is built once and reused by every run.
 pub struct DcbForward {
     model: CondensedModel,
@@ -40,17 +56,7 @@ impl DcbForward {
 
 impl ForwardModel for DcbForward {
     fn simulate(&self, tau_cr: f64, k0: f64) -> Result<Curve, SolverError> {
-        let p = CohesiveParams {
-            tau_i: tau_cr,
-            k0_i: k0,
-            ..self.base
-        };
-        let law = MixedModeLaw::new(p).map_err(|e| InputError::Requirement {
-            field: "cohesive parameters",
-            requirement: "a valid bilinear law",
-            value: e.to_string(),
-        })?;
-        run(&self.model, &law, &self.stepping)
+        run(&self.model, &mode_i_law(&self.base, tau_cr, k0)?, &self.stepping)
     }
 
     fn describe(&self) -> String {
@@ -74,17 +80,7 @@ impl BeamForward {
 
 impl ForwardModel for BeamForward {
     fn simulate(&self, tau_cr: f64, k0: f64) -> Result<Curve, SolverError> {
-        let p = CohesiveParams {
-            tau_i: tau_cr,
-            k0_i: k0,
-            ..self.base
-        };
-        let law = MixedModeLaw::new(p).map_err(|e| InputError::Requirement {
-            field: "cohesive parameters",
-            requirement: "a valid bilinear law",
-            value: e.to_string(),
-        })?;
-        self.model.run(&law, &self.stepping)
+        self.model.run(&mode_i_law(&self.base, tau_cr, k0)?, &self.stepping)
     }
 
     fn describe(&self) -> String {
