@@ -517,3 +517,34 @@ fn mixed_mode_r_minus_2_matches_the_independent_reference() {
     assert!(curve.energy_balance_error() < 0.01);
     assert!(relative_load_misfit(&reference, &curve, 100).unwrap() < 0.03);
 }
+
+/// Pure mode II (R = −1, a₀ = 80): the peak (about 1520 N in the reference model, issue 6)
+/// is followed by a snap-back that path following traces with δ₁ decreasing; F_I = (F₁+F₂)/2
+/// vanishes to 1e-6 of F_II on the symmetric specimen.
+#[test]
+fn pure_mode_ii_snaps_back_under_path_following_with_zero_mode_i_load() {
+    let cfg = config("configs/mode2_a80.toml");
+    let model = cfg.build(Par::default()).unwrap();
+    let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+    let (k, peak) = curve
+        .points
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.load_n.total_cmp(&b.1.load_n))
+        .unwrap();
+    println!("mode II: peak {:.1} N at δ₁ = {:.3} mm", peak.load_n, peak.delta1_mm);
+    assert!((peak.load_n / 1520.0 - 1.0).abs() < 0.03);
+    let min_after = curve.points[k..]
+        .iter()
+        .map(|p| p.delta1_mm)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        min_after < 0.95 * peak.delta1_mm,
+        "no snap-back: δ₁ falls only to {min_after}"
+    );
+    assert!(curve.points[k..].iter().any(|p| p.path_controlled));
+    for p in &curve.points[1..] {
+        let (f_i, f_ii) = (0.5 * (p.load_n + p.load2_n), 0.5 * (p.load_n - p.load2_n));
+        assert!(f_i.abs() <= 1e-6 * f_ii.abs().max(1.0), "F_I {f_i} F_II {f_ii}");
+    }
+}

@@ -15,6 +15,10 @@ use crate::error::{InputError, SolveError};
 pub struct SteppingParams {
     /// Final load-line opening δ₁ + δ₂ [mm]. Requirement: > 0.
     pub max_opening_mm: f64,
+    /// Final top-arm displacement δ₁ [mm] instead of the opening (needed for pure mode II,
+    /// R = −1, whose opening stays zero). Requirement: > 0.
+    #[serde(default)]
+    pub max_delta1_mm: Option<f64>,
     /// Nominal number of equal steps (also the largest step). Requirement: 2 ≤ steps ≤ 100000.
     pub steps: usize,
     /// Relative Newton tolerance on the interface residual. Requirement: 1e-14 ≤ tol ≤ 1e-4.
@@ -29,9 +33,9 @@ pub struct SteppingParams {
     /// Reconstruct the bulk at every step for the T-stress (costs one dense product per step).
     #[serde(default)]
     pub t_stress: bool,
-    /// Path following: once the interface is damaged, control the normal separation of the
-    /// most open unfailed point (local crack-opening control) instead of the load-line
-    /// displacement, so that a snap-back (decreasing opening) is traced.
+    /// Path following: once the interface is damaged, control the largest separation
+    /// component (opening or sliding) of the most separated unfailed point instead of the
+    /// load-line displacement, so that a snap-back is traced.
     #[serde(default)]
     pub path_following: bool,
     /// Increment of the controlled separation [mm] (default (v_f − v₀)/10 of mode I).
@@ -54,6 +58,7 @@ impl SteppingParams {
     pub fn new(max_opening_mm: f64, steps: usize) -> Self {
         Self {
             max_opening_mm,
+            max_delta1_mm: None,
             steps,
             tolerance: Self::default_tolerance(),
             max_iterations: Self::default_iterations(),
@@ -91,6 +96,9 @@ impl SteppingParams {
             self.max_iterations,
         )?;
         InputError::require(self.max_cutbacks <= 40, "max_cutbacks", "≤ 40", self.max_cutbacks)?;
+        if let Some(d) = self.max_delta1_mm {
+            InputError::require(d.is_finite() && d > 0.0, "max_delta1_mm", "> 0", d)?;
+        }
         if let Some(c) = self.control_step_mm {
             InputError::require(c.is_finite() && c > 0.0, "control_step_mm", "> 0", c)?;
         }
@@ -235,14 +243,16 @@ impl<'a> State<'a> {
         }
     }
 
-    /// The normal unknown of the most open node next to an unfailed damaged sub-point.
+    /// The separation component (normal or shear) of largest magnitude among the nodes next
+    /// to unfailed damaged sub-points: the local crack-opening (or sliding) control.
     fn control_unknown(&self) -> Option<usize> {
+        let nc = self.nc;
         self.active
             .iter()
             .filter(|&&q| !self.folded[q] && self.damage[q] < 1.0)
             .flat_map(|&q| [self.model.ops.sub[q].node, self.model.ops.sub[q].node + 1])
-            .max_by(|&a, &b| self.v[a * self.nc].total_cmp(&self.v[b * self.nc]))
-            .map(|n| n * self.nc)
+            .flat_map(|n| (0..nc).map(move |c| n * nc + c))
+            .max_by(|&a, &b| self.v[a].abs().total_cmp(&self.v[b].abs()))
     }
 
     /// Newton on the node unknowns next to the active sub-points; `v` holds the initial
@@ -518,7 +528,19 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     };
     let t1 = Instant::now();
     let a0 = model.line.nodes[0];
-    let lambda_max = params.max_opening_mm / model.opening_per_lambda;
+    let lambda_max = match params.max_delta1_mm {
+        Some(d) => d / model.arms[0].displacement_per_lambda,
+        None => params.max_opening_mm / model.opening_per_lambda,
+    };
+    if !(lambda_max.is_finite() && lambda_max > 0.0) {
+        return Err(InputError::Requirement {
+            field: "loading",
+            requirement:
+                "a final opening reached by a positive load parameter (give max_delta1_mm when δ₁ + δ₂ does not grow)",
+            value: format!("{lambda_max}"),
+        }
+        .into());
+    }
     let nominal = lambda_max / params.steps as f64;
     let mut curve = Curve::default();
     curve.points.push(CurvePoint::unloaded(a0));
@@ -544,7 +566,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
             None
         };
         let mut trial_lambda = lambda;
-        let control = control.map(|i| (i, st.v[i] + control_step));
+        let control = control.map(|i| (i, st.v[i] + control_step.copysign(st.v[i])));
         if control.is_none() {
             trial_lambda = (lambda + step).min(lambda_max);
         }

@@ -217,10 +217,16 @@ impl DcbConfig {
         )?;
         self.adherend.validate()?;
         InputError::require(
-            g.ratio_r.is_finite() && (g.ratio_r > 0.0 || g.ratio_r < -1.0),
+            g.ratio_r.is_finite() && (g.ratio_r > 0.0 || g.ratio_r <= -1.0),
             "specimen.ratio_r",
-            "R > 0 or R < −1 (pure mode II, R = −1, needs opening control: not supported yet)",
+            "R > 0 or R ≤ −1 (for R = −1 give loading.max_delta1_mm)",
             g.ratio_r,
+        )?;
+        InputError::require(
+            g.ratio_r != -1.0 || self.loading.max_delta1_mm.is_some(),
+            "loading.max_delta1_mm",
+            "given for pure mode II (R = −1: the opening δ₁ + δ₂ stays zero)",
+            "absent",
         )?;
         if let Some(c) = g.clamp_length_mm {
             InputError::require(
