@@ -543,6 +543,11 @@ fn pure_mode_ii_snaps_back_under_path_following_with_zero_mode_i_load() {
         "no snap-back: δ₁ falls only to {min_after}"
     );
     assert!(curve.points[k..].iter().any(|p| p.path_controlled));
+    assert!(
+        curve.energy_balance_error() < 0.01,
+        "energy {:e}",
+        curve.energy_balance_error()
+    );
     for p in &curve.points[1..] {
         let (f_i, f_ii) = (0.5 * (p.load_n + p.load2_n), 0.5 * (p.load_n - p.load2_n));
         assert!(f_i.abs() <= 1e-6 * f_ii.abs().max(1.0), "F_I {f_i} F_II {f_ii}");
