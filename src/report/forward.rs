@@ -93,6 +93,39 @@ pub fn write_simulation(
     write_file(dir, "curve.csv", &curve_csv(curve))?;
     write_file(dir, "summary.json", &json)?;
     chart.save(&dir.join("curve.png"), (900, 600))?;
+    // Figs. 13–14 analogues once the crack grows: load and T-stress against crack length
+    let growing: Vec<_> = curve
+        .points
+        .iter()
+        .filter(|p| p.crack_length_mm > curve.points[0].crack_length_mm)
+        .collect();
+    if growing.len() >= 2 {
+        Chart::new(
+            "Fig. 13 analogue: load against crack length",
+            "crack length from the load line [mm]",
+            "load F [N]",
+        )
+        .with(Series::new(
+            "SSPH/MLPG",
+            growing.iter().map(|p| (p.crack_length_mm, p.load_n)).collect(),
+            Style::Line,
+        ))
+        .save(&dir.join("load_vs_crack.png"), (900, 600))?;
+        let t: Vec<(f64, f64)> = growing
+            .iter()
+            .filter(|p| p.t_stress_mpa.is_finite())
+            .map(|p| (p.crack_length_mm, p.t_stress_mpa))
+            .collect();
+        if t.len() >= 2 {
+            Chart::new(
+                "Fig. 14 analogue: T-stress (σ₁₁ 0.01 mm ahead of the tip)",
+                "crack length from the load line [mm]",
+                "σ₁₁ [MPa]",
+            )
+            .with(Series::new("SSPH/MLPG", t, Style::Line))
+            .save(&dir.join("t_stress.png"), (900, 600))?;
+        }
+    }
     Ok(())
 }
 
