@@ -6,6 +6,25 @@ use crate::doe::{Experiment, FitResult};
 use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::solver::Curve;
 
+/// A load–opening chart with the experiment as markers.
+fn experiment_chart(title: &str, exp: &Experiment) -> Chart {
+    Chart::new(title, "load-line opening δ₁ + δ₂ [mm]", "load F [N]").with(Series::new(
+        "experiment (synthetic)",
+        exp.points.clone(),
+        Style::Markers,
+    ))
+}
+
+/// The (opening, load) points of `curve` within the experiment's range.
+fn within(curve: &Curve, exp: &Experiment) -> Vec<(f64, f64)> {
+    curve
+        .points
+        .iter()
+        .filter(|p| p.displacement_mm <= exp.range()[1])
+        .map(|p| (p.displacement_mm, p.load_n))
+        .collect()
+}
+
 /// Writes the outputs of one fit; `fitted` is the curve at the refined optimum.
 pub fn write_fit(
     dir: &Path,
@@ -39,24 +58,9 @@ pub fn write_fit(
         "fit: τ_cr = {:.2} MPa, K₀ = {:.0} N/mm³ (λ = {})",
         result.refined.tau_cr_mpa, result.refined.k0_n_per_mm3, result.lambda
     );
-    let chart = Chart::new(
-        "Figs. 8–9 analogue: experiment and fitted curve",
-        "load-line opening δ₁ + δ₂ [mm]",
-        "load F [N]",
-    )
-    .with(Series::new(
-        "experiment (synthetic)",
-        exp.points.clone(),
-        Style::Markers,
-    ))
-    .with(Series::new(
+    let chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp).with(Series::new(
         label,
-        fitted
-            .points
-            .iter()
-            .filter(|p| p.displacement_mm <= exp.range()[1])
-            .map(|p| (p.displacement_mm, p.load_n))
-            .collect(),
+        within(fitted, exp),
         Style::Line,
     ));
     let last = result.stages.last().expect("a fit has at least one design");
@@ -125,27 +129,14 @@ pub fn write_sweep(dir: &Path, exp: &Experiment, results: &[FitResult], curves: 
             r.lambda, o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y
         ));
     }
-    let mut chart = Chart::new(
-        "Fig. 9 analogue: experiment and fits per λ",
-        "load-line opening δ₁ + δ₂ [mm]",
-        "load F [N]",
-    )
-    .with(Series::new(
-        "experiment (synthetic)",
-        exp.points.clone(),
-        Style::Markers,
-    ));
+    let mut chart = experiment_chart("Fig. 9 analogue: experiment and fits per λ", exp);
     for (r, c) in results.iter().zip(curves) {
         chart = chart.with(Series::new(
             format!(
                 "λ = {}: τ {:.2}, K₀ {:.0}",
                 r.lambda, r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3
             ),
-            c.points
-                .iter()
-                .filter(|p| p.displacement_mm <= exp.range()[1])
-                .map(|p| (p.displacement_mm, p.load_n))
-                .collect(),
+            within(c, exp),
             Style::Line,
         ));
     }
