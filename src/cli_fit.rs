@@ -146,6 +146,14 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
     })
 }
 
+/// The curve at a fit's refined optimum: the fit ran it already, so it comes from the cache.
+fn optimum_curve(p: &Prepared, cache: &RunCache, r: &czm_fit::doe::FitResult) -> Result<czm_fit::solver::Curve> {
+    let run = cache.curve(p.model.as_ref(), r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3);
+    run.as_ref()
+        .clone()
+        .map_err(|e| anyhow::anyhow!("forward run at the optimum: {e}"))
+}
+
 fn default_out(exp: &Path, lambda: f64) -> PathBuf {
     let stem = exp
         .file_stem()
@@ -176,9 +184,7 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
     let bar = crate::progress(quiet, 9 + 40, "forward runs");
     let result = fit(p.model.as_ref(), &p.exp, args.lambda, &p.opts, &cache, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let fitted = p
-        .model
-        .simulate(result.refined.tau_cr_mpa, result.refined.k0_n_per_mm3)?;
+    let fitted = optimum_curve(&p, &cache, &result)?;
     let out = args
         .out
         .clone()
@@ -278,8 +284,8 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
     bar.finish_and_clear();
     let curves = results
         .iter()
-        .map(|r| p.model.simulate(r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3))
-        .collect::<Result<Vec<_>, _>>()?;
+        .map(|r| optimum_curve(&p, &cache, r))
+        .collect::<Result<Vec<_>>>()?;
     let stem = p
         .exp_path
         .file_stem()

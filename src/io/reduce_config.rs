@@ -81,13 +81,7 @@ impl ReduceConfig {
     /// # Errors
     /// [`ReductionError::Requirement`] naming the first violated requirement.
     pub fn validate(&self) -> Result<(), ReductionError> {
-        let req = |ok: bool, msg: &'static str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(ReductionError::Requirement(msg))
-            }
-        };
+        let req = ReductionError::require;
         self.beam_unchecked().validate()?;
         if let Some(nu) = self.poisson_ratio {
             req((0.0..0.5).contains(&nu), "0 ≤ poisson_ratio < 0.5")?;

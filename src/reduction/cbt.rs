@@ -71,13 +71,7 @@ impl Beam {
     /// # Errors
     /// [`ReductionError::Requirement`] naming the first violated requirement.
     pub fn validate(&self) -> Result<(), ReductionError> {
-        let req = |ok: bool, msg: &'static str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(ReductionError::Requirement(msg))
-            }
-        };
+        let req = ReductionError::require;
         req(self.width.is_finite() && self.width > 0.0, "width_mm > 0")?;
         req(
             self.arm_thickness.is_finite() && self.arm_thickness > 0.0,

@@ -110,6 +110,17 @@ pub enum ReductionError {
     },
 }
 
+impl ReductionError {
+    /// `Ok(())` if `ok`, else [`ReductionError::Requirement`] with `msg`.
+    pub fn require(ok: bool, msg: &'static str) -> Result<(), ReductionError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(ReductionError::Requirement(msg))
+        }
+    }
+}
+
 /// Results pooled over the specimens of one mode.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pooled {
