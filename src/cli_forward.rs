@@ -8,7 +8,10 @@ use clap::Args;
 use czm_fit::cohesive::MixedModeLaw;
 use czm_fit::io::{read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
-use czm_fit::report::{write_cohesive_patch, write_pirondi, write_simulation, SimulationSummary};
+use czm_fit::reduction::{curve_mixity, Locus};
+use czm_fit::report::{
+    write_cohesive_patch, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,
+};
 use czm_fit::solver::{relative_load_misfit, run};
 
 /// Arguments of `czm-fit simulate`.
@@ -60,6 +63,10 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
     let curve = run(&model, &law, &cfg.loading)?;
     let seconds_run = t1.elapsed().as_secs_f64();
     let peak = curve.peak().context("empty curve")?;
+    let mixity = curve_mixity(&curve, &cfg.cbt_beam()?, cfg.specimen.crack_correction_mm);
+    let params = law.params();
+    let locus = Locus::new(params.g_ic, params.g_iic)?;
+    let mixity_summary = MixitySummary::new(&curve, &mixity, &params, cfg.specimen.width_mm);
     let summary = SimulationSummary {
         config: args.config.display().to_string(),
         tau_mpa: cfg.cohesive.tau_mpa,
@@ -73,13 +80,22 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         run: curve.stats,
         seconds_setup,
         seconds_run,
+        mixity: mixity_summary,
     };
     let named = reference.as_deref().map(|r| ("reference", r));
-    write_simulation(&args.out, &summary, &curve, named)?;
+    let sim = Simulation {
+        summary: &summary,
+        curve: &curve,
+        mixity: mixity.as_ref().ok(),
+        locus: &locus,
+        width_mm: cfg.specimen.width_mm,
+    };
+    write_simulation(&args.out, &sim, named)?;
     println!(
-        "peak {:.2} N at {:.4} mm; {} particles, {} dofs, {} interface unknowns; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
+        "peak {:.2} N at opening {:.4} mm (δ₁ {:.4} mm); {} particles, {} dofs, {} interface unknowns; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
         peak.load_n,
         peak.displacement_mm,
+        peak.delta1_mm,
         summary.setup.n_particles,
         summary.setup.n_dofs,
         summary.setup.n_interface,
@@ -95,6 +111,26 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
             "against the reference: peak {:+.3} %, E_f {:.4}",
             100.0 * (peak.load_n / p_ref - 1.0),
             relative_load_misfit(r, &curve, 100).unwrap_or(f64::NAN)
+        );
+    }
+    let m = &summary.mixity;
+    match (&m.note, m.delta_source) {
+        (None, Some(source)) => println!(
+            "CBT mode mixity (Δ {:.2} mm, {source:?}): Ψ {:.1}°–{:.1}° while the crack grows; |Ψ_CBT − Ψ_rate| mean {:.2}°, max {:.2}°; |Ψ_CBT − Ψ_tip| mean {:.2}°, max {:.2}°",
+            m.delta_mm,
+            m.psi_range_deg[0],
+            m.psi_range_deg[1],
+            m.psi_rate_difference_deg[0],
+            m.psi_rate_difference_deg[1],
+            m.psi_tip_difference_deg[0],
+            m.psi_tip_difference_deg[1],
+        ),
+        (note, _) => println!("{}", note.as_deref().unwrap_or("no CBT mode mixity")),
+    }
+    if m.max_a14_deviation.is_finite() {
+        println!(
+            "crack-tip energy against A.14: |D_I/G_Ic + D_II/G_IIc − 1| ≤ {:.2e}",
+            m.max_a14_deviation
         );
     }
     println!("wrote {}", args.out.display());

@@ -82,6 +82,8 @@ fn bimaterial_patch_is_exact_with_the_ramp_jump_function() {
 
 use czm_fit::cohesive::MixedModeLaw;
 use czm_fit::par::Par;
+use czm_fit::reduction::{curve_mixity, mixity_deg};
+use czm_fit::report::GROWTH_WINDOW_MM;
 use czm_fit::solver::{relative_load_misfit, run, SteppingParams};
 
 fn config(path: &str) -> czm_fit::specimen::DcbConfig {
@@ -516,6 +518,70 @@ fn mixed_mode_r_minus_2_matches_the_independent_reference() {
     assert!((peak / p_ref - 1.0).abs() < 0.03);
     assert!(curve.energy_balance_error() < 0.01);
     assert!(relative_load_misfit(&reference, &curve, 100).unwrap() < 0.03);
+
+    // Ψ of Eq. 3.4 (CBT of the simulated F₁, F₂, a) against the local mode mix: the mix of
+    // the energy the cohesive zone releases per unit of crack growth. dΨ = ε sin 2Ψ / 4 for
+    // a relative error ε in G_II/G_I, so 3° at Ψ ≈ 35° is CBT partitioning G_II/G_I within
+    // about 20 %, what beam theory can promise for a clamped, cohesive DCB.
+    let mixity = curve_mixity(&curve, &cfg.cbt_beam().unwrap(), None).unwrap();
+    let windows = curve.growth_energies(cfg.specimen.width_mm, GROWTH_WINDOW_MM);
+    assert!(windows.len() >= 10, "{} growth windows", windows.len());
+    for w in &windows {
+        let [s, e] = w.steps;
+        let cbt = (s + 1..=e).map(|k| mixity.steps[k].psi_deg).sum::<f64>() / (e - s) as f64;
+        let local = mixity_deg(w.g_i, w.g_ii);
+        assert!(
+            (cbt - local).abs() < 3.0,
+            "a = {:.1}: Ψ_CBT {cbt:.2}° vs local {local:.2}°",
+            w.crack_mm
+        );
+        assert!(cbt > 15.0 && cbt < 60.0, "Ψ {cbt}");
+    }
+}
+
+/// Swapping the arms (R → 1/R drives the other arm with the same λ) mirrors the results
+/// about the cohesive line: (δ₁, δ₂, F₁, F₂) → (δ₂, δ₁, F₂, F₁), same crack and energies.
+/// R = +1 on the two-arm model (vise clamp) is pure mode I: F_II = (F₁ − F₂)/2 ≈ 0.
+#[test]
+fn swapping_the_arms_mirrors_the_results_and_r_plus_1_has_no_mode_ii_load() {
+    let mut cfg = config("configs/mixed_R-2_a80.toml");
+    cfg.loading.max_opening_mm = 1.6;
+    cfg.loading.steps = 64;
+    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let curve_of = |ratio: f64| {
+        let mut c = cfg.clone();
+        c.specimen.ratio_r = ratio;
+        run(&c.build(Par::default()).unwrap(), &law, &c.loading).unwrap()
+    };
+    let (a, b) = (curve_of(-2.0), curve_of(-0.5));
+    assert_eq!(a.points.len(), b.points.len());
+    assert!(a.points.last().unwrap().crack_length_mm > 85.0, "the crack must grow");
+    let peak = a.peak().unwrap().load_n;
+    for (p, q) in a.points.iter().zip(&b.points) {
+        let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-6 * scale;
+        assert!(close(p.delta1_mm, q.delta2_mm, 1.0) && close(p.delta2_mm, q.delta1_mm, 1.0));
+        assert!(
+            close(p.load_n, q.load2_n, peak) && close(p.load2_n, q.load_n, peak),
+            "{p:?}\n{q:?}"
+        );
+        assert_eq!(p.crack_length_mm, q.crack_length_mm);
+        assert!(close(
+            p.dissipated_nmm,
+            q.dissipated_nmm,
+            a.points.last().unwrap().dissipated_nmm
+        ));
+    }
+    let plus = curve_of(1.0);
+    assert!(plus.points.last().unwrap().crack_length_mm > 85.0);
+    for p in &plus.points[1..] {
+        assert!(
+            (p.load_n - p.load2_n).abs() <= 1e-6 * p.load_n.abs(),
+            "F₁ {} F₂ {}",
+            p.load_n,
+            p.load2_n
+        );
+        assert!(p.dissipated_by_mode_nmm[1] <= 1e-9 * p.dissipated_nmm.max(1e-300));
+    }
 }
 
 /// Pure mode II (R = −1, a₀ = 80): the peak (about 1520 N in the reference model, issue 6)
@@ -552,4 +618,19 @@ fn pure_mode_ii_snaps_back_under_path_following_with_zero_mode_i_load() {
         let (f_i, f_ii) = (0.5 * (p.load_n + p.load2_n), 0.5 * (p.load_n - p.load2_n));
         assert!(f_i.abs() <= 1e-6 * f_ii.abs().max(1.0), "F_I {f_i} F_II {f_ii}");
     }
+    // A.14 in pure mode II: every failed point dissipated exactly G_IIc, all of it in mode II
+    let g_iic = cfg.cohesive_params().g_iic;
+    let grown: Vec<_> = curve.points.iter().filter(|p| p.crack_length_mm > 80.0).collect();
+    assert!(grown.len() > 50);
+    for p in grown {
+        let [d_i, d_ii] = p.tip_dissipated_n_per_mm;
+        assert!(d_i.abs() < 1e-12 && (d_ii / g_iic - 1.0).abs() < 1e-9, "{d_i} {d_ii}");
+        // D_I < 1e-12 (round-off of the F_I = 0 split) moves Ψ by √(D_I/D_II) < 1e-6 rad
+        assert!(90.0 - p.tip_mixity_deg() < 1e-4, "{}", p.tip_mixity_deg());
+    }
+    // with Δ from the mode I run (config), the CBT mixity of the curve is 90° throughout
+    let mixity = curve_mixity(&curve, &cfg.cbt_beam().unwrap(), cfg.specimen.crack_correction_mm).unwrap();
+    assert!(mixity.steps[1..]
+        .iter()
+        .all(|s| s.psi_deg == 90.0 && s.g_i.abs() < 1e-6 * s.g_ii));
 }

@@ -201,6 +201,19 @@ impl MixedModeLaw {
         ]
     }
 
+    /// Shares (mode I, mode II) of the energy dissipated under the mode mix of `delta`:
+    /// (K0_I cn², K0_II cs²)/K with K = K0_I cn² + K0_II cs². On a proportional path the
+    /// mode I work ∫tn dδn = K0_I cn² ∫(1−d) m dm and the mode II one K0_II cs² ∫(1−d) m dm
+    /// are in this ratio, so at failure the shares times G_c(mix) are the G_I, G_II of A.14.
+    /// A closed point (δn ≤ 0) or zero separation counts as pure shear / pure opening.
+    pub fn mode_shares(&self, delta: [f64; 2]) -> [f64; 2] {
+        let p = delta[0].max(0.0);
+        let m2 = p * p + delta[1] * delta[1];
+        let a = if m2 > 0.0 { p * p / m2 } else { 1.0 };
+        let (ki, kii) = (self.p.k0_i * a, self.p.k0_ii * (1.0 - a));
+        [ki / (ki + kii), kii / (ki + kii)]
+    }
+
     /// Energy dissipated per unit area [N/mm] to reach damage `d` under the mode mix of
     /// `delta` (exact on proportional paths, the DCB's case):
     ///
@@ -366,6 +379,44 @@ mod tests {
             let a14 = gi / 0.05 + gii / 0.1;
             assert!((a14 - 1.0).abs() < 1e-4, "angle {angle}: A.14 = {a14}");
             assert!((law.dissipated(dir, 1.0) - (gi + gii)).abs() < 1e-5 * (gi + gii));
+        }
+    }
+
+    #[test]
+    fn mode_shares_times_g_c_satisfy_a14_on_proportional_paths() {
+        // unequal stiffnesses so that the shares differ from cn², cs²
+        let law = MixedModeLaw::new(CohesiveParams {
+            k0_ii: 400.0,
+            ..paper_patch().params()
+        })
+        .unwrap();
+        assert_eq!(law.mode_shares([1.0, 0.0]), [1.0, 0.0]);
+        assert_eq!(law.mode_shares([-1.0, 0.3]), [0.0, 1.0]);
+        for angle in [0.1_f64, 0.5, 0.9, 1.3] {
+            let dir = [angle.cos(), angle.sin()];
+            let g = law.dissipated(dir, 1.0);
+            let [si, sii] = law.mode_shares(dir);
+            assert!((si + sii - 1.0).abs() < 1e-15);
+            // G_I/G_Ic + G_II/G_IIc = 1 (A.14) with G_I = s_I G_c, G_II = s_II G_c
+            let a14 = si * g / 0.05 + sii * g / 0.1;
+            assert!((a14 - 1.0).abs() < 1e-12, "angle {angle}: {a14}");
+            // the shares are the ratio of the mode works integrated along the path to failure
+            let (n, m_end) = (4000, 0.05);
+            let (mut wi, mut wii, mut d) = (0.0, 0.0, 0.0);
+            for k in 0..n {
+                let (m_a, m_b) = (m_end * k as f64 / n as f64, m_end * (k + 1) as f64 / n as f64);
+                let ra = law.respond([dir[0] * m_a, dir[1] * m_a], d);
+                let rb = law.respond([dir[0] * m_b, dir[1] * m_b], ra.damage);
+                wi += 0.5 * (ra.traction[0] + rb.traction[0]) * dir[0] * (m_b - m_a);
+                wii += 0.5 * (ra.traction[1] + rb.traction[1]) * dir[1] * (m_b - m_a);
+                d = rb.damage;
+            }
+            assert_eq!(d, 1.0);
+            assert!(
+                (wi / (wi + wii) - si).abs() < 1e-9,
+                "angle {angle}: {} vs {si}",
+                wi / (wi + wii)
+            );
         }
     }
 

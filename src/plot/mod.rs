@@ -135,25 +135,7 @@ impl Chart {
 
     /// Writes the chart to `path`; the extension chooses the backend (`.png` or `.svg`).
     pub fn save(&self, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
-        register_font();
-        let err = |m: String| PlotError {
-            path: path.display().to_string(),
-            message: m,
-        };
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        match ext {
-            "png" => {
-                let root = BitMapBackend::new(path, size).into_drawing_area();
-                self.draw(&root).map_err(err)?;
-                root.present().map_err(|e| err(e.to_string()))
-            }
-            "svg" => {
-                let root = SVGBackend::new(path, size).into_drawing_area();
-                self.draw(&root).map_err(err)?;
-                root.present().map_err(|e| err(e.to_string()))
-            }
-            other => Err(err(format!("unknown figure extension '{other}' (allowed: png, svg)"))),
-        }
+        save_panels(std::slice::from_ref(self), path, size)
     }
 
     fn range(&self, pick: impl Fn(&(f64, f64)) -> f64, scale: Scale) -> Result<(f64, f64), String> {
@@ -266,6 +248,30 @@ impl Chart {
         }
         draw_legend(&mut chart)?;
         Ok(())
+    }
+}
+
+/// Writes `charts` stacked top to bottom in one figure of `size` (each panel its own axes);
+/// the extension of `path` chooses the backend (`.png` or `.svg`).
+pub fn save_panels(charts: &[Chart], path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
+    register_font();
+    let err = |m: String| PlotError {
+        path: path.display().to_string(),
+        message: m,
+    };
+    fn draw_all<DB: DrawingBackend>(
+        charts: &[Chart],
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        for (chart, area) in charts.iter().zip(root.split_evenly((charts.len().max(1), 1))) {
+            chart.draw(&area)?;
+        }
+        root.present().map_err(|e| e.to_string())
+    }
+    match path.extension().and_then(|e| e.to_str()).unwrap_or("") {
+        "png" => draw_all(charts, BitMapBackend::new(path, size).into_drawing_area()).map_err(err),
+        "svg" => draw_all(charts, SVGBackend::new(path, size).into_drawing_area()).map_err(err),
+        other => Err(err(format!("unknown figure extension '{other}' (allowed: png, svg)"))),
     }
 }
 

@@ -4,18 +4,27 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::{write_file, ReportError};
-use crate::plot::{Chart, Series, Style};
-use crate::solver::{Curve, SetupStats};
+use crate::cohesive::CohesiveParams;
+use crate::plot::{save_panels, Chart, Series, Style};
+use crate::reduction::{mixity_deg, CurveMixity, DeltaSource, Locus, ReductionError, StepMixity};
+use crate::solver::{Curve, CurvePoint, SetupStats};
 use crate::verify::{DistributionRun, PatchCurve};
 
-/// `curve.csv` text: one line per converged step.
-pub fn curve_csv(curve: &Curve) -> String {
+/// `curve.csv` text: one line per converged step; the CBT columns (`g_i_N_per_mm`,
+/// `g_ii_N_per_mm`, `psi_deg`) are NaN when `mixity` is absent.
+pub fn curve_csv(curve: &Curve, mixity: Option<&CurveMixity>) -> String {
     let mut s = String::from(
-        "displacement_mm,load_N,crack_length_mm,process_zone_mm,t_stress_MPa,dissipated_energy_Nmm,external_work_Nmm,newton_iterations,path_controlled,delta1_mm,delta2_mm,load1_N,load2_N\n",
+        "displacement_mm,load_N,crack_length_mm,process_zone_mm,t_stress_MPa,dissipated_energy_Nmm,external_work_Nmm,newton_iterations,path_controlled,delta1_mm,delta2_mm,load1_N,load2_N,g_i_N_per_mm,g_ii_N_per_mm,psi_deg,psi_tip_deg,dissipated_I_Nmm,dissipated_II_Nmm\n",
     );
-    for p in &curve.points {
+    let none = StepMixity {
+        g_i: f64::NAN,
+        g_ii: f64::NAN,
+        psi_deg: f64::NAN,
+    };
+    for (k, p) in curve.points.iter().enumerate() {
+        let m = mixity.and_then(|m| m.steps.get(k)).unwrap_or(&none);
         s.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{:e},{:e},{:e}\n",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
             p.displacement_mm,
             p.load_n,
             p.crack_length_mm,
@@ -28,11 +37,122 @@ pub fn curve_csv(curve: &Curve) -> String {
             p.delta1_mm,
             p.delta2_mm,
             p.load_n,
-            p.load2_n
+            p.load2_n,
+            m.g_i,
+            m.g_ii,
+            m.psi_deg,
+            p.tip_mixity_deg(),
+            p.dissipated_by_mode_nmm[0],
+            p.dissipated_by_mode_nmm[1],
         ));
     }
     s
 }
+
+/// The CBT mode mixity of a simulated curve against the cohesive zone's own (summary.json).
+#[derive(Clone, Debug, Serialize)]
+pub struct MixitySummary {
+    /// Δ used by Eqs. 3.2–3.3 [mm]; NaN with `note` when the curve could not be reduced.
+    pub delta_mm: f64,
+    /// `given` or `fitted`.
+    pub delta_source: Option<DeltaSource>,
+    /// R² of the C^{1/3} line of a fitted Δ.
+    pub fit_r2: Option<f64>,
+    /// Range of the CBT Ψ (Eq. 3.4) over the steps where the crack grew [degrees].
+    pub psi_range_deg: [f64; 2],
+    /// Mean and largest |Ψ_CBT − Ψ_rate| over growth windows [degrees], Ψ_rate being the mode
+    /// mix of the energy the cohesive zone releases per unit of crack growth (the local
+    /// G_II/G_I) and Ψ_CBT the window's mean.
+    pub psi_rate_difference_deg: [f64; 2],
+    /// Mean and largest |Ψ_CBT − Ψ_tip| over the growth steps [degrees], Ψ_tip being the mode
+    /// mix of the energy the crack-tip point dissipated over its history.
+    pub psi_tip_difference_deg: [f64; 2],
+    /// Largest |D_I/G_Ic + D_II/G_IIc − 1| of the crack-tip point over the growth steps
+    /// (A.14; exact on proportional local paths).
+    pub max_a14_deviation: f64,
+    /// Why the CBT mixity is missing, if it is.
+    pub note: Option<String>,
+}
+
+/// Mean and largest of `v` ([NaN, NaN] when empty).
+fn mean_max(v: impl Iterator<Item = f64>) -> [f64; 2] {
+    let (mut sum, mut max, mut n) = (0.0, 0.0_f64, 0);
+    for x in v {
+        sum += x;
+        max = max.max(x);
+        n += 1;
+    }
+    if n == 0 {
+        [f64::NAN; 2]
+    } else {
+        [sum / n as f64, max]
+    }
+}
+
+impl MixitySummary {
+    /// Compares the CBT mixity (or the error that prevented it) with the cohesive zone's.
+    pub fn new(
+        curve: &Curve,
+        mixity: &Result<CurveMixity, ReductionError>,
+        law: &CohesiveParams,
+        width_mm: f64,
+    ) -> Self {
+        let a0 = curve.points.first().map_or(f64::NAN, |p| p.crack_length_mm);
+        let growing = || {
+            curve
+                .points
+                .iter()
+                .enumerate()
+                .filter(move |(_, p)| p.crack_length_mm > a0)
+        };
+        let max_a14_deviation = growing()
+            .map(|(_, p)| {
+                let [d_i, d_ii] = p.tip_dissipated_n_per_mm;
+                (d_i / law.g_ic + d_ii / law.g_iic - 1.0).abs()
+            })
+            .fold(f64::NAN, f64::max);
+        let mut summary = Self {
+            delta_mm: f64::NAN,
+            delta_source: None,
+            fit_r2: None,
+            psi_range_deg: [f64::NAN; 2],
+            psi_rate_difference_deg: [f64::NAN; 2],
+            psi_tip_difference_deg: [f64::NAN; 2],
+            max_a14_deviation,
+            note: None,
+        };
+        let m = match mixity {
+            Ok(m) => m,
+            Err(e) => {
+                summary.note = Some(format!("no CBT mode mixity: {e}"));
+                return summary;
+            }
+        };
+        let psi = |k: usize| m.steps[k].psi_deg;
+        let range = growing().fold([f64::INFINITY, f64::NEG_INFINITY], |r, (k, _)| {
+            [r[0].min(psi(k)), r[1].max(psi(k))]
+        });
+        let windows = curve.growth_energies(width_mm, GROWTH_WINDOW_MM);
+        Self {
+            delta_mm: m.delta_mm,
+            delta_source: Some(m.delta_source),
+            fit_r2: m.fit_r2,
+            psi_range_deg: if range[0].is_finite() { range } else { [f64::NAN; 2] },
+            psi_rate_difference_deg: mean_max(windows.iter().map(|w| {
+                let [s, e] = w.steps;
+                let cbt = (s + 1..=e).map(psi).sum::<f64>() / (e - s) as f64;
+                (cbt - mixity_deg(w.g_i, w.g_ii)).abs()
+            })),
+            psi_tip_difference_deg: mean_max(growing().map(|(k, p)| (psi(k) - p.tip_mixity_deg()).abs())),
+            ..summary
+        }
+    }
+}
+
+/// Crack growth over which the cohesive zone's energy per crack area is averaged [mm]
+/// (a few traction points at the default 0.25 mm spacing, so that one point failing does
+/// not make the window).
+pub const GROWTH_WINDOW_MM: f64 = 2.0;
 
 /// Summary of a simulation.
 #[derive(Clone, Debug, Serialize)]
@@ -61,6 +181,8 @@ pub struct SimulationSummary {
     pub seconds_setup: f64,
     /// Run seconds (parameter setup and stepping).
     pub seconds_run: f64,
+    /// CBT mode mixity against the cohesive zone's.
+    pub mixity: MixitySummary,
 }
 
 fn curve_chart(title: &str, curves: &[(&str, &Curve)], reference: Option<(&str, &[(f64, f64)])>) -> Chart {
@@ -78,19 +200,36 @@ fn curve_chart(title: &str, curves: &[(&str, &Curve)], reference: Option<(&str, 
     chart
 }
 
-/// Writes `curve.csv`, `summary.json` and `curve.png` (with `reference` dashed, if given).
+/// The data of a simulation's files.
+pub struct Simulation<'a> {
+    /// Summary (summary.json).
+    pub summary: &'a SimulationSummary,
+    /// The curve.
+    pub curve: &'a Curve,
+    /// Its CBT mode mixity, if it could be reduced.
+    pub mixity: Option<&'a CurveMixity>,
+    /// Eq. 6.1 of the law's G_Ic, G_IIc.
+    pub locus: &'a Locus,
+    /// Specimen width B [mm].
+    pub width_mm: f64,
+}
+
+/// Writes `curve.csv`, `summary.json` and `curve.png` (with `reference` dashed, if given);
+/// once the crack grows, load and T-stress against crack length (Figs. 13–14), and for a
+/// curve with a mode II part, Ψ and T-stress against crack length (Fig. 17) and G_total
+/// against Ψ with Eq. 6.1 (Fig. 16).
 pub fn write_simulation(
     dir: &Path,
-    summary: &SimulationSummary,
-    curve: &Curve,
+    sim: &Simulation<'_>,
     reference: Option<(&str, &[(f64, f64)])>,
 ) -> Result<(), ReportError> {
+    let (summary, curve) = (sim.summary, sim.curve);
     let json = serde_json::to_string_pretty(summary).map_err(|source| ReportError::Json {
         what: "simulation summary",
         source,
     })?;
     let chart = curve_chart("DCB load–displacement curve", &[("SSPH/MLPG", curve)], reference);
-    write_file(dir, "curve.csv", &curve_csv(curve))?;
+    write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;
     chart.save(&dir.join("curve.png"), (900, 600))?;
     // Figs. 13–14 analogues once the crack grows: load and T-stress against crack length
@@ -125,7 +264,96 @@ pub fn write_simulation(
             .with(Series::new("SSPH/MLPG", t, Style::Line))
             .save(&dir.join("t_stress.png"), (900, 600))?;
         }
+        let mixed = curve.points.iter().any(|p| p.dissipated_by_mode_nmm[1] > 0.0);
+        if mixed {
+            write_mixity_figures(dir, sim, &growing)?;
+        }
     }
+    Ok(())
+}
+
+/// Figs. 16–17 analogues of a mixed-mode curve (`growing`: the steps where the crack grew).
+fn write_mixity_figures(dir: &Path, sim: &Simulation<'_>, growing: &[&CurvePoint]) -> Result<(), ReportError> {
+    let curve = sim.curve;
+    let cbt: Vec<(f64, StepMixity)> = match sim.mixity {
+        Some(m) => curve
+            .points
+            .iter()
+            .zip(&m.steps)
+            .filter(|(p, _)| p.crack_length_mm > curve.points[0].crack_length_mm)
+            .map(|(p, s)| (p.crack_length_mm, *s))
+            .collect(),
+        None => Vec::new(),
+    };
+    let windows = curve.growth_energies(sim.width_mm, GROWTH_WINDOW_MM);
+    let mut locus = Vec::new();
+    sim.locus.curve_into(&mut locus, 91);
+    Chart::new(
+        "Fig. 16 analogue: total fracture energy against mode mixity",
+        "mode mixity Ψ [°]",
+        "G_total = G_I + G_II [N/mm]",
+    )
+    .with(Series::new("Eq. 6.1 (A.14)", locus, Style::Line))
+    .with(Series::new(
+        "CBT of the simulated curve (Eqs. 3.2–3.4)",
+        cbt.iter().map(|(_, s)| (s.psi_deg, s.g_i + s.g_ii)).collect(),
+        Style::Markers,
+    ))
+    .with(Series::new(
+        "crack-tip point: energy dissipated to failure",
+        growing
+            .iter()
+            .map(|p| (p.tip_mixity_deg(), p.tip_dissipated_n_per_mm.iter().sum()))
+            .collect(),
+        Style::Markers,
+    ))
+    .save(&dir.join("g_total_vs_psi.png"), (900, 600))?;
+    let psi = Chart::new(
+        "Fig. 17 analogue: mode mixity and T-stress against crack length",
+        "crack length from the load line [mm]",
+        "Ψ [°]",
+    )
+    .with(Series::new(
+        "Ψ, CBT (Eq. 3.4)",
+        cbt.iter().map(|(a, s)| (*a, s.psi_deg)).collect(),
+        Style::Line,
+    ))
+    .with(Series::new(
+        "Ψ of the crack-tip point's dissipated energy",
+        growing
+            .iter()
+            .map(|p| (p.crack_length_mm, p.tip_mixity_deg()))
+            .collect(),
+        Style::Markers,
+    ))
+    .with(Series::new(
+        format!("Ψ of the cohesive energy release rate ({GROWTH_WINDOW_MM} mm windows)"),
+        windows
+            .iter()
+            .map(|w| (w.crack_mm, mixity_deg(w.g_i, w.g_ii)))
+            .collect(),
+        Style::LineMarkers,
+    ));
+    let t: Vec<(f64, f64)> = growing
+        .iter()
+        .filter(|p| p.t_stress_mpa.is_finite())
+        .map(|p| (p.crack_length_mm, p.t_stress_mpa))
+        .collect();
+    let mut panels = vec![psi];
+    if t.len() >= 2 {
+        panels.push(
+            Chart::new("", "crack length from the load line [mm]", "T-stress σ₁₁ [MPa]").with(Series::new(
+                "σ₁₁ 0.01 mm ahead of the tip",
+                t,
+                Style::Line,
+            )),
+        );
+    }
+    save_panels(
+        &panels,
+        &dir.join("mixity_vs_crack.png"),
+        (900, 450 * panels.len() as u32),
+    )?;
     Ok(())
 }
 

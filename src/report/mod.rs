@@ -7,7 +7,10 @@ mod forward;
 mod mms;
 
 pub use fit::{write_fit, write_sweep};
-pub use forward::{curve_csv, write_cohesive_patch, write_pirondi, write_simulation, SimulationSummary};
+pub use forward::{
+    curve_csv, write_cohesive_patch, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,
+    GROWTH_WINDOW_MM,
+};
 pub use mms::{write_mms_study, write_sensitivity};
 
 use std::fmt::Write as _;

@@ -159,6 +159,13 @@ impl BeamModel {
                         process_zone_mm: zone,
                         t_stress_mpa: f64::NAN,
                         dissipated_nmm: self.width * diss,
+                        // the beam model is pure mode I
+                        dissipated_by_mode_nmm: [self.width * diss, 0.0],
+                        tip_dissipated_n_per_mm: if crack > self.a0 {
+                            [law.params().g_ic, 0.0]
+                        } else {
+                            [f64::NAN; 2]
+                        },
                         external_work_nmm: prev.external_work_nmm
                             + 0.5 * (prev.load_n + load) * (opening - prev.displacement_mm),
                         mean_separation_mm: [f64::NAN; 2],

@@ -22,6 +22,12 @@ pub struct CurvePoint {
     pub t_stress_mpa: f64,
     /// Energy dissipated in the cohesive zone, for the specimen width [N·mm].
     pub dissipated_nmm: f64,
+    /// Its mode I and mode II parts (split by the law's mode shares) [N·mm].
+    pub dissipated_by_mode_nmm: [f64; 2],
+    /// Energy per unit area (D_I, D_II) that the furthest failed point dissipated over its
+    /// history [N/mm]; NaN before any point failed. A.14 makes D_I/G_Ic + D_II/G_IIc = 1 on
+    /// proportional paths.
+    pub tip_dissipated_n_per_mm: [f64; 2],
     /// External work ∫ (F₁ dδ₁ + F₂ dδ₂) for the specimen width [N·mm].
     pub external_work_nmm: f64,
     /// Length-weighted mean separation (δn, δs) over the cohesive line [mm].
@@ -33,6 +39,18 @@ pub struct CurvePoint {
 }
 
 impl CurvePoint {
+    /// Local mode mix at the crack tip: Ψ = atan √(D_II/D_I) of the energy the furthest
+    /// failed point dissipated (the cohesive counterpart of Eq. 3.4) [degrees]; NaN before
+    /// any point failed.
+    pub fn tip_mixity_deg(&self) -> f64 {
+        let [d_i, d_ii] = self.tip_dissipated_n_per_mm;
+        if d_i.is_nan() {
+            f64::NAN
+        } else {
+            crate::reduction::mixity_deg(d_i, d_ii)
+        }
+    }
+
     /// The unloaded state of a specimen with initial crack `a0` [mm].
     pub fn unloaded(a0: f64) -> Self {
         Self {
@@ -45,12 +63,27 @@ impl CurvePoint {
             process_zone_mm: a0,
             t_stress_mpa: f64::NAN,
             dissipated_nmm: 0.0,
+            dissipated_by_mode_nmm: [0.0; 2],
+            tip_dissipated_n_per_mm: [f64::NAN; 2],
             external_work_nmm: 0.0,
             mean_separation_mm: [0.0; 2],
             newton_iterations: 0,
             path_controlled: false,
         }
     }
+}
+
+/// Energy dissipated per unit of new crack area over a window of crack growth.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GrowthWindow {
+    /// Curve steps at its start and end.
+    pub steps: [usize; 2],
+    /// Crack length at the middle of the window [mm].
+    pub crack_mm: f64,
+    /// Mode I part [N/mm].
+    pub g_i: f64,
+    /// Mode II part [N/mm].
+    pub g_ii: f64,
 }
 
 /// Solver statistics of a run.
@@ -99,6 +132,36 @@ impl Curve {
                 (p.external_work_nmm - stored - p.dissipated_nmm).abs() / p.external_work_nmm
             })
             .fold(0.0, f64::max)
+    }
+
+    /// The cohesive zone's energy release by mode over windows of crack growth: from the
+    /// first step where the crack has grown (so that forming the process zone is not counted)
+    /// and then from each window end to the first later step whose crack has grown by at
+    /// least `min_advance_mm`, G_I, G_II = ΔD_I, ΔD_II / (B Δa) with the specimen width
+    /// `width_mm` (B). In steady growth this is the energy per unit of new crack area.
+    pub fn growth_energies(&self, width_mm: f64, min_advance_mm: f64) -> Vec<GrowthWindow> {
+        let mut out = Vec::new();
+        let Some(a0) = self.points.first().map(|p| p.crack_length_mm) else {
+            return out;
+        };
+        let Some(first) = self.points.iter().position(|p| p.crack_length_mm > a0) else {
+            return out;
+        };
+        let (mut start, mut start_step) = (&self.points[first], first);
+        for (k, p) in self.points.iter().enumerate().skip(first + 1) {
+            let da = p.crack_length_mm - start.crack_length_mm;
+            if da >= min_advance_mm {
+                let area = width_mm * da;
+                out.push(GrowthWindow {
+                    steps: [start_step, k],
+                    crack_mm: 0.5 * (p.crack_length_mm + start.crack_length_mm),
+                    g_i: (p.dissipated_by_mode_nmm[0] - start.dissipated_by_mode_nmm[0]) / area,
+                    g_ii: (p.dissipated_by_mode_nmm[1] - start.dissipated_by_mode_nmm[1]) / area,
+                });
+                (start, start_step) = (p, k);
+            }
+        }
+        out
     }
 
     /// Load at opening `d` by linear interpolation (None outside the curve).

@@ -15,10 +15,11 @@ use crate::error::{InputError, SolveError};
 pub struct SteppingParams {
     /// Final load-line opening δ₁ + δ₂ [mm]. Requirement: > 0.
     pub max_opening_mm: f64,
-    /// Final top-arm displacement δ₁ [mm] instead of the opening (needed for pure mode II,
-    /// R = −1, whose opening stays zero). Requirement: > 0.
-    #[serde(default)]
-    pub max_delta1_mm: Option<f64>,
+    /// Final load-line displacement of the driven arm [mm] instead of the opening: the arm
+    /// that moves most, δ₁ for |R| ≥ 1, δ₂ for |R| < 1 (needed for pure mode II, R = −1,
+    /// whose opening stays zero). Requirement: > 0.
+    #[serde(default, alias = "max_delta1_mm")]
+    pub max_arm_displacement_mm: Option<f64>,
     /// Nominal number of equal steps (also the largest step). Requirement: 2 ≤ steps ≤ 100000.
     pub steps: usize,
     /// Relative Newton tolerance on the interface residual. Requirement: 1e-14 ≤ tol ≤ 1e-4.
@@ -58,7 +59,7 @@ impl SteppingParams {
     pub fn new(max_opening_mm: f64, steps: usize) -> Self {
         Self {
             max_opening_mm,
-            max_delta1_mm: None,
+            max_arm_displacement_mm: None,
             steps,
             tolerance: Self::default_tolerance(),
             max_iterations: Self::default_iterations(),
@@ -96,8 +97,8 @@ impl SteppingParams {
             self.max_iterations,
         )?;
         InputError::require(self.max_cutbacks <= 40, "max_cutbacks", "≤ 40", self.max_cutbacks)?;
-        if let Some(d) = self.max_delta1_mm {
-            InputError::require(d.is_finite() && d > 0.0, "max_delta1_mm", "> 0", d)?;
+        if let Some(d) = self.max_arm_displacement_mm {
+            InputError::require(d.is_finite() && d > 0.0, "max_arm_displacement_mm", "> 0", d)?;
         }
         if let Some(c) = self.control_step_mm {
             InputError::require(c.is_finite() && c > 0.0, "control_step_mm", "> 0", c)?;
@@ -165,10 +166,11 @@ struct State<'a> {
     h: Vec<f64>,
     /// Per sub-point: committed damage, folded (failed, stiffness removed), active.
     damage: Vec<f64>,
-    /// Per sub-point: energy dissipated per unit area so far, accumulated step by step with
-    /// the closed form of the law at each step's mode mix (exact on proportional steps, so
-    /// exact in pure modes; path-dependent mixes are summed, not guessed from the end state).
-    dissipated: Vec<f64>,
+    /// Per sub-point: energy dissipated per unit area so far, (mode I, mode II) parts,
+    /// accumulated step by step with the closed form of the law at each step's mode mix and
+    /// split by its mode shares (exact on proportional steps, so exact in pure modes;
+    /// path-dependent mixes are summed, not guessed from the end state).
+    dissipated: Vec<[f64; 2]>,
     folded: Vec<bool>,
     active: Vec<usize>,
     in_active: Vec<bool>,
@@ -404,8 +406,11 @@ impl<'a> State<'a> {
             let resp = self.respond(&self.v, q);
             if resp.damage > self.damage[q] {
                 let delta = self.delta(&self.v, q);
-                self.dissipated[q] +=
-                    self.law.dissipated(delta, resp.damage) - self.law.dissipated(delta, self.damage[q]);
+                let released = self.law.dissipated(delta, resp.damage) - self.law.dissipated(delta, self.damage[q]);
+                let shares = self.law.mode_shares(delta);
+                for (d, s) in self.dissipated[q].iter_mut().zip(shares) {
+                    *d += s * released;
+                }
             }
             self.damage[q] = resp.damage;
             if resp.damage >= 1.0 && self.delta(&self.v, q)[0] >= 0.0 && !self.folded[q] {
@@ -520,7 +525,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         m,
         h,
         damage: vec![0.0; n_sub],
-        dissipated: vec![0.0; n_sub],
+        dissipated: vec![[0.0; 2]; n_sub],
         folded: vec![false; n_sub],
         active: Vec::new(),
         in_active: vec![false; n_sub],
@@ -528,15 +533,21 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     };
     let t1 = Instant::now();
     let a0 = model.line.nodes[0];
-    let lambda_max = match params.max_delta1_mm {
-        Some(d) => d / model.arms[0].displacement_per_lambda,
+    let lambda_max = match params.max_arm_displacement_mm {
+        Some(d) => {
+            d / model
+                .arms
+                .iter()
+                .map(|a| a.displacement_per_lambda.abs())
+                .fold(0.0, f64::max)
+        }
         None => params.max_opening_mm / model.opening_per_lambda,
     };
     if !(lambda_max.is_finite() && lambda_max > 0.0) {
         return Err(InputError::Requirement {
             field: "loading",
             requirement:
-                "a final opening reached by a positive load parameter (give max_delta1_mm when δ₁ + δ₂ does not grow)",
+                "a final opening reached by a positive load parameter (give max_arm_displacement_mm when δ₁ + δ₂ does not grow)",
             value: format!("{lambda_max}"),
         }
         .into());
@@ -631,7 +642,8 @@ fn record(
     let sub = &model.ops.sub;
     let mut tau = vec![0.0; sub.len() * nc];
     let a0 = model.line.nodes[0];
-    let (mut dissipated, mut crack, mut zone) = (0.0, a0, a0);
+    let (mut dissipated, mut crack, mut zone) = ([0.0; 2], a0, a0);
+    let mut tip_dissipated_n_per_mm = [f64::NAN; 2];
     let (mut mean, mut length) = ([0.0; 2], 0.0);
     for (q, sp) in sub.iter().enumerate() {
         let delta = st.delta(&st.v, q);
@@ -641,10 +653,12 @@ fn record(
         tau[q * nc..(q + 1) * nc].copy_from_slice(&t[..nc]);
         let d = st.damage[q];
         if d > 0.0 {
-            dissipated += sp.w * st.dissipated[q];
+            let [di, dii] = st.dissipated[q];
+            dissipated = [dissipated[0] + sp.w * di, dissipated[1] + sp.w * dii];
             zone = f64::max(zone, sp.x);
-            if d >= 1.0 {
-                crack = f64::max(crack, sp.x);
+            if d >= 1.0 && sp.x > crack {
+                crack = sp.x;
+                tip_dissipated_n_per_mm = [di, dii];
             }
         }
     }
@@ -685,7 +699,9 @@ fn record(
         crack_length_mm: crack,
         process_zone_mm: zone,
         t_stress_mpa,
-        dissipated_nmm: b * dissipated,
+        dissipated_nmm: b * (dissipated[0] + dissipated[1]),
+        dissipated_by_mode_nmm: [b * dissipated[0], b * dissipated[1]],
+        tip_dissipated_n_per_mm,
         external_work_nmm: work,
         mean_separation_mm: [mean[0] / length, mean[1] / length],
         newton_iterations: iterations,

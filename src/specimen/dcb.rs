@@ -19,8 +19,9 @@ use serde::{Deserialize, Serialize};
 use crate::cohesive::{CohesiveParams, MixedModeLaw};
 use crate::error::{InputError, SolveError};
 use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
-use crate::material::Elastic;
+use crate::material::{Elastic, Plane};
 use crate::par::Par;
+use crate::reduction::{Beam, ReductionError};
 use crate::solver::{BeamModel, CohesiveLine, CondensedModel, Coupling, LoadArm, LoadOutput, SteppingParams};
 use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
 
@@ -39,15 +40,21 @@ pub struct DcbGeometry {
     pub load_line_mm: f64,
     /// Initial crack a₀ from the load line. Requirement: > 0.
     pub crack_length_mm: f64,
-    /// Displacement ratio R = Δδ₁/Δδ₂ of the two load lines (+1 pure mode I; DESIGN.md).
-    /// R = 1 uses the symmetry (one arm); otherwise both arms are modelled. Requirement:
-    /// R > 0 or R < −1 (the load-line opening δ₁ + δ₂ must grow with δ₁).
+    /// Displacement ratio R = Δδ₁/Δδ₂ of the two load lines (+1 pure mode I, −1 pure mode
+    /// II; DESIGN.md). R = 1 uses the symmetry (one arm); otherwise both arms are modelled.
+    /// The arm that moves most is driven: δ₁ = λ, δ₂ = λ/R for |R| ≥ 1, δ₂ = λ, δ₁ = Rλ for
+    /// |R| < 1 (so R and 1/R are the same test with the arms swapped). Requirement: finite.
     #[serde(default = "DcbGeometry::default_ratio")]
     pub ratio_r: f64,
     /// Vise: the bonded end is clamped over this length on the outer faces of both arms
     /// [mm]; absent = the far end face is clamped.
     #[serde(default)]
     pub clamp_length_mm: Option<f64>,
+    /// Crack-length correction Δ of Eqs. 3.2–3.3 for the CBT mode mixity of the simulated
+    /// curve [mm]; absent = fitted from the curve's own C^{1/3} against a (pure mode II has
+    /// no mode I compliance and needs it; the paper takes Δ from the mode I test).
+    #[serde(default)]
+    pub crack_correction_mm: Option<f64>,
 }
 
 impl DcbGeometry {
@@ -217,14 +224,14 @@ impl DcbConfig {
         )?;
         self.adherend.validate()?;
         InputError::require(
-            g.ratio_r.is_finite() && (g.ratio_r > 0.0 || g.ratio_r <= -1.0),
+            g.ratio_r.is_finite(),
             "specimen.ratio_r",
-            "R > 0 or R ≤ −1 (for R = −1 give loading.max_delta1_mm)",
+            "finite (for R = −1 give loading.max_arm_displacement_mm)",
             g.ratio_r,
         )?;
         InputError::require(
-            g.ratio_r != -1.0 || self.loading.max_delta1_mm.is_some(),
-            "loading.max_delta1_mm",
+            g.ratio_r != -1.0 || self.loading.max_arm_displacement_mm.is_some(),
+            "loading.max_arm_displacement_mm",
             "given for pure mode II (R = −1: the opening δ₁ + δ₂ stays zero)",
             "absent",
         )?;
@@ -310,6 +317,18 @@ impl DcbConfig {
             tau_ii: c.tau_ii_mpa.unwrap_or(c.tau_mpa),
             g_iic: c.g_iic_n_per_mm.unwrap_or(c.g_ic_n_per_mm),
         }
+    }
+
+    /// The beam of the CBT reduction of this specimen: B, h and the modulus of beam theory
+    /// in the simulation's plane state (E′ = E/(1−ν²) in plane strain).
+    pub fn cbt_beam(&self) -> Result<Beam, ReductionError> {
+        let Elastic { e, nu } = self.adherend;
+        let plane = self.numerics.unwrap_or_default().plane;
+        let modulus = match plane {
+            Plane::Strain => e / (1.0 - nu * nu),
+            Plane::Stress => e,
+        };
+        Beam::new(self.specimen.width_mm, self.specimen.arm_thickness_mm, modulus)
     }
 
     /// Modelled arm length from the load line to the clamp [mm].
@@ -452,14 +471,21 @@ impl DcbConfig {
         self.specimen.ratio_r != 1.0 || self.specimen.clamp_length_mm.is_some()
     }
 
-    /// Load-line opening δ₁ + δ₂ per unit δ₁: 1 + 1/R.
-    pub fn opening_per_delta1(&self) -> f64 {
-        1.0 + 1.0 / self.specimen.ratio_r
+    /// Load-line displacements (δ₁, δ₂) per unit load parameter λ: the arm that moves most
+    /// is driven, (1, 1/R) for |R| ≥ 1 and (R, 1) for |R| < 1.
+    pub fn arm_displacements_per_lambda(&self) -> [f64; 2] {
+        let r = self.specimen.ratio_r;
+        if r.abs() >= 1.0 {
+            [1.0, 1.0 / r]
+        } else {
+            [r, 1.0]
+        }
     }
 
-    /// Both arms with their own particles on the cohesive line x₂ = 0: δ₁ = λ on the upper
-    /// arm's load line, δ₂ = λ/R (downward positive) on the lower one; the far end face, or
-    /// the outer faces over the clamp length (vise), clamped.
+    /// Both arms with their own particles on the cohesive line x₂ = 0: δ₁ on the upper
+    /// arm's load line, δ₂ (downward positive) on the lower one, in the ratio R
+    /// ([`Self::arm_displacements_per_lambda`]); the far end face, or the outer faces over the
+    /// clamp length (vise), clamped.
     fn build_two_arms(
         &self,
         par: Par,
@@ -471,6 +497,7 @@ impl DcbConfig {
     ) -> Result<CondensedModel, SolveError> {
         let g = &self.specimen;
         let (h, lm) = (g.arm_thickness_mm, self.modelled_length());
+        let per_lambda = self.arm_displacements_per_lambda();
         let clamp = |edge: Edge| {
             let range = match g.clamp_length_mm {
                 Some(c) => [lm - c, lm],
@@ -491,7 +518,8 @@ impl DcbConfig {
                 ys.iter().rev().map(|v| -v).collect()
             };
             let particles = ParticleSet::tensor(xs, &arm_ys)?;
-            let load = if upper { 1.0 } else { -1.0 / g.ratio_r };
+            // prescribed upward u₂ on the load line: δ₁ up on the upper arm, −δ₂ on the lower
+            let load = if upper { per_lambda[0] } else { -per_lambda[1] };
             let mut boundary = vec![EdgeCondition {
                 edge: Edge::Left,
                 range: y,
@@ -541,15 +569,15 @@ impl DcbConfig {
             LoadArm {
                 output: load,
                 sign: 1.0,
-                displacement_per_lambda: 1.0,
+                displacement_per_lambda: per_lambda[0],
             },
             LoadArm {
                 output: lower,
                 sign: -1.0,
-                displacement_per_lambda: 1.0 / g.ratio_r,
+                displacement_per_lambda: per_lambda[1],
             },
         ];
-        CondensedModel::new(bodies, line, arms, g.width_mm, self.opening_per_delta1())
+        CondensedModel::new(bodies, line, arms, g.width_mm, per_lambda[0] + per_lambda[1])
     }
 
     /// The fast beam model of the same specimen (mode I, zero thickness): Timoshenko arm
