@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use czm_fit::cohesive::MixedModeLaw;
-use czm_fit::io::{read_dcb_config, read_load_curve};
+use czm_fit::io::{apply_fitted_params, read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
 use czm_fit::reduction::{curve_mixity, Locus};
 use czm_fit::report::{
@@ -29,6 +29,10 @@ pub struct SimulateArgs {
     /// Override G_Ic [N/mm].
     #[arg(long)]
     gic: Option<f64>,
+    /// Cohesive parameters from a fit: fit.json of `czm-fit --exp` (mode I) or fit_mode2.json
+    /// of `fit-mode2` (mode II); may be given twice. Applied before --tau/--k0/--gic.
+    #[arg(long)]
+    params: Vec<PathBuf>,
     /// Reference curve (displacement_mm, load_N) drawn dashed in the plot, with E_f reported.
     #[arg(long)]
     reference: Option<PathBuf>,
@@ -43,6 +47,11 @@ pub struct SimulateArgs {
 /// `czm-fit simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<()> {
     let mut cfg = read_dcb_config(&args.config)?;
+    let mut params_from = Vec::new();
+    for p in &args.params {
+        params_from.push(apply_fitted_params(p, &mut cfg.cohesive)?);
+        println!("{}", params_from[params_from.len() - 1]);
+    }
     if let Some(t) = args.tau {
         cfg.cohesive.tau_mpa = t;
     }
@@ -72,6 +81,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         tau_mpa: cfg.cohesive.tau_mpa,
         k0_n_per_mm3: cfg.cohesive.k0_n_per_mm3,
         g_ic_n_per_mm: cfg.cohesive.g_ic_n_per_mm,
+        cohesive: params,
+        params_from,
         peak_load_n: peak.load_n,
         opening_at_peak_mm: peak.displacement_mm,
         final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),

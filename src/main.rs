@@ -10,6 +10,7 @@ use czm_fit::weak_form::MlpgParams;
 
 mod cli_fit;
 mod cli_forward;
+mod cli_mode2;
 mod cli_reduce;
 
 /// Cohesive-zone parameter identification for adhesive DCB joints (SSPH/MLPG meshless method).
@@ -41,6 +42,8 @@ enum Command {
     Simulate(cli_forward::SimulateArgs),
     /// Fits at several λ with one cache of forward runs: the Table 3 analogue.
     Sweep(cli_fit::SweepArgs),
+    /// Mode II fit (§5.2): τ_II by E_f over the nearly linear part, K₀_II and G_IIc fixed.
+    FitMode2(cli_mode2::FitMode2Args),
 }
 
 #[derive(Subcommand, Debug)]
@@ -316,6 +319,7 @@ fn main() -> Result<()> {
         Command::Reduce(a) => cli_reduce::run(a),
         Command::Simulate(a) => cli_forward::simulate(a),
         Command::Sweep(a) => cli_fit::run_sweep(a, cli.quiet),
+        Command::FitMode2(a) => cli_mode2::fit_mode2_command(a, cli.quiet),
         Command::Verify(Verify::Cohesive(a)) => cli_forward::verify_cohesive(a),
         Command::Verify(Verify::Pirondi(a)) => cli_forward::verify_pirondi(a, cli.quiet),
         Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a),

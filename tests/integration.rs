@@ -634,3 +634,41 @@ fn pure_mode_ii_snaps_back_under_path_following_with_zero_mode_i_load() {
         .iter()
         .all(|s| s.psi_deg == 90.0 && s.g_i.abs() < 1e-6 * s.g_ii));
 }
+
+/// §5.2: τ_II from the nearly linear part of a noise-free mode II record made by the model
+/// at τ_II = 40 MPa (the same discretization and steps, so only the E_f sampling and Brent's
+/// tolerance stand between the fit and 40: 1e-3 relative). The record ends at its peak; a
+/// smaller τ_II snaps back inside the range, which is what pins the value.
+#[test]
+fn mode_ii_fit_recovers_tau_ii_from_the_nearly_linear_part() {
+    use czm_fit::doe::{fit_mode2, DcbMode2Forward, Mode2Forward, Mode2Options};
+    let mut cfg = config("configs/mode2_a80.toml");
+    cfg.loading.steps = 200;
+    let model = DcbMode2Forward::from_config(&cfg, Par::default()).unwrap();
+    let truth = model.full_curve(40.0).unwrap();
+    let peak = truth.peak().unwrap();
+    let record: Vec<(f64, f64)> = truth
+        .points
+        .iter()
+        .skip(1)
+        .take_while(|p| p.delta1_mm <= peak.delta1_mm)
+        .map(|p| (p.delta1_mm, p.load_n))
+        .collect();
+    assert!(record.len() > 50);
+    let opts = Mode2Options {
+        grid: 6,
+        ..Mode2Options::default()
+    };
+    let fit = fit_mode2(&model, &record, &opts).unwrap();
+    println!("{:?} {:?} τ {}", fit.range, fit.interval_95_mpa, fit.tau_ii_mpa);
+    assert_eq!(fit.range.ended_by, "peak");
+    assert!((fit.tau_ii_mpa / 40.0 - 1.0).abs() < 1e-3, "{}", fit.tau_ii_mpa);
+    let [lo, hi] = fit.interval_95_mpa;
+    assert!(
+        lo <= fit.tau_ii_mpa && fit.tau_ii_mpa <= hi && hi - lo < 0.5,
+        "[{lo}, {hi}]"
+    );
+    assert_eq!(fit.interval_open, [false, false]);
+    assert!(fit.e_f < 1e-3, "{}", fit.e_f);
+    assert!(model.tau_ii_limit() > 64.0 && model.tau_ii_limit() < 65.0);
+}

@@ -1,4 +1,5 @@
 //! The seam between the identification driver and the forward model.
+use super::mode2::Mode2Forward;
 use crate::cohesive::{CohesiveParams, MixedModeLaw};
 use crate::error::InputError;
 use crate::solver::{run, BeamModel, CondensedModel, Curve, SolverError, SteppingParams};
@@ -15,11 +16,15 @@ pub trait ForwardModel: Sync {
 
 /// The law of `base` with the mode I strength and stiffness replaced.
 fn mode_i_law(base: &CohesiveParams, tau_cr: f64, k0: f64) -> Result<MixedModeLaw, SolverError> {
-    let p = CohesiveParams {
+    valid_law(CohesiveParams {
         tau_i: tau_cr,
         k0_i: k0,
         ..*base
-    };
+    })
+}
+
+/// The law of `p`, its errors as solver input errors.
+fn valid_law(p: CohesiveParams) -> Result<MixedModeLaw, SolverError> {
     MixedModeLaw::new(p).map_err(|e| {
         SolverError::from(InputError::Requirement {
             field: "cohesive parameters",
@@ -27,6 +32,72 @@ fn mode_i_law(base: &CohesiveParams, tau_cr: f64, k0: f64) -> Result<MixedModeLa
             value: e.to_string(),
         })
     })
+}
+
+/// The SSPH/MLPG DCB model in pure mode II (R = −1) for the τ_II fit: the condensed setup
+/// is built once; each run steps to just past the requested δ₁ at the config's step size.
+pub struct DcbMode2Forward {
+    model: CondensedModel,
+    base: CohesiveParams,
+    stepping: SteppingParams,
+    /// Nominal δ₁ step of the config [mm].
+    step_mm: f64,
+}
+
+impl DcbMode2Forward {
+    /// Builds the model of a pure mode II config (`specimen.ratio_r = −1`).
+    ///
+    /// # Errors
+    /// [`SolverError`] for another R, a config without `loading.max_arm_displacement_mm`,
+    /// or a failed build.
+    pub fn from_config(cfg: &crate::specimen::DcbConfig, par: crate::par::Par) -> Result<Self, SolverError> {
+        InputError::require(
+            cfg.specimen.ratio_r == -1.0,
+            "specimen.ratio_r",
+            "−1 for the mode II fit",
+            cfg.specimen.ratio_r,
+        )?;
+        let end = cfg.loading.max_arm_displacement_mm.ok_or(InputError::Requirement {
+            field: "loading.max_arm_displacement_mm",
+            requirement: "given for pure mode II (sets the step size of the fit runs)",
+            value: "absent".into(),
+        })?;
+        let model = cfg.build(par)?;
+        Ok(Self {
+            model,
+            base: cfg.cohesive_params(),
+            stepping: cfg.loading,
+            step_mm: end / cfg.loading.steps as f64,
+        })
+    }
+
+    /// The law parameters (τ_II replaced per run).
+    pub fn params(&self) -> CohesiveParams {
+        self.base
+    }
+
+    /// The full curve at `tau_ii` with the config's own loading (for reports).
+    pub fn full_curve(&self, tau_ii: f64) -> Result<Curve, SolverError> {
+        let law = valid_law(CohesiveParams { tau_ii, ..self.base })?;
+        run(&self.model, &law, &self.stepping)
+    }
+}
+
+impl Mode2Forward for DcbMode2Forward {
+    fn simulate(&self, tau_ii: f64, end_delta1_mm: f64) -> Result<Curve, SolverError> {
+        let law = valid_law(CohesiveParams { tau_ii, ..self.base })?;
+        let end = 1.02 * end_delta1_mm;
+        let stepping = SteppingParams {
+            max_arm_displacement_mm: Some(end),
+            steps: ((end / self.step_mm).ceil() as usize).max(10),
+            ..self.stepping
+        };
+        run(&self.model, &law, &stepping)
+    }
+
+    fn tau_ii_limit(&self) -> f64 {
+        (2.0 * self.base.g_iic * self.base.k0_ii).sqrt()
+    }
 }
 
 /// The SSPH/MLPG DCB model: the condensed setup is built once and reused by every run.

@@ -152,10 +152,19 @@ impl Experiment {
 
     /// E_f and E_p of `curve` at `n` openings. The curve must cover the experiment's range.
     pub fn compare(&self, curve: &Curve, n: usize) -> Result<ObjectiveParts, InputError> {
-        InputError::require(n >= 2, "n_points", "≥ 2", n)?;
         let num: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
+        self.compare_points(&num, n)
+    }
+
+    /// E_f and E_p of computed (displacement, load) pairs `num` in the experiment's abscissa
+    /// (the opening, or δ₁ for mode II) at `n` points. Where `num` goes back and forth (a
+    /// snap-back traced by path following) the load at a displacement is that of the first
+    /// branch reaching it, what displacement control of the actuator would record. The
+    /// computed points must reach the experiment's last displacement.
+    pub fn compare_points(&self, num: &[(f64, f64)], n: usize) -> Result<ObjectiveParts, InputError> {
+        InputError::require(n >= 2, "n_points", "≥ 2", n)?;
         let [lo, hi] = self.range();
-        let end = num.last().map_or(0.0, |p| p.0);
+        let end = num.iter().map(|p| p.0).fold(0.0, f64::max);
         InputError::require(
             end >= hi * (1.0 - 1e-9),
             "forward run",
@@ -165,7 +174,7 @@ impl Experiment {
         let (mut e2, mut f2) = (0.0, 0.0);
         for i in 0..n {
             let d = lo + (hi - lo) * i as f64 / (n - 1) as f64;
-            let (fe, fnum) = (interp(&self.points, d).unwrap_or(0.0), interp(&num, d).unwrap_or(0.0));
+            let (fe, fnum) = (interp(&self.points, d).unwrap_or(0.0), interp(num, d).unwrap_or(0.0));
             e2 += (fe - fnum).powi(2);
             f2 += fe * fe;
         }
@@ -173,7 +182,7 @@ impl Experiment {
         let p_num = self
             .points
             .iter()
-            .filter_map(|p| interp(&num, p.0))
+            .filter_map(|p| interp(num, p.0))
             .fold(f64::NEG_INFINITY, f64::max);
         Ok(ObjectiveParts {
             e_f: (e2 / f2).sqrt(),

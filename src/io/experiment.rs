@@ -170,13 +170,14 @@ fn read_records(path: &Path, require_crack: bool) -> Result<Vec<Experiment>, IoE
             .collect()
     };
     let mixed = MIXED.iter().any(|m| names.iter().any(|n| n == m));
-    let (opening, load1, load2, columns) = if mixed {
+    let (opening, delta1, load1, load2, columns) = if mixed {
         let d1 = numbers("delta1_mm", &required("delta1_mm")?)?;
         let d2 = numbers("delta2_mm", &required("delta2_mm")?)?;
         let f1 = numbers("load1_N", &required("load1_N")?)?;
         let f2 = numbers("load2_N", &required("load2_N")?)?;
         (
             d1.iter().zip(&d2).map(|(a, b)| a + b).collect::<Vec<_>>(),
+            d1,
             f1,
             f2,
             ColumnNames::mixed(),
@@ -184,7 +185,8 @@ fn read_records(path: &Path, require_crack: bool) -> Result<Vec<Experiment>, IoE
     } else {
         let d = numbers("displacement_mm", &required("displacement_mm")?)?;
         let f = numbers("load_N", &required("load_N")?)?;
-        (d, f.clone(), f, ColumnNames::mode_i())
+        let half = d.iter().map(|v| 0.5 * v).collect();
+        (d, half, f.clone(), f, ColumnNames::mode_i())
     };
     let mut crack = Vec::with_capacity(height);
     if require_crack || names.iter().any(|n| n == "crack_length_mm") {
@@ -249,6 +251,7 @@ fn read_records(path: &Path, require_crack: bool) -> Result<Vec<Experiment>, IoE
                 source: file.clone(),
                 lines: rows.iter().map(|&i| line_of(i)).collect(),
                 opening: take(&opening, &rows),
+                delta1: take(&delta1, &rows),
                 load1: take(&load1, &rows),
                 load2: take(&load2, &rows),
                 crack_length: rows.iter().map(|&i| crack[i]).collect(),

@@ -4,7 +4,7 @@
 //! ```text
 //! experiments/*.csv ─► read_experiment ─► TestRecords ─► reduction ─► write_reduce_outputs
 //! configs/*.toml    ─► ReduceConfig::from_file ─► Beam, ReductionOptions
-//! DIR/summary.json  ─► gic_from_summary (G_Ic for the fit)
+//! DIR/summary.json  ─► gic_from_summary, giic_from_summary (G_Ic, G_IIc for the fits)
 //! ```
 mod experiment;
 mod reduce_config;
@@ -13,7 +13,7 @@ mod summary;
 
 pub use experiment::{read_curve_records, read_experiment, Experiment, ExtraColumn};
 pub use reduce_config::ReduceConfig;
-pub use reduce_report::{gic_from_summary, reduce_files, write_reduce_outputs, ReduceRun};
+pub use reduce_report::{gic_from_summary, giic_from_summary, reduce_files, write_reduce_outputs, ReduceRun};
 pub use summary::{
     LocusSummary, ModulusSummary, PooledSummaries, PooledSummary, SpecimenSummary, Summary, PLATEAU_RULE,
 };
@@ -108,6 +108,78 @@ pub fn read_dcb_config(path: &std::path::Path) -> Result<crate::specimen::DcbCon
     read_toml(path, crate::specimen::DcbConfig::validate)
 }
 
+/// Reads a JSON file; errors name the file.
+pub(crate) fn read_json(path: &std::path::Path) -> Result<serde_json::Value, IoError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::Open {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    serde_json::from_str(&text).map_err(|e| IoError::Invalid {
+        file,
+        message: e.to_string(),
+    })
+}
+
+/// Cohesive parameters from a fit's JSON, applied to a config (`simulate --params`):
+/// `fit.json` of `czm-fit --exp` (mode I: `result.refined.tau_cr_mpa`, `k0_n_per_mm3`,
+/// `inputs.g_ic_n_per_mm`) or `fit_mode2.json` of `fit-mode2` (mode II:
+/// `result.tau_ii_mpa`, `inputs.k0_ii_n_per_mm3`, `inputs.g_iic_n_per_mm`). Returns what was
+/// applied, for the log.
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file is neither, or a value is not a
+/// positive number.
+pub fn apply_fitted_params(
+    path: &std::path::Path,
+    cohesive: &mut crate::specimen::DcbCohesive,
+) -> Result<String, IoError> {
+    let v = read_json(path)?;
+    let get = |pointer: &str| -> Result<f64, IoError> {
+        match v.pointer(pointer).and_then(serde_json::Value::as_f64) {
+            Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+            _ => Err(IoError::Invalid {
+                file: path.display().to_string(),
+                message: format!(
+                    "{} is not a positive number",
+                    pointer.trim_start_matches('/').replace('/', ".")
+                ),
+            }),
+        }
+    };
+    if v.pointer("/result/refined").is_some() {
+        let (t, k, g) = (
+            get("/result/refined/tau_cr_mpa")?,
+            get("/result/refined/k0_n_per_mm3")?,
+            get("/inputs/g_ic_n_per_mm")?,
+        );
+        (cohesive.tau_mpa, cohesive.k0_n_per_mm3, cohesive.g_ic_n_per_mm) = (t, k, g);
+        Ok(format!(
+            "mode I from {}: τ_cr {:.4} MPa, K₀ {:.1} N/mm³, G_Ic {:.4} N/mm",
+            path.display(),
+            cohesive.tau_mpa,
+            cohesive.k0_n_per_mm3,
+            cohesive.g_ic_n_per_mm
+        ))
+    } else if v.pointer("/result/tau_ii_mpa").is_some() {
+        let (t, k, g) = (
+            get("/result/tau_ii_mpa")?,
+            get("/inputs/k0_ii_n_per_mm3")?,
+            get("/inputs/g_iic_n_per_mm")?,
+        );
+        (cohesive.tau_ii_mpa, cohesive.k0_ii_n_per_mm3, cohesive.g_iic_n_per_mm) = (Some(t), Some(k), Some(g));
+        Ok(format!(
+            "mode II from {}: τ_II {t:.4} MPa, K₀_II {k:.1} N/mm³, G_IIc {g:.4} N/mm",
+            path.display()
+        ))
+    } else {
+        Err(IoError::Invalid {
+            file: path.display().to_string(),
+            message: "neither a mode I fit.json (result.refined) nor a fit_mode2.json (result.tau_ii_mpa)".into(),
+        })
+    }
+}
+
 /// Reads a TOML file into `T` and validates it; every error names the file.
 pub(crate) fn read_toml<T: serde::de::DeserializeOwned, E: std::fmt::Display>(
     path: &std::path::Path,
@@ -142,4 +214,60 @@ pub fn read_load_curve(path: &std::path::Path) -> Result<Vec<(f64, f64)>, IoErro
         .copied()
         .zip(records.load1.iter().copied())
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::specimen::DcbCohesive;
+
+    fn cohesive() -> DcbCohesive {
+        DcbCohesive {
+            tau_mpa: 1.0,
+            k0_n_per_mm3: 1.0,
+            g_ic_n_per_mm: 1.0,
+            tau_ii_mpa: None,
+            k0_ii_n_per_mm3: None,
+            g_iic_n_per_mm: None,
+        }
+    }
+
+    fn file(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("czm-fit-params-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn fitted_params_of_both_fits_are_applied_and_bad_files_named() {
+        let mut c = cohesive();
+        let m1 = file(
+            "fit.json",
+            r#"{"inputs": {"g_ic_n_per_mm": 0.4663}, "result": {"refined": {"tau_cr_mpa": 11.5, "k0_n_per_mm3": 2510.0}}}"#,
+        );
+        apply_fitted_params(&m1, &mut c).unwrap();
+        assert_eq!((c.tau_mpa, c.k0_n_per_mm3, c.g_ic_n_per_mm), (11.5, 2510.0, 0.4663));
+        let m2 = file(
+            "fit_mode2.json",
+            r#"{"inputs": {"k0_ii_n_per_mm3": 1105.0, "g_iic_n_per_mm": 1.897}, "result": {"tau_ii_mpa": 40.2}}"#,
+        );
+        apply_fitted_params(&m2, &mut c).unwrap();
+        assert_eq!(
+            (c.tau_ii_mpa, c.k0_ii_n_per_mm3, c.g_iic_n_per_mm),
+            (Some(40.2), Some(1105.0), Some(1.897))
+        );
+        let bad = file("bad.json", r#"{"result": {"tau_ii_mpa": -3}}"#);
+        let e = apply_fitted_params(&bad, &mut c).unwrap_err().to_string();
+        assert!(e.contains("bad.json") && e.contains("result.tau_ii_mpa"), "{e}");
+        let other = file("other.json", r#"{"levels": []}"#);
+        let e = apply_fitted_params(&other, &mut c).unwrap_err().to_string();
+        assert!(e.contains("neither"), "{e}");
+        assert_eq!(
+            c.tau_ii_mpa,
+            Some(40.2),
+            "a failed file changes nothing it did not validate"
+        );
+    }
 }

@@ -300,23 +300,28 @@ pub fn write_reduce_outputs(run: &ReduceRun, out_dir: &Path) -> Result<Vec<PathB
 /// # Errors
 /// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode I G_Ic.
 pub fn gic_from_summary(path: &Path) -> Result<f64, IoError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::Open {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| IoError::Invalid {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    match v
-        .pointer("/pooled/mode_i/g_ic_n_per_mm")
-        .and_then(serde_json::Value::as_f64)
-    {
+    pooled_from_summary(path, "/pooled/mode_i/g_ic_n_per_mm", "mode I")
+}
+
+/// G_IIc [N/mm] from a reduce `summary.json`: the pooled mode II plateau mean
+/// (`pooled.mode_ii.g_iic_n_per_mm`). For `czm-fit fit-mode2 --giic-from DIR/summary.json`.
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode II G_IIc.
+pub fn giic_from_summary(path: &Path) -> Result<f64, IoError> {
+    pooled_from_summary(path, "/pooled/mode_ii/g_iic_n_per_mm", "mode II")
+}
+
+fn pooled_from_summary(path: &Path, pointer: &str, mode: &str) -> Result<f64, IoError> {
+    let v = super::read_json(path)?;
+    match v.pointer(pointer).and_then(serde_json::Value::as_f64) {
         Some(g) if g.is_finite() && g > 0.0 => Ok(g),
         _ => Err(IoError::Invalid {
-            file,
-            message: "no positive pooled.mode_i.g_ic_n_per_mm (was a mode I specimen reduced?)".into(),
+            file: path.display().to_string(),
+            message: format!(
+                "no positive {} (was a {mode} specimen reduced?)",
+                pointer.trim_start_matches('/').replace('/', ".")
+            ),
         }),
     }
 }

@@ -27,6 +27,7 @@
 //!     source: "generated".into(),
 //!     lines: (2..22).collect(),
 //!     opening: a.iter().zip(&f).map(|(x, p)| beam.compliance(*x, 12.0) * p).collect(),
+//!     delta1: a.iter().zip(&f).map(|(x, p)| 0.5 * beam.compliance(*x, 12.0) * p).collect(),
 //!     load1: f.clone(),
 //!     load2: f,
 //!     crack_length: a.iter().map(|x| Some(*x)).collect(),

@@ -55,6 +55,8 @@ pub struct TestRecords {
     pub lines: Vec<usize>,
     /// Load-line opening δ₁ + δ₂ [mm].
     pub opening: Vec<f64>,
+    /// Load-line displacement of the top arm δ₁ [mm] (δ/2 for mode I records).
+    pub delta1: Vec<f64>,
     /// Top-arm load F₁ [N].
     pub load1: Vec<f64>,
     /// Bottom-arm load F₂ [N].
@@ -96,6 +98,7 @@ impl TestRecords {
         let n = self.len();
         if [
             self.lines.len(),
+            self.delta1.len(),
             self.load1.len(),
             self.load2.len(),
             self.crack_length.len(),
@@ -152,6 +155,7 @@ pub(crate) mod tests {
             source: "s.csv".into(),
             lines: (0..opening.len()).map(|j| j + 2).collect(),
             opening: opening.to_vec(),
+            delta1: opening.iter().map(|d| 0.5 * d).collect(),
             load1: load.to_vec(),
             load2: load.to_vec(),
             crack_length: a.to_vec(),

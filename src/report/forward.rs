@@ -165,6 +165,10 @@ pub struct SimulationSummary {
     pub k0_n_per_mm3: f64,
     /// G_Ic [N/mm].
     pub g_ic_n_per_mm: f64,
+    /// The whole law, both modes.
+    pub cohesive: CohesiveParams,
+    /// What `--params` applied.
+    pub params_from: Vec<String>,
     /// Peak load [N].
     pub peak_load_n: f64,
     /// Opening at the peak [mm].

@@ -5,6 +5,7 @@
 mod fit;
 mod forward;
 mod mms;
+mod mode2;
 
 pub use fit::{write_fit, write_sweep};
 pub use forward::{
@@ -12,6 +13,7 @@ pub use forward::{
     GROWTH_WINDOW_MM,
 };
 pub use mms::{write_mms_study, write_sensitivity};
+pub use mode2::write_mode2_fit;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
