@@ -5,14 +5,16 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
+use czm_fit::bench::{run_ladder, standard_ladder, LadderRun, Level};
 use czm_fit::cohesive::MixedModeLaw;
 use czm_fit::io::{apply_fitted_params, read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
 use czm_fit::reduction::{curve_mixity, Locus};
 use czm_fit::report::{
-    write_cohesive_patch, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,
+    write_cohesive_patch, write_ladders, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,
 };
 use czm_fit::solver::{relative_load_misfit, run};
+use czm_fit::specimen::DcbConfig;
 
 /// Arguments of `czm-fit simulate`.
 #[derive(Args, Debug)]
@@ -248,54 +250,16 @@ pub struct BenchForwardArgs {
     /// Reference curve for the error column.
     #[arg(long, default_value = "experiments/paper_mode1_a50_reference.csv")]
     reference: PathBuf,
+    /// Output folder (forward.csv, forward.png).
+    #[arg(long, default_value = "results/bench")]
+    out: PathBuf,
 }
 
-/// `czm-fit bench forward`: a ladder of graded distributions of the case, each with setup
-/// and run times, the peak error against the finest run and against the reference, and the
-/// cost of a second run with other (τ_cr, K₀) on the same setup.
-pub fn bench_forward(args: &BenchForwardArgs) -> Result<()> {
-    let base = read_dcb_config(&args.config)?;
-    let reference = read_load_curve(&args.reference)?;
-    let p_ref = reference.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-    // (coarse dx, dy, crack-path dx, dxc)
-    let ladder = [
-        [4.0, 2.0, 2.0, 0.5],
-        [4.0, 2.0, 1.0, 0.25],
-        [2.0, 1.0, 1.0, 0.25],
-        [2.0, 1.0, 0.5, 0.125],
-        [1.0, 0.5, 0.5, 0.125],
-    ];
-    let law = MixedModeLaw::new(base.cohesive_params())?;
-    let other = {
-        let mut p = base.cohesive_params();
-        p.tau_i *= 1.2;
-        p.tau_ii *= 1.2;
-        p.k0_i *= 0.8;
-        p.k0_ii *= 0.8;
-        MixedModeLaw::new(p)?
-    };
-    let mut rows = Vec::new();
-    for s in ladder {
-        let mut cfg = base.clone();
-        cfg.discretization.adherend = [s[0], s[1]];
-        cfg.discretization.crack_path_dx = Some(s[2]);
-        cfg.discretization.cohesive = s[3];
-        let t0 = Instant::now();
-        let model = cfg.build(Par::default())?;
-        let setup = t0.elapsed().as_secs_f64();
-        let t1 = Instant::now();
-        let curve = run(&model, &law, &cfg.loading)?;
-        let first = t1.elapsed().as_secs_f64();
-        let t2 = Instant::now();
-        run(&model, &other, &cfg.loading)?;
-        let second = t2.elapsed().as_secs_f64();
-        let peak = curve.peak().context("empty curve")?.load_n;
-        let e_f = relative_load_misfit(&reference, &curve, 100).unwrap_or(f64::NAN);
-        rows.push((s, model.stats(), setup, first, second, peak, e_f, curve.stats));
-    }
-    let finest = rows.last().map_or(f64::NAN, |r| r.5);
+/// Prints a ladder as a table.
+fn print_ladder(case: &str, runs: &[LadderRun]) {
+    println!("{case}");
     println!(
-        "{:>22} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8} {:>6} {:>7} {:>10} {:>10} {:>8}",
+        "{:>22} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8} {:>6} {:>7} {:>10} {:>10} {:>8} {:>8}",
         "dx,dy,dx_path,dxc",
         "particles",
         "dofs",
@@ -307,30 +271,149 @@ pub fn bench_forward(args: &BenchForwardArgs) -> Result<()> {
         "newton",
         "peak err*",
         "peak err^",
-        "E_f^"
+        "E_f^",
+        "energy"
     );
-    for (s, st, setup, first, second, peak, e_f, rs) in &rows {
+    let pct = |v: f64| {
+        if v.is_nan() {
+            "—".to_string()
+        } else {
+            format!("{:+.3}%", 100.0 * v)
+        }
+    };
+    let num = |v: f64, digits: usize| {
+        if v.is_nan() {
+            "—".to_string()
+        } else {
+            format!("{v:.digits$}")
+        }
+    };
+    for r in runs {
         println!(
-            "{:>22} {:>9} {:>6} {:>6} {:>8.2} {:>7.2} {:>8.2} {:>6} {:>7} {:>+9.3}% {:>+9.3}% {:>8.4}",
-            format!("{},{},{},{}", s[0], s[1], s[2], s[3]),
-            st.n_particles,
-            st.n_dofs,
-            st.n_interface,
-            setup,
-            first,
-            second,
-            rs.steps,
-            rs.newton_iterations,
-            100.0 * (peak / finest - 1.0),
-            100.0 * (peak / p_ref - 1.0),
-            e_f
+            "{:>22} {:>9} {:>6} {:>6} {:>8.2} {:>7.2} {:>8} {:>6} {:>7} {:>10} {:>10} {:>8} {:>8.1e}",
+            r.level.label(),
+            r.setup.n_particles,
+            r.setup.n_dofs,
+            r.setup.n_interface,
+            r.seconds_setup,
+            r.seconds_run,
+            num(r.seconds_second_run, 2),
+            r.stats.steps,
+            r.stats.newton_iterations,
+            pct(r.peak_error_vs_finest),
+            pct(r.peak_error_vs_reference),
+            num(r.e_f_vs_reference, 4),
+            r.energy_balance_error
         );
     }
+}
+
+/// The law of `base` with every strength × 1.2 and stiffness × 0.8: a second design point.
+fn other_law(base: &DcbConfig) -> Result<MixedModeLaw> {
+    let mut p = base.cohesive_params();
+    p.tau_i *= 1.2;
+    p.tau_ii *= 1.2;
+    p.k0_i *= 0.8;
+    p.k0_ii *= 0.8;
+    Ok(MixedModeLaw::new(p)?)
+}
+
+/// `czm-fit bench forward`: the standard ladder of graded distributions of the case, each
+/// with setup and run times, the peak error against the finest run and against the
+/// reference, and the cost of a second run with other (τ_cr, K₀) on the same setup.
+pub fn bench_forward(args: &BenchForwardArgs, quiet: bool) -> Result<()> {
+    let base = read_dcb_config(&args.config)?;
+    let reference = read_load_curve(&args.reference)?;
+    let ladder = standard_ladder();
+    let bar = crate::progress(quiet, ladder.len(), "ladder levels");
+    let law = MixedModeLaw::new(base.cohesive_params())?;
+    let runs = run_ladder(
+        &base,
+        &ladder,
+        &law,
+        Some(&other_law(&base)?),
+        Some(&reference),
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    let case = args.config.display().to_string();
+    print_ladder(&case, &runs);
     println!(
-        "* against the finest run; ^ against the independent reference ({} , peak {:.2} N)",
-        args.reference.display(),
-        p_ref
+        "* against the finest run; ^ against the independent reference {}",
+        args.reference.display()
     );
-    println!("2nd: a run with τ_cr × 1.2 and K₀ × 0.8 on the same setup (parameter setup + stepping only)");
+    println!("2nd: a run with τ × 1.2 and K₀ × 0.8 on the same setup (parameter setup + stepping only)");
+    write_ladders(
+        &args.out,
+        "forward",
+        "Forward model: time against peak error",
+        &[(case, runs)],
+    )?;
+    println!("wrote {}", args.out.join("forward.csv").display());
+    Ok(())
+}
+
+/// Arguments of `czm-fit bench table5`.
+#[derive(Args, Debug)]
+pub struct BenchTable5Args {
+    /// The cases (default: the three Table 5 cases and pure mode II).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_values = ["configs/mixed_R-2_a80.toml", "configs/mixed_R-2_a130.toml", "configs/mixed_R-1.3_a80.toml", "configs/mode2_a80.toml"]
+    )]
+    configs: Vec<PathBuf>,
+    /// Output folder (table5.csv, table5.png).
+    #[arg(long, default_value = "results/bench")]
+    out: PathBuf,
+}
+
+/// `czm-fit bench table5`: each mixed-mode case at its config's discretization and two finer
+/// ones; time of a curve from scratch against the peak error vs the finest (issue 6: < 10 s
+/// at ≤ 1 %).
+pub fn bench_table5(args: &BenchTable5Args, quiet: bool) -> Result<()> {
+    let mut cases = Vec::new();
+    let bar = crate::progress(quiet, 3 * args.configs.len(), "Table 5 cases × levels");
+    for path in &args.configs {
+        let base = read_dcb_config(path)?;
+        let d = base.discretization;
+        let own = Level {
+            adherend: d.adherend,
+            crack_path_dx: d.crack_path_dx.unwrap_or(d.adherend[0]),
+            cohesive: d.cohesive,
+        };
+        let finer = Level {
+            crack_path_dx: 0.5 * own.crack_path_dx,
+            cohesive: 0.5 * own.cohesive,
+            ..own
+        };
+        let finest = Level {
+            adherend: [0.5 * own.adherend[0], 0.5 * own.adherend[1]],
+            ..finer
+        };
+        let law = MixedModeLaw::new(base.cohesive_params())?;
+        let runs = run_ladder(&base, &[own, finer, finest], &law, None, None, &|| bar.inc(1))
+            .with_context(|| path.display().to_string())?;
+        cases.push((path.display().to_string(), runs));
+    }
+    bar.finish_and_clear();
+    for (case, runs) in &cases {
+        print_ladder(case, runs);
+    }
+    println!("* against the case's finest run (last row)");
+    println!("config discretization (first row of each case):");
+    for (case, runs) in &cases {
+        let r = &runs[0];
+        println!(
+            "  {case}: {:.2} s from scratch ({:.2} s setup + {:.2} s run), peak {:.2} N, {:+.3} % vs finest",
+            r.seconds_total(),
+            r.seconds_setup,
+            r.seconds_run,
+            r.peak_load_n,
+            100.0 * r.peak_error_vs_finest
+        );
+    }
+    write_ladders(&args.out, "table5", "Table 5 cases: time against peak error", &cases)?;
+    println!("wrote {}", args.out.join("table5.csv").display());
     Ok(())
 }

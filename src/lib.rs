@@ -33,6 +33,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod basis;
+pub mod bench;
 pub mod cohesive;
 pub mod doe;
 pub mod error;

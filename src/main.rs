@@ -66,6 +66,8 @@ enum Bench {
     Mms(MmsArgs),
     /// DCB forward model: run time against error for a ladder of distributions.
     Forward(cli_forward::BenchForwardArgs),
+    /// Table 5 cases (mixed mode, mode II): time against peak error vs their finest runs.
+    Table5(cli_forward::BenchTable5Args),
 }
 
 #[derive(Args, Debug)]
@@ -322,6 +324,7 @@ fn main() -> Result<()> {
         Command::FitMode2(a) => cli_mode2::fit_mode2_command(a, cli.quiet),
         Command::Verify(Verify::Cohesive(a)) => cli_forward::verify_cohesive(a),
         Command::Verify(Verify::Pirondi(a)) => cli_forward::verify_pirondi(a, cli.quiet),
-        Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a),
+        Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a, cli.quiet),
+        Command::Bench(Bench::Table5(a)) => cli_forward::bench_table5(a, cli.quiet),
     }
 }

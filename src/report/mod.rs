@@ -2,11 +2,13 @@
 //!
 //! Everything is computed first and written last, so that an error never leaves a
 //! half-written result folder.
+mod bench;
 mod fit;
 mod forward;
 mod mms;
 mod mode2;
 
+pub use bench::write_ladders;
 pub use fit::{write_fit, write_sweep};
 pub use forward::{
     curve_csv, write_cohesive_patch, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,

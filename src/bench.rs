@@ -1,0 +1,209 @@
+//! Run time against error: ladders of discretizations of a DCB case.
+//!
+//! Each level is built and run once with the case's own law (and optionally a second time
+//! with another law on the same setup, the cost of one more design point). Errors are
+//! relative to the ladder's finest level (its last) and, when given, to a reference curve.
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::cohesive::MixedModeLaw;
+use crate::error::SolveError;
+use crate::par::Par;
+use crate::solver::{relative_load_misfit, run, RunStats, SetupStats, SolverError};
+use crate::specimen::DcbConfig;
+
+/// One level of a ladder: the spacings that matter for cost and accuracy [mm].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Level {
+    /// Coarse adherend spacing (dx, dy).
+    pub adherend: [f64; 2],
+    /// Adherend dx over the crack path.
+    pub crack_path_dx: f64,
+    /// Cohesive spacing dxc.
+    pub cohesive: f64,
+}
+
+impl Level {
+    /// `dx,dy,dx_path,dxc` for tables.
+    pub fn label(&self) -> String {
+        format!(
+            "{},{},{},{}",
+            self.adherend[0], self.adherend[1], self.crack_path_dx, self.cohesive
+        )
+    }
+
+    /// `base` with this level's spacings.
+    pub fn apply(&self, base: &DcbConfig) -> DcbConfig {
+        let mut cfg = base.clone();
+        cfg.discretization.adherend = self.adherend;
+        cfg.discretization.crack_path_dx = Some(self.crack_path_dx);
+        cfg.discretization.cohesive = self.cohesive;
+        cfg
+    }
+}
+
+/// The ladder of the paper specimen's benchmarks, coarsest first; the third is the default
+/// of the shipped configs.
+pub fn standard_ladder() -> Vec<Level> {
+    [
+        [4.0, 2.0, 2.0, 0.5],
+        [4.0, 2.0, 1.0, 0.25],
+        [2.0, 1.0, 1.0, 0.25],
+        [2.0, 1.0, 0.5, 0.125],
+        [1.0, 0.5, 0.5, 0.125],
+    ]
+    .iter()
+    .map(|s| Level {
+        adherend: [s[0], s[1]],
+        crack_path_dx: s[2],
+        cohesive: s[3],
+    })
+    .collect()
+}
+
+/// The measurements of one level.
+#[derive(Clone, Debug, Serialize)]
+pub struct LadderRun {
+    /// The level.
+    pub level: Level,
+    /// Sizes and setup phases.
+    pub setup: SetupStats,
+    /// Setup (assembly, factorization, condensation) [s].
+    pub seconds_setup: f64,
+    /// First run (parameter setup and stepping) [s].
+    pub seconds_run: f64,
+    /// A run with the second law on the same setup [s] (NaN without one).
+    pub seconds_second_run: f64,
+    /// Peak load of the top arm [N].
+    pub peak_load_n: f64,
+    /// Relative peak error against the finest level.
+    pub peak_error_vs_finest: f64,
+    /// Relative peak error against the reference (NaN without one).
+    pub peak_error_vs_reference: f64,
+    /// E_f (Eq. 5.2) against the reference (NaN without one).
+    pub e_f_vs_reference: f64,
+    /// Largest energy-balance error along the curve.
+    pub energy_balance_error: f64,
+    /// Solver statistics of the first run.
+    pub stats: RunStats,
+}
+
+impl LadderRun {
+    /// Setup plus first run [s]: the cost of one curve from scratch.
+    pub fn seconds_total(&self) -> f64 {
+        self.seconds_setup + self.seconds_run
+    }
+}
+
+/// Error of a ladder run: which level failed and why.
+#[derive(Debug, thiserror::Error)]
+pub enum LadderError {
+    /// Building the model failed.
+    #[error("level {level}: {source}")]
+    Build {
+        /// The level's label.
+        level: String,
+        /// The cause.
+        source: SolveError,
+    },
+    /// A run failed.
+    #[error("level {level}: {source}")]
+    Run {
+        /// The level's label.
+        level: String,
+        /// The cause.
+        source: SolverError,
+    },
+}
+
+/// Runs `ladder` (coarsest first, finest last) on `base`: law of the config, then `second`
+/// (if any) on the same setup; `reference` gives the reference columns; `done` is called
+/// after each level (progress).
+///
+/// # Errors
+/// [`LadderError`] naming the level whose build or run failed.
+pub fn run_ladder(
+    base: &DcbConfig,
+    ladder: &[Level],
+    law: &MixedModeLaw,
+    second: Option<&MixedModeLaw>,
+    reference: Option<&[(f64, f64)]>,
+    done: &dyn Fn(),
+) -> Result<Vec<LadderRun>, LadderError> {
+    let p_ref = reference.map_or(f64::NAN, |r| r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max));
+    let mut runs = Vec::with_capacity(ladder.len());
+    for level in ladder {
+        let cfg = level.apply(base);
+        let label = level.label();
+        let t0 = Instant::now();
+        let model = cfg.build(Par::default()).map_err(|source| LadderError::Build {
+            level: label.clone(),
+            source,
+        })?;
+        let seconds_setup = t0.elapsed().as_secs_f64();
+        let run_err = |source| LadderError::Run {
+            level: label.clone(),
+            source,
+        };
+        let t1 = Instant::now();
+        let curve = run(&model, law, &cfg.loading).map_err(run_err)?;
+        let seconds_run = t1.elapsed().as_secs_f64();
+        let seconds_second_run = match second {
+            Some(l) => {
+                let t2 = Instant::now();
+                run(&model, l, &cfg.loading).map_err(run_err)?;
+                t2.elapsed().as_secs_f64()
+            }
+            None => f64::NAN,
+        };
+        let peak_load_n = curve.peak().map_or(f64::NAN, |p| p.load_n);
+        runs.push(LadderRun {
+            level: *level,
+            setup: model.stats(),
+            seconds_setup,
+            seconds_run,
+            seconds_second_run,
+            peak_load_n,
+            peak_error_vs_finest: f64::NAN,
+            peak_error_vs_reference: peak_load_n / p_ref - 1.0,
+            e_f_vs_reference: reference
+                .and_then(|r| relative_load_misfit(r, &curve, 100))
+                .unwrap_or(f64::NAN),
+            energy_balance_error: curve.energy_balance_error(),
+            stats: curve.stats,
+        });
+        done();
+    }
+    let finest = runs.last().map_or(f64::NAN, |r| r.peak_load_n);
+    for r in &mut runs {
+        r.peak_error_vs_finest = r.peak_load_n / finest - 1.0;
+    }
+    Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_standard_ladder_refines_monotonically_and_holds_the_default() {
+        let l = standard_ladder();
+        assert!(l.len() >= 5);
+        for w in l.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            assert!(b.adherend[0] <= a.adherend[0] && b.crack_path_dx <= a.crack_path_dx && b.cohesive <= a.cohesive);
+            assert_ne!(a, b);
+        }
+        let default: DcbConfig = toml::from_str(include_str!("../configs/paper_mode1_a50.toml")).unwrap();
+        let d = default.discretization;
+        assert_eq!(
+            l[2],
+            Level {
+                adherend: d.adherend,
+                crack_path_dx: d.crack_path_dx.unwrap(),
+                cohesive: d.cohesive,
+            }
+        );
+    }
+}

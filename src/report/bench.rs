@@ -1,0 +1,60 @@
+//! Files of the benchmarks: `results/bench/<name>.csv` and the time-against-error figure.
+use std::path::Path;
+
+use super::{write_file, ReportError};
+use crate::bench::LadderRun;
+use crate::plot::{Chart, Scale, Series, Style};
+
+/// Writes `<name>.csv` (one row per case and level) and `<name>.png`: log time of a curve
+/// from scratch against log |peak error| vs the case's finest level (the finest itself,
+/// error 0 by definition, is left out of the figure).
+pub fn write_ladders(
+    dir: &Path,
+    name: &str,
+    title: &str,
+    cases: &[(String, Vec<LadderRun>)],
+) -> Result<(), ReportError> {
+    let mut csv = String::from(
+        "case,dx,dy,dx_path,dxc,particles,dofs,interface_unknowns,seconds_setup,seconds_run,seconds_second_run,seconds_total,steps,newton_iterations,peak_load_N,peak_error_vs_finest,peak_error_vs_reference,e_f_vs_reference,energy_balance_error\n",
+    );
+    let mut chart = Chart::new(
+        title,
+        "time of one curve from scratch (setup + run) [s]",
+        "|peak-load error| against the finest level",
+    )
+    .scales(Scale::Log, Scale::Log);
+    for (case, runs) in cases {
+        for r in runs {
+            let l = &r.level;
+            csv.push_str(&format!(
+                "{case},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:e},{:e},{:e},{:e}\n",
+                l.adherend[0],
+                l.adherend[1],
+                l.crack_path_dx,
+                l.cohesive,
+                r.setup.n_particles,
+                r.setup.n_dofs,
+                r.setup.n_interface,
+                r.seconds_setup,
+                r.seconds_run,
+                r.seconds_second_run,
+                r.seconds_total(),
+                r.stats.steps,
+                r.stats.newton_iterations,
+                r.peak_load_n,
+                r.peak_error_vs_finest,
+                r.peak_error_vs_reference,
+                r.e_f_vs_reference,
+                r.energy_balance_error
+            ));
+        }
+        let pts: Vec<(f64, f64)> = runs[..runs.len().saturating_sub(1)]
+            .iter()
+            .map(|r| (r.seconds_total(), r.peak_error_vs_finest.abs().max(1e-6)))
+            .collect();
+        chart = chart.with(Series::new(case.clone(), pts, Style::LineMarkers));
+    }
+    write_file(dir, &format!("{name}.csv"), &csv)?;
+    chart.save(&dir.join(format!("{name}.png")), (900, 600))?;
+    Ok(())
+}
