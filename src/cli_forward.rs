@@ -90,6 +90,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),
         energy_balance_error: curve.energy_balance_error(),
         setup: model.stats(),
+        conditioning_warning: model.stats().conditioning_warning(),
         run: curve.stats,
         seconds_setup,
         seconds_run,
@@ -118,6 +119,16 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         curve.stats.newton_iterations,
         summary.energy_balance_error
     );
+    println!(
+        "conditioning: moment matrices ≤ {:.2e}, global system κ₁ ≈ {:.2e}; process zone {:.2} mm over {} separation nodes",
+        summary.setup.moment_condition_max,
+        summary.setup.system_condition_estimate,
+        curve.stats.process_zone.length_mm,
+        curve.stats.process_zone.nodes
+    );
+    if let Some(w) = &summary.conditioning_warning {
+        eprintln!("warning: {w}");
+    }
     if let Some(r) = &reference {
         let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
         println!(

@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use czm_fit::par::Par;
 use czm_fit::weak_form::MlpgParams;
 
+mod cli_bench;
 mod cli_fit;
 mod cli_forward;
 mod cli_mode2;
@@ -68,6 +69,8 @@ enum Bench {
     Forward(cli_forward::BenchForwardArgs),
     /// Table 5 cases (mixed mode, mode II): time against peak error vs their finest runs.
     Table5(cli_forward::BenchTable5Args),
+    /// Stress tests of numerical stability: each case's outcome against its expectation.
+    Stress(cli_bench::BenchStressArgs),
 }
 
 #[derive(Args, Debug)]
@@ -326,5 +329,6 @@ fn main() -> Result<()> {
         Command::Verify(Verify::Pirondi(a)) => cli_forward::verify_pirondi(a, cli.quiet),
         Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a, cli.quiet),
         Command::Bench(Bench::Table5(a)) => cli_forward::bench_table5(a, cli.quiet),
+        Command::Bench(Bench::Stress(a)) => cli_bench::bench_stress(a, cli.quiet),
     }
 }

@@ -49,6 +49,11 @@ pub struct PointShape {
 }
 
 impl PointShape {
+    /// Reciprocal condition number of the moment matrix of the last evaluation.
+    pub fn moment_rcond(&self) -> f64 {
+        self.smooth.rcond
+    }
+
     fn add(&mut self, j: usize, n: [[f64; 2]; 2], b: [[f64; 2]; 3]) {
         let k = match self.slot[j] {
             0 => {

@@ -26,6 +26,9 @@ pub struct SmoothShape {
     pub ids: Vec<usize>,
     /// Shape function rows per particle.
     pub values: Vec<[f64; 6]>,
+    /// Reciprocal 1-norm condition number of the scaled moment matrix at the point
+    /// (exact: ‖C‖₁‖C⁻¹‖₁ of the 6×6 matrix).
+    pub rcond: f64,
     weights: Vec<f64>,
 }
 
@@ -116,6 +119,7 @@ impl Ssph {
         if rcond.is_nan() || rcond < Self::RCOND_LIMIT {
             return Err(ill(rcond));
         }
+        out.rcond = rcond;
         let (s1, s2) = (scale[0], scale[1]);
         out.values.clear();
         for (&j, &w) in out.ids.iter().zip(&out.weights) {

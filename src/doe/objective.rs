@@ -173,8 +173,12 @@ impl Experiment {
         )?;
         let (mut e2, mut f2) = (0.0, 0.0);
         for i in 0..n {
-            let d = lo + (hi - lo) * i as f64 / (n - 1) as f64;
-            let (fe, fnum) = (interp(&self.points, d).unwrap_or(0.0), interp(num, d).unwrap_or(0.0));
+            // clamped: lo + (hi − lo)·1 can round past hi, and a run may end within 1e-9 of it
+            let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
+            let (fe, fnum) = (
+                interp(&self.points, d).unwrap_or(0.0),
+                interp(num, d.min(end)).unwrap_or(0.0),
+            );
             e2 += (fe - fnum).powi(2);
             f2 += fe * fe;
         }

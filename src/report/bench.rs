@@ -2,6 +2,7 @@
 use std::path::Path;
 
 use super::{write_file, ReportError};
+use crate::bench::stress::StressOutcome;
 use crate::bench::LadderRun;
 use crate::plot::{Chart, Scale, Series, Style};
 
@@ -56,5 +57,36 @@ pub fn write_ladders(
     }
     write_file(dir, &format!("{name}.csv"), &csv)?;
     chart.save(&dir.join(format!("{name}.png")), (900, 600))?;
+    Ok(())
+}
+
+/// Writes `stress.json` (every outcome) and `stress.csv` (one row per case).
+pub fn write_stress(dir: &Path, outcomes: &[StressOutcome]) -> Result<(), ReportError> {
+    let json = serde_json::to_string_pretty(outcomes).map_err(|source| ReportError::Json {
+        what: "stress outcomes",
+        source,
+    })?;
+    write_file(dir, "stress.json", &json)?;
+    let mut csv = String::from(
+        "case,what,reference,peak_load_N,peak_difference,e_f,energy_balance_error,seconds,passed,error,warning\n",
+    );
+    let quoted = |s: &str| format!("\"{}\"", s.replace('"', "'"));
+    for o in outcomes {
+        csv.push_str(&format!(
+            "{},{},{:?},{:.4},{:e},{:e},{:e},{:.3},{},{},{}\n",
+            o.name,
+            quoted(&o.what),
+            o.reference,
+            o.peak_load_n,
+            o.peak_difference,
+            o.e_f,
+            o.energy_balance_error,
+            o.seconds,
+            o.passed,
+            quoted(o.error.as_deref().unwrap_or("")),
+            quoted(o.warning.as_deref().unwrap_or(""))
+        ));
+    }
+    write_file(dir, "stress.csv", &csv)?;
     Ok(())
 }

@@ -177,8 +177,11 @@ pub struct SimulationSummary {
     pub final_crack_length_mm: f64,
     /// Largest energy-balance error |W − ½Fδ − D|/W.
     pub energy_balance_error: f64,
-    /// Setup sizes and timings (particles, DOFs, interface unknowns).
+    /// Setup sizes and timings (particles, DOFs, interface unknowns) and the condition
+    /// numbers of the moment matrices and the global systems.
     pub setup: SetupStats,
+    /// Set when a condition number exceeds its threshold ([`SetupStats::conditioning_warning`]).
+    pub conditioning_warning: Option<String>,
     /// Solver statistics (steps, Newton iterations, cutbacks, seconds).
     pub run: crate::solver::RunStats,
     /// Setup seconds.

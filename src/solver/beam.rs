@@ -8,7 +8,7 @@
 //! load line (x = 0): w = λ prescribed; far end: w = θ = 0; opening δ = 2λ
 //! ```
 
-use super::{Curve, CurvePoint, SolverError, SteppingParams};
+use super::{Curve, CurvePoint, ProcessZone, SolverError, SteppingParams};
 use crate::cohesive::MixedModeLaw;
 use crate::error::InputError;
 
@@ -137,6 +137,11 @@ impl BeamModel {
                     curve.stats.newton_iterations += it;
                     self.element_forces(&u, &mut fint, None);
                     let load = self.width * fint[0];
+                    let softening = ProcessZone::of(
+                        (0..n)
+                            .filter(|&i| self.trib[i] > 0.0 && damage[i] > 0.0 && damage[i] < 1.0)
+                            .map(|i| (self.x[i], i, i)),
+                    );
                     let (mut crack, mut zone, mut diss) = (self.a0, self.a0, 0.0);
                     for i in 0..n {
                         if damage[i] > 0.0 {
@@ -146,6 +151,9 @@ impl BeamModel {
                                 crack = crack.max(self.x[i]);
                             }
                         }
+                    }
+                    if crack > self.a0 {
+                        curve.stats.process_zone = curve.stats.process_zone.longer(softening);
                     }
                     let prev = *curve.points.last().expect("starts with the unloaded state");
                     let opening = 2.0 * lambda;
@@ -192,6 +200,17 @@ impl BeamModel {
                 }
             }
         }
+        let spacing = self
+            .x
+            .windows(2)
+            .filter(|w| w[0] >= self.a0)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        curve
+            .stats
+            .process_zone
+            .check(stepping.min_process_zone_nodes, spacing)?;
+        curve.check_energy(stepping.max_energy_error)?;
         Ok(curve)
     }
 

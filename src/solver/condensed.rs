@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::line::{CohesiveLine, LineOperators};
 use crate::error::{InputError, SolveError};
 use crate::geometry::Edge;
-use crate::weak_form::ElasticModel;
+use crate::weak_form::{condition_estimate, ElasticModel};
 
 /// Where the reported load is measured: a traction resultant on part of an edge of one body.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +55,44 @@ pub struct SetupStats {
     pub seconds_factorization: f64,
     /// Solves K⁻¹ C and the condensed S, g₁.
     pub seconds_condensation: f64,
+    /// Largest 1-norm condition number of the scaled SSPH moment matrices (all bodies).
+    pub moment_condition_max: f64,
+    /// Largest estimated 1-norm condition number κ₁(K) of the bodies' global systems
+    /// (Hager–Higham on the LU factors).
+    pub system_condition_estimate: f64,
+    /// The condition estimate [s].
+    pub seconds_condition_estimate: f64,
+}
+
+impl SetupStats {
+    /// Moment matrices above this condition number lose more than half of the digits of
+    /// the shape functions' second derivatives (ε κ ≳ 1e-8).
+    pub const MOMENT_CONDITION_WARNING: f64 = 1e8;
+    /// Global systems above this estimate may lose more than 1e-4 relative accuracy in the
+    /// solution (ε κ₁ ≳ 1e-4).
+    pub const SYSTEM_CONDITION_WARNING: f64 = 1e12;
+
+    /// A warning naming each condition number above its threshold, if any.
+    pub fn conditioning_warning(&self) -> Option<String> {
+        let mut w = Vec::new();
+        if self.moment_condition_max > Self::MOMENT_CONDITION_WARNING {
+            w.push(format!(
+                "SSPH moment matrix condition {:.2e} > {:.0e} (particles nearly collinear in a support: \
+                 raise numerics.approx.support_factor or reduce the jitter)",
+                self.moment_condition_max,
+                Self::MOMENT_CONDITION_WARNING
+            ));
+        }
+        if self.system_condition_estimate > Self::SYSTEM_CONDITION_WARNING {
+            w.push(format!(
+                "global system condition estimate {:.2e} > {:.0e} (lower numerics.penalty_factor or \
+                 coarsen the finest spacing)",
+                self.system_condition_estimate,
+                Self::SYSTEM_CONDITION_WARNING
+            ));
+        }
+        (!w.is_empty()).then(|| w.join("; "))
+    }
 }
 
 /// Everything about a specimen that does not depend on the cohesive parameters.
@@ -113,6 +151,13 @@ impl CondensedModel {
             .map(|b| b.factorize().map(|(lu, _)| lu))
             .collect::<Result<Vec<_>, _>>()?;
         let seconds_factorization = t0.elapsed().as_secs_f64();
+        let tc = Instant::now();
+        let system_condition_estimate = bodies
+            .iter()
+            .zip(&lus)
+            .map(|(b, lu)| condition_estimate(b.matrix(), lu))
+            .fold(0.0, f64::max);
+        let seconds_condition_estimate = tc.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let ops = line.operators(&bodies, &offsets)?;
         let (ni, nq) = (ops.phi.len(), ops.c.len());
@@ -196,6 +241,12 @@ impl CondensedModel {
                 .sum(),
             seconds_factorization,
             seconds_condensation,
+            moment_condition_max: bodies
+                .iter()
+                .map(|b| b.stats().moment_condition_max)
+                .fold(0.0, f64::max),
+            system_condition_estimate,
+            seconds_condition_estimate,
         };
         Ok(Self {
             bodies,

@@ -1,6 +1,8 @@
 //! The result of a forward run: load–displacement curve and what happened along it.
 use serde::Serialize;
 
+use super::SolverError;
+
 /// One converged load step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CurvePoint {
@@ -86,6 +88,61 @@ pub struct GrowthWindow {
     pub g_ii: f64,
 }
 
+/// Extent of the softening zone (points with 0 < d < 1) of one state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct ProcessZone {
+    /// From the first to the last softening point [mm].
+    pub length_mm: f64,
+    /// Separation nodes that carry it (of the segments that hold softening points).
+    pub nodes: usize,
+}
+
+impl ProcessZone {
+    /// The zone of the softening points given as (x, first node, last node): the span of
+    /// their positions and of the nodes that interpolate them.
+    pub fn of(points: impl Iterator<Item = (f64, usize, usize)>) -> Self {
+        let mut ext: Option<([f64; 2], [usize; 2])> = None;
+        for (x, a, b) in points {
+            let e = ext.get_or_insert(([x, x], [a, b]));
+            e.0 = [e.0[0].min(x), e.0[1].max(x)];
+            e.1 = [e.1[0].min(a), e.1[1].max(b)];
+        }
+        ext.map_or_else(Self::default, |(x, n)| Self {
+            length_mm: x[1] - x[0],
+            nodes: n[1] - n[0] + 1,
+        })
+    }
+
+    /// The longer of `self` and `other`.
+    pub fn longer(self, other: Self) -> Self {
+        if other.length_mm > self.length_mm {
+            other
+        } else {
+            self
+        }
+    }
+
+    /// Whether the zone is resolved by at least `required` nodes; the error names the
+    /// spacing to use (`spacing_mm`: the current node spacing over the crack path).
+    ///
+    /// # Errors
+    /// [`SolverError::UnresolvedProcessZone`] when a grown crack's zone has fewer nodes.
+    pub fn check(self, required: usize, spacing_mm: f64) -> Result<(), SolverError> {
+        if self.nodes == 0 || self.nodes >= required {
+            return Ok(());
+        }
+        // the zone spans (nodes − 1) spacings: `required` nodes need (required − 1)
+        let zone = self.length_mm.max(spacing_mm * (self.nodes.max(2) - 1) as f64);
+        Err(SolverError::UnresolvedProcessZone {
+            length_mm: self.length_mm,
+            nodes: self.nodes,
+            required,
+            spacing_mm,
+            suggested_mm: zone / (required - 1) as f64,
+        })
+    }
+}
+
 /// Solver statistics of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct RunStats {
@@ -99,6 +156,9 @@ pub struct RunStats {
     pub max_active: usize,
     /// Points that failed completely.
     pub failed_points: usize,
+    /// The developed process zone: the longest softening zone (0 < d < 1) seen once the
+    /// crack had started to grow (zero length and no nodes if it never grew).
+    pub process_zone: ProcessZone,
     /// Per-parameter setup: dense LU of A = I + S diag(k) and M = A⁻¹S [s].
     pub seconds_parameter_setup: f64,
     /// Load stepping [s].
@@ -118,6 +178,18 @@ impl Curve {
     /// The step of largest load.
     pub fn peak(&self) -> Option<CurvePoint> {
         self.points.iter().copied().max_by(|a, b| a.load_n.total_cmp(&b.load_n))
+    }
+
+    /// Whether [`Self::energy_balance_error`] is within `tolerance` (1: always).
+    ///
+    /// # Errors
+    /// [`SolverError::EnergyBalance`] above it.
+    pub fn check_energy(&self, tolerance: f64) -> Result<(), SolverError> {
+        let error = self.energy_balance_error();
+        if tolerance < 1.0 && (error.is_nan() || error > tolerance) {
+            return Err(SolverError::EnergyBalance { error, tolerance });
+        }
+        Ok(())
     }
 
     /// Largest relative energy-balance error |W − (½(F₁δ₁ + F₂δ₂) + D)| / W over the steps
@@ -197,10 +269,48 @@ pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -
     }
     let (mut num, mut den) = (0.0, 0.0);
     for i in 0..n {
-        let d = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+        // clamped: lo + (hi − lo)·1 can round past hi
+        let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
         let (f_ref, f_num) = (interp(reference, d)?, curve.load_at(d)?);
         num += (f_ref - f_num).powi(2);
         den += f_ref * f_ref;
     }
     (den > 0.0).then(|| (num / den).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_process_zone_spans_its_points_and_nodes() {
+        let z = ProcessZone::of([(10.5, 4, 5), (12.0, 6, 7), (11.0, 5, 6)].into_iter());
+        assert_eq!(
+            z,
+            ProcessZone {
+                length_mm: 1.5,
+                nodes: 4
+            }
+        );
+        assert_eq!(ProcessZone::of(std::iter::empty()), ProcessZone::default());
+        let longer = ProcessZone {
+            length_mm: 3.0,
+            nodes: 2,
+        };
+        assert_eq!(z.longer(longer), longer);
+    }
+
+    #[test]
+    fn an_unresolved_zone_is_an_error_naming_a_spacing_that_resolves_it() {
+        let z = ProcessZone {
+            length_mm: 0.4,
+            nodes: 2,
+        };
+        let e = z.check(5, 0.4).unwrap_err().to_string();
+        assert!(e.contains("process zone 0.400 mm holds 2 separation nodes"), "{e}");
+        // 5 nodes over 0.4 mm: 4 spacings of 0.1 mm
+        assert!(e.contains("≤ 0.100 mm"), "{e}");
+        assert!(z.check(2, 0.4).is_ok());
+        assert!(ProcessZone::default().check(5, 0.4).is_ok(), "no growth, no check");
+    }
 }

@@ -22,6 +22,6 @@ mod stepping;
 
 pub use beam::BeamModel;
 pub use condensed::{CondensedModel, LoadArm, LoadOutput, SetupStats};
-pub use curve::{relative_load_misfit, Curve, CurvePoint, GrowthWindow, RunStats};
+pub use curve::{relative_load_misfit, Curve, CurvePoint, GrowthWindow, ProcessZone, RunStats};
 pub use line::{CohesiveLine, Coupling};
-pub use stepping::{run, SolverError, SteppingParams};
+pub use stepping::{run, SolverError, SteppingParams, ENERGY_TOLERANCE, PROCESS_ZONE_NODES};

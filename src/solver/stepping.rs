@@ -42,6 +42,17 @@ pub struct SteppingParams {
     /// Increment of the controlled separation [mm] (default (v_f − v₀)/10 of mode I).
     #[serde(default)]
     pub control_step_mm: Option<f64>,
+    /// Fewest separation nodes the developed process zone must span once the crack grows;
+    /// a run with fewer stops with [`SolverError::UnresolvedProcessZone`] naming the spacing
+    /// to use (see the README's stress tests for how the peak error grows below it).
+    /// 0 switches the check off. Requirement: ≤ 1000.
+    #[serde(default = "SteppingParams::default_process_zone_nodes")]
+    pub min_process_zone_nodes: usize,
+    /// Largest energy-balance error |W − ½ΣFδ − D|/W accepted along the curve; a run above
+    /// it stops with [`SolverError::EnergyBalance`] (a curve that does not conserve energy is
+    /// not trusted). Requirement: 0 < e ≤ 1 (1: no check).
+    #[serde(default = "SteppingParams::default_energy_tolerance")]
+    pub max_energy_error: f64,
 }
 
 impl SteppingParams {
@@ -53,6 +64,12 @@ impl SteppingParams {
     }
     fn default_cutbacks() -> usize {
         16
+    }
+    fn default_process_zone_nodes() -> usize {
+        PROCESS_ZONE_NODES
+    }
+    fn default_energy_tolerance() -> f64 {
+        ENERGY_TOLERANCE
     }
 
     /// Controls with default tolerances.
@@ -67,6 +84,8 @@ impl SteppingParams {
             t_stress: false,
             path_following: false,
             control_step_mm: None,
+            min_process_zone_nodes: PROCESS_ZONE_NODES,
+            max_energy_error: ENERGY_TOLERANCE,
         }
     }
 
@@ -103,9 +122,28 @@ impl SteppingParams {
         if let Some(c) = self.control_step_mm {
             InputError::require(c.is_finite() && c > 0.0, "control_step_mm", "> 0", c)?;
         }
+        InputError::require(
+            self.max_energy_error > 0.0 && self.max_energy_error <= 1.0,
+            "max_energy_error",
+            "0 < e ≤ 1 (1: no check)",
+            self.max_energy_error,
+        )?;
+        InputError::require(
+            self.min_process_zone_nodes <= 1000,
+            "min_process_zone_nodes",
+            "≤ 1000 (0: no check)",
+            self.min_process_zone_nodes,
+        )?;
         Ok(())
     }
 }
+
+/// Default of [`SteppingParams::min_process_zone_nodes`].
+pub const PROCESS_ZONE_NODES: usize = 5;
+
+/// Default of [`SteppingParams::max_energy_error`]: twice the largest error of the shipped
+/// cases and ladder levels (0.99 % on the coarsest ladder level).
+pub const ENERGY_TOLERANCE: f64 = 0.02;
 
 /// Failure of a forward run.
 #[derive(Debug, thiserror::Error)]
@@ -120,7 +158,8 @@ pub enum SolverError {
     /// Newton failed even after the allowed step cuts.
     #[error(
         "Newton did not converge at opening {opening_mm:.6} mm (step {step}) after {cutbacks} step cuts \
-         (residual {residual:.3e}); use more steps or a finer cohesive spacing"
+         (residual {residual:.3e}); use more steps or a finer cohesive spacing, loading.path_following = true if \
+         the load drops suddenly, and a regular particle grid with support_factor ≤ 3.5 (README: stress tests)"
     )]
     NoConvergence {
         /// Step index.
@@ -142,6 +181,40 @@ pub enum SolverError {
         steps: usize,
         /// Opening reached [mm].
         opening_mm: f64,
+    },
+    /// The developed process zone spans too few separation nodes for the softening to be
+    /// resolved (the curve would be wrong without a sign of it).
+    #[error(
+        "process zone {length_mm:.3} mm holds {nodes} separation nodes (spacing {spacing_mm:.3} mm), at least \
+         {required} are needed: use a node spacing ≤ {suggested_mm:.3} mm over the crack path \
+         (discretization.cohesive_nodes, or crack_path_dx ≤ {crack_path_dx:.3} mm; beam model: discretization.cohesive)",
+        crack_path_dx = 4.0 * suggested_mm
+    )]
+    UnresolvedProcessZone {
+        /// Length of the softening zone [mm].
+        length_mm: f64,
+        /// Nodes it spans.
+        nodes: usize,
+        /// Nodes required.
+        required: usize,
+        /// The current node spacing on the crack path [mm].
+        spacing_mm: f64,
+        /// A spacing that would give `required` nodes [mm].
+        suggested_mm: f64,
+    },
+    /// The curve does not conserve energy within the tolerance.
+    #[error(
+        "the energy balance W = ½ΣFδ + D is off by {percent:.2} % (tolerance {tolerance_percent:.2} %): the curve \
+         is not trustworthy; use more load steps (loading.steps), a regular graded particle grid (no jitter) \
+         with support_factor ≤ 3.5, or finer particles",
+        percent = 100.0 * error,
+        tolerance_percent = 100.0 * tolerance
+    )]
+    EnergyBalance {
+        /// The largest relative error along the curve.
+        error: f64,
+        /// The tolerance.
+        tolerance: f64,
     },
     /// The interface system A = I + S diag(K₀) Ψ of a parameter set is singular.
     #[error("the interface system I + S diag(K0) Ψ is singular for these cohesive parameters (K0 too large for the discretization?)")]
@@ -192,6 +265,19 @@ impl<'a> State<'a> {
 
     fn respond(&self, v: &[f64], q: usize) -> crate::cohesive::LawResponse {
         self.law.respond(self.delta(v, q), self.damage[q])
+    }
+
+    /// The softening zone (0 < d < 1, not failed) of the committed state.
+    fn softening_zone(&self) -> super::ProcessZone {
+        super::ProcessZone::of(
+            self.active
+                .iter()
+                .filter(|&&q| !self.folded[q] && self.damage[q] > 0.0 && self.damage[q] < 1.0)
+                .map(|&q| {
+                    let sp = &self.model.ops.sub[q];
+                    (sp.x, sp.node, sp.node + 1)
+                }),
+        )
     }
 
     /// Node unknowns touched by the active sub-points, ascending.
@@ -600,6 +686,9 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
                 curve.stats.max_active = curve.stats.max_active.max(st.active.len() * nc);
                 let mut point = record(&st, lambda, iterations, curve.points.last(), params.t_stress)?;
                 point.path_controlled = control.is_some();
+                if point.crack_length_mm > a0 {
+                    curve.stats.process_zone = curve.stats.process_zone.longer(st.softening_zone());
+                }
                 curve.points.push(point);
                 cuts_in_row = 0;
                 if iterations <= 6 {
@@ -611,6 +700,8 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
                 curve.stats.cutbacks += 1;
                 cuts_in_row += 1;
                 if cuts_in_row > params.max_cutbacks {
+                    // a curve that already violates the energy balance is the deeper failure
+                    curve.check_energy(params.max_energy_error)?;
                     return Err(SolverError::NoConvergence {
                         step: curve.stats.steps + 1,
                         opening_mm: trial_lambda * model.opening_per_lambda,
@@ -626,6 +717,14 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
     curve.stats.failed_points = st.folded.iter().filter(|f| **f).count();
     curve.stats.seconds_parameter_setup = seconds_parameter_setup;
     curve.stats.seconds_stepping = t1.elapsed().as_secs_f64();
+    let spacing = model
+        .line
+        .nodes
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    curve.stats.process_zone.check(params.min_process_zone_nodes, spacing)?;
+    curve.check_energy(params.max_energy_error)?;
     Ok(curve)
 }
 

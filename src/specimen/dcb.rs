@@ -126,6 +126,14 @@ pub struct DcbDiscretization {
     /// Gauss points per cohesive segment. Requirement: 1 ≤ n ≤ 4.
     #[serde(default = "DcbDiscretization::default_points")]
     pub points_per_segment: usize,
+    /// Random offset of every particle, at most this fraction of its spacing in each
+    /// direction (particles on edges move along them; a stress test of the basis).
+    /// Requirement: 0 ≤ jitter < 0.5.
+    #[serde(default)]
+    pub jitter: f64,
+    /// Seed of the jitter.
+    #[serde(default = "DcbDiscretization::default_seed")]
+    pub jitter_seed: u64,
 }
 
 impl DcbDiscretization {
@@ -133,6 +141,9 @@ impl DcbDiscretization {
         1.2
     }
     fn default_points() -> usize {
+        1
+    }
+    fn default_seed() -> u64 {
         1
     }
 }
@@ -269,6 +280,12 @@ impl DcbConfig {
             d.adherend[1],
         )?;
         InputError::require(pos(d.cohesive), "discretization.cohesive", "> 0", d.cohesive)?;
+        InputError::require(
+            (0.0..0.5).contains(&d.jitter),
+            "discretization.jitter",
+            "0 ≤ jitter < 0.5 (fraction of the spacing)",
+            d.jitter,
+        )?;
         InputError::require(
             d.grading > 1.0 && d.grading <= 2.0,
             "discretization.grading",
@@ -422,7 +439,7 @@ impl DcbConfig {
         if self.is_two_arm() {
             return self.build_two_arms(par, &xs, &ys, params, nodes, sub_segments);
         }
-        let particles = ParticleSet::tensor(&xs, &ys)?;
+        let particles = self.particles(&body, &xs, &ys)?;
         let boundary = vec![
             EdgeCondition {
                 edge: Edge::Left,
@@ -466,6 +483,17 @@ impl DcbConfig {
 }
 
 impl DcbConfig {
+    /// The tensor grid of `xs` × `ys` in `body`, jittered if the discretization asks.
+    fn particles(&self, body: &Body, xs: &[f64], ys: &[f64]) -> Result<ParticleSet, InputError> {
+        let d = &self.discretization;
+        let grid = ParticleSet::tensor(xs, ys)?;
+        if d.jitter > 0.0 {
+            grid.jittered(body, d.jitter, d.jitter_seed)
+        } else {
+            Ok(grid)
+        }
+    }
+
     /// Whether both arms are modelled (R ≠ 1 or a vise clamp).
     pub fn is_two_arm(&self) -> bool {
         self.specimen.ratio_r != 1.0 || self.specimen.clamp_length_mm.is_some()
@@ -517,7 +545,7 @@ impl DcbConfig {
             } else {
                 ys.iter().rev().map(|v| -v).collect()
             };
-            let particles = ParticleSet::tensor(xs, &arm_ys)?;
+            let particles = self.particles(&body, xs, &arm_ys)?;
             // prescribed upward u₂ on the load line: δ₁ up on the upper arm, −δ₂ on the lower
             let load = if upper { per_lambda[0] } else { -per_lambda[1] };
             let mut boundary = vec![EdgeCondition {

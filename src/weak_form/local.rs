@@ -42,6 +42,8 @@ pub(crate) struct LocalRow {
     pub(crate) blocks: Vec<(usize, [[f64; 2]; 2])>,
     pub(crate) rhs: [f64; 2],
     pub(crate) cpu_seconds_basis: f64,
+    /// Smallest reciprocal condition number of the moment matrices evaluated for the row.
+    pub(crate) moment_rcond_min: f64,
 }
 
 /// Splits [a, b] at the breaks strictly inside it, into `out` as consecutive bounds.
@@ -98,6 +100,7 @@ pub(crate) fn integrate_particle(
     let basis_error = |source| SolveError::Basis { particle: i, source };
     let mut rhs = [0.0; 2];
     let mut cpu_basis = 0.0;
+    let mut rcond_min = f64::INFINITY;
 
     // Volume term ∫ (L W)ᵀ D B_J dΩ and body force, split at material interfaces.
     split(&mut ws.breaks, ry[0], ry[1], body.interfaces());
@@ -110,6 +113,7 @@ pub(crate) fn integrate_particle(
             let (w, wx, wy) = test.eval(xq);
             let t = Instant::now();
             model.approx.shape_into(&mut ws.shape, xq).map_err(basis_error)?;
+            rcond_min = rcond_min.min(ws.shape.moment_rcond());
             cpu_basis += t.elapsed().as_secs_f64();
             for k in 0..ws.shape.ids.len() {
                 let s = d_times_b(&d, &ws.shape.b[k]);
@@ -183,6 +187,7 @@ pub(crate) fn integrate_particle(
                 if essential {
                     let t = Instant::now();
                     model.approx.shape_into(&mut ws.shape, xq).map_err(basis_error)?;
+                    rcond_min = rcond_min.min(ws.shape.moment_rcond());
                     cpu_basis += t.elapsed().as_secs_f64();
                 }
                 for (comp, cb) in bc.components.iter().enumerate() {
@@ -212,5 +217,6 @@ pub(crate) fn integrate_particle(
         blocks,
         rhs,
         cpu_seconds_basis: cpu_basis,
+        moment_rcond_min: rcond_min,
     })
 }

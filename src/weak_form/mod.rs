@@ -20,6 +20,7 @@
 //! to round-off. A Gaussian test function (the paper's literal recipe) leaves a quadrature
 //! error that the bending mode of a slender beam amplifies (see the README).
 mod bc;
+mod condition;
 mod functional;
 mod local;
 mod model;
@@ -27,6 +28,7 @@ mod solution;
 mod test_function;
 
 pub use bc::{ComponentBc, EdgeCondition, ScalarField, VectorField};
+pub use condition::condition_estimate;
 pub use model::{AssemblyStats, ElasticModel, MlpgParams, ModelSpec, SolveTimings};
 pub use solution::{ElasticSolution, PointFields};
 pub use test_function::TestFunction;

@@ -102,6 +102,9 @@ pub struct AssemblyStats {
     pub cpu_seconds_basis: f64,
     /// Integration and assembly, including the basis evaluations (wall).
     pub seconds_assembly: f64,
+    /// Largest 1-norm condition number of the scaled SSPH moment matrices over every
+    /// quadrature point of the assembly (exact per 6×6 matrix).
+    pub moment_condition_max: f64,
 }
 
 /// Timings of one sparse LU solve [s].
@@ -187,9 +190,11 @@ impl ElasticModel {
         let mut triplets = Vec::new();
         let mut rhs = vec![0.0; 2 * n];
         let mut cpu_basis = 0.0;
+        let mut rcond_min = f64::INFINITY;
         for (i, row) in rows.into_iter().enumerate() {
             let row = row?;
             cpu_basis += row.cpu_seconds_basis;
+            rcond_min = rcond_min.min(row.moment_rcond_min);
             rhs[2 * i] = row.rhs[0];
             rhs[2 * i + 1] = row.rhs[1];
             for (j, block) in row.blocks {
@@ -207,6 +212,7 @@ impl ElasticModel {
         model.rhs = rhs;
         model.stats.nnz = model.matrix.compute_nnz();
         model.stats.cpu_seconds_basis = cpu_basis;
+        model.stats.moment_condition_max = 1.0 / rcond_min;
         model.stats.seconds_assembly = t1.elapsed().as_secs_f64();
         Ok(model)
     }

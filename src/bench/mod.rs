@@ -3,6 +3,8 @@
 //! Each level is built and run once with the case's own law (and optionally a second time
 //! with another law on the same setup, the cost of one more design point). Errors are
 //! relative to the ladder's finest level (its last) and, when given, to a reference curve.
+pub mod stress;
+
 use std::time::Instant;
 
 use serde::Serialize;
@@ -195,7 +197,7 @@ mod tests {
             assert!(b.adherend[0] <= a.adherend[0] && b.crack_path_dx <= a.crack_path_dx && b.cohesive <= a.cohesive);
             assert_ne!(a, b);
         }
-        let default: DcbConfig = toml::from_str(include_str!("../configs/paper_mode1_a50.toml")).unwrap();
+        let default: DcbConfig = toml::from_str(include_str!("../../configs/paper_mode1_a50.toml")).unwrap();
         let d = default.discretization;
         assert_eq!(
             l[2],
