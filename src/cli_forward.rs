@@ -5,7 +5,10 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use czm_fit::bench::{run_ladder, standard_ladder, LadderRun, Level};
+use czm_fit::bench::{
+    beam_ladder, relate_to_finest, run_ladder, scaling_exponent, standard_ladder, uniform_ladder, Family, LadderRun,
+    Level,
+};
 use czm_fit::cohesive::MixedModeLaw;
 use czm_fit::io::{apply_fitted_params, read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
@@ -255,12 +258,19 @@ pub fn verify_pirondi(args: &PirondiArgs, quiet: bool) -> Result<()> {
 /// Arguments of `czm-fit bench forward`.
 #[derive(Args, Debug)]
 pub struct BenchForwardArgs {
-    /// The case.
-    #[arg(long, default_value = "configs/paper_mode1_a50.toml")]
-    config: PathBuf,
-    /// Reference curve for the error column.
-    #[arg(long, default_value = "experiments/paper_mode1_a50_reference.csv")]
-    reference: PathBuf,
+    /// The cases.
+    #[arg(long, value_delimiter = ',', default_values = ["configs/paper_mode1_a50.toml", "configs/pirondi.toml"])]
+    configs: Vec<PathBuf>,
+    /// Their independent reference curves, in the same order.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_values = ["experiments/paper_mode1_a50_reference.csv", "experiments/pirondi_reference.csv"]
+    )]
+    references: Vec<PathBuf>,
+    /// Ladders to run: graded, uniform, beam.
+    #[arg(long, value_delimiter = ',', default_values = ["graded", "uniform", "beam"], value_parser = ["graded", "uniform", "beam"])]
+    families: Vec<String>,
     /// Output folder (forward.csv, forward.png).
     #[arg(long, default_value = "results/bench")]
     out: PathBuf,
@@ -270,7 +280,7 @@ pub struct BenchForwardArgs {
 fn print_ladder(case: &str, runs: &[LadderRun]) {
     println!("{case}");
     println!(
-        "{:>22} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8} {:>6} {:>7} {:>10} {:>10} {:>8} {:>8}",
+        "{:>22} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8} {:>6} {:>7} {:>10} {:>8} {:>10} {:>8} {:>8}",
         "dx,dy,dx_path,dxc",
         "particles",
         "dofs",
@@ -281,6 +291,7 @@ fn print_ladder(case: &str, runs: &[LadderRun]) {
         "steps",
         "newton",
         "peak err*",
+        "E_f*",
         "peak err^",
         "E_f^",
         "energy"
@@ -301,7 +312,7 @@ fn print_ladder(case: &str, runs: &[LadderRun]) {
     };
     for r in runs {
         println!(
-            "{:>22} {:>9} {:>6} {:>6} {:>8.2} {:>7.2} {:>8} {:>6} {:>7} {:>10} {:>10} {:>8} {:>8.1e}",
+            "{:>22} {:>9} {:>6} {:>6} {:>8.2} {:>7.2} {:>8} {:>6} {:>7} {:>10} {:>8} {:>10} {:>8} {:>8.1e}",
             r.level.label(),
             r.setup.n_particles,
             r.setup.n_dofs,
@@ -312,6 +323,7 @@ fn print_ladder(case: &str, runs: &[LadderRun]) {
             r.stats.steps,
             r.stats.newton_iterations,
             pct(r.peak_error_vs_finest),
+            num(r.e_f_vs_finest, 4),
             pct(r.peak_error_vs_reference),
             num(r.e_f_vs_reference, 4),
             r.energy_balance_error
@@ -329,37 +341,76 @@ fn other_law(base: &DcbConfig) -> Result<MixedModeLaw> {
     Ok(MixedModeLaw::new(p)?)
 }
 
-/// `czm-fit bench forward`: the standard ladder of graded distributions of the case, each
-/// with setup and run times, the peak error against the finest run and against the
-/// reference, and the cost of a second run with other (τ_cr, K₀) on the same setup.
+/// `czm-fit bench forward`: per case, the graded, uniform and beam-model ladders, each level
+/// with setup and run times (and a second run with other (τ_cr, K₀) on the same setup), the
+/// peak error and E_f against the finest graded run and against the reference; the scaling
+/// exponents of setup and run over the uniform ladder.
 pub fn bench_forward(args: &BenchForwardArgs, quiet: bool) -> Result<()> {
-    let base = read_dcb_config(&args.config)?;
-    let reference = read_load_curve(&args.reference)?;
-    let ladder = standard_ladder();
-    let bar = crate::progress(quiet, ladder.len(), "ladder levels");
-    let law = MixedModeLaw::new(base.cohesive_params())?;
-    let runs = run_ladder(
-        &base,
-        &ladder,
-        &law,
-        Some(&other_law(&base)?),
-        Some(&reference),
-        &|| bar.inc(1),
-    )?;
-    bar.finish_and_clear();
-    let case = args.config.display().to_string();
-    print_ladder(&case, &runs);
-    println!(
-        "* against the finest run; ^ against the independent reference {}",
-        args.reference.display()
+    anyhow::ensure!(
+        args.configs.len() == args.references.len(),
+        "--configs and --references: one reference per case ({} cases, {} references)",
+        args.configs.len(),
+        args.references.len()
     );
+    let families: Vec<_> = [
+        ("graded", standard_ladder()),
+        ("uniform", uniform_ladder()),
+        ("beam", beam_ladder()),
+    ]
+    .into_iter()
+    .filter(|(name, _)| args.families.iter().any(|f| f == name))
+    .collect();
+    anyhow::ensure!(
+        families.first().is_some_and(|f| f.0 == "graded"),
+        "--families must include graded: the errors are measured against its finest run"
+    );
+    let levels: usize = families.iter().map(|f| f.1.len()).sum();
+    let bar = crate::progress(quiet, levels * args.configs.len(), "ladder levels");
+    let mut cases = Vec::new();
+    let mut exponents = Vec::new();
+    for (path, reference_path) in args.configs.iter().zip(&args.references) {
+        let base = read_dcb_config(path)?;
+        let reference = read_load_curve(reference_path)?;
+        let law = MixedModeLaw::new(base.cohesive_params())?;
+        let second = other_law(&base)?;
+        let mut ladders = Vec::new();
+        for (name, ladder) in &families {
+            let runs = run_ladder(&base, ladder, &law, Some(&second), Some(&reference), &|| bar.inc(1))
+                .with_context(|| format!("{}, {name} ladder", path.display()))?;
+            ladders.push((format!("{} {name}", path.display()), runs));
+        }
+        let finest = ladders[0].1.last().map(|r| r.curve.clone()).unwrap_or_default();
+        for (_, runs) in &mut ladders {
+            relate_to_finest(runs, &finest);
+        }
+        if let Some((_, uniform)) = ladders.iter().find(|l| l.0.ends_with("uniform")) {
+            let particles: Vec<f64> = uniform.iter().map(|r| r.setup.n_particles as f64).collect();
+            let phase = |f: &dyn Fn(&LadderRun) -> f64| {
+                scaling_exponent(&particles, &uniform.iter().map(f).collect::<Vec<_>>()).unwrap_or(f64::NAN)
+            };
+            exponents.push((
+                path.display().to_string(),
+                particles.last().unwrap_or(&f64::NAN) / particles.first().unwrap_or(&f64::NAN),
+                phase(&|r| r.seconds_setup),
+                phase(&|r| r.seconds_run),
+                phase(&|r| r.seconds_total()),
+            ));
+        }
+        cases.extend(ladders);
+    }
+    bar.finish_and_clear();
+    for (case, runs) in &cases {
+        print_ladder(case, runs);
+    }
+    println!("* against the case's finest graded run (1, 0.5, 0.5, 0.125); ^ against the independent reference");
     println!("2nd: a run with τ × 1.2 and K₀ × 0.8 on the same setup (parameter setup + stepping only)");
-    write_ladders(
-        &args.out,
-        "forward",
-        "Forward model: time against peak error",
-        &[(case, runs)],
-    )?;
+    println!("scaling over the uniform ladder (time ∝ particles^p, least squares in log–log):");
+    for (case, factor, setup, run, total) in &exponents {
+        println!(
+            "  {case}: particles × {factor:.1}: setup p = {setup:.2}, run p = {run:.2}, setup + run p = {total:.2}"
+        );
+    }
+    write_ladders(&args.out, "forward", "Forward model: time against error", &cases)?;
     println!("wrote {}", args.out.join("forward.csv").display());
     Ok(())
 }
@@ -389,6 +440,7 @@ pub fn bench_table5(args: &BenchTable5Args, quiet: bool) -> Result<()> {
         let base = read_dcb_config(path)?;
         let d = base.discretization;
         let own = Level {
+            family: Family::Graded,
             adherend: d.adherend,
             crack_path_dx: d.crack_path_dx.unwrap_or(d.adherend[0]),
             cohesive: d.cohesive,

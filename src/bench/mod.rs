@@ -12,12 +12,26 @@ use serde::Serialize;
 use crate::cohesive::MixedModeLaw;
 use crate::error::SolveError;
 use crate::par::Par;
-use crate::solver::{relative_load_misfit, run, RunStats, SetupStats, SolverError};
+use crate::solver::{relative_load_misfit, run, Curve, CurvePoint, RunStats, SetupStats, SolverError};
 use crate::specimen::DcbConfig;
+
+/// The forward model and particle layout of a ladder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Family {
+    /// SSPH/MLPG with particles graded from the crack path to the coarse spacing.
+    Graded,
+    /// SSPH/MLPG with one spacing everywhere (adherend and cohesive line).
+    Uniform,
+    /// The Timoshenko beam on the cohesive foundation (nodes at the cohesive spacing over
+    /// the crack path).
+    Beam,
+}
 
 /// One level of a ladder: the spacings that matter for cost and accuracy [mm].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Level {
+    /// The model and layout.
+    pub family: Family,
     /// Coarse adherend spacing (dx, dy).
     pub adherend: [f64; 2],
     /// Adherend dx over the crack path.
@@ -27,41 +41,86 @@ pub struct Level {
 }
 
 impl Level {
-    /// `dx,dy,dx_path,dxc` for tables.
+    /// `dx,dy,dx_path,dxc` for tables (the beam: `beam dxc`).
     pub fn label(&self) -> String {
-        format!(
-            "{},{},{},{}",
-            self.adherend[0], self.adherend[1], self.crack_path_dx, self.cohesive
-        )
+        match self.family {
+            Family::Beam => format!("beam {}", self.cohesive),
+            _ => format!(
+                "{},{},{},{}",
+                self.adherend[0], self.adherend[1], self.crack_path_dx, self.cohesive
+            ),
+        }
     }
 
     /// `base` with this level's spacings.
     pub fn apply(&self, base: &DcbConfig) -> DcbConfig {
         let mut cfg = base.clone();
-        cfg.discretization.adherend = self.adherend;
-        cfg.discretization.crack_path_dx = Some(self.crack_path_dx);
-        cfg.discretization.cohesive = self.cohesive;
+        let d = &mut cfg.discretization;
+        d.adherend = self.adherend;
+        d.crack_path_dx = Some(self.crack_path_dx);
+        d.cohesive = self.cohesive;
+        if self.family == Family::Uniform {
+            d.cohesive_coarse = Some(self.cohesive);
+            d.cohesive_nodes = Some(0.25 * self.adherend[0]);
+        }
         cfg
     }
+}
+
+/// Levels of `family` from (dx, dy, dx_path, dxc) rows.
+fn levels(family: Family, rows: &[[f64; 4]]) -> Vec<Level> {
+    rows.iter()
+        .map(|s| Level {
+            family,
+            adherend: [s[0], s[1]],
+            crack_path_dx: s[2],
+            cohesive: s[3],
+        })
+        .collect()
+}
+
+/// Uniform SSPH ladder, coarsest first: one spacing everywhere, dxc = dx/4 (the default's
+/// ratio), over a factor 26 in particles (the scaling study).
+pub fn uniform_ladder() -> Vec<Level> {
+    levels(
+        Family::Uniform,
+        &[
+            [4.0, 2.0, 4.0, 1.0],
+            [2.0, 1.0, 2.0, 0.5],
+            [1.5, 0.75, 1.5, 0.375],
+            [1.0, 0.5, 1.0, 0.25],
+            [0.75, 0.375, 0.75, 0.1875],
+        ],
+    )
+}
+
+/// Beam-model ladder over the cohesive (node) spacing, coarsest first.
+pub fn beam_ladder() -> Vec<Level> {
+    levels(
+        Family::Beam,
+        &[
+            [4.0, 2.0, 4.0, 1.0],
+            [4.0, 2.0, 4.0, 0.5],
+            [4.0, 2.0, 4.0, 0.25],
+            [4.0, 2.0, 4.0, 0.125],
+            [4.0, 2.0, 4.0, 0.0625],
+        ],
+    )
 }
 
 /// The ladder of the paper specimen's benchmarks, coarsest first; the third is the default
 /// of the shipped configs.
 pub fn standard_ladder() -> Vec<Level> {
-    [
-        [4.0, 2.0, 2.0, 0.5],
-        [4.0, 2.0, 1.0, 0.25],
-        [2.0, 1.0, 1.0, 0.25],
-        [2.0, 1.0, 0.5, 0.125],
-        [1.0, 0.5, 0.5, 0.125],
-    ]
-    .iter()
-    .map(|s| Level {
-        adherend: [s[0], s[1]],
-        crack_path_dx: s[2],
-        cohesive: s[3],
-    })
-    .collect()
+    levels(
+        Family::Graded,
+        &[
+            [4.0, 2.0, 2.0, 0.5],
+            [4.0, 2.0, 1.0, 0.25],
+            [2.0, 1.0, 1.0, 0.25],
+            [2.0, 1.0, 0.5, 0.125],
+            [1.0, 0.5, 0.5, 0.125],
+        ],
+    )
 }
 
 /// The measurements of one level.
@@ -79,8 +138,11 @@ pub struct LadderRun {
     pub seconds_second_run: f64,
     /// Peak load of the top arm [N].
     pub peak_load_n: f64,
-    /// Relative peak error against the finest level.
+    /// Relative peak error against the finest level (of the ladder, or the one given to
+    /// [`relate_to_finest`]).
     pub peak_error_vs_finest: f64,
+    /// E_f (Eq. 5.2) against the same finest run.
+    pub e_f_vs_finest: f64,
     /// Relative peak error against the reference (NaN without one).
     pub peak_error_vs_reference: f64,
     /// E_f (Eq. 5.2) against the reference (NaN without one).
@@ -89,6 +151,9 @@ pub struct LadderRun {
     pub energy_balance_error: f64,
     /// Solver statistics of the first run.
     pub stats: RunStats,
+    /// The curve (opening, load).
+    #[serde(skip)]
+    pub curve: Vec<(f64, f64)>,
 }
 
 impl LadderRun {
@@ -138,23 +203,27 @@ pub fn run_ladder(
     for level in ladder {
         let cfg = level.apply(base);
         let label = level.label();
-        let t0 = Instant::now();
-        let model = cfg.build(Par::default()).map_err(|source| LadderError::Build {
+        let build_err = |source| LadderError::Build {
             level: label.clone(),
             source,
-        })?;
-        let seconds_setup = t0.elapsed().as_secs_f64();
+        };
         let run_err = |source| LadderError::Run {
             level: label.clone(),
             source,
         };
+        let t0 = Instant::now();
+        let model = match level.family {
+            Family::Beam => Model::Beam(cfg.build_beam().map_err(|e| build_err(e.into()))?),
+            _ => Model::Ssph(cfg.build(Par::default()).map_err(build_err)?),
+        };
+        let seconds_setup = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let curve = run(&model, law, &cfg.loading).map_err(run_err)?;
+        let curve = model.run(law, &cfg).map_err(run_err)?;
         let seconds_run = t1.elapsed().as_secs_f64();
         let seconds_second_run = match second {
             Some(l) => {
                 let t2 = Instant::now();
-                run(&model, l, &cfg.loading).map_err(run_err)?;
+                model.run(l, &cfg).map_err(run_err)?;
                 t2.elapsed().as_secs_f64()
             }
             None => f64::NAN,
@@ -168,20 +237,75 @@ pub fn run_ladder(
             seconds_second_run,
             peak_load_n,
             peak_error_vs_finest: f64::NAN,
+            e_f_vs_finest: f64::NAN,
             peak_error_vs_reference: peak_load_n / p_ref - 1.0,
             e_f_vs_reference: reference
                 .and_then(|r| relative_load_misfit(r, &curve, 100))
                 .unwrap_or(f64::NAN),
             energy_balance_error: curve.energy_balance_error(),
             stats: curve.stats,
+            curve: curve.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect(),
         });
         done();
     }
-    let finest = runs.last().map_or(f64::NAN, |r| r.peak_load_n);
-    for r in &mut runs {
-        r.peak_error_vs_finest = r.peak_load_n / finest - 1.0;
+    if let Some(finest) = runs.last().map(|r| r.curve.clone()) {
+        relate_to_finest(&mut runs, &finest);
     }
     Ok(runs)
+}
+
+/// Sets the errors against `finest` (opening, load): relative peak error and E_f.
+pub fn relate_to_finest(runs: &mut [LadderRun], finest: &[(f64, f64)]) {
+    let peak = finest.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    for r in runs {
+        r.peak_error_vs_finest = r.peak_load_n / peak - 1.0;
+        let curve = Curve {
+            points: r
+                .curve
+                .iter()
+                .map(|&(d, f)| CurvePoint {
+                    displacement_mm: d,
+                    load_n: f,
+                    ..CurvePoint::unloaded(0.0)
+                })
+                .collect(),
+            ..Curve::default()
+        };
+        r.e_f_vs_finest = relative_load_misfit(finest, &curve, 100).unwrap_or(f64::NAN);
+    }
+}
+
+/// A built forward model of either kind.
+enum Model {
+    Ssph(crate::solver::CondensedModel),
+    Beam(crate::solver::BeamModel),
+}
+
+impl Model {
+    fn run(&self, law: &MixedModeLaw, cfg: &DcbConfig) -> Result<Curve, SolverError> {
+        match self {
+            Model::Ssph(m) => run(m, law, &cfg.loading),
+            Model::Beam(m) => m.run(law, &cfg.loading),
+        }
+    }
+
+    fn stats(&self) -> SetupStats {
+        match self {
+            Model::Ssph(m) => m.stats(),
+            Model::Beam(m) => SetupStats {
+                n_interface: m.n_nodes(),
+                n_dofs: 2 * m.n_nodes(),
+                ..SetupStats::default()
+            },
+        }
+    }
+}
+
+/// Least-squares slope of log y against log x: the exponent of y ∝ x^p.
+pub fn scaling_exponent(x: &[f64], y: &[f64]) -> Option<f64> {
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    crate::reduction::fit_line(&lx, &ly).map(|l| l.slope)
 }
 
 #[cfg(test)]
@@ -202,6 +326,7 @@ mod tests {
         assert_eq!(
             l[2],
             Level {
+                family: Family::Graded,
                 adherend: d.adherend,
                 crack_path_dx: d.crack_path_dx.unwrap(),
                 cohesive: d.cohesive,

@@ -4,11 +4,12 @@ use std::path::Path;
 use super::{write_file, ReportError};
 use crate::bench::stress::StressOutcome;
 use crate::bench::LadderRun;
-use crate::plot::{Chart, Scale, Series, Style};
+use crate::plot::{save_panels, Chart, Scale, Series, Style};
 
 /// Writes `<name>.csv` (one row per case and level) and `<name>.png`: log time of a curve
 /// from scratch against log |peak error| vs the case's finest level (the finest itself,
-/// error 0 by definition, is left out of the figure).
+/// error 0 by definition, is left out of the figure) and, when the ladders have a reference,
+/// a second panel against E_f (Eq. 5.2) vs the independent reference.
 pub fn write_ladders(
     dir: &Path,
     name: &str,
@@ -16,7 +17,7 @@ pub fn write_ladders(
     cases: &[(String, Vec<LadderRun>)],
 ) -> Result<(), ReportError> {
     let mut csv = String::from(
-        "case,dx,dy,dx_path,dxc,particles,dofs,interface_unknowns,seconds_setup,seconds_run,seconds_second_run,seconds_total,steps,newton_iterations,peak_load_N,peak_error_vs_finest,peak_error_vs_reference,e_f_vs_reference,energy_balance_error\n",
+        "case,dx,dy,dx_path,dxc,particles,dofs,interface_unknowns,seconds_setup,seconds_run,seconds_second_run,seconds_total,steps,newton_iterations,peak_load_N,peak_error_vs_finest,e_f_vs_finest,peak_error_vs_reference,e_f_vs_reference,energy_balance_error\n",
     );
     let mut chart = Chart::new(
         title,
@@ -24,11 +25,18 @@ pub fn write_ladders(
         "|peak-load error| against the finest level",
     )
     .scales(Scale::Log, Scale::Log);
+    let mut against_reference = Chart::new(
+        format!("{title}: E_f against the independent reference"),
+        "time of one curve from scratch (setup + run) [s]",
+        "E_f (Eq. 5.2) against the reference",
+    )
+    .scales(Scale::Log, Scale::Log);
+    let mut has_reference = false;
     for (case, runs) in cases {
         for r in runs {
             let l = &r.level;
             csv.push_str(&format!(
-                "{case},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:e},{:e},{:e},{:e}\n",
+                "{case},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{:.4},{:e},{:e},{:e},{:e},{:e}\n",
                 l.adherend[0],
                 l.adherend[1],
                 l.crack_path_dx,
@@ -44,19 +52,34 @@ pub fn write_ladders(
                 r.stats.newton_iterations,
                 r.peak_load_n,
                 r.peak_error_vs_finest,
+                r.e_f_vs_finest,
                 r.peak_error_vs_reference,
                 r.e_f_vs_reference,
                 r.energy_balance_error
             ));
         }
-        let pts: Vec<(f64, f64)> = runs[..runs.len().saturating_sub(1)]
+        // the finest run itself (error 0 by definition) is left out
+        let pts: Vec<(f64, f64)> = runs
             .iter()
+            .filter(|r| r.peak_error_vs_finest != 0.0 && r.peak_error_vs_finest.is_finite())
             .map(|r| (r.seconds_total(), r.peak_error_vs_finest.abs().max(1e-6)))
             .collect();
         chart = chart.with(Series::new(case.clone(), pts, Style::LineMarkers));
+        let pts: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| r.e_f_vs_reference.is_finite())
+            .map(|r| (r.seconds_total(), r.e_f_vs_reference.max(1e-6)))
+            .collect();
+        has_reference |= !pts.is_empty();
+        against_reference = against_reference.with(Series::new(case.clone(), pts, Style::LineMarkers));
     }
     write_file(dir, &format!("{name}.csv"), &csv)?;
-    chart.save(&dir.join(format!("{name}.png")), (900, 600))?;
+    let path = dir.join(format!("{name}.png"));
+    if has_reference {
+        save_panels(&[chart, against_reference], &path, (900, 1100))?;
+    } else {
+        chart.save(&path, (900, 600))?;
+    }
     Ok(())
 }
 

@@ -107,6 +107,11 @@ impl BeamModel {
         }
     }
 
+    /// Nodes of the arm.
+    pub fn n_nodes(&self) -> usize {
+        self.x.len()
+    }
+
     /// The curve for `law` under `stepping` (displacement control with step cutting).
     pub fn run(&self, law: &MixedModeLaw, stepping: &SteppingParams) -> Result<Curve, SolverError> {
         stepping.validate()?;
@@ -121,6 +126,12 @@ impl BeamModel {
         let (mut lambda, mut step, mut cuts) = (0.0f64, nominal, 0usize);
         let mut fint = vec![0.0; nd];
         while lambda < lambda_max * (1.0 - 1e-12) {
+            if curve.stats.steps >= 50 * stepping.steps {
+                return Err(SolverError::PathNotCompleted {
+                    steps: curve.stats.steps,
+                    opening_mm: 2.0 * lambda,
+                });
+            }
             let target = (lambda + step).min(lambda_max);
             let mut trial = u.clone();
             trial[0] = target;

@@ -171,10 +171,12 @@ pub enum SolverError {
         /// Last residual.
         residual: f64,
     },
-    /// Path following did not reach the final opening within the step budget.
+    /// The stepping (path following, or displacement control cut again and again) did not
+    /// reach the final opening within the step budget.
     #[error(
-        "path following stopped after {steps} steps at opening {opening_mm:.6} mm without reaching the final \
-         opening; raise control_step_mm or lower max_opening_mm"
+        "load stepping stopped after {steps} steps (50 × loading.steps) at opening {opening_mm:.6} mm without \
+         reaching the final opening: the steps were cut again and again; use a finer cohesive spacing or more \
+         load steps, and with path following raise control_step_mm or lower max_opening_mm"
     )]
     PathNotCompleted {
         /// Steps taken.
