@@ -214,7 +214,7 @@ pub fn run_ladder(
         let t0 = Instant::now();
         let model = match level.family {
             Family::Beam => Model::Beam(cfg.build_beam().map_err(|e| build_err(e.into()))?),
-            _ => Model::Ssph(cfg.build(Par::default()).map_err(build_err)?),
+            _ => Model::Ssph(Box::new(cfg.build(Par::default()).map_err(build_err)?)),
         };
         let seconds_setup = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
@@ -277,7 +277,7 @@ pub fn relate_to_finest(runs: &mut [LadderRun], finest: &[(f64, f64)]) {
 
 /// A built forward model of either kind.
 enum Model {
-    Ssph(crate::solver::CondensedModel),
+    Ssph(Box<crate::solver::CondensedModel>),
     Beam(crate::solver::BeamModel),
 }
 
