@@ -101,11 +101,7 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
         cfg.discretization.cohesive = dxc;
     }
     let exp = Experiment::new(read_load_curve(&exp_path)?).with_context(|| format!("{}", exp_path.display()))?;
-    // The forward runs cover the experiment's range at the config's step density.
-    let end = exp.range()[1];
-    let per_mm = cfg.loading.steps as f64 / cfg.loading.max_opening_mm;
-    cfg.loading.max_opening_mm = end * 1.001;
-    cfg.loading.steps = ((per_mm * cfg.loading.max_opening_mm).ceil() as usize).max(20);
+    let cfg = cfg.covering(exp.range()[1]);
     cfg.validate()?;
     let region = Region::new(
         [args.tau_range[0], args.tau_range[1]],
@@ -122,20 +118,9 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
         ..FitOptions::new(region)
     };
     let model: Box<dyn ForwardModel> = if args.model == "beam" {
-        Box::new(BeamForward::new(cfg.build_beam()?, cfg.cohesive_params(), cfg.loading))
+        Box::new(BeamForward::from_config(&cfg)?)
     } else {
-        let condensed = cfg.build(Par::default())?;
-        let d = cfg.discretization;
-        let description = format!(
-            "ssph: adherend {:?}, crack path dx {:?}, dxc {}, {} steps to {:.3} mm",
-            d.adherend, d.crack_path_dx, d.cohesive, cfg.loading.steps, cfg.loading.max_opening_mm
-        );
-        Box::new(DcbForward::new(
-            condensed,
-            cfg.cohesive_params(),
-            cfg.loading,
-            description,
-        ))
+        Box::new(DcbForward::from_config(&cfg, Par::default())?)
     };
     Ok(Prepared {
         cfg,

@@ -5,10 +5,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use czm_fit::bench::{
-    beam_ladder, relate_to_finest, run_ladder, scaling_exponent, standard_ladder, uniform_ladder, Family, LadderRun,
-    Level,
-};
+use czm_fit::bench::{named_ladders, relate_to_finest, run_ladder, scaling_exponent, Family, LadderRun, Level};
 use czm_fit::cohesive::MixedModeLaw;
 use czm_fit::io::{apply_fitted_params, read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
@@ -352,18 +349,7 @@ pub fn bench_forward(args: &BenchForwardArgs, quiet: bool) -> Result<()> {
         args.configs.len(),
         args.references.len()
     );
-    let families: Vec<_> = [
-        ("graded", standard_ladder()),
-        ("uniform", uniform_ladder()),
-        ("beam", beam_ladder()),
-    ]
-    .into_iter()
-    .filter(|(name, _)| args.families.iter().any(|f| f == name))
-    .collect();
-    anyhow::ensure!(
-        families.first().is_some_and(|f| f.0 == "graded"),
-        "--families must include graded: the errors are measured against its finest run"
-    );
+    let families = named_ladders(&args.families)?;
     let levels: usize = families.iter().map(|f| f.1.len()).sum();
     let bar = crate::progress(quiet, levels * args.configs.len(), "ladder levels");
     let mut cases = Vec::new();

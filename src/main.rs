@@ -71,6 +71,10 @@ enum Bench {
     Table5(cli_forward::BenchTable5Args),
     /// Stress tests of numerical stability: each case's outcome against its expectation.
     Stress(cli_bench::BenchStressArgs),
+    /// The fit of §5.1 on every level of the ladders: time against parameter error.
+    Fit(cli_bench::BenchFitArgs),
+    /// The λ sweep (Table 3) on every level of the ladders: time against parameter error.
+    Sweep(cli_bench::BenchFitArgs),
 }
 
 #[derive(Args, Debug)]
@@ -330,5 +334,7 @@ fn main() -> Result<()> {
         Command::Bench(Bench::Forward(a)) => cli_forward::bench_forward(a, cli.quiet),
         Command::Bench(Bench::Table5(a)) => cli_forward::bench_table5(a, cli.quiet),
         Command::Bench(Bench::Stress(a)) => cli_bench::bench_stress(a, cli.quiet),
+        Command::Bench(Bench::Fit(a)) => cli_bench::bench_identification(a, false, cli.quiet),
+        Command::Bench(Bench::Sweep(a)) => cli_bench::bench_identification(a, true, cli.quiet),
     }
 }

@@ -3,6 +3,7 @@
 //! Each level is built and run once with the case's own law (and optionally a second time
 //! with another law on the same setup, the cost of one more design point). Errors are
 //! relative to the ladder's finest level (its last) and, when given, to a reference curve.
+pub mod identification;
 pub mod stress;
 
 use std::time::Instant;
@@ -301,6 +302,34 @@ impl Model {
     }
 }
 
+/// The ladders named in `names` (graded, uniform, beam), graded first: the errors of every
+/// family are measured against the finest graded level.
+///
+/// # Errors
+/// [`crate::error::InputError`] when graded is missing or a name is unknown.
+pub fn named_ladders(names: &[String]) -> Result<Vec<(&'static str, Vec<Level>)>, crate::error::InputError> {
+    let all = [
+        ("graded", standard_ladder()),
+        ("uniform", uniform_ladder()),
+        ("beam", beam_ladder()),
+    ];
+    for n in names {
+        crate::error::InputError::require(
+            all.iter().any(|(a, _)| a == n),
+            "families",
+            "graded, uniform or beam",
+            n,
+        )?;
+    }
+    crate::error::InputError::require(
+        names.iter().any(|n| n == "graded"),
+        "families",
+        "graded among them (the errors are measured against its finest level)",
+        names.join(","),
+    )?;
+    Ok(all.into_iter().filter(|(a, _)| names.iter().any(|n| n == a)).collect())
+}
+
 /// Least-squares slope of log y against log x: the exponent of y ∝ x^p.
 pub fn scaling_exponent(x: &[f64], y: &[f64]) -> Option<f64> {
     let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
@@ -311,6 +340,27 @@ pub fn scaling_exponent(x: &[f64], y: &[f64]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_scaling_exponent_of_a_power_law_is_its_power() {
+        let x = [100.0, 400.0, 1600.0, 6400.0];
+        let y: Vec<f64> = x.iter().map(|v: &f64| 3e-4 * v.powf(1.37)).collect();
+        assert!((scaling_exponent(&x, &y).unwrap() - 1.37).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_uniform_ladder_spans_a_factor_16_in_particles_and_keeps_dxc_at_dx_over_4() {
+        let l = uniform_ladder();
+        let (coarse, fine) = (l[0].adherend, l[l.len() - 1].adherend);
+        assert!(coarse[0] * coarse[1] / (fine[0] * fine[1]) >= 16.0);
+        for v in &l {
+            assert_eq!(v.family, Family::Uniform);
+            assert_eq!(v.cohesive, 0.25 * v.adherend[0]);
+            assert_eq!(v.crack_path_dx, v.adherend[0]);
+        }
+        let cfg = l[0].apply(&toml::from_str(include_str!("../../configs/paper_mode1_a50.toml")).unwrap());
+        assert_eq!(cfg.discretization.cohesive_coarse, Some(l[0].cohesive));
+    }
 
     #[test]
     fn the_standard_ladder_refines_monotonically_and_holds_the_default() {

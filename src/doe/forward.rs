@@ -119,6 +119,27 @@ impl DcbForward {
         }
     }
 
+    /// Builds the condensed model of `cfg` (its law supplies G_Ic and the mode II values).
+    ///
+    /// # Errors
+    /// The build's [`SolveError`](crate::error::SolveError).
+    pub fn from_config(
+        cfg: &crate::specimen::DcbConfig,
+        par: crate::par::Par,
+    ) -> Result<Self, crate::error::SolveError> {
+        let d = cfg.discretization;
+        let description = format!(
+            "ssph: adherend {:?}, crack path dx {:?}, dxc {}, {} steps to {:.3} mm",
+            d.adherend, d.crack_path_dx, d.cohesive, cfg.loading.steps, cfg.loading.max_opening_mm
+        );
+        Ok(Self::new(
+            cfg.build(par)?,
+            cfg.cohesive_params(),
+            cfg.loading,
+            description,
+        ))
+    }
+
     /// The condensed model.
     pub fn model(&self) -> &CondensedModel {
         &self.model
@@ -146,6 +167,19 @@ impl BeamForward {
     /// Wraps a beam model; `base` supplies G_Ic and the mode II values.
     pub fn new(model: BeamModel, base: CohesiveParams, stepping: SteppingParams) -> Self {
         Self { model, base, stepping }
+    }
+
+    /// Nodes of the beam.
+    pub fn n_nodes(&self) -> usize {
+        self.model.n_nodes()
+    }
+
+    /// Builds the beam model of `cfg`.
+    ///
+    /// # Errors
+    /// The build's [`InputError`].
+    pub fn from_config(cfg: &crate::specimen::DcbConfig) -> Result<Self, InputError> {
+        Ok(Self::new(cfg.build_beam()?, cfg.cohesive_params(), cfg.loading))
     }
 }
 

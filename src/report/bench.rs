@@ -2,6 +2,7 @@
 use std::path::Path;
 
 use super::{write_file, ReportError};
+use crate::bench::identification::IdentificationRun;
 use crate::bench::stress::StressOutcome;
 use crate::bench::LadderRun;
 use crate::plot::{save_panels, Chart, Scale, Series, Style};
@@ -111,5 +112,70 @@ pub fn write_stress(dir: &Path, outcomes: &[StressOutcome]) -> Result<(), Report
         ));
     }
     write_file(dir, "stress.csv", &csv)?;
+    Ok(())
+}
+
+/// Writes `<name>.csv` (one row per case, level and λ) and `<name>.png`: log time of the
+/// whole identification against log of the largest relative parameter difference (τ_cr,
+/// K₀; and τ_cr alone in a second panel) against the finest graded level's fit.
+pub fn write_identification(
+    dir: &Path,
+    name: &str,
+    title: &str,
+    cases: &[(String, Vec<IdentificationRun>)],
+) -> Result<(), ReportError> {
+    let mut csv = String::from(
+        "case,level,particles_or_nodes,seconds_setup,seconds_fit,seconds_total,forward_runs,lambda,tau_cr_MPa,k0_N_per_mm3,y,e_f,tau_error,k0_error\n",
+    );
+    let axis = "time of the identification from scratch (setup + fits) [s]";
+    let mut both =
+        Chart::new(title, axis, "max |Δτ|/τ*, |ΔK₀|/K₀* against the finest graded fit").scales(Scale::Log, Scale::Log);
+    let mut tau = Chart::new(
+        format!("{title}: τ_cr alone"),
+        axis,
+        "max |Δτ_cr|/τ_cr* against the finest graded fit",
+    )
+    .scales(Scale::Log, Scale::Log);
+    for (case, runs) in cases {
+        for r in runs {
+            for o in &r.optima {
+                csv.push_str(&format!(
+                    "{case},{},{},{:.4},{:.4},{:.4},{},{},{:.6},{:.3},{:e},{:e},{:e},{:e}\n",
+                    r.level.label(),
+                    r.size,
+                    r.seconds_setup,
+                    r.seconds_fit,
+                    r.seconds_total(),
+                    r.forward_runs,
+                    o.lambda,
+                    o.tau_cr_mpa,
+                    o.k0_n_per_mm3,
+                    o.y,
+                    o.e_f,
+                    o.tau_error,
+                    o.k0_error
+                ));
+            }
+        }
+        // the reference level itself (error 0 by definition) is left out
+        let points = |f: &dyn Fn(&IdentificationRun) -> f64| -> Vec<(f64, f64)> {
+            runs.iter()
+                .filter(|r| f(r) > 0.0 && f(r).is_finite())
+                .map(|r| (r.seconds_total(), f(r).max(1e-6)))
+                .collect()
+        };
+        both = both.with(Series::new(
+            case.clone(),
+            points(&|r| r.parameter_error()),
+            Style::LineMarkers,
+        ));
+        tau = tau.with(Series::new(
+            case.clone(),
+            points(&|r| r.tau_error()),
+            Style::LineMarkers,
+        ));
+    }
+    write_file(dir, &format!("{name}.csv"), &csv)?;
+    save_panels(&[both, tau], &dir.join(format!("{name}.png")), (900, 1100))?;
     Ok(())
 }

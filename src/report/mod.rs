@@ -8,7 +8,7 @@ mod forward;
 mod mms;
 mod mode2;
 
-pub use bench::{write_ladders, write_stress};
+pub use bench::{write_identification, write_ladders, write_stress};
 pub use fit::{write_fit, write_sweep};
 pub use forward::{
     curve_csv, write_cohesive_patch, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,

@@ -348,6 +348,16 @@ impl DcbConfig {
         Beam::new(self.specimen.width_mm, self.specimen.arm_thickness_mm, modulus)
     }
 
+    /// This case with the loading ending just past `end_mm` at the config's step density
+    /// (at least 20 steps): forward runs that cover an experiment's range.
+    pub fn covering(&self, end_mm: f64) -> Self {
+        let mut cfg = self.clone();
+        let per_mm = cfg.loading.steps as f64 / cfg.loading.max_opening_mm;
+        cfg.loading.max_opening_mm = end_mm * 1.001;
+        cfg.loading.steps = ((per_mm * cfg.loading.max_opening_mm).ceil() as usize).max(20);
+        cfg
+    }
+
     /// Modelled arm length from the load line to the clamp [mm].
     pub fn modelled_length(&self) -> f64 {
         self.specimen.length_mm - self.specimen.load_line_mm
