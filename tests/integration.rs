@@ -672,3 +672,24 @@ fn mode_ii_fit_recovers_tau_ii_from_the_nearly_linear_part() {
     assert!(fit.e_f < 1e-3, "{}", fit.e_f);
     assert!(model.tau_ii_limit() > 64.0 && model.tau_ii_limit() < 65.0);
 }
+
+#[test]
+fn the_two_arm_setup_is_the_same_serial_and_parallel() {
+    // the condensation's blocked adjoint solves must not depend on the thread count
+    let cfg = config("configs/mixed_R-2_a80.toml");
+    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let mut loading = cfg.loading;
+    loading.max_opening_mm *= 0.2;
+    loading.steps = 20;
+    let serial = run(&cfg.build(Par::Seq).unwrap(), &law, &loading).unwrap();
+    let parallel = run(&cfg.build(Par::default()).unwrap(), &law, &loading).unwrap();
+    // bit for bit (CurvePoint's NaN fields make == useless)
+    let bits = |c: &czm_fit::solver::Curve| -> Vec<[u64; 4]> {
+        c.points
+            .iter()
+            .map(|p| [p.displacement_mm, p.load_n, p.load2_n, p.dissipated_nmm].map(f64::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&serial), bits(&parallel));
+    assert!(serial.points.len() > 10);
+}

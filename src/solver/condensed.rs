@@ -10,6 +10,7 @@ use serde::Serialize;
 use super::line::{CohesiveLine, LineOperators};
 use crate::error::{InputError, SolveError};
 use crate::geometry::Edge;
+use crate::par::{map_indexed, Par};
 use crate::weak_form::{condition_estimate, ElasticModel};
 
 /// Where the reported load is measured: a traction resultant on part of an edge of one body.
@@ -95,6 +96,9 @@ impl SetupStats {
     }
 }
 
+/// Right-hand sides per block of the adjoint solves of the condensation.
+pub const RHS_BLOCK: usize = 64;
+
 /// Everything about a specimen that does not depend on the cohesive parameters.
 pub struct CondensedModel {
     pub(crate) bodies: Vec<ElasticModel>,
@@ -124,13 +128,16 @@ pub struct CondensedModel {
 impl CondensedModel {
     /// Factorizes the bodies (assembled with unit load data), builds the line operators and
     /// condenses with adjoint solves: Y = K⁻ᵀ Φᵀ (one solve per node unknown), then
-    /// S = Yᵀ C and g₁ = Yᵀ f₁; the load row s_F = (K⁻ᵀ ℓ)ᵀ C needs one more.
+    /// S = Yᵀ C and g₁ = Yᵀ f₁; the load row s_F = (K⁻ᵀ ℓ)ᵀ C needs one more. The solves run
+    /// in blocks of [`RHS_BLOCK`] right-hand sides, in parallel under `par` (the blocks do not
+    /// depend on `par`, so neither does the result).
     pub fn new(
         bodies: Vec<ElasticModel>,
         line: CohesiveLine,
         arms: Vec<LoadArm>,
         width: f64,
         opening_per_lambda: f64,
+        par: Par,
     ) -> Result<Self, SolveError> {
         InputError::require(width > 0.0, "width", "B > 0 [mm]", width)?;
         InputError::require(
@@ -166,33 +173,61 @@ impl CondensedModel {
             .map(|a| bodies[a.output.body].edge_traction_functional(a.output.edge, a.output.range))
             .collect::<Result<Vec<_>, _>>()?;
         let na = arms.len();
-        // Adjoint right-hand sides, body by body (K is block diagonal): [Φᵀ | ℓ per arm].
-        let mut y = Mat::<f64>::zeros(n_dofs, ni + na);
+        let f1: Vec<f64> = bodies.iter().flat_map(|b| b.rhs().iter().copied()).collect();
+        // Only the rows of Y = K⁻ᵀ [Φᵀ | ℓ] at the dofs that C and f₁ touch are ever used:
+        // they are gathered into `yt` (one column per such dof) as each body is solved.
+        let mut slot = vec![usize::MAX; n_dofs];
+        let mut used = 0;
+        for dof in ops
+            .c
+            .iter()
+            .flat_map(|col| col.iter().map(|&(dof, _)| dof))
+            .chain(f1.iter().enumerate().filter(|(_, f)| **f != 0.0).map(|(k, _)| k))
+        {
+            if slot[dof] == usize::MAX {
+                slot[dof] = used;
+                used += 1;
+            }
+        }
+        let mut yt = Mat::<f64>::zeros(ni + na, used);
         let mut xf = vec![0.0; n_dofs];
+        let ncols = ni + na;
         for (b, (body, lu)) in bodies.iter().zip(&lus).enumerate() {
             let (off, n) = (offsets[b], body.rhs().len());
-            let mut rhs = Mat::<f64>::zeros(n, ni + na);
-            for (i, row) in ops.phi.iter().enumerate() {
-                for &(dof, v) in row {
-                    if dof >= off && dof < off + n {
-                        rhs[(dof - off, i)] += v;
+            // adjoint right-hand sides, body by body (K is block diagonal): columns c0..c1 of
+            // [Φᵀ | ℓ per arm]
+            let block = |c0: usize, c1: usize| {
+                let mut rhs = Mat::<f64>::zeros(n, c1 - c0);
+                for (i, row) in ops.phi.iter().enumerate().take(c1.min(ni)).skip(c0) {
+                    for &(dof, v) in row {
+                        if dof >= off && dof < off + n {
+                            rhs[(dof - off, i - c0)] += v;
+                        }
                     }
                 }
-            }
-            for (k, (arm, functional)) in arms.iter().zip(&functionals).enumerate() {
-                if b == arm.output.body {
-                    for &(dof, c) in functional {
-                        rhs[(dof, ni + k)] += arm.sign * c[arm.output.component.min(1)];
+                for (k, (arm, functional)) in arms.iter().zip(&functionals).enumerate() {
+                    if b == arm.output.body && (c0..c1).contains(&(ni + k)) {
+                        for &(dof, c) in functional {
+                            rhs[(dof, ni + k - c0)] += arm.sign * c[arm.output.component.min(1)];
+                        }
                     }
                 }
-            }
-            lu.solve_transpose_in_place_with_conj(faer::Conj::No, rhs.as_mut());
+                lu.solve_transpose_in_place_with_conj(faer::Conj::No, rhs.as_mut());
+                rhs
+            };
+            let solved = map_indexed(ncols.div_ceil(RHS_BLOCK), par, |k| {
+                block(k * RHS_BLOCK, ((k + 1) * RHS_BLOCK).min(ncols))
+            });
             let mut f = Mat::<f64>::from_fn(n, 1, |k, _| body.rhs()[k]);
             lu.solve_in_place_with_conj(faer::Conj::No, f.as_mut());
             for k in 0..n {
                 xf[off + k] = f[(k, 0)];
-                for i in 0..ni + na {
-                    y[(off + k, i)] = rhs[(k, i)];
+                if let Some(&j) = slot.get(off + k).filter(|&&j| j != usize::MAX) {
+                    for (blk, y) in solved.iter().enumerate() {
+                        for c in 0..y.ncols() {
+                            yt[(blk * RHS_BLOCK + c, j)] = y[(k, c)];
+                        }
+                    }
                 }
             }
         }
@@ -200,13 +235,12 @@ impl CondensedModel {
             return Err(SolveError::NonFinite { dof });
         }
         // S_iq = Σ_dof Y_dof,i C_q,dof ;  s_F,q = Σ_dof Y_dof,ℓ C_q,dof
-        let yt = y.transpose().to_owned(); // column dof holds (Y_dof,i)_i contiguously
         let mut s = Mat::<f64>::zeros(ni, nq);
         let mut s_f = vec![vec![0.0; nq]; na];
         for (q, col) in ops.c.iter().enumerate() {
             let mut sq = s.col_mut(q);
             for &(dof, v) in col {
-                let yd = yt.col(dof);
+                let yd = yt.col(slot[dof]);
                 for i in 0..ni {
                     sq[i] += yd[i] * v;
                 }
@@ -215,12 +249,11 @@ impl CondensedModel {
                 }
             }
         }
-        let f1: Vec<f64> = bodies.iter().flat_map(|b| b.rhs().iter().copied()).collect();
         let mut g1 = vec![0.0; ni];
         let mut f_b = vec![0.0; na];
         for (k, &f) in f1.iter().enumerate() {
             if f != 0.0 {
-                let yd = yt.col(k);
+                let yd = yt.col(slot[k]);
                 for (i, g) in g1.iter_mut().enumerate() {
                     *g += yd[i] * f;
                 }

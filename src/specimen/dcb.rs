@@ -488,7 +488,7 @@ impl DcbConfig {
             sign: 1.0,
             displacement_per_lambda: 1.0,
         };
-        CondensedModel::new(vec![model], line, vec![arm], g.width_mm, 2.0)
+        CondensedModel::new(vec![model], line, vec![arm], g.width_mm, 2.0, par)
     }
 }
 
@@ -615,7 +615,7 @@ impl DcbConfig {
                 displacement_per_lambda: per_lambda[1],
             },
         ];
-        CondensedModel::new(bodies, line, arms, g.width_mm, per_lambda[0] + per_lambda[1])
+        CondensedModel::new(bodies, line, arms, g.width_mm, per_lambda[0] + per_lambda[1], par)
     }
 
     /// The fast beam model of the same specimen (mode I, zero thickness): Timoshenko arm

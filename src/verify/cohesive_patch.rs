@@ -147,7 +147,7 @@ pub fn run_cohesive_patch_with(
         sign: 1.0,
         displacement_per_lambda: 1.0,
     };
-    let model = CondensedModel::new(vec![upper, lower], line, vec![arm], 1.0, 1.0)?;
+    let model = CondensedModel::new(vec![upper, lower], line, vec![arm], 1.0, 1.0, par)?;
     let p = patch_law_params();
     let law = MixedModeLaw::new(p).map_err(|e| crate::error::InputError::Requirement {
         field: "patch law",
