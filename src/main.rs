@@ -315,7 +315,18 @@ fn verify_patch() -> Result<()> {
     Ok(())
 }
 
+/// Output piped into a reader that closes early (`czm-fit … | head`) ends the process quietly,
+/// as Unix tools do, instead of panicking in `println!`.
+fn quiet_on_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restores the default disposition of SIGPIPE before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> Result<()> {
+    quiet_on_broken_pipe();
     let cli = Cli::parse();
     let Some(command) = &cli.command else {
         return cli_fit::run_fit(&cli.fit, cli.quiet);
