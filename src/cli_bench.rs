@@ -132,6 +132,10 @@ pub fn bench_identification(args: &BenchFitArgs, sweep: bool, quiet: bool) -> Re
         (true, l) => l.to_vec(),
     };
     anyhow::ensure!(
+        lambdas.iter().all(|l| (0.0..=1.0).contains(l)),
+        "--lambdas: every λ in [0, 1] (got {lambdas:?})"
+    );
+    anyhow::ensure!(
         args.tau_range.len() == 2 && args.k0_range.len() == 2,
         "--tau-range and --k0-range take low,high"
     );
