@@ -342,6 +342,28 @@ mod tests {
     use super::*;
 
     #[test]
+    fn named_ladders_keep_graded_first_and_refuse_unknown_or_missing_graded() {
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let l = named_ladders(&names(&["beam", "graded"])).unwrap();
+        assert_eq!(l.iter().map(|x| x.0).collect::<Vec<_>>(), ["graded", "beam"]);
+        assert!(l.iter().all(|x| x.1.len() >= 5));
+        let e = named_ladders(&names(&["beam"])).unwrap_err().to_string();
+        assert!(e.contains("graded"), "{e}");
+        let e = named_ladders(&names(&["graded", "fem"])).unwrap_err().to_string();
+        assert!(e.contains("fem") && e.contains("uniform"), "{e}");
+    }
+
+    #[test]
+    fn covering_an_experiment_keeps_the_step_density() {
+        let cfg: DcbConfig = toml::from_str(include_str!("../../configs/paper_mode1_a50.toml")).unwrap();
+        let c = cfg.covering(2.0);
+        assert!((c.loading.max_opening_mm - 2.002).abs() < 1e-12);
+        // 150 steps over 3 mm: 50 per mm
+        assert_eq!(c.loading.steps, (50.0f64 * 2.002).ceil() as usize);
+        assert_eq!(cfg.covering(0.1).loading.steps, 20);
+    }
+
+    #[test]
     fn the_scaling_exponent_of_a_power_law_is_its_power() {
         let x = [100.0, 400.0, 1600.0, 6400.0];
         let y: Vec<f64> = x.iter().map(|v: &f64| 3e-4 * v.powf(1.37)).collect();
