@@ -38,7 +38,7 @@ pub fn bench_stress(args: &BenchStressArgs, quiet: bool) -> Result<()> {
     let base_curve = run(&base.build(Par::default())?, &law, &base.loading).context("the unperturbed run")?;
     let cases: Vec<_> = stress_cases(&base)
         .into_iter()
-        .filter(|c| !(args.fast && c.slow) && (args.only.is_empty() || args.only.iter().any(|n| n == c.name)))
+        .filter(|c| !(args.fast && c.slow()) && (args.only.is_empty() || args.only.iter().any(|n| n == c.name)))
         .collect();
     let bar = crate::progress(quiet, cases.len(), "stress cases");
     let outcomes: Vec<_> = cases

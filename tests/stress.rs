@@ -45,7 +45,7 @@ fn check(cases: &[StressCase]) {
 
 #[test]
 fn fast_stress_cases_give_close_curves_or_clear_errors() {
-    let cases: Vec<_> = stress_cases(&base()).into_iter().filter(|c| !c.slow).collect();
+    let cases: Vec<_> = stress_cases(&base()).into_iter().filter(|c| !c.slow()).collect();
     assert!(cases.len() >= 15);
     check(&cases);
 }
@@ -53,7 +53,7 @@ fn fast_stress_cases_give_close_curves_or_clear_errors() {
 #[test]
 #[ignore = "about a minute: each case is compared with its finest-level run"]
 fn slow_stress_cases_match_their_finest_runs() {
-    let cases: Vec<_> = stress_cases(&base()).into_iter().filter(|c| c.slow).collect();
+    let cases: Vec<_> = stress_cases(&base()).into_iter().filter(|c| c.slow()).collect();
     check(&cases);
 }
 

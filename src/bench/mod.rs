@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::cohesive::MixedModeLaw;
 use crate::error::SolveError;
 use crate::par::Par;
-use crate::solver::{relative_load_misfit, run, Curve, CurvePoint, RunStats, SetupStats, SolverError};
+use crate::solver::{relative_load_misfit, run, Curve, RunStats, SetupStats, SolverError};
 use crate::specimen::DcbConfig;
 
 /// The forward model and particle layout of a ladder.
@@ -152,9 +152,9 @@ pub struct LadderRun {
     pub energy_balance_error: f64,
     /// Solver statistics of the first run.
     pub stats: RunStats,
-    /// The curve (opening, load).
+    /// The curve of the first run.
     #[serde(skip)]
-    pub curve: Vec<(f64, f64)>,
+    pub curve: Curve,
 }
 
 impl LadderRun {
@@ -245,7 +245,7 @@ pub fn run_ladder(
                 .unwrap_or(f64::NAN),
             energy_balance_error: curve.energy_balance_error(),
             stats: curve.stats,
-            curve: curve.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect(),
+            curve,
         });
         done();
     }
@@ -255,24 +255,13 @@ pub fn run_ladder(
     Ok(runs)
 }
 
-/// Sets the errors against `finest` (opening, load): relative peak error and E_f.
-pub fn relate_to_finest(runs: &mut [LadderRun], finest: &[(f64, f64)]) {
-    let peak = finest.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+/// Sets the errors against the `finest` curve: relative peak error and E_f.
+pub fn relate_to_finest(runs: &mut [LadderRun], finest: &Curve) {
+    let peak = finest.peak().map_or(f64::NAN, |p| p.load_n);
+    let points: Vec<(f64, f64)> = finest.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
     for r in runs {
         r.peak_error_vs_finest = r.peak_load_n / peak - 1.0;
-        let curve = Curve {
-            points: r
-                .curve
-                .iter()
-                .map(|&(d, f)| CurvePoint {
-                    displacement_mm: d,
-                    load_n: f,
-                    ..CurvePoint::unloaded(0.0)
-                })
-                .collect(),
-            ..Curve::default()
-        };
-        r.e_f_vs_finest = relative_load_misfit(finest, &curve, 100).unwrap_or(f64::NAN);
+        r.e_f_vs_finest = relative_load_misfit(&points, &r.curve, 100).unwrap_or(f64::NAN);
     }
 }
 

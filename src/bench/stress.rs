@@ -64,8 +64,14 @@ pub struct StressCase {
     pub reference: Reference,
     /// What it must do.
     pub expectation: Expectation,
-    /// Takes more than a few seconds (an `#[ignore]`d test).
-    pub slow: bool,
+}
+
+impl StressCase {
+    /// Whether it takes more than a few seconds (a finest-level reference run; an
+    /// `#[ignore]`d test).
+    pub fn slow(&self) -> bool {
+        self.reference == Reference::Finest
+    }
 }
 
 /// The cases around `base` (the paper specimen, `configs/paper_mode1_a50.toml`).
@@ -88,7 +94,6 @@ pub fn stress_cases(base: &DcbConfig) -> Vec<StressCase> {
             config,
             reference,
             expectation: expectation.clone(),
-            slow: reference == Reference::Finest,
         });
     };
     // the MLPG system of a random cloud loses the error cancellation of graded grids (README,
@@ -256,30 +261,20 @@ pub struct StressOutcome {
     pub passed: bool,
 }
 
+/// The curve of `cfg` and its setup's conditioning warning; the build validates the config
+/// first, so a bad law is reported by its field.
 fn curve_of(cfg: &DcbConfig) -> Result<(Curve, Option<String>), String> {
-    let law = MixedModeLaw::new(cfg.cohesive_params()).map_err(|e| format!("cohesive: {e}"))?;
     let model = cfg.build(Par::default()).map_err(|e| e.to_string())?;
+    let law = MixedModeLaw::new(cfg.cohesive_params()).map_err(|e| format!("cohesive: {e}"))?;
     let curve = run(&model, &law, &cfg.loading).map_err(|e| e.to_string())?;
     Ok((curve, model.stats().conditioning_warning()))
-}
-
-fn validated(cfg: &DcbConfig) -> Result<(), String> {
-    cfg.validate().map_err(|e| e.to_string())
 }
 
 /// Runs `case`; `base_curve` is the unperturbed run (the [`Reference::Base`] reference).
 pub fn run_case(case: &StressCase, base_curve: &Curve) -> StressOutcome {
     let t0 = Instant::now();
-    let result = validated(&case.config).and_then(|()| curve_of(&case.config));
+    let result = curve_of(&case.config);
     let seconds = t0.elapsed().as_secs_f64();
-    let reference = match (&result, case.reference) {
-        (Err(_), _) => None,
-        (Ok(_), Reference::Base) => Some(Ok(base_curve.clone())),
-        (Ok(_), Reference::Finest) => {
-            let finest = standard_ladder().last().copied().map(|l| l.apply(&case.config));
-            finest.map(|f| curve_of(&f).map(|c| c.0))
-        }
-    };
     let mut out = StressOutcome {
         name: case.name,
         what: case.what.clone(),
@@ -293,36 +288,48 @@ pub fn run_case(case: &StressCase, base_curve: &Curve) -> StressOutcome {
         seconds,
         passed: false,
     };
-    match (result, reference) {
-        (Err(e), _) => {
+    let (curve, warning) = match result {
+        Ok(r) => r,
+        Err(e) => {
             out.passed = matches!(case.expectation, Expectation::Fails(says) if e.contains(says));
             out.error = Some(e);
+            return out;
         }
-        (Ok(_), Some(Err(e))) => out.error = Some(format!("reference run: {e}")),
-        (Ok((curve, warning)), reference) => {
-            let peak = curve.peak().map_or(f64::NAN, |p| p.load_n);
-            out.peak_load_n = peak;
-            out.energy_balance_error = curve.energy_balance_error();
-            out.warning = warning;
-            if let Some(Ok(r)) = reference {
-                let r_peak = r.peak().map_or(f64::NAN, |p| p.load_n);
-                out.peak_difference = peak / r_peak - 1.0;
-                let pts: Vec<(f64, f64)> = r.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
-                out.e_f = relative_load_misfit(&pts, &curve, 200).unwrap_or(f64::NAN);
+    };
+    let finest;
+    let reference = match case.reference {
+        Reference::Base => base_curve,
+        Reference::Finest => {
+            let ladder = standard_ladder();
+            let level = ladder[ladder.len() - 1];
+            finest = match curve_of(&level.apply(&case.config)) {
+                Ok((c, _)) => c,
+                Err(e) => {
+                    out.error = Some(format!("reference run: {e}"));
+                    return out;
+                }
+            };
+            &finest
+        }
+    };
+    let peak = curve.peak().map_or(f64::NAN, |p| p.load_n);
+    out.peak_load_n = peak;
+    out.energy_balance_error = curve.energy_balance_error();
+    out.warning = warning;
+    out.peak_difference = peak / reference.peak().map_or(f64::NAN, |p| p.load_n) - 1.0;
+    let pts: Vec<(f64, f64)> = reference.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
+    out.e_f = relative_load_misfit(&pts, &curve, 200).unwrap_or(f64::NAN);
+    let finite = curve
+        .points
+        .iter()
+        .all(|p| p.load_n.is_finite() && p.displacement_mm.is_finite());
+    out.passed = finite
+        && out.energy_balance_error <= ENERGY_TOLERANCE
+        && match case.expectation {
+            Expectation::Close { peak, e_f } => {
+                out.peak_difference.abs() <= peak && (e_f.is_infinite() || out.e_f <= e_f)
             }
-            let finite = curve
-                .points
-                .iter()
-                .all(|p| p.load_n.is_finite() && p.displacement_mm.is_finite());
-            out.passed = finite
-                && out.energy_balance_error <= ENERGY_TOLERANCE
-                && match case.expectation {
-                    Expectation::Close { peak, e_f } => {
-                        out.peak_difference.abs() <= peak && (e_f.is_infinite() || out.e_f <= e_f)
-                    }
-                    Expectation::Fails(_) => false,
-                };
-        }
-    }
+            Expectation::Fails(_) => false,
+        };
     out
 }

@@ -126,7 +126,7 @@ impl BeamModel {
         let (mut lambda, mut step, mut cuts) = (0.0f64, nominal, 0usize);
         let mut fint = vec![0.0; nd];
         while lambda < lambda_max * (1.0 - 1e-12) {
-            if curve.stats.steps >= 50 * stepping.steps {
+            if curve.stats.steps >= stepping.step_budget() {
                 return Err(SolverError::PathNotCompleted {
                     steps: curve.stats.steps,
                     opening_mm: 2.0 * lambda,
@@ -217,11 +217,7 @@ impl BeamModel {
             .filter(|w| w[0] >= self.a0)
             .map(|w| w[1] - w[0])
             .fold(f64::INFINITY, f64::min);
-        curve
-            .stats
-            .process_zone
-            .check(stepping.min_process_zone_nodes, spacing)?;
-        curve.check_energy(stepping.max_energy_error)?;
+        curve.check_trustworthy(stepping, spacing)?;
         Ok(curve)
     }
 

@@ -180,6 +180,19 @@ impl Curve {
         self.points.iter().copied().max_by(|a, b| a.load_n.total_cmp(&b.load_n))
     }
 
+    /// The checks every finished run passes (SSPH and beam model alike): the process zone
+    /// spans `params.min_process_zone_nodes` separation nodes of `node_spacing_mm` (the
+    /// finest on the crack path) and the energy balance holds to `params.max_energy_error`.
+    ///
+    /// # Errors
+    /// [`SolverError::UnresolvedProcessZone`] or [`SolverError::EnergyBalance`].
+    pub fn check_trustworthy(&self, params: &super::SteppingParams, node_spacing_mm: f64) -> Result<(), SolverError> {
+        self.stats
+            .process_zone
+            .check(params.min_process_zone_nodes, node_spacing_mm)?;
+        self.check_energy(params.max_energy_error)
+    }
+
     /// Whether [`Self::energy_balance_error`] is within `tolerance` (1: always).
     ///
     /// # Errors

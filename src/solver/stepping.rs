@@ -89,6 +89,11 @@ impl SteppingParams {
         }
     }
 
+    /// Most steps (cut ones included) a run may take before it stops: 50 × `steps`.
+    pub fn step_budget(&self) -> usize {
+        50 * self.steps
+    }
+
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), InputError> {
         InputError::require(
@@ -650,7 +655,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         .control_step_mm
         .unwrap_or(0.1 * (2.0 * p.g_ic / p.tau_i - v_scale));
     let mut control_step = control_nominal;
-    let max_steps = 50 * params.steps;
+    let max_steps = params.step_budget();
     let mut trial_v = vec![0.0; ni];
     while lambda < lambda_max * (1.0 - 1e-12) {
         if curve.stats.steps >= max_steps {
@@ -725,8 +730,7 @@ pub fn run(model: &CondensedModel, law: &MixedModeLaw, params: &SteppingParams) 
         .windows(2)
         .map(|w| w[1] - w[0])
         .fold(f64::INFINITY, f64::min);
-    curve.stats.process_zone.check(params.min_process_zone_nodes, spacing)?;
-    curve.check_energy(params.max_energy_error)?;
+    curve.check_trustworthy(params, spacing)?;
     Ok(curve)
 }
 
