@@ -7,8 +7,8 @@ use clap::Args;
 use czm_fit::bench::identification::{relate_identification, run_identification_ladder};
 use czm_fit::bench::named_ladders;
 use czm_fit::bench::stress::{run_case, stress_cases, Expectation};
-use czm_fit::cohesive::MixedModeLaw;
-use czm_fit::doe::{Experiment, FitOptions, Region};
+use czm_fit::cohesive::BilinearLaw;
+use czm_fit::doe::{FitOptions, Region, TargetCurve};
 use czm_fit::io::{read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
 use czm_fit::report::{write_identification, write_stress};
@@ -34,7 +34,7 @@ pub struct BenchStressArgs {
 /// `czm-fit bench stress`: every stress case, its outcome against its expectation, a table.
 pub fn bench_stress(args: &BenchStressArgs, quiet: bool) -> Result<()> {
     let base = read_dcb_config(&args.config)?;
-    let law = MixedModeLaw::new(base.cohesive_params())?;
+    let law = BilinearLaw::new(base.cohesive_params())?;
     let base_curve = run(&base.build(Par::default())?, &law, &base.loading).context("the unperturbed run")?;
     let cases: Vec<_> = stress_cases(&base)
         .into_iter()
@@ -140,7 +140,7 @@ pub fn bench_identification(args: &BenchFitArgs, sweep: bool, quiet: bool) -> Re
         "--tau-range and --k0-range take low,high"
     );
     let base = read_dcb_config(&args.config)?;
-    let exp = Experiment::new(read_load_curve(&args.exp)?).with_context(|| args.exp.display().to_string())?;
+    let exp = TargetCurve::new(read_load_curve(&args.exp)?).with_context(|| args.exp.display().to_string())?;
     let opts = FitOptions::new(Region::new(
         [args.tau_range[0], args.tau_range[1]],
         [args.k0_range[0], args.k0_range[1]],

@@ -4,9 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use czm_fit::doe::{
-    fit, sweep, BeamForward, CcdKind, DcbForward, Experiment, FitOptions, ForwardModel, Region, RunCache,
-};
+use czm_fit::doe::{fit, sweep, CcdKind, FitOptions, ForwardModel, ModeIForward, Region, RunCache, TargetCurve};
 use czm_fit::io::{read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
 use czm_fit::report::{write_fit, write_sweep};
@@ -72,7 +70,7 @@ const TABLE2: [([f64; 2], f64); 3] = [([4.0, 2.0], 0.1), ([2.0, 1.0], 0.05), ([2
 
 struct Prepared {
     cfg: DcbConfig,
-    exp: Experiment,
+    exp: TargetCurve,
     exp_path: PathBuf,
     model: Box<dyn ForwardModel>,
     opts: FitOptions,
@@ -100,7 +98,7 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
         cfg.discretization.crack_path_dx = None;
         cfg.discretization.cohesive = dxc;
     }
-    let exp = Experiment::new(read_load_curve(&exp_path)?).with_context(|| format!("{}", exp_path.display()))?;
+    let exp = TargetCurve::new(read_load_curve(&exp_path)?).with_context(|| format!("{}", exp_path.display()))?;
     let cfg = cfg.covering(exp.range()[1]);
     cfg.validate()?;
     let region = Region::new(
@@ -118,9 +116,9 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
         ..FitOptions::new(region)
     };
     let model: Box<dyn ForwardModel> = if args.model == "beam" {
-        Box::new(BeamForward::from_config(&cfg)?)
+        Box::new(ModeIForward::beam(&cfg)?)
     } else {
-        Box::new(DcbForward::from_config(&cfg, Par::default())?)
+        Box::new(ModeIForward::ssph(&cfg, Par::default())?)
     };
     Ok(Prepared {
         cfg,
@@ -134,8 +132,7 @@ fn prepare_with(args: &FitArgs, distribution: Option<([f64; 2], f64)>) -> Result
 /// The curve at a fit's refined optimum: the fit ran it already, so it comes from the cache.
 fn optimum_curve(p: &Prepared, cache: &RunCache, r: &czm_fit::doe::FitResult) -> Result<czm_fit::solver::Curve> {
     let run = cache.curve(p.model.as_ref(), r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3);
-    run.as_ref()
-        .clone()
+    run.map(|c| (*c).clone())
         .map_err(|e| anyhow::anyhow!("forward run at the optimum: {e}"))
 }
 

@@ -5,13 +5,14 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
+use czm_fit::analysis::{curve_mixity, MixitySummary};
 use czm_fit::bench::{named_ladders, relate_to_finest, run_ladder, scaling_exponent, Family, LadderRun, Level};
-use czm_fit::cohesive::MixedModeLaw;
+use czm_fit::cohesive::BilinearLaw;
 use czm_fit::io::{apply_fitted_params, read_dcb_config, read_load_curve};
 use czm_fit::par::Par;
-use czm_fit::reduction::{curve_mixity, Locus};
+use czm_fit::reduction::Locus;
 use czm_fit::report::{
-    write_cohesive_patch, write_ladders, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,
+    write_cohesive_patch, write_ladders, write_pirondi, write_simulation, Simulation, SimulationSummary,
 };
 use czm_fit::solver::{relative_load_misfit, run};
 use czm_fit::specimen::DcbConfig;
@@ -66,7 +67,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
     cfg.loading.t_stress |= args.t_stress;
     cfg.validate().context("after the command-line overrides")?;
     let reference = args.reference.as_deref().map(read_load_curve).transpose()?;
-    let law = MixedModeLaw::new(cfg.cohesive_params())?;
+    let law = BilinearLaw::new(cfg.cohesive_params())?;
     let t0 = Instant::now();
     let model = cfg.build(Par::default())?;
     let seconds_setup = t0.elapsed().as_secs_f64();
@@ -86,7 +87,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         cohesive: params,
         params_from,
         peak_load_n: peak.load_n,
-        opening_at_peak_mm: peak.displacement_mm,
+        opening_at_peak_mm: peak.opening_mm,
         final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),
         energy_balance_error: curve.energy_balance_error(),
         setup: model.stats(),
@@ -108,7 +109,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
     println!(
         "peak {:.2} N at opening {:.4} mm (δ₁ {:.4} mm); {} particles, {} dofs, {} interface unknowns; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
         peak.load_n,
-        peak.displacement_mm,
+        peak.opening_mm,
         peak.delta1_mm,
         summary.setup.n_particles,
         summary.setup.n_dofs,
@@ -329,13 +330,13 @@ fn print_ladder(case: &str, runs: &[LadderRun]) {
 }
 
 /// The law of `base` with every strength × 1.2 and stiffness × 0.8: a second design point.
-fn other_law(base: &DcbConfig) -> Result<MixedModeLaw> {
+fn other_law(base: &DcbConfig) -> Result<BilinearLaw> {
     let mut p = base.cohesive_params();
     p.tau_i *= 1.2;
     p.tau_ii *= 1.2;
     p.k0_i *= 0.8;
     p.k0_ii *= 0.8;
-    Ok(MixedModeLaw::new(p)?)
+    Ok(BilinearLaw::new(p)?)
 }
 
 /// `czm-fit bench forward`: per case, the graded, uniform and beam-model ladders, each level
@@ -357,7 +358,7 @@ pub fn bench_forward(args: &BenchForwardArgs, quiet: bool) -> Result<()> {
     for (path, reference_path) in args.configs.iter().zip(&args.references) {
         let base = read_dcb_config(path)?;
         let reference = read_load_curve(reference_path)?;
-        let law = MixedModeLaw::new(base.cohesive_params())?;
+        let law = BilinearLaw::new(base.cohesive_params())?;
         let second = other_law(&base)?;
         let mut ladders = Vec::new();
         for (name, ladder) in &families {
@@ -440,7 +441,7 @@ pub fn bench_table5(args: &BenchTable5Args, quiet: bool) -> Result<()> {
             adherend: [0.5 * own.adherend[0], 0.5 * own.adherend[1]],
             ..finer
         };
-        let law = MixedModeLaw::new(base.cohesive_params())?;
+        let law = BilinearLaw::new(base.cohesive_params())?;
         let runs = run_ladder(&base, &[own, finer, finest], &law, None, None, &|| bar.inc(1))
             .with_context(|| path.display().to_string())?;
         cases.push((path.display().to_string(), runs));

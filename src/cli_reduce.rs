@@ -1,11 +1,13 @@
 //! `czm-fit reduce`: test-data reduction with corrected beam theory (thin wrapper over
-//! `czm_fit::io::reduce_files` and `czm_fit::io::write_reduce_outputs`).
+//! `czm_fit::workflow::reduce_files` and `czm_fit::report::write_reduce_outputs`).
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use czm_fit::io::{reduce_files, write_reduce_outputs, ReduceConfig};
+use czm_fit::io::ReduceConfig;
 use czm_fit::reduction::GiMethod;
+use czm_fit::report::write_reduce_outputs;
+use czm_fit::workflow::reduce_files;
 
 /// Reduce DCB test records (Eqs. 3.1–3.4) to Δ, G_Ic/G_IIc, Ψ and the R-curve.
 #[derive(Args, Debug)]

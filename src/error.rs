@@ -88,7 +88,7 @@ pub enum BasisError {
 /// Failure while building or solving the MLPG system.
 #[derive(Debug, Error)]
 #[non_exhaustive]
-pub enum SolveError {
+pub enum BulkError {
     /// Bad input.
     #[error(transparent)]
     Input(#[from] InputError),

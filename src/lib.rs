@@ -32,6 +32,7 @@
 // Index loops mirror the matrix formulas of the paper (rows, columns, Voigt components).
 #![allow(clippy::needless_range_loop)]
 
+pub mod analysis;
 pub mod basis;
 pub mod bench;
 pub mod cohesive;
@@ -49,5 +50,6 @@ pub mod samples;
 pub mod solver;
 pub mod specimen;
 pub mod verify;
+pub mod workflow;
 
 pub mod weak_form;

@@ -1,7 +1,7 @@
 //! Canonical small models reused by doctests, tests and benchmarks.
 use std::sync::Arc;
 
-use crate::error::SolveError;
+use crate::error::BulkError;
 use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
 use crate::material::{Elastic, Plane};
 use crate::par::Par;
@@ -14,7 +14,7 @@ pub fn mms_beam_body() -> Body {
 }
 
 /// nx × ny uniform particles on `body`, each interior one jittered by up to `jitter` × spacing.
-pub fn grid(body: &Body, nx: usize, ny: usize, jitter: f64) -> Result<ParticleSet, SolveError> {
+pub fn grid(body: &Body, nx: usize, ny: usize, jitter: f64) -> Result<ParticleSet, BulkError> {
     let ([x0, x1], [y0, y1]) = (body.x_range(), body.y_range());
     let p = ParticleSet::tensor(&uniform_coordinates(x0, x1, nx)?, &uniform_coordinates(y0, y1, ny)?)?;
     Ok(p.jittered(body, jitter, 2014)?)
@@ -22,7 +22,7 @@ pub fn grid(body: &Body, nx: usize, ny: usize, jitter: f64) -> Result<ParticleSe
 
 /// The manufactured solution of §4.1 (Eq. 4.1) on an nx × ny grid: u prescribed on x₁ = 0,
 /// tractions on the other edges, body force from A.18.
-pub fn mms_case(nx: usize, ny: usize, jitter: f64) -> Result<ManufacturedCase, SolveError> {
+pub fn mms_case(nx: usize, ny: usize, jitter: f64) -> Result<ManufacturedCase, BulkError> {
     let body = mms_beam_body();
     Ok(ManufacturedCase {
         particles: grid(&body, nx, ny, jitter)?,
@@ -33,7 +33,7 @@ pub fn mms_case(nx: usize, ny: usize, jitter: f64) -> Result<ManufacturedCase, S
 }
 
 /// The quadratic patch test on the §4.1 beam: returns the assembled model and the field.
-pub fn quadratic_patch(nx: usize, ny: usize, jitter: f64) -> Result<(ElasticModel, QuadraticField), SolveError> {
+pub fn quadratic_patch(nx: usize, ny: usize, jitter: f64) -> Result<(ElasticModel, QuadraticField), BulkError> {
     let body = mms_beam_body();
     let field = QuadraticField::default();
     let case = ManufacturedCase {
@@ -56,7 +56,7 @@ pub fn bimaterial_case(
     thickness: f64,
     s22: f64,
     s12: f64,
-) -> Result<ManufacturedCase, SolveError> {
+) -> Result<ManufacturedCase, BulkError> {
     let layers = vec![
         Layer {
             y_bottom: -thickness,

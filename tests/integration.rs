@@ -80,10 +80,10 @@ fn bimaterial_patch_is_exact_with_the_ramp_jump_function() {
 // Cohesive zone and DCB forward model (§4.2, §4.3, §5.1)
 // ---------------------------------------------------------------------------------------
 
-use czm_fit::cohesive::MixedModeLaw;
+use czm_fit::analysis::{curve_mixity, tip_mixity_deg, GROWTH_WINDOW_MM};
+use czm_fit::cohesive::BilinearLaw;
 use czm_fit::par::Par;
-use czm_fit::reduction::{curve_mixity, mixity_deg};
-use czm_fit::report::GROWTH_WINDOW_MM;
+use czm_fit::reduction::mixity_deg;
 use czm_fit::solver::{relative_load_misfit, run, SteppingParams};
 
 fn config(path: &str) -> czm_fit::specimen::DcbConfig {
@@ -144,11 +144,11 @@ fn paper_specimen_matches_the_reference_and_reuses_its_setup() {
     let cfg = config("configs/paper_mode1_a50.toml");
     let reference = reference("experiments/paper_mode1_a50_reference.csv");
     let model = cfg.build(Par::default()).unwrap();
-    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
     let curve = run(&model, &law, &cfg.loading).unwrap();
     let p_ref = reference.iter().map(|p| p.1).fold(0.0, f64::max);
     let peak = curve.peak().unwrap().load_n;
-    let slope = curve.points[1].load_n / curve.points[1].displacement_mm;
+    let slope = curve.points[1].load_n / curve.points[1].opening_mm;
     let slope_ref = reference[1].1 / reference[1].0;
     let e_f = relative_load_misfit(&reference, &curve, 100).unwrap();
     println!(
@@ -161,20 +161,20 @@ fn paper_specimen_matches_the_reference_and_reuses_its_setup() {
     // the first step is still linear only if it is below onset; check on a tiny opening
     let tiny = SteppingParams::new(0.0075, 2);
     let linear = run(&model, &law, &tiny).unwrap();
-    let s = linear.points[1].load_n / linear.points[1].displacement_mm;
+    let s = linear.points[1].load_n / linear.points[1].opening_mm;
     assert!((s / slope_ref - 1.0).abs() < 0.01, "initial slope {s} vs {slope_ref}");
     let _ = slope;
     // reuse: other parameters, then the original again, on the same setup
     let mut p = cfg.cohesive_params();
     p.tau_i = 15.0;
     p.k0_i = 2000.0;
-    let other = run(&model, &MixedModeLaw::new(p).unwrap(), &cfg.loading).unwrap();
+    let other = run(&model, &BilinearLaw::new(p).unwrap(), &cfg.loading).unwrap();
     assert!(other.peak().unwrap().load_n > peak);
     let again = run(&model, &law, &cfg.loading).unwrap();
     let key = |c: &czm_fit::solver::Curve| -> Vec<[f64; 4]> {
         c.points
             .iter()
-            .map(|p| [p.displacement_mm, p.load_n, p.crack_length_mm, p.dissipated_nmm])
+            .map(|p| [p.opening_mm, p.load_n, p.crack_length_mm, p.dissipated_nmm])
             .collect()
     };
     assert_eq!(
@@ -195,12 +195,12 @@ fn stiff_interface_compliance_matches_corrected_beam_theory() {
         cfg.specimen.crack_length_mm = a0;
         cfg.loading = SteppingParams::new(0.01, 2);
         let model = cfg.build(Par::default()).unwrap();
-        let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+        let curve = run(&model, &BilinearLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
         let p = curve.points[2];
         let (h, b) = (cfg.specimen.arm_thickness_mm, cfg.specimen.width_mm);
         let e = cfg.adherend.e / (1.0 - cfg.adherend.nu * cfg.adherend.nu);
         let cbt = 2.0 * (a0 + 0.67 * h).powi(3) / (3.0 * e * h.powi(3) / 12.0 * b);
-        let c = p.displacement_mm / p.load_n;
+        let c = p.opening_mm / p.load_n;
         println!(
             "a0 = {a0}: compliance {c:.4e} vs CBT {cbt:.4e} ({:+.2} %)",
             100.0 * (c / cbt - 1.0)
@@ -248,6 +248,24 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
         peak.0, min_after_peak
     );
     assert!(min_after_peak < 0.9 * peak.0, "no snap-back traced");
+    println!(
+        "snap-back run: {:?}, {} steps under separation control",
+        r.stats, r.path_controlled_steps
+    );
+    // the controller's record of this run (deterministic, measured when the controller was
+    // shared by both models): every one of the 120 traction points failed at the end
+    let s = r.stats;
+    assert_eq!(
+        (
+            s.steps,
+            s.newton_iterations,
+            s.cutbacks,
+            s.failed_points,
+            r.path_controlled_steps
+        ),
+        (493, 50, 1, 120, 15),
+        "{s:?}"
+    );
     // Up to the peak the interface opens uniformly and follows the law exactly; beyond it the
     // softening interface may localize under the control of one point (a physical
     // bifurcation), so the mean separation no longer determines the traction there.
@@ -269,10 +287,10 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
 // Identification (§5.1, Eqs. 5.1–5.2)
 // ---------------------------------------------------------------------------------------
 
-use czm_fit::doe::{fit, sweep, DcbForward, Experiment, FitOptions, ForwardModel, Region, RunCache};
+use czm_fit::doe::{fit, sweep, FitOptions, ForwardModel, ModeIForward, Region, RunCache, TargetCurve};
 
 /// The paper specimen on a coarse (fast) discretization, as a forward model.
-fn coarse_paper_model() -> DcbForward {
+fn coarse_paper_model() -> ModeIForward {
     let mut cfg = config("configs/paper_mode1_a50.toml");
     cfg.discretization.adherend = [4.0, 2.0];
     cfg.discretization.crack_path_dx = Some(2.0);
@@ -280,8 +298,8 @@ fn coarse_paper_model() -> DcbForward {
     cfg.loading.steps = 100;
     cfg.loading.max_opening_mm = 3.05;
     let model = cfg.build(Par::default()).unwrap();
-    DcbForward::new(
-        model,
+    ModeIForward::new(
+        Box::new(model),
         cfg.cohesive_params(),
         cfg.loading,
         "coarse paper specimen".into(),
@@ -290,13 +308,13 @@ fn coarse_paper_model() -> DcbForward {
 
 /// A noise-free "experiment" made by the same model at known parameters, resampled at 200
 /// equally spaced openings.
-fn synthetic(model: &DcbForward, tau: f64, k0: f64) -> Experiment {
+fn synthetic(model: &ModeIForward, tau: f64, k0: f64) -> TargetCurve {
     let c = model.simulate(tau, k0).unwrap();
     let pts = (1..=200)
         .map(|i| 0.015 * i as f64)
         .map(|d| (d, c.load_at(d).unwrap()))
         .collect();
-    Experiment::new(pts).unwrap()
+    TargetCurve::new(pts).unwrap()
 }
 
 /// Noise-free data from the same model at (12.3 MPa, 2600 N/mm³), inside the region and off
@@ -353,7 +371,7 @@ fn fine_crack_path_particles_keep_the_cohesive_integral_resolved() {
     cfg.discretization.cohesive = 0.25;
     cfg.loading = SteppingParams::new(1.0, 50);
     let model = cfg.build(Par::default()).unwrap();
-    let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+    let curve = run(&model, &BilinearLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
     let peak = curve.peak().unwrap().load_n;
     println!(
         "dx = dxc = 0.25: peak {peak:.2} N, energy {:.2e}",
@@ -420,7 +438,7 @@ fn fit_command_refuses_bad_input_and_writes_nothing() {
 #[test]
 fn beam_model_follows_lefm_and_the_ssph_peak() {
     let cfg = config("configs/paper_mode1_a50.toml");
-    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
     let beam = cfg.build_beam().unwrap().run(&law, &cfg.loading).unwrap();
     let (h, b) = (cfg.specimen.arm_thickness_mm, cfg.specimen.width_mm);
     let e = cfg.adherend.e / (1.0 - cfg.adherend.nu * cfg.adherend.nu);
@@ -431,12 +449,12 @@ fn beam_model_follows_lefm_and_the_ssph_peak() {
         .iter()
         .filter(|p| p.crack_length_mm > cfg.specimen.crack_length_mm + 20.0)
     {
-        let a_eff = (1.5 * e * i * p.displacement_mm / p.load_n).cbrt();
+        let a_eff = (1.5 * e * i * p.opening_mm / p.load_n).cbrt();
         let g = p.load_n.powi(2) * a_eff.powi(2) / (b * e * i);
         assert!(
             (g / cfg.cohesive.g_ic_n_per_mm - 1.0).abs() < 0.02,
             "G {g} at opening {}",
-            p.displacement_mm
+            p.opening_mm
         );
         checked += 1;
     }
@@ -455,14 +473,13 @@ fn beam_model_follows_lefm_and_the_ssph_peak() {
 /// recovers τ_cr within 1 % and K₀ within 5 %.
 #[test]
 fn identification_with_the_beam_model_recovers_known_parameters() {
-    use czm_fit::doe::BeamForward;
     let mut cfg = config("configs/paper_mode1_a50.toml");
     cfg.loading.max_opening_mm = 3.05;
     cfg.loading.steps = 100;
-    let model = BeamForward::new(cfg.build_beam().unwrap(), cfg.cohesive_params(), cfg.loading);
+    let model = ModeIForward::beam(&cfg).unwrap();
     let (tau, k0) = (10.7, 3400.0);
     let c = model.simulate(tau, k0).unwrap();
-    let exp = Experiment::new(
+    let exp = TargetCurve::new(
         (1..=200)
             .map(|i| 0.015 * i as f64)
             .map(|d| (d, c.load_at(d).unwrap()))
@@ -486,14 +503,14 @@ fn identification_with_the_beam_model_recovers_known_parameters() {
 #[test]
 fn continuum_adhesive_layer_matches_the_reference_shifts() {
     let cfg = config("configs/paper_mode1_a50_adhesive.toml");
-    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
     let model = cfg.build(Par::default()).unwrap();
     let curve = run(&model, &law, &cfg.loading).unwrap();
     let reference = reference("experiments/paper_mode1_a50_reference.csv");
     let peak_ref = reference.iter().map(|p| p.1).fold(0.0, f64::max) * 1.0006;
     let slope_ref = reference[1].1 / reference[1].0 * (61.86f64 / 62.21).powi(3);
     let peak = curve.peak().unwrap().load_n;
-    let slope = curve.points[1].load_n / curve.points[1].displacement_mm;
+    let slope = curve.points[1].load_n / curve.points[1].opening_mm;
     println!("adhesive layer: peak {peak:.2} vs {peak_ref:.2}, slope {slope:.1} vs {slope_ref:.1}");
     assert!((peak / peak_ref - 1.0).abs() < 0.01);
     assert!((slope / slope_ref - 1.0).abs() < 0.01);
@@ -507,7 +524,7 @@ fn mixed_mode_r_minus_2_matches_the_independent_reference() {
     let cfg = config("configs/mixed_R-2_a80.toml");
     let reference = reference("experiments/mixed_R-2_a80_reference.csv");
     let model = cfg.build(Par::default()).unwrap();
-    let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+    let curve = run(&model, &BilinearLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
     let p_ref = reference.iter().map(|p| p.1).fold(0.0, f64::max);
     let peak = curve.peak().unwrap().load_n;
     println!(
@@ -547,7 +564,7 @@ fn swapping_the_arms_mirrors_the_results_and_r_plus_1_has_no_mode_ii_load() {
     let mut cfg = config("configs/mixed_R-2_a80.toml");
     cfg.loading.max_opening_mm = 1.6;
     cfg.loading.steps = 64;
-    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
     let curve_of = |ratio: f64| {
         let mut c = cfg.clone();
         c.specimen.ratio_r = ratio;
@@ -591,7 +608,7 @@ fn swapping_the_arms_mirrors_the_results_and_r_plus_1_has_no_mode_ii_load() {
 fn pure_mode_ii_snaps_back_under_path_following_with_zero_mode_i_load() {
     let cfg = config("configs/mode2_a80.toml");
     let model = cfg.build(Par::default()).unwrap();
-    let curve = run(&model, &MixedModeLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
+    let curve = run(&model, &BilinearLaw::new(cfg.cohesive_params()).unwrap(), &cfg.loading).unwrap();
     let (k, peak) = curve
         .points
         .iter()
@@ -626,7 +643,7 @@ fn pure_mode_ii_snaps_back_under_path_following_with_zero_mode_i_load() {
         let [d_i, d_ii] = p.tip_dissipated_n_per_mm;
         assert!(d_i.abs() < 1e-12 && (d_ii / g_iic - 1.0).abs() < 1e-9, "{d_i} {d_ii}");
         // D_I < 1e-12 (round-off of the F_I = 0 split) moves Ψ by √(D_I/D_II) < 1e-6 rad
-        assert!(90.0 - p.tip_mixity_deg() < 1e-4, "{}", p.tip_mixity_deg());
+        assert!(90.0 - tip_mixity_deg(p) < 1e-4, "{}", tip_mixity_deg(p));
     }
     // with Δ from the mode I run (config), the CBT mixity of the curve is 90° throughout
     let mixity = curve_mixity(&curve, &cfg.cbt_beam().unwrap(), cfg.specimen.crack_correction_mm).unwrap();
@@ -677,7 +694,7 @@ fn mode_ii_fit_recovers_tau_ii_from_the_nearly_linear_part() {
 fn the_two_arm_setup_is_the_same_serial_and_parallel() {
     // the condensation's blocked adjoint solves must not depend on the thread count
     let cfg = config("configs/mixed_R-2_a80.toml");
-    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
     let mut loading = cfg.loading;
     loading.max_opening_mm *= 0.2;
     loading.steps = 20;
@@ -687,7 +704,7 @@ fn the_two_arm_setup_is_the_same_serial_and_parallel() {
     let bits = |c: &czm_fit::solver::Curve| -> Vec<[u64; 4]> {
         c.points
             .iter()
-            .map(|p| [p.displacement_mm, p.load_n, p.load2_n, p.dissipated_nmm].map(f64::to_bits))
+            .map(|p| [p.opening_mm, p.load_n, p.load2_n, p.dissipated_nmm].map(f64::to_bits))
             .collect()
     };
     assert_eq!(bits(&serial), bits(&parallel));

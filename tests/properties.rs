@@ -1,6 +1,6 @@
 //! Property tests: random clouds, laws, designs and beams (proptest).
 use czm_fit::basis::{Kernel, SmoothShape, Ssph};
-use czm_fit::cohesive::{CohesiveParams, MixedModeLaw};
+use czm_fit::cohesive::{BilinearLaw, CohesiveLaw, CohesiveParams, LawState};
 use czm_fit::doe::{ccd_points, CcdKind, QuadraticSurface};
 use czm_fit::geometry::{uniform_coordinates, Body, ParticleSet};
 use czm_fit::material::Elastic;
@@ -66,10 +66,10 @@ proptest! {
             k0_i: k0[0], tau_i: tau[0], g_ic: g_ratio[0] * tau[0] * tau[0] / (2.0 * k0[0]),
             k0_ii: k0[1], tau_ii: tau[1], g_iic: g_ratio[1] * tau[1] * tau[1] / (2.0 * k0[1]),
         };
-        let law = MixedModeLaw::new(p).unwrap();
+        let law = BilinearLaw::new(p).unwrap();
         let dir = [angle.to_radians().cos(), angle.to_radians().sin()];
         let at = |m: f64| [m * dir[0], m * dir[1]];
-        let damage = |m: f64| law.respond(at(m), 0.0).damage;
+        let damage = |m: f64| law.damage(law.respond(at(m), LawState::INTACT).state);
         let bisect = |pred: &dyn Fn(f64) -> bool| {
             let (mut lo, mut hi) = (0.0, 1.0);
             while !pred(hi) { hi *= 2.0; }
@@ -81,22 +81,23 @@ proptest! {
         let mut path = vec![0.0, m0];
         path.extend((1..=50).map(|i| m0 + (mf - m0) * i as f64 / 50.0));
         path.push(1.2 * mf);
-        let (mut d, mut w) = (0.0, [0.0f64; 2]);
+        let (mut state, mut w) = (LawState::INTACT, [0.0f64; 2]);
         let mut prev = (at(0.0), [0.0; 2]);
         for &m in &path[1..] {
-            let r = law.respond(at(m), d);
-            prop_assert!(r.damage >= d, "damage fell from {d} to {}", r.damage);
-            d = r.damage;
+            let r = law.respond(at(m), state);
+            let (before, after) = (law.damage(state), law.damage(r.state));
+            prop_assert!(after >= before, "damage fell from {before} to {after}");
+            state = r.state;
             for (c, wc) in w.iter_mut().enumerate() { *wc += 0.5 * (prev.1[c] + r.traction[c]) * (at(m)[c] - prev.0[c]); }
             prev = (at(m), r.traction);
         }
         let total = w[0] + w[1];
         // the kinks are found to within 2⁻²⁰⁰ of a bracket: round-off only
         let tol = 1e-7;
-        prop_assert!((total / law.dissipated(at(mf), 1.0) - 1.0).abs() <= tol, "work {total}");
+        prop_assert!((total / law.dissipated(at(mf), state) - 1.0).abs() <= tol, "work {total}");
         let a14 = w[0] / p.g_ic + w[1] / p.g_iic;
         prop_assert!((a14 - 1.0).abs() <= tol, "A.14: {a14}");
-        prop_assert!(d == 1.0 && prev.1 == [0.0, 0.0], "failed point carries {:?}", prev.1);
+        prop_assert!(law.damage(state) == 1.0 && prev.1 == [0.0, 0.0], "failed point carries {:?}", prev.1);
     }
 
     /// On any loading–unloading path that returns to zero separation the law never heals
@@ -109,20 +110,21 @@ proptest! {
     ) {
         let k0 = 3000.0;
         let g = ratio * tau * tau / (2.0 * k0);
-        let law = MixedModeLaw::new(CohesiveParams::isotropic(k0, tau, g)).unwrap();
+        let law = BilinearLaw::new(CohesiveParams::isotropic(k0, tau, g)).unwrap();
         let vf = 2.0 * g / tau;
         let mut corners = vec![[0.0, 0.0]];
         corners.extend(legs.iter().map(|&(n, s)| [n * vf, s * vf]));
         corners.push([0.0, 0.0]);
-        let (mut d, mut work) = (0.0f64, 0.0f64);
+        let (mut state, mut work) = (LawState::INTACT, 0.0f64);
         let mut prev = ([0.0, 0.0], [0.0, 0.0]);
         for pair in corners.windows(2) {
             for i in 1..=400 {
                 let t = i as f64 / 400.0;
                 let x = [pair[0][0] + t * (pair[1][0] - pair[0][0]), pair[0][1] + t * (pair[1][1] - pair[0][1])];
-                let r = law.respond(x, d);
-                prop_assert!(r.damage >= d && r.damage <= 1.0);
-                d = r.damage;
+                let r = law.respond(x, state);
+                let (before, after) = (law.damage(state), law.damage(r.state));
+                prop_assert!(after >= before && after <= 1.0);
+                state = r.state;
                 work += (0..2).map(|c| 0.5 * (prev.1[c] + r.traction[c]) * (x[c] - prev.0[c])).sum::<f64>();
                 prev = (x, r.traction);
             }

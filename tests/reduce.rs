@@ -6,8 +6,9 @@
 //! tested in `reduce/cli.rs`.
 use std::path::{Path, PathBuf};
 
-use czm_fit::io::{read_experiment, reduce_files, ReduceConfig};
+use czm_fit::io::{read_experiment, ReduceConfig};
 use czm_fit::reduction::{mixity_deg, partition, reduce_specimen, Beam, GiMethod, Mode, ReductionOptions};
+use czm_fit::workflow::reduce_files;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)

@@ -3,7 +3,7 @@
 //! what to change. The cases compared with a finest-level run are `#[ignore]`d (about a
 //! minute): `cargo test --release --test stress -- --ignored`.
 use czm_fit::bench::stress::{run_case, stress_cases, StressCase};
-use czm_fit::cohesive::MixedModeLaw;
+use czm_fit::cohesive::BilinearLaw;
 use czm_fit::par::Par;
 use czm_fit::solver::{run, Curve};
 use czm_fit::specimen::DcbConfig;
@@ -13,7 +13,7 @@ fn base() -> DcbConfig {
 }
 
 fn base_curve(cfg: &DcbConfig) -> Curve {
-    let law = MixedModeLaw::new(cfg.cohesive_params()).unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
     run(&cfg.build(Par::default()).unwrap(), &law, &cfg.loading).unwrap()
 }
 

@@ -7,7 +7,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{Family, Level};
-use crate::doe::{fit, sweep, BeamForward, DcbForward, Experiment, FitOptions, ForwardModel, RunCache};
+use crate::doe::{fit, sweep, FitOptions, ModeIForward, RunCache, TargetCurve};
 use crate::error::InputError;
 use crate::par::Par;
 use crate::specimen::DcbConfig;
@@ -86,7 +86,7 @@ pub struct IdentificationError {
 pub fn run_identification_ladder(
     base: &DcbConfig,
     ladder: &[Level],
-    exp: &Experiment,
+    exp: &TargetCurve,
     lambdas: &[f64],
     opts: &FitOptions,
     done: &(dyn Fn() + Sync),
@@ -99,25 +99,24 @@ pub fn run_identification_ladder(
         };
         let cfg = level.apply(base).covering(exp.range()[1]);
         let t0 = Instant::now();
-        let (model, size): (Box<dyn ForwardModel>, usize) = match level.family {
-            Family::Beam => {
-                let m = BeamForward::from_config(&cfg).map_err(|e| fail(e.to_string()))?;
-                let n = m.n_nodes();
-                (Box::new(m), n)
-            }
-            _ => {
-                let m = DcbForward::from_config(&cfg, Par::default()).map_err(|e| fail(e.to_string()))?;
-                let n = m.model().stats().n_particles;
-                (Box::new(m), n)
-            }
+        let model = match level.family {
+            Family::Beam => ModeIForward::beam(&cfg).map_err(|e| fail(e.to_string()))?,
+            _ => ModeIForward::ssph(&cfg, Par::default()).map_err(|e| fail(e.to_string()))?,
+        };
+        // size: beam nodes, or SSPH particles
+        let setup = model.model().setup_stats();
+        let size = if level.family == Family::Beam {
+            setup.n_interface
+        } else {
+            setup.n_particles
         };
         let seconds_setup = t0.elapsed().as_secs_f64();
         let cache = RunCache::default();
         let t1 = Instant::now();
         // one λ: a plain fit, whose design points run in parallel
         let results = match lambdas {
-            [lambda] => fit(model.as_ref(), exp, *lambda, opts, &cache, &|| {}).map(|r| vec![r]),
-            _ => sweep(model.as_ref(), exp, lambdas, opts, &cache, &|| {}),
+            [lambda] => fit(&model, exp, *lambda, opts, &cache, &|| {}).map(|r| vec![r]),
+            _ => sweep(&model, exp, lambdas, opts, &cache, &|| {}),
         }
         .map_err(|e| fail(e.to_string()))?;
         let seconds_fit = t1.elapsed().as_secs_f64();

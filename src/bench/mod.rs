@@ -10,10 +10,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::cohesive::MixedModeLaw;
-use crate::error::SolveError;
+use crate::cohesive::CohesiveLaw;
+use crate::error::BulkError;
 use crate::par::Par;
-use crate::solver::{relative_load_misfit, run, Curve, RunStats, SetupStats, SolverError};
+use crate::solver::{relative_load_misfit, Curve, RunError, RunStats, SetupStats, SpecimenModel};
 use crate::specimen::DcbConfig;
 
 /// The forward model and particle layout of a ladder.
@@ -173,7 +173,7 @@ pub enum LadderError {
         /// The level's label.
         level: String,
         /// The cause.
-        source: SolveError,
+        source: BulkError,
     },
     /// A run failed.
     #[error("level {level}: {source}")]
@@ -181,7 +181,7 @@ pub enum LadderError {
         /// The level's label.
         level: String,
         /// The cause.
-        source: SolverError,
+        source: RunError,
     },
 }
 
@@ -194,8 +194,8 @@ pub enum LadderError {
 pub fn run_ladder(
     base: &DcbConfig,
     ladder: &[Level],
-    law: &MixedModeLaw,
-    second: Option<&MixedModeLaw>,
+    law: &dyn CohesiveLaw,
+    second: Option<&dyn CohesiveLaw>,
     reference: Option<&[(f64, f64)]>,
     done: &dyn Fn(),
 ) -> Result<Vec<LadderRun>, LadderError> {
@@ -213,18 +213,18 @@ pub fn run_ladder(
             source,
         };
         let t0 = Instant::now();
-        let model = match level.family {
-            Family::Beam => Model::Beam(cfg.build_beam().map_err(|e| build_err(e.into()))?),
-            _ => Model::Ssph(Box::new(cfg.build(Par::default()).map_err(build_err)?)),
+        let model: Box<dyn SpecimenModel> = match level.family {
+            Family::Beam => Box::new(cfg.build_beam().map_err(|e| build_err(e.into()))?),
+            _ => Box::new(cfg.build(Par::default()).map_err(build_err)?),
         };
         let seconds_setup = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let curve = model.run(law, &cfg).map_err(run_err)?;
+        let curve = model.run(law, &cfg.loading).map_err(run_err)?;
         let seconds_run = t1.elapsed().as_secs_f64();
         let seconds_second_run = match second {
             Some(l) => {
                 let t2 = Instant::now();
-                model.run(l, &cfg).map_err(run_err)?;
+                model.run(l, &cfg.loading).map_err(run_err)?;
                 t2.elapsed().as_secs_f64()
             }
             None => f64::NAN,
@@ -232,7 +232,7 @@ pub fn run_ladder(
         let peak_load_n = curve.peak().map_or(f64::NAN, |p| p.load_n);
         runs.push(LadderRun {
             level: *level,
-            setup: model.stats(),
+            setup: model.setup_stats(),
             seconds_setup,
             seconds_run,
             seconds_second_run,
@@ -258,36 +258,10 @@ pub fn run_ladder(
 /// Sets the errors against the `finest` curve: relative peak error and E_f.
 pub fn relate_to_finest(runs: &mut [LadderRun], finest: &Curve) {
     let peak = finest.peak().map_or(f64::NAN, |p| p.load_n);
-    let points: Vec<(f64, f64)> = finest.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
+    let points: Vec<(f64, f64)> = finest.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
     for r in runs {
         r.peak_error_vs_finest = r.peak_load_n / peak - 1.0;
         r.e_f_vs_finest = relative_load_misfit(&points, &r.curve, 100).unwrap_or(f64::NAN);
-    }
-}
-
-/// A built forward model of either kind.
-enum Model {
-    Ssph(Box<crate::solver::CondensedModel>),
-    Beam(crate::solver::BeamModel),
-}
-
-impl Model {
-    fn run(&self, law: &MixedModeLaw, cfg: &DcbConfig) -> Result<Curve, SolverError> {
-        match self {
-            Model::Ssph(m) => run(m, law, &cfg.loading),
-            Model::Beam(m) => m.run(law, &cfg.loading),
-        }
-    }
-
-    fn stats(&self) -> SetupStats {
-        match self {
-            Model::Ssph(m) => m.stats(),
-            Model::Beam(m) => SetupStats {
-                n_interface: m.n_nodes(),
-                n_dofs: 2 * m.n_nodes(),
-                ..SetupStats::default()
-            },
-        }
     }
 }
 

@@ -13,7 +13,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::standard_ladder;
-use crate::cohesive::MixedModeLaw;
+use crate::cohesive::BilinearLaw;
 use crate::par::Par;
 use crate::solver::{relative_load_misfit, run, Curve, ENERGY_TOLERANCE};
 use crate::specimen::DcbConfig;
@@ -265,7 +265,7 @@ pub struct StressOutcome {
 /// first, so a bad law is reported by its field.
 fn curve_of(cfg: &DcbConfig) -> Result<(Curve, Option<String>), String> {
     let model = cfg.build(Par::default()).map_err(|e| e.to_string())?;
-    let law = MixedModeLaw::new(cfg.cohesive_params()).map_err(|e| format!("cohesive: {e}"))?;
+    let law = BilinearLaw::new(cfg.cohesive_params()).map_err(|e| format!("cohesive: {e}"))?;
     let curve = run(&model, &law, &cfg.loading).map_err(|e| e.to_string())?;
     Ok((curve, model.stats().conditioning_warning()))
 }
@@ -317,12 +317,12 @@ pub fn run_case(case: &StressCase, base_curve: &Curve) -> StressOutcome {
     out.energy_balance_error = curve.energy_balance_error();
     out.warning = warning;
     out.peak_difference = peak / reference.peak().map_or(f64::NAN, |p| p.load_n) - 1.0;
-    let pts: Vec<(f64, f64)> = reference.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
+    let pts: Vec<(f64, f64)> = reference.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
     out.e_f = relative_load_misfit(&pts, &curve, 200).unwrap_or(f64::NAN);
     let finite = curve
         .points
         .iter()
-        .all(|p| p.load_n.is_finite() && p.displacement_mm.is_finite());
+        .all(|p| p.load_n.is_finite() && p.opening_mm.is_finite());
     out.passed = finite
         && out.energy_balance_error <= ENERGY_TOLERANCE
         && match case.expectation {

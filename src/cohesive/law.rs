@@ -1,5 +1,13 @@
-//! The law itself: traction, consistent and secant tangents, damage update, dissipation.
-use serde::{Deserialize, Serialize};
+//! The seam between the solvers and a traction–separation law.
+//!
+//! ```text
+//! δ = (δn, δs) at a point, s its history (damage variables, never decreasing)
+//! respond(δ, s_committed) → t(δ; s), ∂t/∂δ (consistent), s_new ≥ s_committed
+//! damage(s) ∈ [0, 1]: 0 intact, 1 fully failed (carries no opening traction)
+//! dissipated(δ, s): energy per unit area released to reach s under the mode mix of δ
+//! ```
+//! The solvers (condensed SSPH model, beam model) see a law only through [`CohesiveLaw`]:
+//! a new family (a trilinear bridging law, say) implements it and needs no solver change.
 
 /// Invalid cohesive parameters.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -30,403 +38,132 @@ pub enum CohesiveError {
         /// Smallest admissible G_c [N/mm].
         gmin: f64,
     },
+    /// A parameter name the law does not have.
+    #[error("law {law} has no parameter '{name}' (its parameters: {names})")]
+    UnknownParameter {
+        /// The law's name.
+        law: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The parameter names, in order.
+        names: String,
+    },
+    /// A parameter vector of the wrong length.
+    #[error("law {law}: {got} parameter values given, {expected} expected ({names})")]
+    ParameterCount {
+        /// The law's name.
+        law: &'static str,
+        /// Values given.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+        /// The parameter names, in order.
+        names: String,
+    },
 }
 
-/// Parameters per mode: K₀ [N/mm³], τ_cr [MPa], G_c [N/mm].
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CohesiveParams {
-    /// Mode I initial stiffness K0_I [N/mm³]. Requirement: > 0.
-    pub k0_i: f64,
-    /// Mode I critical cohesive stress τ_I [MPa]. Requirement: > 0.
-    pub tau_i: f64,
-    /// Mode I fracture energy G_Ic [N/mm]. Requirement: > τ_I²/(2 K0_I).
-    pub g_ic: f64,
-    /// Mode II initial stiffness K0_II [N/mm³]. Requirement: > 0.
-    pub k0_ii: f64,
-    /// Mode II critical cohesive stress τ_II [MPa]. Requirement: > 0.
-    pub tau_ii: f64,
-    /// Mode II fracture energy G_IIc [N/mm]. Requirement: > τ_II²/(2 K0_II).
-    pub g_iic: f64,
+/// History of one cohesive point: up to two damage variables, each in [0, 1] and never
+/// decreasing (a law made of two superposed parts uses both; the bilinear law only the
+/// first). Its meaning belongs to the law; the solvers only store and return it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawState(pub [f64; 2]);
+
+impl LawState {
+    /// The undamaged state.
+    pub const INTACT: Self = Self([0.0; 2]);
 }
 
-impl CohesiveParams {
-    /// The same parameters in both modes (the reference curves of pure mode I use this).
-    pub fn isotropic(k0: f64, tau: f64, g_c: f64) -> Self {
-        Self {
-            k0_i: k0,
-            tau_i: tau,
-            g_ic: g_c,
-            k0_ii: k0,
-            tau_ii: tau,
-            g_iic: g_c,
-        }
-    }
-}
-
-/// Traction, tangent and updated damage at one point.
+/// Traction, tangent and updated history at one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LawResponse {
     /// (tn, ts) [MPa].
     pub traction: [f64; 2],
     /// Consistent tangent ∂t/∂δ (rows tn, ts; columns δn, δs) [N/mm³].
     pub tangent: [[f64; 2]; 2],
-    /// Damage after this evaluation.
-    pub damage: f64,
+    /// History after this evaluation (≥ the committed one component by component).
+    pub state: LawState,
 }
 
-/// The validated mixed-mode bilinear law.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MixedModeLaw {
-    p: CohesiveParams,
-    v0: [f64; 2],
-}
+/// A traction–separation law with damage that never heals.
+///
+/// Every implementation must pass the checks of this module's tests, run over all of them:
+/// the tangent agrees with central differences of the traction, the history never
+/// decreases, and a point taken to failure along a proportional path dissipates the
+/// energy A.14 prescribes for its mix (G_I/G_Ic + G_II/G_IIc = 1), with
+/// [`CohesiveLaw::dissipated`] equal to the integral of t·dδ.
+///
+/// # References
+/// Eqs. A.9–A.15 (the bilinear family); DESIGN.md (the mixed-mode rule).
+pub trait CohesiveLaw: Send + Sync + std::fmt::Debug {
+    /// Short name of the family, e.g. `"bilinear"`.
+    fn name(&self) -> &'static str;
 
-impl MixedModeLaw {
-    /// Validates the parameters (v_f > v₀ in each mode).
-    pub fn new(p: CohesiveParams) -> Result<Self, CohesiveError> {
-        let check = |field, value: f64| {
-            if value.is_finite() && value > 0.0 {
-                Ok(())
-            } else {
-                Err(CohesiveError::Requirement {
-                    field,
-                    requirement: "finite and > 0",
-                    value,
-                })
-            }
-        };
-        check("k0_i", p.k0_i)?;
-        check("tau_i", p.tau_i)?;
-        check("g_ic", p.g_ic)?;
-        check("k0_ii", p.k0_ii)?;
-        check("tau_ii", p.tau_ii)?;
-        check("g_iic", p.g_iic)?;
-        for (mode, k, t, g) in [("I", p.k0_i, p.tau_i, p.g_ic), ("II", p.k0_ii, p.tau_ii, p.g_iic)] {
-            let (v0, vf) = (t / k, 2.0 * g / t);
-            if vf <= v0 {
-                return Err(CohesiveError::EnergyTooSmall {
-                    mode,
-                    vf,
-                    v0,
-                    gmin: t * t / (2.0 * k),
-                });
-            }
-        }
-        Ok(Self {
-            p,
-            v0: [p.tau_i / p.k0_i, p.tau_ii / p.k0_ii],
-        })
-    }
+    /// Traction, consistent tangent and updated history at separation `delta` = (δn, δs)
+    /// [mm] given the history `committed` of the last converged state. Does not allocate.
+    fn respond(&self, delta: [f64; 2], committed: LawState) -> LawResponse;
 
-    /// The parameters.
-    pub fn params(&self) -> CohesiveParams {
-        self.p
-    }
+    /// Overall damage of `state` in [0, 1]: 0 intact (elastic with [`Self::initial_stiffness`]),
+    /// 1 fully failed (no traction in opening or sliding; contact still carries load).
+    fn damage(&self, state: LawState) -> f64;
 
-    /// Onset and failure effective separations (m0, mf) and their derivatives with respect
-    /// to a = cn² (cs² = 1 − a).
-    fn envelope(&self, a: f64) -> (f64, f64, f64, f64) {
-        let (v1, v2) = (self.v0[0], self.v0[1]);
-        let (k1, k2, g1, g2) = (self.p.k0_i, self.p.k0_ii, self.p.g_ic, self.p.g_iic);
-        let b = 1.0 - a;
-        let q = a / (v1 * v1) + b / (v2 * v2);
-        let m0 = q.powf(-0.5);
-        let dm0 = -0.5 * q.powf(-1.5) * (1.0 / (v1 * v1) - 1.0 / (v2 * v2));
-        let e = a * k1 / g1 + b * k2 / g2;
-        let mf = 2.0 / (m0 * e);
-        let dmf = -2.0 / (m0 * m0 * e) * dm0 - 2.0 / (m0 * e * e) * (k1 / g1 - k2 / g2);
-        (m0, mf, dm0, dmf)
-    }
+    /// Energy dissipated per unit area [N/mm] to reach `state` under the mode mix of `delta`
+    /// (exact on proportional paths).
+    fn dissipated(&self, delta: [f64; 2], state: LawState) -> f64;
 
-    /// Traction, consistent tangent and damage for separation `delta` = (δn, δs) given the
-    /// damage `d_old` of the last converged state. Does not allocate.
+    /// Shares (mode I, mode II), summing to 1, of the energy dissipated under the mode mix
+    /// of `delta`.
+    fn mode_shares(&self, delta: [f64; 2]) -> [f64; 2];
+
+    /// Undamaged stiffness (K₀_I, K₀_II) [N/mm³]: the traction is K₀ δ while intact.
+    fn initial_stiffness(&self) -> [f64; 2];
+
+    /// Critical energy release rates (G_Ic, G_IIc) [N/mm] of the pure modes.
+    fn fracture_energy(&self) -> [f64; 2];
+
+    /// Pure-mode separations (mode I, mode II) at which damage starts [mm].
+    fn onset_opening(&self) -> [f64; 2];
+
+    /// Pure-mode separations (mode I, mode II) at which a point is fully failed [mm].
+    fn failure_opening(&self) -> [f64; 2];
+
+    /// The parameter names, in the order of [`Self::parameters`].
+    fn parameter_names(&self) -> &'static [&'static str];
+
+    /// The parameter vector (units in the names' documentation of the implementation).
+    fn parameters(&self) -> Vec<f64>;
+
+    /// The same family with another parameter vector (validated).
     ///
-    /// # References
-    /// Eqs. A.10–A.14; DESIGN.md (mixed-mode rule).
-    pub fn respond(&self, delta: [f64; 2], d_old: f64) -> LawResponse {
-        let (k1, k2) = (self.p.k0_i, self.p.k0_ii);
-        let [dn, ds] = delta;
-        let p = dn.max(0.0);
-        let m = (p * p + ds * ds).sqrt();
-        let mut d = d_old;
-        let mut grad_d = [0.0; 2];
-        if m > 0.0 {
-            let a = p * p / (m * m);
-            let (m0, mf, dm0, dmf) = self.envelope(a);
-            if m > m0 {
-                let trial = (mf * (m - m0) / (m * (mf - m0))).min(1.0);
-                if trial > d_old {
-                    d = trial;
-                    if trial < 1.0 {
-                        let dd_dm = mf * m0 / (m * m * (mf - m0));
-                        let dd_dm0 = mf * (m - mf) / (m * (mf - m0) * (mf - m0));
-                        let dd_dmf = -m0 * (m - m0) / (m * (mf - m0) * (mf - m0));
-                        let dd_da = dd_dm0 * dm0 + dd_dmf * dmf;
-                        let b = 1.0 - a;
-                        let dm = [p / m, ds / m];
-                        let da = [2.0 * p * b / (m * m), -2.0 * a * ds / (m * m)];
-                        grad_d = [dd_dm * dm[0] + dd_da * da[0], dd_dm * dm[1] + dd_da * da[1]];
-                    }
-                }
-            }
-        }
-        let open = dn > 0.0;
-        let tn = if open { (1.0 - d) * k1 * dn } else { k1 * dn };
-        let ts = (1.0 - d) * k2 * ds;
-        let tangent = [
-            if open {
-                [(1.0 - d) * k1 - k1 * dn * grad_d[0], -k1 * dn * grad_d[1]]
-            } else {
-                [k1, 0.0]
-            },
-            [-k2 * ds * grad_d[0], (1.0 - d) * k2 - k2 * ds * grad_d[1]],
-        ];
-        LawResponse {
-            traction: [tn, ts],
-            tangent,
-            damage: d,
-        }
-    }
-
-    /// Secant stiffness diag((1−d)K0_I or K0_I in contact, (1−d)K0_II) at frozen damage.
-    pub fn secant(&self, delta: [f64; 2], d: f64) -> [f64; 2] {
-        [
-            if delta[0] > 0.0 {
-                (1.0 - d) * self.p.k0_i
-            } else {
-                self.p.k0_i
-            },
-            (1.0 - d) * self.p.k0_ii,
-        ]
-    }
-
-    /// Shares (mode I, mode II) of the energy dissipated under the mode mix of `delta`:
-    /// (K0_I cn², K0_II cs²)/K with K = K0_I cn² + K0_II cs². On a proportional path the
-    /// mode I work ∫tn dδn = K0_I cn² ∫(1−d) m dm and the mode II one K0_II cs² ∫(1−d) m dm
-    /// are in this ratio, so at failure the shares times G_c(mix) are the G_I, G_II of A.14.
-    /// A closed point (δn ≤ 0) or zero separation counts as pure shear / pure opening.
-    pub fn mode_shares(&self, delta: [f64; 2]) -> [f64; 2] {
-        let p = delta[0].max(0.0);
-        let m2 = p * p + delta[1] * delta[1];
-        let a = if m2 > 0.0 { p * p / m2 } else { 1.0 };
-        let (ki, kii) = (self.p.k0_i * a, self.p.k0_ii * (1.0 - a));
-        [ki / (ki + kii), kii / (ki + kii)]
-    }
-
-    /// Energy dissipated per unit area [N/mm] to reach damage `d` under the mode mix of
-    /// `delta` (exact on proportional paths, the DCB's case):
-    ///
-    /// ```text
-    /// K = K0_I cn² + K0_II cs²,  m_d = m0 mf / (mf − d (mf − m0))  (effective separation at damage d)
-    /// D = ½K m0² + ½(K m0 + (1−d) K m_d)(m_d − m0) − ½(1−d) K m_d²   (A.15 area minus stored energy)
-    /// ```
-    /// D = G_c(mix) = ½ K m0 mf at d = 1.
-    pub fn dissipated(&self, delta: [f64; 2], d: f64) -> f64 {
-        if d <= 0.0 {
-            return 0.0;
-        }
-        let p = delta[0].max(0.0);
-        let m = (p * p + delta[1] * delta[1]).sqrt();
-        let a = if m > 0.0 { p * p / (m * m) } else { 1.0 };
-        let (m0, mf, _, _) = self.envelope(a);
-        let k = self.p.k0_i * a + self.p.k0_ii * (1.0 - a);
-        let md = m0 * mf / (mf - d * (mf - m0));
-        0.5 * k * m0 * m0 + 0.5 * (k * m0 + (1.0 - d) * k * md) * (md - m0) - 0.5 * (1.0 - d) * k * md * md
-    }
+    /// # Errors
+    /// [`CohesiveError`] for a vector of the wrong length or an invalid law.
+    fn with_parameters(&self, values: &[f64]) -> Result<Box<dyn CohesiveLaw>, CohesiveError>;
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn paper_patch() -> MixedModeLaw {
-        // §4.2 (DESIGN.md units): K0 = 1000 N/mm³, τ = 5 MPa, G_Ic = 0.05, G_IIc = 0.1 N/mm.
-        MixedModeLaw::new(CohesiveParams {
-            k0_i: 1000.0,
-            tau_i: 5.0,
-            g_ic: 0.05,
-            k0_ii: 1000.0,
-            tau_ii: 5.0,
-            g_iic: 0.1,
-        })
-        .unwrap()
-    }
-
-    #[test]
-    fn rejects_energy_too_small_and_bad_values() {
-        let e = MixedModeLaw::new(CohesiveParams::isotropic(1000.0, 5.0, 0.05e-3)).unwrap_err();
-        assert!(matches!(e, CohesiveError::EnergyTooSmall { mode: "I", .. }), "{e}");
-        assert!(e.to_string().contains("1.2500e-2"), "{e}");
-        assert!(MixedModeLaw::new(CohesiveParams::isotropic(-1.0, 5.0, 0.05)).is_err());
-        assert!(MixedModeLaw::new(CohesiveParams::isotropic(1000.0, f64::NAN, 0.05)).is_err());
-    }
-
-    #[test]
-    fn pure_modes_follow_the_bilinear_law_exactly() {
-        let law = paper_patch();
-        for (mode, g) in [(0usize, 0.05), (1, 0.1)] {
-            let (v0, vf) = (5.0 / 1000.0, 2.0 * g / 5.0);
-            let mut d = 0.0;
-            for i in 1..=400 {
-                let v = vf * 1.2 * i as f64 / 400.0;
-                let mut delta = [0.0; 2];
-                delta[mode] = v;
-                let r = law.respond(delta, d);
-                d = r.damage;
-                let exact = if v <= v0 {
-                    1000.0 * v
-                } else if v < vf {
-                    5.0 * (vf - v) / (vf - v0)
-                } else {
-                    0.0
-                };
-                let t = r.traction[mode];
-                assert!((t - exact).abs() <= 1e-12 * 5.0, "mode {mode} v={v}: {t} vs {exact}");
-                assert_eq!(r.traction[1 - mode], 0.0);
-            }
-            assert_eq!(d, 1.0);
+impl dyn CohesiveLaw {
+    /// The law with the parameters named in `changes` replaced (the others kept).
+    ///
+    /// # Errors
+    /// [`CohesiveError::UnknownParameter`] for an unknown name, or the law's own validation.
+    pub fn with_changed(&self, changes: &[(&str, f64)]) -> Result<Box<dyn CohesiveLaw>, CohesiveError> {
+        let names = self.parameter_names();
+        let mut values = self.parameters();
+        for &(name, value) in changes {
+            let k = names
+                .iter()
+                .position(|n| *n == name)
+                .ok_or_else(|| CohesiveError::UnknownParameter {
+                    law: self.name(),
+                    name: name.to_string(),
+                    names: names.join(", "),
+                })?;
+            values[k] = value;
         }
+        self.with_parameters(&values)
     }
 
-    #[test]
-    fn tangent_matches_central_differences() {
-        let law = MixedModeLaw::new(CohesiveParams {
-            k0_i: 2940.0,
-            tau_i: 11.6,
-            g_ic: 0.4663,
-            k0_ii: 1105.0,
-            tau_ii: 40.0,
-            g_iic: 1.897,
-        })
-        .unwrap();
-        let h = 1e-9;
-        for (delta, d_old) in [
-            ([0.006, 0.0], 0.0),
-            ([0.02, 0.01], 0.0),
-            ([0.01, 0.05], 0.1),
-            ([-0.01, 0.05], 0.0),
-            ([0.004, 0.001], 0.5), // below the envelope: secant
-            ([0.001, -0.04], 0.0),
-        ] {
-            let k = law.respond(delta, d_old).tangent;
-            for j in 0..2 {
-                let (mut up, mut dn) = (delta, delta);
-                up[j] += h;
-                dn[j] -= h;
-                let (tu, td) = (law.respond(up, d_old).traction, law.respond(dn, d_old).traction);
-                for i in 0..2 {
-                    let fd = (tu[i] - td[i]) / (2.0 * h);
-                    assert!(
-                        (k[i][j] - fd).abs() <= 1e-5 * (1.0 + fd.abs()),
-                        "{delta:?} K[{i}][{j}]={} fd={fd}",
-                        k[i][j]
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn no_healing_and_secant_unloading() {
-        let law = paper_patch();
-        let loaded = law.respond([0.012, 0.0], 0.0);
-        assert!(loaded.damage > 0.0 && loaded.damage < 1.0);
-        let unloaded = law.respond([0.006, 0.0], loaded.damage);
-        assert_eq!(unloaded.damage, loaded.damage);
-        let secant = (1.0 - loaded.damage) * 1000.0;
-        assert!((unloaded.traction[0] - secant * 0.006).abs() < 1e-12);
-        assert_eq!(unloaded.tangent[0][0], secant);
-        assert_eq!(law.respond([0.0, 0.0], loaded.damage).damage, loaded.damage);
-    }
-
-    #[test]
-    fn compression_causes_no_damage() {
-        let law = paper_patch();
-        let r = law.respond([-1.0, 0.0], 0.0);
-        assert_eq!(r.damage, 0.0);
-        assert_eq!(r.traction[0], -1000.0);
-        // with shear, only the shear part damages; the contact stiffness stays K0
-        let r = law.respond([-0.5, 0.02], 0.0);
-        assert_eq!(r.traction[0], -500.0);
-        assert!(r.damage > 0.0);
-    }
-
-    #[test]
-    fn dissipation_equals_g_c_in_pure_modes_and_obeys_a14_on_mixed_paths() {
-        let law = paper_patch();
-        assert!((law.dissipated([1.0, 0.0], 1.0) - 0.05).abs() < 1e-15);
-        assert!((law.dissipated([0.0, 1.0], 1.0) - 0.1).abs() < 1e-15);
-        // Proportional mixed path to failure: integrate t·dδ and check A.14 (G_I/G_Ic + G_II/G_IIc = 1).
-        for angle in [0.3f64, 0.7, 1.1] {
-            let dir = [angle.cos(), angle.sin()];
-            let (mut d, mut gi, mut gii) = (0.0, 0.0, 0.0);
-            let n = 200_000;
-            let step = 0.05 / n as f64;
-            let mut prev = [0.0; 2];
-            for i in 1..=n {
-                let s = step * i as f64;
-                let r = law.respond([s * dir[0], s * dir[1]], d);
-                d = r.damage;
-                gi += 0.5 * (prev[0] + r.traction[0]) * step * dir[0];
-                gii += 0.5 * (prev[1] + r.traction[1]) * step * dir[1];
-                prev = r.traction;
-                if d >= 1.0 {
-                    break;
-                }
-            }
-            assert_eq!(d, 1.0, "angle {angle}: not failed");
-            let a14 = gi / 0.05 + gii / 0.1;
-            assert!((a14 - 1.0).abs() < 1e-4, "angle {angle}: A.14 = {a14}");
-            assert!((law.dissipated(dir, 1.0) - (gi + gii)).abs() < 1e-5 * (gi + gii));
-        }
-    }
-
-    #[test]
-    fn mode_shares_times_g_c_satisfy_a14_on_proportional_paths() {
-        // unequal stiffnesses so that the shares differ from cn², cs²
-        let law = MixedModeLaw::new(CohesiveParams {
-            k0_ii: 400.0,
-            ..paper_patch().params()
-        })
-        .unwrap();
-        assert_eq!(law.mode_shares([1.0, 0.0]), [1.0, 0.0]);
-        assert_eq!(law.mode_shares([-1.0, 0.3]), [0.0, 1.0]);
-        for angle in [0.1_f64, 0.5, 0.9, 1.3] {
-            let dir = [angle.cos(), angle.sin()];
-            let g = law.dissipated(dir, 1.0);
-            let [si, sii] = law.mode_shares(dir);
-            assert!((si + sii - 1.0).abs() < 1e-15);
-            // G_I/G_Ic + G_II/G_IIc = 1 (A.14) with G_I = s_I G_c, G_II = s_II G_c
-            let a14 = si * g / 0.05 + sii * g / 0.1;
-            assert!((a14 - 1.0).abs() < 1e-12, "angle {angle}: {a14}");
-            // the shares are the ratio of the mode works integrated along the path to failure
-            let (n, m_end) = (4000, 0.05);
-            let (mut wi, mut wii, mut d) = (0.0, 0.0, 0.0);
-            for k in 0..n {
-                let (m_a, m_b) = (m_end * k as f64 / n as f64, m_end * (k + 1) as f64 / n as f64);
-                let ra = law.respond([dir[0] * m_a, dir[1] * m_a], d);
-                let rb = law.respond([dir[0] * m_b, dir[1] * m_b], ra.damage);
-                wi += 0.5 * (ra.traction[0] + rb.traction[0]) * dir[0] * (m_b - m_a);
-                wii += 0.5 * (ra.traction[1] + rb.traction[1]) * dir[1] * (m_b - m_a);
-                d = rb.damage;
-            }
-            assert_eq!(d, 1.0);
-            assert!(
-                (wi / (wi + wii) - si).abs() < 1e-9,
-                "angle {angle}: {} vs {si}",
-                wi / (wi + wii)
-            );
-        }
-    }
-
-    #[test]
-    fn partial_dissipation_is_area_minus_stored_energy() {
-        let law = paper_patch();
-        let r = law.respond([0.012, 0.0], 0.0);
-        let (v0, vf, t) = (0.005, 0.02, r.traction[0]);
-        let area = 0.5 * 5.0 * v0 + 0.5 * (5.0 + t) * (0.012 - v0);
-        let _ = vf;
-        assert!((law.dissipated([0.012, 0.0], r.damage) - (area - 0.5 * t * 0.012)).abs() < 1e-14);
+    /// The value of the parameter `name`, if the law has one of that name.
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        let k = self.parameter_names().iter().position(|n| *n == name)?;
+        self.parameters().get(k).copied()
     }
 }

@@ -14,6 +14,187 @@
 //! **Unloading** (the paper covers monotonic loading only) is secant: damage is frozen and
 //! the traction returns linearly to the origin; reloading follows the same secant until
 //! the envelope is reached again. Damage never decreases (no healing).
+//!
+//! Laws plug into the solvers through the [`CohesiveLaw`] trait (`law.rs`); the bilinear
+//! law above is its first implementation (`bilinear.rs`). The checks every implementation
+//! must pass run over all of them in this module's tests.
+mod bilinear;
 mod law;
 
-pub use law::{CohesiveError, CohesiveParams, LawResponse, MixedModeLaw};
+pub use bilinear::{BilinearLaw, CohesiveParams};
+pub use law::{CohesiveError, CohesiveLaw, LawResponse, LawState};
+
+/// The checks every [`CohesiveLaw`] passes, run over every implementation and several
+/// parameter sets: add a new law to [`conformance::laws`].
+#[cfg(test)]
+mod conformance {
+    use super::*;
+
+    /// Every implementation, with parameter sets that make the modes differ.
+    pub(super) fn laws() -> Vec<Box<dyn CohesiveLaw>> {
+        let bilinear = |p| Box::new(BilinearLaw::new(p).unwrap()) as Box<dyn CohesiveLaw>;
+        vec![
+            // §4.2 cohesive patch (DESIGN.md units)
+            bilinear(CohesiveParams {
+                k0_i: 1000.0,
+                tau_i: 5.0,
+                g_ic: 0.05,
+                k0_ii: 1000.0,
+                tau_ii: 5.0,
+                g_iic: 0.1,
+            }),
+            // §5 paper values, mode II of §5.2
+            bilinear(CohesiveParams {
+                k0_i: 2940.0,
+                tau_i: 11.6,
+                g_ic: 0.4663,
+                k0_ii: 1105.0,
+                tau_ii: 40.0,
+                g_iic: 1.897,
+            }),
+        ]
+    }
+
+    /// States along a proportional path at angle `angle` from the opening axis, to beyond
+    /// failure: (separation, committed history before the step).
+    fn path(law: &dyn CohesiveLaw, angle: f64, n: usize) -> Vec<([f64; 2], LawState)> {
+        let dir = [angle.cos(), angle.sin()];
+        let end = 1.5 * law.failure_opening()[0].max(law.failure_opening()[1]);
+        let mut state = LawState::INTACT;
+        (1..=n)
+            .map(|i| {
+                let m = end * i as f64 / n as f64;
+                let delta = [m * dir[0], m * dir[1]];
+                let before = state;
+                state = law.respond(delta, state).state;
+                (delta, before)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_tangent_matches_central_differences() {
+        // h relative to the onset opening: the truncation error is O(h²) of the curvature of t
+        // between kinks (a few 1e-6 relative), the round-off ε|t|/h far below
+        for law in laws() {
+            let h = 1e-6 * law.onset_opening()[0].min(law.onset_opening()[1]);
+            for angle in [0.0, 0.3, 1.1, std::f64::consts::FRAC_PI_2, -0.4, 2.5] {
+                for (k, (delta, committed)) in path(law.as_ref(), angle, 97).into_iter().enumerate() {
+                    // the derivative exists only away from the kinks (onset, failure, the
+                    // switch from loading to unloading): skip points within h of one
+                    let r = law.respond(delta, committed);
+                    let loading = |d: [f64; 2]| {
+                        let s = law.respond(d, committed).state;
+                        (law.damage(s) > law.damage(committed), law.damage(s) >= 1.0)
+                    };
+                    let here = loading(delta);
+                    let kink = (0..2).any(|j| {
+                        let (mut up, mut dn) = (delta, delta);
+                        up[j] += h;
+                        dn[j] -= h;
+                        loading(up) != here || loading(dn) != here
+                    });
+                    // δn = 0 is the switch between opening and contact
+                    if kink || here.1 || delta[0].abs() <= h {
+                        continue;
+                    }
+                    for j in 0..2 {
+                        let (mut up, mut dn) = (delta, delta);
+                        up[j] += h;
+                        dn[j] -= h;
+                        let (tu, td) = (law.respond(up, committed).traction, law.respond(dn, committed).traction);
+                        for i in 0..2 {
+                            let fd = (tu[i] - td[i]) / (2.0 * h);
+                            let scale = law.initial_stiffness()[i];
+                            assert!(
+                                (r.tangent[i][j] - fd).abs() <= 1e-5 * scale,
+                                "{} angle {angle} step {k}: K[{i}][{j}] = {} against {fd}",
+                                law.name(),
+                                r.tangent[i][j]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_history_never_decreases_and_unloading_is_elastic() {
+        for law in laws() {
+            for angle in [0.0, 0.6, 1.2] {
+                let pts = path(law.as_ref(), angle, 50);
+                for w in pts.windows(2) {
+                    let (before, after) = (w[0].1, w[1].1);
+                    assert!(
+                        after.0[0] >= before.0[0] && after.0[1] >= before.0[1],
+                        "{}: healed",
+                        law.name()
+                    );
+                    // back towards the origin: the history stays, the traction is below the envelope
+                    let back = law.respond(w[0].0.map(|x| 0.5 * x), after);
+                    assert_eq!(back.state, after, "{}: unloading changed the history", law.name());
+                }
+            }
+            let intact = law.respond([0.0, 0.0], LawState::INTACT);
+            assert_eq!(law.damage(intact.state), 0.0);
+        }
+    }
+
+    #[test]
+    fn a_proportional_path_to_failure_dissipates_the_a14_energy() {
+        // trapezoidal ∫t·dδ with 400 000 steps: error O(step²) on the linear pieces, below 1e-6;
+        // a mixed mode can fail beyond both pure-mode openings, hence the margin
+        for law in laws() {
+            let [g_ic, g_iic] = law.fracture_energy();
+            for angle in [0.0, 0.3, 0.7, 1.1, std::f64::consts::FRAC_PI_2] {
+                let dir = [f64::cos(angle), f64::sin(angle)];
+                let end = 4.0 * law.failure_opening()[0].max(law.failure_opening()[1]);
+                let n = 400_000;
+                let (mut state, mut prev, mut g) = (LawState::INTACT, [0.0; 2], [0.0; 2]);
+                for i in 1..=n {
+                    let ds = end / n as f64;
+                    let r = law.respond([ds * i as f64 * dir[0], ds * i as f64 * dir[1]], state);
+                    for c in 0..2 {
+                        g[c] += 0.5 * (prev[c] + r.traction[c]) * ds * dir[c];
+                    }
+                    (prev, state) = (r.traction, r.state);
+                    if law.damage(state) >= 1.0 {
+                        break;
+                    }
+                }
+                assert_eq!(law.damage(state), 1.0, "{} angle {angle}: not failed", law.name());
+                let a14 = g[0] / g_ic + g[1] / g_iic;
+                assert!((a14 - 1.0).abs() < 1e-4, "{} angle {angle}: A.14 = {a14}", law.name());
+                let total = law.dissipated(dir, state);
+                assert!(
+                    (total - (g[0] + g[1])).abs() < 1e-4 * total,
+                    "{} angle {angle}",
+                    law.name()
+                );
+                let shares = law.mode_shares(dir);
+                assert!(
+                    (shares[0] * total - g[0]).abs() < 1e-4 * total,
+                    "{} angle {angle}: shares",
+                    law.name()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn parameters_round_trip_and_bad_vectors_are_refused() {
+        for law in laws() {
+            let again = law.with_parameters(&law.parameters()).unwrap();
+            assert_eq!(again.parameters(), law.parameters());
+            assert_eq!(law.parameter_names().len(), law.parameters().len());
+            let e = law.with_parameters(&[1.0]).unwrap_err();
+            assert!(e.to_string().contains("parameter values given"), "{e}");
+            let e = law.with_changed(&[("nonsense", 1.0)]).unwrap_err();
+            assert!(e.to_string().contains("no parameter 'nonsense'"), "{e}");
+            let name = law.parameter_names()[0];
+            let changed = law.with_changed(&[(name, 2.0 * law.parameters()[0])]).unwrap();
+            assert_eq!(changed.parameter(name), Some(2.0 * law.parameters()[0]));
+        }
+    }
+}

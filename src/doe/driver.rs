@@ -9,10 +9,10 @@ use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use serde::Serialize;
 
-use super::{ccd_points, CcdKind, Experiment, ForwardModel, ObjectiveParts, QuadraticSurface, Region, StationaryKind};
+use super::{ccd_points, CcdKind, ForwardModel, ObjectiveParts, QuadraticSurface, Region, StationaryKind, TargetCurve};
 use crate::error::InputError;
 use crate::par::{map_indexed, Par};
-use crate::solver::{Curve, SolverError};
+use crate::solver::{Curve, RunError};
 
 /// Controls of a fit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -50,27 +50,45 @@ impl FitOptions {
     }
 }
 
-/// A cached forward run: the curve, or the run's error message.
-pub type CachedRun = Arc<Result<Curve, String>>;
+/// A cached forward run: the curve, or the run's error.
+pub type CachedRun = Result<Arc<Curve>, Arc<RunError>>;
 
-/// Forward runs shared by every fit of a process, keyed by (τ_cr, K₀) bit patterns (one
-/// model and discretization per cache).
+/// Why a design point has no objective value.
+#[derive(Clone, Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PointError {
+    /// The forward run failed.
+    #[error("{0}")]
+    Run(Arc<RunError>),
+    /// The curve cannot be compared with the experiment.
+    #[error(transparent)]
+    Compare(#[from] InputError),
+}
+
+/// Key of a cached run: the forward model's identity (model, discretization, loading,
+/// fixed law parameters) and the (τ_cr, K₀) bit patterns.
+type RunKey = (u64, u64, u64);
+
+/// Forward runs shared by every fit of a process. The key includes the model's identity, so
+/// one cache can serve several models (a ladder, the SSPH and the beam model) without ever
+/// returning one model's curve for another.
 #[derive(Default)]
 pub struct RunCache {
-    runs: Mutex<HashMap<(u64, u64), CachedRun>>,
+    runs: Mutex<HashMap<RunKey, CachedRun>>,
     computed: AtomicUsize,
     hits: AtomicUsize,
 }
 
 impl RunCache {
-    /// The curve for (τ, K₀): from the cache, or computed once and stored (failures too).
+    /// The curve of `model` for (τ, K₀): from the cache, or computed once and stored
+    /// (failures too).
     pub fn curve(&self, model: &dyn ForwardModel, tau: f64, k0: f64) -> CachedRun {
-        let key = (tau.to_bits(), k0.to_bits());
+        let key = (model.identity(), tau.to_bits(), k0.to_bits());
         if let Some(c) = self.runs.lock().map(|m| m.get(&key).cloned()).ok().flatten() {
             self.hits.fetch_add(1, Ordering::Relaxed);
             return c;
         }
-        let c = Arc::new(model.simulate(tau, k0).map_err(|e: SolverError| e.to_string()));
+        let c = model.simulate(tau, k0).map(Arc::new).map_err(Arc::new);
         self.computed.fetch_add(1, Ordering::Relaxed);
         if let Ok(mut m) = self.runs.lock() {
             m.insert(key, c.clone());
@@ -169,24 +187,21 @@ pub struct FitResult {
     pub seconds: f64,
 }
 
-/// Objective parts of (τ, K₀), or the run's error.
+/// Objective parts of (τ, K₀), or why there are none.
 fn evaluate(
     model: &dyn ForwardModel,
-    exp: &Experiment,
+    exp: &TargetCurve,
     n: usize,
     cache: &RunCache,
     p: [f64; 2],
-) -> Result<ObjectiveParts, String> {
-    let curve = cache.curve(model, p[0], p[1]);
-    match curve.as_ref() {
-        Ok(c) => exp.compare(c, n).map_err(|e| e.to_string()),
-        Err(e) => Err(e.clone()),
-    }
+) -> Result<ObjectiveParts, PointError> {
+    let curve = cache.curve(model, p[0], p[1]).map_err(PointError::Run)?;
+    Ok(exp.compare(&curve, n)?)
 }
 
 struct TrueObjective<'a> {
     model: &'a dyn ForwardModel,
-    exp: &'a Experiment,
+    exp: &'a TargetCurve,
     n: usize,
     lambda: f64,
     cache: &'a RunCache,
@@ -214,7 +229,7 @@ impl CostFunction for TrueObjective<'_> {
 /// of `doe` and in the README.
 pub fn fit(
     model: &dyn ForwardModel,
-    exp: &Experiment,
+    exp: &TargetCurve,
     lambda: f64,
     opts: &FitOptions,
     cache: &RunCache,
@@ -254,7 +269,7 @@ pub fn fit(
         for (i, r) in parts.into_iter().enumerate() {
             let (e_f, e_p, y, error) = match r {
                 Ok(o) => (o.e_f, o.e_p, o.y(lambda), None),
-                Err(e) => (f64::NAN, f64::NAN, f64::NAN, Some(e)),
+                Err(e) => (f64::NAN, f64::NAN, f64::NAN, Some(e.to_string())),
             };
             if y.is_finite() {
                 xs.push(coded[i]);
@@ -400,7 +415,7 @@ pub fn fit(
 /// nature) run in parallel over λ, each with serial design stages.
 pub fn sweep(
     model: &dyn ForwardModel,
-    exp: &Experiment,
+    exp: &TargetCurve,
     lambdas: &[f64],
     opts: &FitOptions,
     cache: &RunCache,

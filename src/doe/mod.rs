@@ -15,8 +15,8 @@ mod objective;
 mod surface;
 
 pub use design::{ccd_points, CcdKind, Region};
-pub use driver::{fit, sweep, DesignPoint, FitOptions, FitResult, Optimum, RunCache};
-pub use forward::{BeamForward, DcbForward, DcbMode2Forward, ForwardModel};
+pub use driver::{fit, sweep, CachedRun, DesignPoint, FitOptions, FitResult, Optimum, PointError, RunCache};
+pub use forward::{DcbMode2Forward, ForwardModel, ModeIForward};
 pub use mode2::{fit_mode2, nearly_linear_range, LinearRange, Mode2Evaluation, Mode2Fit, Mode2Forward, Mode2Options};
-pub use objective::{Experiment, ObjectiveParts};
+pub use objective::{ObjectiveParts, TargetCurve};
 pub use surface::{QuadraticSurface, StationaryKind};

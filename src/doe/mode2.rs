@@ -24,14 +24,14 @@
 //! (then it snaps back), so "nearly linear" is most of the pre-peak record; a record that
 //! bends earlier (plasticity, which the model does not have) is cut where it has softened by
 //! `drop`. τ_II must keep the bilinear law valid: τ_II < √(2 G_IIc K₀_II).
+use crate::par::{map_indexed, Par};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentOpt;
-use rayon::prelude::*;
 use serde::Serialize;
 
-use super::objective::Experiment;
+use super::objective::TargetCurve;
 use crate::error::InputError;
-use crate::solver::{Curve, SolverError};
+use crate::solver::{Curve, RunError};
 
 /// Options of the mode II fit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -80,7 +80,7 @@ pub struct LinearRange {
 /// range of fewer than 10 records.
 pub fn nearly_linear_range(record: &[(f64, f64)], drop: f64) -> Result<LinearRange, InputError> {
     InputError::require(drop > 0.0 && drop < 0.5, "secant_drop", "0 < drop < 0.5", drop)?;
-    let exp = Experiment::new(record.to_vec())?;
+    let exp = TargetCurve::new(record.to_vec())?;
     let pts = &exp.points;
     let f_max = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     let low: Vec<&(f64, f64)> = pts.iter().filter(|p| p.0 > 0.0 && p.1 <= 0.2 * f_max).collect();
@@ -153,14 +153,14 @@ pub struct Mode2Fit {
 /// A mode II forward model: the curve (with δ₁ and F₁) for a τ_II, up to δ₁ = `end` [mm].
 pub trait Mode2Forward: Sync {
     /// The curve for `tau_ii` [MPa] up to the top-arm displacement `end_delta1_mm`.
-    fn simulate(&self, tau_ii: f64, end_delta1_mm: f64) -> Result<Curve, SolverError>;
+    fn simulate(&self, tau_ii: f64, end_delta1_mm: f64) -> Result<Curve, RunError>;
     /// Largest τ_II of a valid law, √(2 G_IIc K₀_II) [MPa].
     fn tau_ii_limit(&self) -> f64;
 }
 
 struct Objective<'a, M: Mode2Forward> {
     model: &'a M,
-    exp: &'a Experiment,
+    exp: &'a TargetCurve,
     end: f64,
     n: usize,
 }
@@ -238,7 +238,7 @@ pub fn fit_mode2<M: Mode2Forward>(
     )?;
     let hi = hi.min(limit);
     let range = nearly_linear_range(record, opts.secant_drop)?;
-    let exp = Experiment::new(record[..range.records].to_vec())?;
+    let exp = TargetCurve::new(record[..range.records].to_vec())?;
     let objective = Objective {
         model,
         exp: &exp,
@@ -248,7 +248,8 @@ pub fn fit_mode2<M: Mode2Forward>(
     let grid: Vec<f64> = (0..opts.grid)
         .map(|k| lo + (hi - lo) * k as f64 / (opts.grid - 1) as f64)
         .collect();
-    let mut evaluations: Vec<Mode2Evaluation> = grid.par_iter().map(|&t| objective.evaluate(t)).collect();
+    let mut evaluations: Vec<Mode2Evaluation> =
+        map_indexed(grid.len(), Par::default(), |k| objective.evaluate(grid[k]));
     let best = (0..grid.len())
         .filter(|&k| evaluations[k].e_f.is_finite())
         .min_by(|&a, &b| evaluations[a].e_f.total_cmp(&evaluations[b].e_f))
@@ -358,7 +359,7 @@ mod tests {
     /// later for a larger τ, as in the DCB).
     struct Toy;
     impl Mode2Forward for Toy {
-        fn simulate(&self, tau: f64, end: f64) -> Result<Curve, SolverError> {
+        fn simulate(&self, tau: f64, end: f64) -> Result<Curve, RunError> {
             let mut c = Curve::default();
             for i in 0..=200 {
                 let d = end * 1.01 * i as f64 / 200.0;

@@ -23,7 +23,7 @@ use crate::solver::Curve;
 
 /// A validated experimental curve (opening δ₁+δ₂ [mm], load [N]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Experiment {
+pub struct TargetCurve {
     /// (opening, load), strictly increasing opening.
     pub points: Vec<(f64, f64)>,
     /// Smoothed peak load P_exp [N].
@@ -74,7 +74,7 @@ fn local_quadratic_at_zero(pts: &[(f64, f64)]) -> Option<f64> {
     m.lu().solve(&nalgebra::Vector3::new(t[0], t[1], t[2])).map(|c| c[0])
 }
 
-impl Experiment {
+impl TargetCurve {
     /// Validates `points`: at least 10, finite, openings ≥ 0 and strictly increasing, some
     /// positive load.
     pub fn new(points: Vec<(f64, f64)>) -> Result<Self, InputError> {
@@ -152,7 +152,7 @@ impl Experiment {
 
     /// E_f and E_p of `curve` at `n` openings. The curve must cover the experiment's range.
     pub fn compare(&self, curve: &Curve, n: usize) -> Result<ObjectiveParts, InputError> {
-        let num: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.displacement_mm, p.load_n)).collect();
+        let num: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
         self.compare_points(&num, n)
     }
 
@@ -205,7 +205,7 @@ mod tests {
         let mut c = Curve::default();
         for &(d, f) in pts {
             c.points.push(CurvePoint {
-                displacement_mm: d,
+                opening_mm: d,
                 load_n: f,
                 ..CurvePoint::unloaded(0.0)
             });
@@ -216,27 +216,27 @@ mod tests {
     #[test]
     fn bad_records_are_refused() {
         let ok: Vec<(f64, f64)> = (0..20).map(|i| (i as f64 * 0.1, 1.0)).collect();
-        assert!(Experiment::new(ok.clone()).is_ok());
+        assert!(TargetCurve::new(ok.clone()).is_ok());
         let mut bad = ok.clone();
         bad[5].0 = bad[4].0;
-        assert!(Experiment::new(bad)
+        assert!(TargetCurve::new(bad)
             .unwrap_err()
             .to_string()
             .contains("strictly increasing"));
         let mut bad = ok.clone();
         bad[3].1 = f64::NAN;
-        assert!(Experiment::new(bad).is_err());
+        assert!(TargetCurve::new(bad).is_err());
         let mut bad = ok.clone();
         bad[0].0 = -0.1;
-        assert!(Experiment::new(bad).is_err());
-        assert!(Experiment::new(ok[..5].to_vec()).is_err());
+        assert!(TargetCurve::new(bad).is_err());
+        assert!(TargetCurve::new(ok[..5].to_vec()).is_err());
     }
 
     #[test]
     fn eq_5_2_on_hand_computed_curves() {
         // exp: f = 1 + d on [0, 1]; num: f = 1.1 (1 + d)  ⇒ E_f = 0.1 exactly, E_p = 0.1
         let exp: Vec<(f64, f64)> = (0..=10).map(|i| (0.1 * i as f64, 1.0 + 0.1 * i as f64)).collect();
-        let e = Experiment::new(exp).unwrap();
+        let e = TargetCurve::new(exp).unwrap();
         assert!((e.raw_peak_n - 2.0).abs() < 1e-12);
         let num: Vec<(f64, f64)> = (0..=20)
             .map(|i| (0.05 * i as f64, 1.1 * (1.0 + 0.05 * i as f64)))
@@ -259,7 +259,7 @@ mod tests {
                 (d, f * (1.0 + if i % 2 == 0 { 0.015 } else { -0.015 }))
             })
             .collect();
-        let e = Experiment::new(pts).unwrap();
+        let e = TargetCurve::new(pts).unwrap();
         assert!(e.raw_peak_n > 101.0);
         // the ±3 % window holds 13 samples: the scatter left after smoothing is below
         // 1.5 %/√13 ≈ 0.4 %, far below the raw maximum's bias

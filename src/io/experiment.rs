@@ -42,7 +42,7 @@ pub struct ExtraColumn {
 
 /// The records of one specimen and the extra columns of its file.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Experiment {
+pub struct SpecimenRecord {
     /// Records in mm and N.
     pub records: TestRecords,
     /// Every other column, row-aligned with the records.
@@ -84,17 +84,17 @@ fn data_lines(text: &str) -> Vec<usize> {
 ///
 /// # Errors
 /// [`IoError`] naming the file, and the line and column where a value is at fault.
-pub fn read_experiment(path: &Path) -> Result<Vec<Experiment>, IoError> {
+pub fn read_experiment(path: &Path) -> Result<Vec<SpecimenRecord>, IoError> {
     read_records(path, true)
 }
 
 /// Like [`read_experiment`] for a load–displacement curve: `crack_length_mm` may be absent
 /// (every crack length is then "not measured").
-pub fn read_curve_records(path: &Path) -> Result<Vec<Experiment>, IoError> {
+pub fn read_curve_records(path: &Path) -> Result<Vec<SpecimenRecord>, IoError> {
     read_records(path, false)
 }
 
-fn read_records(path: &Path, require_crack: bool) -> Result<Vec<Experiment>, IoError> {
+fn read_records(path: &Path, require_crack: bool) -> Result<Vec<SpecimenRecord>, IoError> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| IoError::Open {
         file: file.clone(),
@@ -245,7 +245,7 @@ fn read_records(path: &Path, require_crack: bool) -> Result<Vec<Experiment>, IoE
     let take = |v: &[f64], rows: &[usize]| rows.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     Ok(groups
         .into_iter()
-        .map(|(specimen, rows)| Experiment {
+        .map(|(specimen, rows)| SpecimenRecord {
             records: TestRecords {
                 specimen,
                 source: file.clone(),
@@ -274,7 +274,7 @@ mod tests {
 
     /// Writes `text` to a temporary file, reads it, and removes the file (tests leave
     /// nothing behind).
-    fn read_tmp(name: &str, text: &str) -> Result<Vec<Experiment>, IoError> {
+    fn read_tmp(name: &str, text: &str) -> Result<Vec<SpecimenRecord>, IoError> {
         let dir = std::env::temp_dir().join(format!("czm-fit-exp-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join(name);

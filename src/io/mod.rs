@@ -1,21 +1,20 @@
-//! Files in and out: test records (polars CSV), the reduce specimen config (TOML) and the
-//! reduce outputs (`summary.json`, `r_curve.csv`, figures).
+//! Files in: test records (polars CSV), configs (TOML) and the summaries of earlier runs
+//! (JSON); it reads and parses, and draws nothing.
 //!
 //! ```text
-//! experiments/*.csv ─► read_experiment ─► TestRecords ─► reduction ─► write_reduce_outputs
+//! experiments/*.csv ─► read_experiment ─► TestRecords ─► reduction (workflow::reduce_files)
 //! configs/*.toml    ─► ReduceConfig::from_file ─► Beam, ReductionOptions
 //! DIR/summary.json  ─► gic_from_summary, giic_from_summary (G_Ic, G_IIc for the fits)
 //! ```
 mod experiment;
 mod reduce_config;
-mod reduce_report;
 mod summary;
 
-pub use experiment::{read_curve_records, read_experiment, Experiment, ExtraColumn};
+pub use experiment::{read_curve_records, read_experiment, ExtraColumn, SpecimenRecord};
 pub use reduce_config::ReduceConfig;
-pub use reduce_report::{gic_from_summary, giic_from_summary, reduce_files, write_reduce_outputs, ReduceRun};
 pub use summary::{
-    LocusSummary, ModulusSummary, PooledSummaries, PooledSummary, SpecimenSummary, Summary, PLATEAU_RULE,
+    build_summary, gic_from_summary, giic_from_summary, LocusSummary, ModulusSummary, PooledSummaries, PooledSummary,
+    SpecimenSummary, Summary, PLATEAU_RULE,
 };
 
 /// Errors of reading and writing files; each names the file, and the line and column

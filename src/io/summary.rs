@@ -1,7 +1,9 @@
 //! The `summary.json` of a reduce run: per specimen and pooled results.
 use serde::{Deserialize, Serialize};
 
-use super::ReduceConfig;
+use std::path::Path;
+
+use super::{IoError, ReduceConfig};
 use crate::reduction::{GiMethod, Locus, Mode, Pooled, ReducedPoint, SpecimenReduction, Stats};
 
 /// The plateau rule, as written into the summary.
@@ -215,7 +217,7 @@ fn pooled_summary(p: &Pooled) -> PooledSummary {
 }
 
 /// Builds the summary of a run.
-pub(crate) fn build_summary(
+pub fn build_summary(
     cfg: &ReduceConfig,
     reds: &[SpecimenReduction],
     pooled: &[Option<Pooled>; 3],
@@ -255,5 +257,37 @@ pub(crate) fn build_summary(
             mixed: pooled[2].as_ref().map(pooled_summary),
         },
         locus,
+    }
+}
+
+/// G_Ic [N/mm] from a reduce `summary.json`: the pooled mode I plateau mean
+/// (`pooled.mode_i.g_ic_n_per_mm`). For `czm-fit fit --gic-from DIR/summary.json`.
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode I G_Ic.
+pub fn gic_from_summary(path: &Path) -> Result<f64, IoError> {
+    pooled_from_summary(path, "/pooled/mode_i/g_ic_n_per_mm", "mode I")
+}
+
+/// G_IIc [N/mm] from a reduce `summary.json`: the pooled mode II plateau mean
+/// (`pooled.mode_ii.g_iic_n_per_mm`). For `czm-fit fit-mode2 --giic-from DIR/summary.json`.
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode II G_IIc.
+pub fn giic_from_summary(path: &Path) -> Result<f64, IoError> {
+    pooled_from_summary(path, "/pooled/mode_ii/g_iic_n_per_mm", "mode II")
+}
+
+fn pooled_from_summary(path: &Path, pointer: &str, mode: &str) -> Result<f64, IoError> {
+    let v = super::read_json(path)?;
+    match v.pointer(pointer).and_then(serde_json::Value::as_f64) {
+        Some(g) if g.is_finite() && g > 0.0 => Ok(g),
+        _ => Err(IoError::Invalid {
+            file: path.display().to_string(),
+            message: format!(
+                "no positive {} (was a {mode} specimen reduced?)",
+                pointer.trim_start_matches('/').replace('/', ".")
+            ),
+        }),
     }
 }

@@ -43,7 +43,6 @@ mod locus;
 mod plateau;
 mod r_curve;
 mod records;
-mod simulated;
 
 pub use cbt::{mixity_deg, partition, Beam, GiMethod};
 pub use compliance::{fit_crack_correction, fit_line, CrackCorrection, LineFit};
@@ -51,7 +50,6 @@ pub use locus::Locus;
 pub use plateau::{median, plateau_run, Stats};
 pub use r_curve::{reduce_specimen, Mode, ReducedPoint, ReductionOptions, SpecimenReduction};
 pub use records::{ColumnNames, TestRecords};
-pub use simulated::{curve_mixity, CurveMixity, DeltaSource, StepMixity};
 
 /// Errors of the reduction; each names the file and, for a record, its line and column.
 #[derive(Debug, thiserror::Error)]

@@ -2,12 +2,12 @@
 use std::path::Path;
 
 use super::{write_file, ReportError};
-use crate::doe::{Experiment, FitResult};
+use crate::doe::{FitResult, TargetCurve};
 use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::solver::Curve;
 
 /// A load–opening chart with the experiment as markers.
-fn experiment_chart(title: &str, exp: &Experiment) -> Chart {
+fn experiment_chart(title: &str, exp: &TargetCurve) -> Chart {
     Chart::new(title, "load-line opening δ₁ + δ₂ [mm]", "load F [N]").with(Series::new(
         "experiment (synthetic)",
         exp.points.clone(),
@@ -16,19 +16,19 @@ fn experiment_chart(title: &str, exp: &Experiment) -> Chart {
 }
 
 /// The (opening, load) points of `curve` within the experiment's range.
-fn within(curve: &Curve, exp: &Experiment) -> Vec<(f64, f64)> {
+fn within(curve: &Curve, exp: &TargetCurve) -> Vec<(f64, f64)> {
     curve
         .points
         .iter()
-        .filter(|p| p.displacement_mm <= exp.range()[1])
-        .map(|p| (p.displacement_mm, p.load_n))
+        .filter(|p| p.opening_mm <= exp.range()[1])
+        .map(|p| (p.opening_mm, p.load_n))
         .collect()
 }
 
 /// Writes the outputs of one fit; `fitted` is the curve at the refined optimum.
 pub fn write_fit(
     dir: &Path,
-    exp: &Experiment,
+    exp: &TargetCurve,
     result: &FitResult,
     fitted: &Curve,
     inputs: &serde_json::Value,
@@ -115,7 +115,7 @@ pub fn write_fit(
 }
 
 /// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment and the fitted curve per λ).
-pub fn write_sweep(dir: &Path, exp: &Experiment, results: &[FitResult], curves: &[Curve]) -> Result<(), ReportError> {
+pub fn write_sweep(dir: &Path, exp: &TargetCurve, results: &[FitResult], curves: &[Curve]) -> Result<(), ReportError> {
     let mut csv = String::from("lambda,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y\n");
     let mut md = String::from("| λ | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | Y |\n|---|---|---|---|---|---|\n");
     for r in results {

@@ -7,15 +7,14 @@ mod fit;
 mod forward;
 mod mms;
 mod mode2;
+mod reduce;
 
 pub use bench::{write_identification, write_ladders, write_stress};
 pub use fit::{write_fit, write_sweep};
-pub use forward::{
-    curve_csv, write_cohesive_patch, write_pirondi, write_simulation, MixitySummary, Simulation, SimulationSummary,
-    GROWTH_WINDOW_MM,
-};
+pub use forward::{curve_csv, write_cohesive_patch, write_pirondi, write_simulation, Simulation, SimulationSummary};
 pub use mms::{write_mms_study, write_sensitivity};
 pub use mode2::write_mode2_fit;
+pub use reduce::write_reduce_outputs;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

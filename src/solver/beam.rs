@@ -8,8 +8,10 @@
 //! load line (x = 0): w = λ prescribed; far end: w = θ = 0; opening δ = 2λ
 //! ```
 
-use super::{Curve, CurvePoint, ProcessZone, SolverError, SteppingParams};
-use crate::cohesive::MixedModeLaw;
+use super::controller::{run_steps, Increment, NotConverged, Schedule, Stepper};
+use super::model::hash_floats;
+use super::{Curve, CurvePoint, ProcessZone, RunError, SteppingParams};
+use crate::cohesive::{CohesiveLaw, LawState};
 use crate::error::InputError;
 
 /// A Timoshenko arm on a cohesive foundation.
@@ -112,180 +114,143 @@ impl BeamModel {
         self.x.len()
     }
 
-    /// The curve for `law` under `stepping` (displacement control with step cutting).
-    pub fn run(&self, law: &MixedModeLaw, stepping: &SteppingParams) -> Result<Curve, SolverError> {
-        stepping.validate()?;
-        let n = self.x.len();
-        let nd = 2 * n;
-        let mut u = vec![0.0; nd];
-        let mut damage = vec![0.0; n];
-        let mut curve = Curve::default();
-        curve.points.push(CurvePoint::unloaded(self.a0));
-        let lambda_max = 0.5 * stepping.max_opening_mm;
-        let nominal = lambda_max / stepping.steps as f64;
-        let (mut lambda, mut step, mut cuts) = (0.0f64, nominal, 0usize);
-        let mut fint = vec![0.0; nd];
-        while lambda < lambda_max * (1.0 - 1e-12) {
-            if curve.stats.steps >= stepping.step_budget() {
-                return Err(SolverError::PathNotCompleted {
-                    steps: curve.stats.steps,
-                    opening_mm: 2.0 * lambda,
-                });
-            }
-            let target = (lambda + step).min(lambda_max);
-            let mut trial = u.clone();
-            trial[0] = target;
-            match self.newton(law, &damage, &mut trial, &mut fint, stepping) {
-                Ok(it) => {
-                    u = trial;
-                    for i in 0..n {
-                        if self.trib[i] > 0.0 {
-                            damage[i] = law.respond([2.0 * u[2 * i], 0.0], damage[i]).damage;
-                        }
-                    }
-                    lambda = target;
-                    curve.stats.steps += 1;
-                    curve.stats.newton_iterations += it;
-                    self.element_forces(&u, &mut fint, None);
-                    let load = self.width * fint[0];
-                    let softening = ProcessZone::of(
-                        (0..n)
-                            .filter(|&i| self.trib[i] > 0.0 && damage[i] > 0.0 && damage[i] < 1.0)
-                            .map(|i| (self.x[i], i, i)),
-                    );
-                    let (mut crack, mut zone, mut diss) = (self.a0, self.a0, 0.0);
-                    for i in 0..n {
-                        if damage[i] > 0.0 {
-                            zone = zone.max(self.x[i]);
-                            diss += self.trib[i] * law.dissipated([2.0 * u[2 * i], 0.0], damage[i]);
-                            if damage[i] >= 1.0 {
-                                crack = crack.max(self.x[i]);
-                            }
-                        }
-                    }
-                    if crack > self.a0 {
-                        curve.stats.process_zone = curve.stats.process_zone.longer(softening);
-                    }
-                    let prev = *curve.points.last().expect("starts with the unloaded state");
-                    let opening = 2.0 * lambda;
-                    curve.points.push(CurvePoint {
-                        displacement_mm: opening,
-                        load_n: load,
-                        delta1_mm: lambda,
-                        delta2_mm: lambda,
-                        load2_n: load,
-                        crack_length_mm: crack,
-                        process_zone_mm: zone,
-                        t_stress_mpa: f64::NAN,
-                        dissipated_nmm: self.width * diss,
-                        // the beam model is pure mode I
-                        dissipated_by_mode_nmm: [self.width * diss, 0.0],
-                        tip_dissipated_n_per_mm: if crack > self.a0 {
-                            [law.params().g_ic, 0.0]
-                        } else {
-                            [f64::NAN; 2]
-                        },
-                        external_work_nmm: prev.external_work_nmm
-                            + 0.5 * (prev.load_n + load) * (opening - prev.displacement_mm),
-                        mean_separation_mm: [f64::NAN; 2],
-                        newton_iterations: it,
-                        path_controlled: false,
-                    });
-                    cuts = 0;
-                    if it <= 6 {
-                        step = (step * 1.5).min(nominal);
-                    }
-                }
-                Err(residual) => {
-                    curve.stats.cutbacks += 1;
-                    cuts += 1;
-                    if cuts > stepping.max_cutbacks {
-                        return Err(SolverError::NoConvergence {
-                            step: curve.stats.steps + 1,
-                            opening_mm: 2.0 * target,
-                            cutbacks: cuts - 1,
-                            residual,
-                        });
-                    }
-                    step *= 0.5;
-                }
-            }
-        }
-        let spacing = self
-            .x
+    /// Finest node spacing on the bonded part [mm].
+    pub fn node_spacing_mm(&self) -> f64 {
+        self.x
             .windows(2)
             .filter(|w| w[0] >= self.a0)
             .map(|w| w[1] - w[0])
-            .fold(f64::INFINITY, f64::min);
-        curve.check_trustworthy(stepping, spacing)?;
-        Ok(curve)
+            .fold(f64::INFINITY, f64::min)
     }
 
-    /// Newton on the free dofs with w₀ = u[0] fixed; sparse LU of the tangent per iteration
-    /// (a banded system: half-bandwidth 3).
-    fn newton(
-        &self,
-        law: &MixedModeLaw,
-        damage: &[f64],
-        u: &mut [f64],
-        fint: &mut [f64],
-        stepping: &SteppingParams,
-    ) -> Result<usize, f64> {
+    /// Hash of the arm's data ([`super::SpecimenModel::fingerprint`]).
+    pub fn fingerprint(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::hash::DefaultHasher::new();
+        "timoshenko beam".hash(&mut h);
+        let data = self.x.iter().chain(&self.trib).copied();
+        hash_floats(&mut h, data.chain([self.ei, self.kga, self.a0, self.width]));
+        h.finish()
+    }
+
+    /// The curve for `law` under `stepping` (displacement control with step cutting, the
+    /// controller shared with the SSPH model).
+    ///
+    /// # Errors
+    /// [`RunError`] as [`super::run`].
+    pub fn run(&self, law: &dyn CohesiveLaw, stepping: &SteppingParams) -> Result<Curve, RunError> {
+        stepping.validate()?;
         let n = self.x.len();
-        let nf = self.n_free();
-        let scale = law.params().tau_i;
-        for it in 0..=stepping.max_iterations {
-            let mut tri = Vec::with_capacity(16 * n);
-            self.element_forces(u, fint, Some(&mut tri));
-            let mut res = vec![0.0; nf];
-            let mut trip: Vec<Entry> = Vec::with_capacity(tri.len() + n);
-            for &(r, c, v) in &tri {
-                if let (Some(fr), Some(fc)) = (self.dof(r / 2, r % 2), self.dof(c / 2, c % 2)) {
-                    trip.push(Entry {
-                        row: fr,
-                        col: fc,
-                        val: v,
-                    });
+        let mut arm = BeamState {
+            model: self,
+            law,
+            tolerance: stepping.tolerance,
+            max_iterations: stepping.max_iterations,
+            u: vec![0.0; 2 * n],
+            trial: vec![0.0; 2 * n],
+            state: vec![LawState::INTACT; n],
+            dissipated: vec![0.0; n],
+            lambda: 0.0,
+            trial_lambda: 0.0,
+            ws: BeamWorkspace::new(n, self.n_free()),
+        };
+        let schedule = Schedule {
+            lambda_max: 0.5 * stepping.max_opening_mm,
+            // no separation control: the arm has no snap-back at the DCB's proportions
+            separation_step: None,
+            a0: self.a0,
+            node_spacing_mm: self.node_spacing_mm(),
+        };
+        run_steps(&mut arm, stepping, schedule)
+    }
+}
+
+/// Buffers of the beam's Newton, allocated once per run.
+struct BeamWorkspace {
+    fint: Vec<f64>,
+    triplets: Vec<(usize, usize, f64)>,
+    residual: Vec<f64>,
+    band: Banded,
+}
+
+impl BeamWorkspace {
+    fn new(n_nodes: usize, n_free: usize) -> Self {
+        Self {
+            fint: vec![0.0; 2 * n_nodes],
+            triplets: Vec::with_capacity(16 * n_nodes),
+            residual: vec![0.0; n_free],
+            band: Banded::zeros(n_free, 3),
+        }
+    }
+}
+
+/// The nonlinear state of one run of the beam model.
+struct BeamState<'a> {
+    model: &'a BeamModel,
+    law: &'a dyn CohesiveLaw,
+    tolerance: f64,
+    max_iterations: usize,
+    /// (w, θ) per node at the accepted step and of the trial step.
+    u: Vec<f64>,
+    trial: Vec<f64>,
+    /// Committed history per node.
+    state: Vec<LawState>,
+    /// Energy per unit area dissipated per node so far (mode I) [N/mm].
+    dissipated: Vec<f64>,
+    lambda: f64,
+    trial_lambda: f64,
+    ws: BeamWorkspace,
+}
+
+impl BeamState<'_> {
+    /// Newton on the free dofs with w₀ = u[0] fixed; banded elimination of the tangent per
+    /// iteration (half-bandwidth 3). Allocates nothing.
+    fn newton(&mut self) -> Result<usize, f64> {
+        let m = self.model;
+        let n = m.x.len();
+        let scale = self.law.initial_stiffness()[0] * self.law.onset_opening()[0];
+        let ws = &mut self.ws;
+        let u = &mut self.trial;
+        for it in 0..=self.max_iterations {
+            ws.triplets.clear();
+            m.element_forces(u, &mut ws.fint, Some(&mut ws.triplets));
+            ws.residual.iter_mut().for_each(|r| *r = 0.0);
+            ws.band.clear();
+            for &(r, c, v) in &ws.triplets {
+                if let (Some(fr), Some(fc)) = (m.dof(r / 2, r % 2), m.dof(c / 2, c % 2)) {
+                    ws.band.add(fr, fc, v);
                 }
             }
-            for (k, f) in fint.iter().enumerate() {
-                if let Some(fk) = self.dof(k / 2, k % 2) {
-                    res[fk] += f;
+            for (k, f) in ws.fint.iter().enumerate() {
+                if let Some(fk) = m.dof(k / 2, k % 2) {
+                    ws.residual[fk] += f;
                 }
             }
             for i in 0..n {
-                if self.trib[i] > 0.0 {
-                    if let Some(fw) = self.dof(i, 0) {
-                        let r = law.respond([2.0 * u[2 * i], 0.0], damage[i]);
-                        res[fw] += self.trib[i] * r.traction[0];
-                        trip.push(Entry {
-                            row: fw,
-                            col: fw,
-                            val: self.trib[i] * 2.0 * r.tangent[0][0],
-                        });
+                if m.trib[i] > 0.0 {
+                    if let Some(fw) = m.dof(i, 0) {
+                        let r = self.law.respond([2.0 * u[2 * i], 0.0], self.state[i]);
+                        ws.residual[fw] += m.trib[i] * r.traction[0];
+                        ws.band.add(fw, fw, m.trib[i] * 2.0 * r.tangent[0][0]);
                     }
                 }
             }
-            let norm = res.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let norm = ws.residual.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if !norm.is_finite() {
                 return Err(f64::NAN);
             }
-            if norm <= stepping.tolerance * scale * self.x[n - 1] {
+            if norm <= self.tolerance * scale * m.x[n - 1] {
                 return Ok(it);
             }
-            if it == stepping.max_iterations {
+            if it == self.max_iterations {
                 return Err(norm);
             }
-            let mut band = Banded::zeros(nf, 3);
-            for t in &trip {
-                band.add(t.row, t.col, t.val);
-            }
-            let mut rhs: Vec<f64> = res.iter().map(|r| -r).collect();
-            band.solve_in_place(&mut rhs).ok_or(f64::NAN)?;
+            ws.residual.iter_mut().for_each(|r| *r = -*r);
+            ws.band.solve_in_place(&mut ws.residual).ok_or(f64::NAN)?;
             for node in 0..n {
                 for c in 0..2 {
-                    if let Some(f) = self.dof(node, c) {
-                        u[2 * node + c] += rhs[f];
+                    if let Some(f) = m.dof(node, c) {
+                        u[2 * node + c] += ws.residual[f];
                     }
                 }
             }
@@ -294,10 +259,102 @@ impl BeamModel {
     }
 }
 
-struct Entry {
-    row: usize,
-    col: usize,
-    val: f64,
+impl Stepper for BeamState<'_> {
+    fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    fn opening_at(&self, lambda: f64) -> f64 {
+        2.0 * lambda
+    }
+
+    fn can_control_separation(&self) -> bool {
+        false
+    }
+
+    fn solve(&mut self, increment: Increment) -> Result<usize, NotConverged> {
+        let Increment::Load(target) = increment else {
+            return Err(NotConverged {
+                residual: f64::NAN,
+                lambda: self.lambda,
+            });
+        };
+        self.trial.copy_from_slice(&self.u);
+        self.trial[0] = target;
+        self.trial_lambda = target;
+        self.newton().map_err(|residual| NotConverged {
+            residual,
+            lambda: target,
+        })
+    }
+
+    fn accept(&mut self, iterations: usize, previous: &CurvePoint) -> Result<CurvePoint, RunError> {
+        let m = self.model;
+        self.u.copy_from_slice(&self.trial);
+        self.lambda = self.trial_lambda;
+        let (mut crack, mut zone, mut diss) = (m.a0, m.a0, 0.0);
+        let mut tip = [f64::NAN; 2];
+        for i in 0..m.x.len() {
+            if m.trib[i] == 0.0 {
+                continue;
+            }
+            let delta = [2.0 * self.u[2 * i], 0.0];
+            let new = self.law.respond(delta, self.state[i]).state;
+            self.dissipated[i] += self.law.dissipated(delta, new) - self.law.dissipated(delta, self.state[i]);
+            self.state[i] = new;
+            let d = self.law.damage(new);
+            if d > 0.0 {
+                zone = zone.max(m.x[i]);
+                diss += m.trib[i] * self.dissipated[i];
+                if d >= 1.0 && m.x[i] > crack {
+                    crack = m.x[i];
+                    // pure mode I: the failed point's own dissipation, measured like the SSPH model's
+                    tip = [self.dissipated[i], 0.0];
+                }
+            }
+        }
+        m.element_forces(&self.u, &mut self.ws.fint, None);
+        let load = m.width * self.ws.fint[0];
+        let opening = 2.0 * self.lambda;
+        Ok(CurvePoint {
+            opening_mm: opening,
+            load_n: load,
+            delta1_mm: self.lambda,
+            delta2_mm: self.lambda,
+            load2_n: load,
+            crack_length_mm: crack,
+            process_zone_mm: zone,
+            t_stress_mpa: f64::NAN,
+            dissipated_nmm: m.width * diss,
+            // the beam model is pure mode I
+            dissipated_by_mode_nmm: [m.width * diss, 0.0],
+            tip_dissipated_n_per_mm: tip,
+            external_work_nmm: previous.external_work_nmm
+                + 0.5 * (previous.load_n + load) * (opening - previous.opening_mm),
+            mean_separation_mm: [f64::NAN; 2],
+            newton_iterations: iterations,
+            path_controlled: false,
+        })
+    }
+
+    fn softening_zone(&self) -> ProcessZone {
+        let m = self.model;
+        ProcessZone::of((0..m.x.len()).filter_map(|i| {
+            let d = self.law.damage(self.state[i]);
+            (m.trib[i] > 0.0 && d > 0.0 && d < 1.0).then_some((m.x[i], i, i))
+        }))
+    }
+
+    fn active_unknowns(&self) -> usize {
+        self.model.n_free()
+    }
+
+    fn failed_points(&self) -> usize {
+        let m = self.model;
+        (0..m.x.len())
+            .filter(|&i| m.trib[i] > 0.0 && self.law.damage(self.state[i]) >= 1.0)
+            .count()
+    }
 }
 
 /// A banded matrix (half-bandwidth `b`) with Gaussian elimination without pivoting: the
@@ -320,6 +377,10 @@ impl Banded {
 
     fn idx(&self, r: usize, c: usize) -> usize {
         r * (2 * self.b + 1) + (c + self.b - r)
+    }
+
+    fn clear(&mut self) {
+        self.a.iter_mut().for_each(|x| *x = 0.0);
     }
 
     fn add(&mut self, r: usize, c: usize, v: f64) {

@@ -8,7 +8,8 @@ use faer::Mat;
 use serde::Serialize;
 
 use super::line::{CohesiveLine, LineOperators};
-use crate::error::{InputError, SolveError};
+use super::model::hash_floats;
+use crate::error::{BulkError, InputError};
 use crate::geometry::Edge;
 use crate::par::{map_indexed, Par};
 use crate::weak_form::{condition_estimate, ElasticModel};
@@ -123,6 +124,8 @@ pub struct CondensedModel {
     /// Load-line opening per unit load parameter (2 for the mirror model).
     pub(crate) opening_per_lambda: f64,
     stats: SetupStats,
+    /// Hash of every operator a run reads ([`super::SpecimenModel::fingerprint`]).
+    pub(crate) fingerprint: u64,
 }
 
 impl CondensedModel {
@@ -138,7 +141,7 @@ impl CondensedModel {
         width: f64,
         opening_per_lambda: f64,
         par: Par,
-    ) -> Result<Self, SolveError> {
+    ) -> Result<Self, BulkError> {
         InputError::require(width > 0.0, "width", "B > 0 [mm]", width)?;
         InputError::require(
             !arms.is_empty() && arms.iter().all(|a| a.output.body < bodies.len()),
@@ -232,7 +235,7 @@ impl CondensedModel {
             }
         }
         if let Some(dof) = xf.iter().position(|v| !v.is_finite()) {
-            return Err(SolveError::NonFinite { dof });
+            return Err(BulkError::NonFinite { dof });
         }
         // S_iq = Σ_dof Y_dof,i C_q,dof ;  s_F,q = Σ_dof Y_dof,ℓ C_q,dof
         let mut s = Mat::<f64>::zeros(ni, nq);
@@ -281,6 +284,27 @@ impl CondensedModel {
             system_condition_estimate,
             seconds_condition_estimate,
         };
+        let fingerprint = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::hash::DefaultHasher::new();
+            "condensed ssph".hash(&mut h);
+            (ops.nc, ni, nq, format!("{:?}", line.coupling)).hash(&mut h);
+            let sub = ops
+                .sub
+                .iter()
+                .flat_map(|p| [p.x, p.w, p.node as f64, p.psi[0], p.psi[1]]);
+            hash_floats(&mut h, sub);
+            for col in s.col_iter() {
+                hash_floats(&mut h, col.iter().copied());
+            }
+            hash_floats(
+                &mut h,
+                g1.iter().chain(&f_b).chain(s_f.iter().flatten()).chain(&xf).copied(),
+            );
+            let arm_data = arms.iter().flat_map(|a| [a.sign, a.displacement_per_lambda]);
+            hash_floats(&mut h, arm_data.chain([width, opening_per_lambda, line.y]));
+            h.finish()
+        };
         Ok(Self {
             bodies,
             lus,
@@ -296,7 +320,17 @@ impl CondensedModel {
             width,
             opening_per_lambda,
             stats,
+            fingerprint,
         })
+    }
+
+    /// Finest separation-node spacing on the cohesive line [mm].
+    pub fn node_spacing_mm(&self) -> f64 {
+        self.line
+            .nodes
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Sizes and timings of the setup.

@@ -1,13 +1,13 @@
 //! The result of a forward run: load–displacement curve and what happened along it.
 use serde::Serialize;
 
-use super::SolverError;
+use super::RunError;
 
 /// One converged load step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CurvePoint {
     /// Load-line opening δ = δ₁ + δ₂ [mm].
-    pub displacement_mm: f64,
+    pub opening_mm: f64,
     /// Load of the upper arm for the specimen width [N] (= `load1_n`).
     pub load_n: f64,
     /// Load-line displacement of the top arm δ₁ (upward) [mm].
@@ -41,22 +41,10 @@ pub struct CurvePoint {
 }
 
 impl CurvePoint {
-    /// Local mode mix at the crack tip: Ψ = atan √(D_II/D_I) of the energy the furthest
-    /// failed point dissipated (the cohesive counterpart of Eq. 3.4) [degrees]; NaN before
-    /// any point failed.
-    pub fn tip_mixity_deg(&self) -> f64 {
-        let [d_i, d_ii] = self.tip_dissipated_n_per_mm;
-        if d_i.is_nan() {
-            f64::NAN
-        } else {
-            crate::reduction::mixity_deg(d_i, d_ii)
-        }
-    }
-
     /// The unloaded state of a specimen with initial crack `a0` [mm].
     pub fn unloaded(a0: f64) -> Self {
         Self {
-            displacement_mm: 0.0,
+            opening_mm: 0.0,
             load_n: 0.0,
             delta1_mm: 0.0,
             delta2_mm: 0.0,
@@ -126,14 +114,14 @@ impl ProcessZone {
     /// spacing to use (`spacing_mm`: the current node spacing over the crack path).
     ///
     /// # Errors
-    /// [`SolverError::UnresolvedProcessZone`] when a grown crack's zone has fewer nodes.
-    pub fn check(self, required: usize, spacing_mm: f64) -> Result<(), SolverError> {
+    /// [`RunError::UnresolvedProcessZone`] when a grown crack's zone has fewer nodes.
+    pub fn check(self, required: usize, spacing_mm: f64) -> Result<(), RunError> {
         if self.nodes == 0 || self.nodes >= required {
             return Ok(());
         }
         // the zone spans (nodes − 1) spacings: `required` nodes need (required − 1)
         let zone = self.length_mm.max(spacing_mm * (self.nodes.max(2) - 1) as f64);
-        Err(SolverError::UnresolvedProcessZone {
+        Err(RunError::UnresolvedProcessZone {
             length_mm: self.length_mm,
             nodes: self.nodes,
             required,
@@ -185,8 +173,8 @@ impl Curve {
     /// finest on the crack path) and the energy balance holds to `params.max_energy_error`.
     ///
     /// # Errors
-    /// [`SolverError::UnresolvedProcessZone`] or [`SolverError::EnergyBalance`].
-    pub fn check_trustworthy(&self, params: &super::SteppingParams, node_spacing_mm: f64) -> Result<(), SolverError> {
+    /// [`RunError::UnresolvedProcessZone`] or [`RunError::EnergyBalance`].
+    pub fn check_trustworthy(&self, params: &super::SteppingParams, node_spacing_mm: f64) -> Result<(), RunError> {
         self.stats
             .process_zone
             .check(params.min_process_zone_nodes, node_spacing_mm)?;
@@ -196,11 +184,11 @@ impl Curve {
     /// Whether [`Self::energy_balance_error`] is within `tolerance` (1: always).
     ///
     /// # Errors
-    /// [`SolverError::EnergyBalance`] above it.
-    pub fn check_energy(&self, tolerance: f64) -> Result<(), SolverError> {
+    /// [`RunError::EnergyBalance`] above it.
+    pub fn check_energy(&self, tolerance: f64) -> Result<(), RunError> {
         let error = self.energy_balance_error();
         if tolerance < 1.0 && (error.is_nan() || error > tolerance) {
-            return Err(SolverError::EnergyBalance { error, tolerance });
+            return Err(RunError::EnergyBalance { error, tolerance });
         }
         Ok(())
     }
@@ -254,10 +242,10 @@ impl Curve {
         let p = &self.points;
         let k = p
             .windows(2)
-            .position(|w| w[0].displacement_mm <= d && d <= w[1].displacement_mm)?;
+            .position(|w| w[0].opening_mm <= d && d <= w[1].opening_mm)?;
         let (a, b) = (p[k], p[k + 1]);
-        let t = if b.displacement_mm > a.displacement_mm {
-            (d - a.displacement_mm) / (b.displacement_mm - a.displacement_mm)
+        let t = if b.opening_mm > a.opening_mm {
+            (d - a.opening_mm) / (b.opening_mm - a.opening_mm)
         } else {
             0.0
         };
@@ -275,8 +263,8 @@ pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -
         let t = if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 };
         Some(a.1 + t * (b.1 - a.1))
     };
-    let lo = reference.first()?.0.max(curve.points.first()?.displacement_mm);
-    let hi = reference.last()?.0.min(curve.points.last()?.displacement_mm);
+    let lo = reference.first()?.0.max(curve.points.first()?.opening_mm);
+    let hi = reference.last()?.0.min(curve.points.last()?.opening_mm);
     if hi <= lo || n < 2 {
         return None;
     }

@@ -1,6 +1,6 @@
 //! The cohesive line: quadrature points on Γc and the coupling operators Φ and C = PᵀW.
 use crate::basis::PointShape;
-use crate::error::{InputError, SolveError};
+use crate::error::{BulkError, InputError};
 use crate::quadrature::GaussRule;
 use crate::weak_form::{ElasticModel, TestFunction};
 
@@ -145,7 +145,7 @@ impl CohesiveLine {
         Ok(out)
     }
 
-    pub(crate) fn operators(&self, bodies: &[ElasticModel], offsets: &[usize]) -> Result<LineOperators, SolveError> {
+    pub(crate) fn operators(&self, bodies: &[ElasticModel], offsets: &[usize]) -> Result<LineOperators, BulkError> {
         let sub = self.sub_points()?;
         let nc = self.coupling.components();
         let n_nodes = self.nodes.len();
@@ -163,10 +163,7 @@ impl CohesiveLine {
             let beta = spec.params.subdomain_factor;
             for (g, &x) in self.nodes.iter().enumerate() {
                 let xg = [x, self.y];
-                model
-                    .approximation()
-                    .shape_into(&mut ws, xg)
-                    .map_err(SolveError::Post)?;
+                model.approximation().shape_into(&mut ws, xg).map_err(BulkError::Post)?;
                 for (k, &j) in ws.ids.iter().enumerate() {
                     let n = ws.n[k];
                     // c = 0: normal δn from u₂ (row 1); c = 1: shear δs from u₁ (row 0)
@@ -183,10 +180,7 @@ impl CohesiveLine {
             }
             for (q, sp) in sub.iter().enumerate() {
                 let xq = [sp.x, self.y];
-                model
-                    .approximation()
-                    .shape_into(&mut ws, xq)
-                    .map_err(SolveError::Post)?;
+                model.approximation().shape_into(&mut ws, xq).map_err(BulkError::Post)?;
                 for &j in &ws.ids {
                     let h = spec.particles.spacings[j];
                     let test = TestFunction {

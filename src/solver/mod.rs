@@ -14,14 +14,29 @@
 //! points): (I + M_DD (T_D − diag k_D)) Δv_D = −(v_D − λ h_D + M_DD r_D), a small dense
 //! system. Nothing that depends on the bulk is refactorized after the setup, and the setup
 //! does not depend on (τ_cr, K₀, G_c): a new parameter set costs one dense LU of A.
+//!
+//! Files by concept: `params` (stepping controls), `error` (run failures), `condensed` (the
+//! per-geometry setup), `interface` (the interface system of one parameter set: Newton and
+//! the Woodbury fold), `dense` (its allocation-free LU), `record` (the curve point of an
+//! accepted state), `controller` (the step loop shared with the beam model), `model` (the
+//! [`SpecimenModel`] seam), `beam` (the Timoshenko arm on the cohesive foundation), `curve`
+//! (the result).
 mod beam;
 mod condensed;
+mod controller;
 mod curve;
+mod dense;
+mod error;
+mod interface;
 mod line;
-mod stepping;
+mod model;
+mod params;
+mod record;
 
 pub use beam::BeamModel;
 pub use condensed::{CondensedModel, LoadArm, LoadOutput, SetupStats};
 pub use curve::{relative_load_misfit, Curve, CurvePoint, GrowthWindow, ProcessZone, RunStats};
+pub use error::RunError;
 pub use line::{CohesiveLine, Coupling};
-pub use stepping::{run, SolverError, SteppingParams, ENERGY_TOLERANCE, PROCESS_ZONE_NODES};
+pub use model::{run, SpecimenModel};
+pub use params::{SteppingParams, ENERGY_TOLERANCE, PROCESS_ZONE_NODES};

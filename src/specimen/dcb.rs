@@ -16,8 +16,8 @@
 //! line is graded the same way between `cohesive` and `cohesive_coarse`.
 use serde::{Deserialize, Serialize};
 
-use crate::cohesive::{CohesiveParams, MixedModeLaw};
-use crate::error::{InputError, SolveError};
+use crate::cohesive::{BilinearLaw, CohesiveParams};
+use crate::error::{BulkError, InputError};
 use crate::geometry::{uniform_coordinates, Body, Edge, Layer, ParticleSet};
 use crate::material::{Elastic, Plane};
 use crate::par::Par;
@@ -311,7 +311,7 @@ impl DcbConfig {
                 format!("{:?}", a.spacing),
             )?;
         }
-        MixedModeLaw::new(self.cohesive_params()).map_err(|e| InputError::Requirement {
+        BilinearLaw::new(self.cohesive_params()).map_err(|e| InputError::Requirement {
             field: "cohesive",
             requirement: "a valid bilinear law",
             value: e.to_string(),
@@ -383,7 +383,7 @@ impl DcbConfig {
 
     /// Builds and condenses the mode I (mirror) model. Only the geometry and the
     /// discretization are used: the cohesive parameters enter at [`crate::solver::run`].
-    pub fn build(&self, par: Par) -> Result<CondensedModel, SolveError> {
+    pub fn build(&self, par: Par) -> Result<CondensedModel, BulkError> {
         self.validate()?;
         let g = &self.specimen;
         let d = &self.discretization;
@@ -532,7 +532,7 @@ impl DcbConfig {
         params: MlpgParams,
         nodes: Vec<f64>,
         sub_segments: usize,
-    ) -> Result<CondensedModel, SolveError> {
+    ) -> Result<CondensedModel, BulkError> {
         let g = &self.specimen;
         let (h, lm) = (g.arm_thickness_mm, self.modelled_length());
         let per_lambda = self.arm_displacements_per_lambda();
@@ -547,7 +547,7 @@ impl DcbConfig {
                 components: [ComponentBc::displacement(0.0), ComponentBc::displacement(0.0)],
             }
         };
-        let arm = |upper: bool| -> Result<ElasticModel, SolveError> {
+        let arm = |upper: bool| -> Result<ElasticModel, BulkError> {
             let y = if upper { [0.0, h] } else { [-h, 0.0] };
             let body = Body::rectangle([0.0, lm], y, self.adherend)?;
             let arm_ys: Vec<f64> = if upper {

@@ -13,12 +13,12 @@
 //! ```
 use serde::Serialize;
 
-use crate::cohesive::{CohesiveParams, MixedModeLaw};
-use crate::error::SolveError;
+use crate::cohesive::{BilinearLaw, CohesiveLaw, CohesiveParams, LawState};
+use crate::error::BulkError;
 use crate::geometry::{uniform_coordinates, Body, Edge, ParticleSet};
 use crate::material::Elastic;
 use crate::par::Par;
-use crate::solver::{run, CohesiveLine, CondensedModel, Coupling, LoadOutput, SolverError, SteppingParams};
+use crate::solver::{run, CohesiveLine, CondensedModel, Coupling, LoadOutput, RunError, RunStats, SteppingParams};
 use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
 
 /// The law of §4.2 in the units of DESIGN.md.
@@ -48,10 +48,15 @@ pub struct PatchCurve {
     pub max_rel_error: f64,
     /// Displacement of the top face per step [mm].
     pub opening_mm: Vec<f64>,
+    /// The solver's statistics.
+    #[serde(skip)]
+    pub stats: RunStats,
+    /// Steps taken under separation (path-following) control.
+    pub path_controlled_steps: usize,
 }
 
 /// Runs the patch test of §4.2 in `mode` (1 or 2) with `steps` equal steps to 1.2 v_f.
-pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, SolverError> {
+pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, RunError> {
     let p = patch_law_params();
     let vf = if mode == 1 {
         2.0 * p.g_ic / p.tau_i
@@ -76,7 +81,7 @@ pub fn run_cohesive_patch_with(
     h: f64,
     stepping: &SteppingParams,
     par: Par,
-) -> Result<PatchCurve, SolverError> {
+) -> Result<PatchCurve, RunError> {
     let l = 2.0;
     let xs = uniform_coordinates(0.0, l, 11)?;
     // Lateral edges are rollers across the loading direction (mode I: u₁ = 0, t₂ = 0;
@@ -89,7 +94,7 @@ pub fn run_cohesive_patch_with(
             [ComponentBc::traction(0.0), ComponentBc::displacement(0.0)]
         }
     };
-    let make = |y: [f64; 2], top: bool| -> Result<ElasticModel, SolveError> {
+    let make = |y: [f64; 2], top: bool| -> Result<ElasticModel, BulkError> {
         let body = Body::rectangle([0.0, l], y, block)?;
         let particles = ParticleSet::tensor(&xs, &uniform_coordinates(y[0], y[1], 6)?)?;
         let mut boundary = vec![
@@ -149,19 +154,19 @@ pub fn run_cohesive_patch_with(
     };
     let model = CondensedModel::new(vec![upper, lower], line, vec![arm], 1.0, 1.0, par)?;
     let p = patch_law_params();
-    let law = MixedModeLaw::new(p).map_err(|e| crate::error::InputError::Requirement {
+    let law = BilinearLaw::new(p).map_err(|e| crate::error::InputError::Requirement {
         field: "patch law",
         requirement: "valid",
         value: e.to_string(),
     })?;
     let curve = run(&model, &law, stepping)?;
     let c = if mode == 1 { 0 } else { 1 };
-    let mut damage = 0.0;
+    let mut state = LawState::INTACT;
     let (mut sep, mut num, mut exact, mut err) = (Vec::new(), Vec::new(), Vec::new(), 0.0f64);
     for pt in &curve.points {
         let s = pt.mean_separation_mm;
-        let r = law.respond(s, damage);
-        damage = r.damage;
+        let r = law.respond(s, state);
+        state = r.state;
         // The top-face resultant acts on the upper block: t = +τ (it pulls the interface open).
         let t = pt.load_n / l;
         sep.push(s[c]);
@@ -175,6 +180,8 @@ pub fn run_cohesive_patch_with(
         traction_mpa: num,
         law_mpa: exact,
         max_rel_error: err,
-        opening_mm: curve.points.iter().map(|p| p.displacement_mm).collect(),
+        opening_mm: curve.points.iter().map(|p| p.opening_mm).collect(),
+        stats: curve.stats,
+        path_controlled_steps: curve.points.iter().filter(|p| p.path_controlled).count(),
     })
 }

@@ -9,7 +9,7 @@
 use serde::Serialize;
 
 use crate::basis::PointShape;
-use crate::error::SolveError;
+use crate::error::BulkError;
 use crate::par::{map_indexed_with, Par};
 use crate::specimen::ExactField;
 use crate::weak_form::ElasticSolution;
@@ -35,7 +35,7 @@ pub fn relative_l2_errors(
     exact: &dyn ExactField,
     cells: [usize; 2],
     par: Par,
-) -> Result<FieldErrors, SolveError> {
+) -> Result<FieldErrors, BulkError> {
     let spec = solution.model().spec();
     let (body, plane) = (&spec.body, spec.params.plane);
     let ([x0, x1], [y0, y1]) = (body.x_range(), body.y_range());
@@ -58,7 +58,7 @@ pub fn relative_l2_errors(
     });
     let mut total = [0.0; 8];
     for s in sums {
-        let s = s.map_err(SolveError::Post)?;
+        let s = s.map_err(BulkError::Post)?;
         for (t, v) in total.iter_mut().zip(s) {
             *t += v;
         }

@@ -4,7 +4,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{relative_l2_errors, FieldErrors};
-use crate::error::SolveError;
+use crate::error::BulkError;
 use crate::par::Par;
 use crate::samples;
 use crate::specimen::{manufactured_spec, ExactField, MmsBeamField};
@@ -110,27 +110,27 @@ pub fn run_mms_level(
     jitter: f64,
     params: MlpgParams,
     par: Par,
-) -> Result<(MmsLevel, MmsProfiles), SolveError> {
+) -> Result<(MmsLevel, MmsProfiles), BulkError> {
     let case = samples::mms_case(nx, ny, jitter)?;
     let t0 = Instant::now();
     let model = ElasticModel::build(manufactured_spec(&case, params), par)?;
     let solution = model.solve()?;
     let seconds = t0.elapsed().as_secs_f64();
     let errors = relative_l2_errors(&solution, case.field.as_ref(), ERROR_CELLS, par)?;
-    let fields = |x: [f64; 2]| solution.fields(x).map_err(SolveError::Post);
+    let fields = |x: [f64; 2]| solution.fields(x).map_err(BulkError::Post);
     let profiles = MmsProfiles {
         u2: MmsProfiles::x1()
             .iter()
             .map(|&x| Ok(fields([x, 0.5])?.displacement[1]))
-            .collect::<Result<_, SolveError>>()?,
+            .collect::<Result<_, BulkError>>()?,
         s11: MmsProfiles::x2()
             .iter()
             .map(|&y| Ok(fields([5.0, y])?.stress[0]))
-            .collect::<Result<_, SolveError>>()?,
+            .collect::<Result<_, BulkError>>()?,
         s12: MmsProfiles::x2()
             .iter()
             .map(|&y| Ok(fields([5.0, y])?.stress[2]))
-            .collect::<Result<_, SolveError>>()?,
+            .collect::<Result<_, BulkError>>()?,
     };
     let level = MmsLevel {
         nx,
@@ -213,7 +213,7 @@ pub fn run_sensitivity(
     jitter: f64,
     par: Par,
     progress: &dyn Fn(),
-) -> Result<Vec<SensitivityRow>, SolveError> {
+) -> Result<Vec<SensitivityRow>, BulkError> {
     sensitivity_variations(base)
         .into_iter()
         .map(|(parameter, value, params)| {
@@ -251,7 +251,7 @@ pub fn run_mms_study(
     params: MlpgParams,
     par: Par,
     progress: &dyn Fn(),
-) -> Result<(MmsStudy, Vec<MmsProfiles>), SolveError> {
+) -> Result<(MmsStudy, Vec<MmsProfiles>), BulkError> {
     let mut levels = Vec::with_capacity(grids.len());
     let mut profiles = Vec::with_capacity(grids.len());
     for g in grids {

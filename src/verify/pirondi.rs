@@ -4,9 +4,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::cohesive::MixedModeLaw;
+use crate::cohesive::BilinearLaw;
 use crate::par::Par;
-use crate::solver::{relative_load_misfit, run, Curve, SetupStats, SolverError};
+use crate::solver::{relative_load_misfit, run, Curve, RunError, SetupStats};
 use crate::specimen::DcbConfig;
 
 /// The distributions (d_x, d_y, d_xc) of §4.3 [mm].
@@ -47,9 +47,9 @@ pub fn run_distributions(
     reference: &[(f64, f64)],
     par: Par,
     progress: &dyn Fn(),
-) -> Result<Vec<DistributionRun>, SolverError> {
+) -> Result<Vec<DistributionRun>, RunError> {
     let p_ref = reference.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-    let law = MixedModeLaw::new(base.cohesive_params()).map_err(|e| crate::error::InputError::Requirement {
+    let law = BilinearLaw::new(base.cohesive_params()).map_err(|e| crate::error::InputError::Requirement {
         field: "cohesive",
         requirement: "a valid bilinear law",
         value: e.to_string(),
@@ -73,7 +73,7 @@ pub fn run_distributions(
                 spacing: *s,
                 peak_load_n: peak.load_n,
                 peak_load_n_per_mm: peak.load_n / cfg.specimen.width_mm,
-                opening_at_peak_mm: peak.displacement_mm,
+                opening_at_peak_mm: peak.opening_mm,
                 rel_err_peak_vs_reference: (peak.load_n - p_ref) / p_ref,
                 e_f_vs_reference: relative_load_misfit(reference, &curve, 100).unwrap_or(f64::NAN),
                 energy_balance_error: curve.energy_balance_error(),

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use super::local::traction_rows;
 use super::ElasticModel;
 use crate::basis::PointShape;
-use crate::error::{InputError, SolveError};
+use crate::error::{BulkError, InputError};
 use crate::geometry::Edge;
 use crate::material::stress;
 
@@ -12,7 +12,7 @@ impl ElasticModel {
     /// Coefficients c such that the resultant ∫ t dΓ [N/mm] of the tractions t = σ n over the
     /// part `range` of `edge` equals Σ_dof c[dof] û[dof] (first entry for t₁, second for
     /// t₂). Gauss quadrature on pieces of at most one particle spacing, split at interfaces.
-    pub fn edge_traction_functional(&self, edge: Edge, range: [f64; 2]) -> Result<Vec<(usize, [f64; 2])>, SolveError> {
+    pub fn edge_traction_functional(&self, edge: Edge, range: [f64; 2]) -> Result<Vec<(usize, [f64; 2])>, BulkError> {
         let spec = &self.spec;
         let (line, [a, b]) = spec.body.edge_line(edge);
         let tol = 1e-9 * (b - a);
@@ -53,7 +53,7 @@ impl ElasticModel {
                     } else {
                         d
                     };
-                    self.approx.shape_into(&mut ws, x).map_err(SolveError::Post)?;
+                    self.approx.shape_into(&mut ws, x).map_err(BulkError::Post)?;
                     for (k, &j) in ws.ids.iter().enumerate() {
                         let b = ws.b[k];
                         for col in 0..2 {

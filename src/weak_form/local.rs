@@ -3,7 +3,7 @@ use std::time::Instant;
 
 use super::{ComponentBc, ElasticModel, TestFunction};
 use crate::basis::PointShape;
-use crate::error::SolveError;
+use crate::error::BulkError;
 use crate::geometry::Edge;
 
 /// Per-thread scratch space, sized for the number of particles once.
@@ -83,7 +83,7 @@ pub(crate) fn integrate_particle(
     model: &ElasticModel,
     ws: &mut LocalWorkspace,
     i: usize,
-) -> Result<LocalRow, SolveError> {
+) -> Result<LocalRow, BulkError> {
     let spec = &model.spec;
     let body = &spec.body;
     let p = &spec.particles;
@@ -97,7 +97,7 @@ pub(crate) fn integrate_particle(
     let ([x0, x1], [y0, y1]) = (body.x_range(), body.y_range());
     let rx = [(c[0] - test.half[0]).max(x0), (c[0] + test.half[0]).min(x1)];
     let ry = [(c[1] - test.half[1]).max(y0), (c[1] + test.half[1]).min(y1)];
-    let basis_error = |source| SolveError::Basis { particle: i, source };
+    let basis_error = |source| BulkError::Basis { particle: i, source };
     let mut rhs = [0.0; 2];
     let mut cpu_basis = 0.0;
     let mut rcond_min = f64::INFINITY;

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::local::{integrate_particle, LocalWorkspace};
 use super::{EdgeCondition, ElasticSolution, VectorField};
 use crate::basis::{Approximation, ApproximationParams, JumpShape, Kernel};
-use crate::error::{InputError, SolveError};
+use crate::error::{BulkError, InputError};
 use crate::geometry::{Body, ParticleSet};
 use crate::material::Plane;
 use crate::par::{map_indexed_with, Par};
@@ -136,7 +136,7 @@ impl ElasticModel {
     ///
     /// # References
     /// Eqs. A.29 and A.32–A.33.
-    pub fn build(spec: ModelSpec, par: Par) -> Result<Self, SolveError> {
+    pub fn build(spec: ModelSpec, par: Par) -> Result<Self, BulkError> {
         spec.params.validate()?;
         EdgeCondition::validate_all(&spec.boundary, &spec.body)?;
         InputError::require(!spec.particles.is_empty(), "particles", "at least one particle", 0)?;
@@ -171,7 +171,7 @@ impl ElasticModel {
             rule,
             penalty,
             matrix: SparseColMat::try_new_from_triplets(0, 0, &[])
-                .map_err(|e| SolveError::Assembly(format!("{e:?}")))?,
+                .map_err(|e| BulkError::Assembly(format!("{e:?}")))?,
             rhs: Vec::new(),
             stats: AssemblyStats {
                 n_particles: n,
@@ -208,7 +208,7 @@ impl ElasticModel {
             }
         }
         model.matrix = SparseColMat::try_new_from_triplets(2 * n, 2 * n, &triplets)
-            .map_err(|e| SolveError::Assembly(format!("{e:?}")))?;
+            .map_err(|e| BulkError::Assembly(format!("{e:?}")))?;
         model.rhs = rhs;
         model.stats.nnz = model.matrix.compute_nnz();
         model.stats.cpu_seconds_basis = cpu_basis;
@@ -248,7 +248,7 @@ impl ElasticModel {
     }
 
     /// A solution view of given nodal values û (e.g. reconstructed from a condensed solve).
-    pub fn solution_from(&self, u_hat: Vec<f64>) -> Result<ElasticSolution<'_>, SolveError> {
+    pub fn solution_from(&self, u_hat: Vec<f64>) -> Result<ElasticSolution<'_>, BulkError> {
         InputError::require(
             u_hat.len() == self.rhs.len(),
             "nodal values",
@@ -259,14 +259,14 @@ impl ElasticModel {
     }
 
     /// Sparse LU of K (COLAMD ordering and symbolic analysis, then numeric factorization).
-    pub fn factorize(&self) -> Result<(Lu<usize, f64>, SolveTimings), SolveError> {
+    pub fn factorize(&self) -> Result<(Lu<usize, f64>, SolveTimings), BulkError> {
         let t0 = Instant::now();
         let symbolic =
-            SymbolicLu::try_new(self.matrix.symbolic()).map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
+            SymbolicLu::try_new(self.matrix.symbolic()).map_err(|e| BulkError::Factorization(format!("{e:?}")))?;
         let seconds_symbolic = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let lu = Lu::try_new_with_symbolic(symbolic, self.matrix.as_ref())
-            .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
+            .map_err(|e| BulkError::Factorization(format!("{e:?}")))?;
         Ok((
             lu,
             SolveTimings {
@@ -279,7 +279,7 @@ impl ElasticModel {
 
     /// Factorizes K with faer's sparse LU (COLAMD ordering and symbolic analysis, then the
     /// numeric factorization) and solves for the fictitious nodal values û.
-    pub fn solve(&self) -> Result<ElasticSolution<'_>, SolveError> {
+    pub fn solve(&self) -> Result<ElasticSolution<'_>, BulkError> {
         use faer::linalg::solvers::SolveCore;
         let (lu, mut timings) = self.factorize()?;
         let t2 = Instant::now();
@@ -288,7 +288,7 @@ impl ElasticModel {
         timings.seconds_solve = t2.elapsed().as_secs_f64();
         let u_hat: Vec<f64> = (0..self.rhs.len()).map(|i| x[(i, 0)]).collect();
         if let Some(dof) = u_hat.iter().position(|v| !v.is_finite()) {
-            return Err(SolveError::NonFinite { dof });
+            return Err(BulkError::NonFinite { dof });
         }
         Ok(ElasticSolution::new(self, u_hat, timings))
     }

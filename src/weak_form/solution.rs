@@ -1,7 +1,7 @@
 //! Post-processing: displacement, strain and stress anywhere, reactions on Γ_u.
 use super::{ElasticModel, SolveTimings};
 use crate::basis::PointShape;
-use crate::error::{BasisError, SolveError};
+use crate::error::{BasisError, BulkError};
 use crate::geometry::Edge;
 use crate::material::stress;
 
@@ -81,7 +81,7 @@ impl<'m> ElasticSolution<'m> {
     /// Resultant force per unit width [N/mm] of the tractions t = σ n on the part `range`
     /// of `edge` (the reaction where displacements are prescribed); see
     /// [`ElasticModel::edge_traction_functional`].
-    pub fn reaction(&self, edge: Edge, range: [f64; 2]) -> Result<[f64; 2], SolveError> {
+    pub fn reaction(&self, edge: Edge, range: [f64; 2]) -> Result<[f64; 2], BulkError> {
         let functional = self.model.edge_traction_functional(edge, range)?;
         let mut force = [0.0; 2];
         for (dof, c) in functional {

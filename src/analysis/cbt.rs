@@ -15,9 +15,7 @@
 //! ```
 use serde::Serialize;
 
-use super::cbt::{mixity_deg, partition, Beam, GiMethod};
-use super::compliance::{fit_crack_correction, CrackCorrection};
-use super::ReductionError;
+use crate::reduction::{fit_crack_correction, mixity_deg, partition, Beam, CrackCorrection, GiMethod, ReductionError};
 use crate::solver::Curve;
 
 /// Where the Δ of a simulated curve came from.
@@ -87,7 +85,7 @@ pub fn curve_mixity(curve: &Curve, beam: &Beam, given_delta: Option<f64>) -> Res
             let a = p.crack_length_mm;
             ReductionError::require(a + delta_mm > 0.0, "a + Δ > 0 at every step")?;
             let (f_i, f_ii) = partition(p.load_n, p.load2_n);
-            let g_i = beam.g_i(GiMethod::Compliance, f_i, p.displacement_mm, a, delta_mm);
+            let g_i = beam.g_i(GiMethod::Compliance, f_i, p.opening_mm, a, delta_mm);
             let g_ii = beam.g_ii(f_ii, a, delta_mm);
             Ok(StepMixity {
                 g_i,
@@ -112,7 +110,7 @@ fn fit_own_correction(curve: &Curve, a0: f64, source: &str) -> Result<CrackCorre
         let (f_i, f_ii) = partition(p.load_n, p.load2_n);
         if f_i > 1e-9 * f_ii.abs() {
             a.push(p.crack_length_mm);
-            c.push(p.displacement_mm / f_i);
+            c.push(p.opening_mm / f_i);
         }
     }
     if grew && a.is_empty() {
@@ -139,7 +137,7 @@ mod tests {
             let f_ii = (g_ii * beam.modulus * beam.width.powi(2) * beam.arm_thickness.powi(3) / 9.0).sqrt()
                 / (a + 0.42 * delta);
             let mut p = CurvePoint::unloaded(a);
-            p.displacement_mm = beam.compliance(a, delta) * f_i;
+            p.opening_mm = beam.compliance(a, delta) * f_i;
             p.load_n = f_i + f_ii;
             p.load2_n = f_i - f_ii;
             points.push(p);

@@ -1,5 +1,5 @@
-//! The `reduce` run: read every file, reduce every specimen, pool, then write
-//! `summary.json`, `r_curve.csv` and the figures (Figs. 2, R-curve, 16).
+//! Files of a `reduce` run: `summary.json`, `r_curve.csv` and the figures (Figs. 2,
+//! R-curve, 16).
 //!
 //! Nothing is written until every file has been read and reduced; the outputs are written
 //! into a temporary folder inside the output folder and moved into place at the end, so an
@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::summary::{build_summary, Summary};
-use super::{read_experiment, ExtraColumn, IoError, ReduceConfig};
+use crate::io::IoError;
 use crate::plot::{Chart, Series, Style};
-use crate::reduction::{pool, reduce_specimen, Locus, Mode, Pooled, SpecimenReduction};
+use crate::reduction::Mode;
+use crate::workflow::ReduceRun;
 
 /// Every file a reduce run may write.
 const OUTPUTS: [&str; 5] = [
@@ -21,63 +21,6 @@ const OUTPUTS: [&str; 5] = [
     "r_curve.png",
     "locus.png",
 ];
-
-/// The result of a reduce run, before anything is written.
-#[derive(Clone, Debug)]
-pub struct ReduceRun {
-    /// The settings used.
-    pub config: ReduceConfig,
-    /// One reduction per specimen, in input order.
-    pub reductions: Vec<SpecimenReduction>,
-    /// The extra columns of each specimen (row-aligned with its records).
-    pub extras: Vec<Vec<ExtraColumn>>,
-    /// Pooled mode I, mode II and mixed-mode results.
-    pub pooled: [Option<Pooled>; 3],
-    /// The Eq. 6.1 locus (config values, else the pooled mode I/II results).
-    pub locus: Option<Locus>,
-    /// The summary that `summary.json` holds.
-    pub summary: Summary,
-}
-
-/// Reads and reduces every file with one config (library form of `czm-fit reduce`).
-///
-/// # Errors
-/// The first [`IoError`] met (reading, or the reduction of a specimen).
-pub fn reduce_files(files: &[PathBuf], config: &ReduceConfig) -> Result<ReduceRun, IoError> {
-    let beam = config.beam()?;
-    let opts = config.options();
-    if files.is_empty() {
-        return Err(IoError::Invalid {
-            file: "--exp".into(),
-            message: "no experiment file given".into(),
-        });
-    }
-    let (mut reductions, mut extras) = (Vec::new(), Vec::new());
-    for f in files {
-        for exp in read_experiment(f)? {
-            reductions.push(reduce_specimen(&exp.records, &beam, &opts)?);
-            extras.push(exp.extra);
-        }
-    }
-    let pooled = [
-        pool(&reductions, Mode::ModeI),
-        pool(&reductions, Mode::ModeII),
-        pool(&reductions, Mode::Mixed),
-    ];
-    let locus = config.locus(
-        pooled[0].as_ref().map(|p| p.g.mean),
-        pooled[1].as_ref().map(|p| p.g.mean),
-    );
-    let summary = build_summary(config, &reductions, &pooled, locus.as_ref());
-    Ok(ReduceRun {
-        config: config.clone(),
-        reductions,
-        extras,
-        pooled,
-        locus,
-        summary,
-    })
-}
 
 /// Builds the `r_curve.csv` table: one row per record with a crack length.
 fn r_curve_table(run: &ReduceRun) -> Result<DataFrame, PolarsError> {
@@ -292,36 +235,4 @@ pub fn write_reduce_outputs(run: &ReduceRun, out_dir: &Path) -> Result<Vec<PathB
     }
     let _ = std::fs::remove_dir_all(&tmp);
     Ok(written)
-}
-
-/// G_Ic [N/mm] from a reduce `summary.json`: the pooled mode I plateau mean
-/// (`pooled.mode_i.g_ic_n_per_mm`). For `czm-fit fit --gic-from DIR/summary.json`.
-///
-/// # Errors
-/// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode I G_Ic.
-pub fn gic_from_summary(path: &Path) -> Result<f64, IoError> {
-    pooled_from_summary(path, "/pooled/mode_i/g_ic_n_per_mm", "mode I")
-}
-
-/// G_IIc [N/mm] from a reduce `summary.json`: the pooled mode II plateau mean
-/// (`pooled.mode_ii.g_iic_n_per_mm`). For `czm-fit fit-mode2 --giic-from DIR/summary.json`.
-///
-/// # Errors
-/// [`IoError::Open`] or [`IoError::Invalid`] when the file has no positive pooled mode II G_IIc.
-pub fn giic_from_summary(path: &Path) -> Result<f64, IoError> {
-    pooled_from_summary(path, "/pooled/mode_ii/g_iic_n_per_mm", "mode II")
-}
-
-fn pooled_from_summary(path: &Path, pointer: &str, mode: &str) -> Result<f64, IoError> {
-    let v = super::read_json(path)?;
-    match v.pointer(pointer).and_then(serde_json::Value::as_f64) {
-        Some(g) if g.is_finite() && g > 0.0 => Ok(g),
-        _ => Err(IoError::Invalid {
-            file: path.display().to_string(),
-            message: format!(
-                "no positive {} (was a {mode} specimen reduced?)",
-                pointer.trim_start_matches('/').replace('/', ".")
-            ),
-        }),
-    }
 }

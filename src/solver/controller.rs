@@ -1,0 +1,140 @@
+//! The step controller shared by every specimen model: displacement control with step
+//! cutting, or separation control (path following) once the interface is damaged.
+//!
+//! ```text
+//! nominal step Δλ = λ_max / steps;  separation step Δs (path following)
+//! converged in ≤ 6 iterations → Δλ, Δs ← min(1.5 ×, nominal)
+//! not converged               → Δλ, Δs ← ½ ×; more than max_cutbacks cuts in a row → error
+//! more than 50 × steps steps  → error (a path that never completes)
+//! ```
+//! Both errors carry the converged part of the curve. A finished curve must pass
+//! [`Curve::check_trustworthy`] (process-zone resolution, energy balance); a curve that
+//! already violates the energy balance when Newton fails reports that, the deeper failure.
+use std::time::Instant;
+
+use super::{Curve, CurvePoint, ProcessZone, RunError, SteppingParams};
+
+/// What a step prescribes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Increment {
+    /// The load parameter λ to reach.
+    Load(f64),
+    /// Separation control: the increment of the largest separation component of the most
+    /// separated unfailed point [mm]; λ is an unknown.
+    Separation(f64),
+}
+
+/// A failed Newton solve: its last residual and the load parameter it was trying.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct NotConverged {
+    /// The last residual norm (NaN for a non-finite one).
+    pub(crate) residual: f64,
+    /// λ of the attempt.
+    pub(crate) lambda: f64,
+}
+
+/// One specimen model's nonlinear state, as the controller drives it.
+pub(crate) trait Stepper {
+    /// λ of the last accepted state.
+    fn lambda(&self) -> f64;
+    /// Load-line opening δ₁ + δ₂ at `lambda` [mm].
+    fn opening_at(&self, lambda: f64) -> f64;
+    /// Whether a separation can be controlled now (some point is damaged but not failed).
+    fn can_control_separation(&self) -> bool;
+    /// Solves the trial state of `increment` from the accepted one.
+    fn solve(&mut self, increment: Increment) -> Result<usize, NotConverged>;
+    /// Accepts the trial state: commits the history and returns its curve point
+    /// (`previous`: the last accepted point, for the external work).
+    fn accept(&mut self, iterations: usize, previous: &CurvePoint) -> Result<CurvePoint, RunError>;
+    /// The softening zone (0 < d < 1) of the accepted state.
+    fn softening_zone(&self) -> ProcessZone;
+    /// Unknowns the last Newton solve iterated on.
+    fn active_unknowns(&self) -> usize;
+    /// Points failed so far.
+    fn failed_points(&self) -> usize;
+}
+
+/// The load path of a run.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Schedule {
+    /// λ at the end of the run.
+    pub(crate) lambda_max: f64,
+    /// Nominal separation increment under path following [mm] (None: displacement control only).
+    pub(crate) separation_step: Option<f64>,
+    /// Initial crack length [mm].
+    pub(crate) a0: f64,
+    /// Finest separation-node spacing on the crack path [mm] (process-zone check).
+    pub(crate) node_spacing_mm: f64,
+}
+
+/// Steps `stepper` from the unloaded state to `schedule.lambda_max` under `params`.
+///
+/// # Errors
+/// [`RunError::NoConvergence`] and [`RunError::PathNotCompleted`] with the partial curve,
+/// the checks of [`Curve::check_trustworthy`], and the stepper's own errors.
+pub(crate) fn run_steps(
+    stepper: &mut dyn Stepper,
+    params: &SteppingParams,
+    schedule: Schedule,
+) -> Result<Curve, RunError> {
+    let t0 = Instant::now();
+    let nominal = schedule.lambda_max / params.steps as f64;
+    let separation_nominal = schedule.separation_step.filter(|_| params.path_following);
+    let mut curve = Curve::default();
+    curve.points.push(CurvePoint::unloaded(schedule.a0));
+    let (mut step, mut separation_step, mut cuts_in_row) = (nominal, separation_nominal.unwrap_or(0.0), 0);
+    while stepper.lambda() < schedule.lambda_max * (1.0 - 1e-12) {
+        if curve.stats.steps >= params.step_budget() {
+            return Err(RunError::PathNotCompleted {
+                steps: curve.stats.steps,
+                opening_mm: stepper.opening_at(stepper.lambda()),
+                partial: Box::new(curve),
+            });
+        }
+        let increment = if separation_nominal.is_some() && stepper.can_control_separation() {
+            Increment::Separation(separation_step)
+        } else {
+            Increment::Load((stepper.lambda() + step).min(schedule.lambda_max))
+        };
+        match stepper.solve(increment) {
+            Ok(iterations) => {
+                let previous = *curve.points.last().expect("starts with the unloaded state");
+                let mut point = stepper.accept(iterations, &previous)?;
+                point.path_controlled = matches!(increment, Increment::Separation(_));
+                let stats = &mut curve.stats;
+                stats.steps += 1;
+                stats.newton_iterations += iterations;
+                stats.max_active = stats.max_active.max(stepper.active_unknowns());
+                if point.crack_length_mm > schedule.a0 {
+                    stats.process_zone = stats.process_zone.longer(stepper.softening_zone());
+                }
+                curve.points.push(point);
+                cuts_in_row = 0;
+                if iterations <= 6 {
+                    step = (step * 1.5).min(nominal);
+                    separation_step = (separation_step * 1.5).min(separation_nominal.unwrap_or(0.0));
+                }
+            }
+            Err(failure) => {
+                curve.stats.cutbacks += 1;
+                cuts_in_row += 1;
+                if cuts_in_row > params.max_cutbacks {
+                    curve.check_energy(params.max_energy_error)?;
+                    return Err(RunError::NoConvergence {
+                        step: curve.stats.steps + 1,
+                        opening_mm: stepper.opening_at(failure.lambda),
+                        cutbacks: cuts_in_row - 1,
+                        residual: failure.residual,
+                        partial: Box::new(curve),
+                    });
+                }
+                step *= 0.5;
+                separation_step *= 0.5;
+            }
+        }
+    }
+    curve.stats.failed_points = stepper.failed_points();
+    curve.stats.seconds_stepping = t0.elapsed().as_secs_f64();
+    curve.check_trustworthy(params, schedule.node_spacing_mm)?;
+    Ok(curve)
+}

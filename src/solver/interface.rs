@@ -1,0 +1,652 @@
+//! The interface system of one parameter set on a condensed model: the process-zone
+//! Newton and the Woodbury update that removes failed points (module doc of `solver`).
+//!
+//! ```text
+//! A = I + S diag(k) Ψ,  M = A⁻¹ S,  h = A⁻¹ g₁           (k = K₀ per sub-point unknown)
+//! residual on the node unknowns D next to active sub-points Q:
+//!     F_D(v, λ) = v_D − λ h_D + M_{D,Q} r_Q(v),   r = τ(v) − k v
+//! Jacobian:  J = I + M_{D,Q} (T_Q − diag k_Q) Ψ_{Q,D}   (column −h_D for λ under separation control)
+//! fold of failed points P:  M ← M + M_{:,P} (diag(1/k_P) − Ψ_P M_{:,P})⁻¹ Ψ_P M,  h likewise
+//! ```
+//! A Newton iteration allocates nothing once its workspace has grown to the largest process
+//! zone; only a step in which points fail allocates (the Woodbury fold, rare events).
+use faer::linalg::solvers::SolveCore;
+use faer::{Accum, Mat};
+
+use super::controller::{Increment, NotConverged, Stepper};
+use super::dense::DenseLu;
+use super::{CondensedModel, CurvePoint, ProcessZone, RunError};
+use crate::cohesive::{CohesiveLaw, LawState};
+
+/// Buffers of the process-zone Newton, grown once and reused by every iteration.
+#[derive(Debug, Default)]
+pub(super) struct NewtonWorkspace {
+    /// Node unknowns iterated on (ascending).
+    du: Vec<usize>,
+    /// Position of each node unknown in `du` (valid for the entries of `du`).
+    pos: Vec<usize>,
+    /// Sub-point unknowns of the active set, their r = τ − k v, the tangents per sub-point.
+    qu: Vec<usize>,
+    r: Vec<f64>,
+    tangents: Vec<[[f64; 2]; 2]>,
+    /// Residual, then the Newton correction.
+    f: Vec<f64>,
+    /// Jacobian, column-major, then its LU factors.
+    jac: Vec<f64>,
+    lu: DenseLu,
+}
+
+/// M = A⁻¹ S and h = A⁻¹ g₁ with A = I + S diag(k) Ψ for the stiffnesses `k` per sub-point
+/// unknown (one dense LU).
+///
+/// # Errors
+/// [`RunError::SingularInterface`] when A is singular.
+fn interface_operators(model: &CondensedModel, k: &[f64]) -> Result<(Mat<f64>, Vec<f64>), RunError> {
+    let nc = model.ops.nc;
+    let (ni, nq) = (model.g1.len(), model.s.ncols());
+    let mut a = Mat::<f64>::from_fn(ni, ni, |i, j| if i == j { 1.0 } else { 0.0 });
+    for (q, sp) in model.ops.sub.iter().enumerate() {
+        for c in 0..nc {
+            let e = q * nc + c;
+            let col_s = model.s.col(e);
+            for (node, psi) in [(sp.node, sp.psi[0]), (sp.node + 1, sp.psi[1])] {
+                let coef = k[e] * psi;
+                let mut col_a = a.col_mut(node * nc + c);
+                for i in 0..ni {
+                    col_a[i] += col_s[i] * coef;
+                }
+            }
+        }
+    }
+    let lu = a.partial_piv_lu();
+    let mut mh = Mat::<f64>::from_fn(ni, nq + 1, |i, j| if j < nq { model.s[(i, j)] } else { model.g1[i] });
+    lu.solve_in_place_with_conj(faer::Conj::No, mh.as_mut());
+    let m = mh.as_ref().subcols(0, nq).to_owned();
+    let h: Vec<f64> = (0..ni).map(|i| mh[(i, nq)]).collect();
+    if h.iter()
+        .chain(m.col_iter().flat_map(|c| c.iter()))
+        .any(|x| !x.is_finite())
+    {
+        return Err(RunError::SingularInterface);
+    }
+    Ok((m, h))
+}
+
+/// The nonlinear state of one run on a condensed model.
+pub(crate) struct InterfaceSystem<'a> {
+    pub(super) model: &'a CondensedModel,
+    pub(super) law: &'a dyn CohesiveLaw,
+    /// Separation components per point (1 mirror, 2 otherwise).
+    pub(super) nc: usize,
+    /// Stiffness of each sub-point unknown inside A (K₀, or 0 once the point failed).
+    pub(super) k: Vec<f64>,
+    /// M = A⁻¹ S (node unknowns × sub-point unknowns) and h = A⁻¹ g₁.
+    pub(super) m: Mat<f64>,
+    pub(super) h: Vec<f64>,
+    /// Per sub-point: committed history.
+    pub(super) state: Vec<LawState>,
+    /// Per sub-point: energy dissipated per unit area so far, (mode I, mode II) parts,
+    /// accumulated step by step with the closed form of the law at each step's mode mix and
+    /// split by its mode shares (exact on proportional steps, so exact in pure modes;
+    /// path-dependent mixes are summed, not guessed from the end state).
+    pub(super) dissipated: Vec<[f64; 2]>,
+    /// Per sub-point: failed with its stiffness removed from A.
+    pub(super) folded: Vec<bool>,
+    /// Sub-points iterated on, and membership.
+    pub(super) active: Vec<usize>,
+    in_active: Vec<bool>,
+    /// Node unknowns and λ at the last accepted step, and of the trial step.
+    pub(super) v: Vec<f64>,
+    pub(super) lambda: f64,
+    trial_v: Vec<f64>,
+    trial_lambda: f64,
+    /// Newton controls.
+    tolerance: f64,
+    max_iterations: usize,
+    /// Reconstruct the bulk for the T-stress at every accepted step.
+    pub(super) t_stress: bool,
+    ws: NewtonWorkspace,
+    /// Sub-point tractions of the accepted state (recording buffer).
+    pub(super) tau: Vec<f64>,
+}
+
+impl<'a> InterfaceSystem<'a> {
+    /// Forms A = I + S diag(k) Ψ for `law`'s stiffnesses and solves M = A⁻¹ S, h = A⁻¹ g₁
+    /// (one dense LU per parameter set).
+    ///
+    /// # Errors
+    /// [`RunError::SingularInterface`] when A is singular.
+    pub(crate) fn new(
+        model: &'a CondensedModel,
+        law: &'a dyn CohesiveLaw,
+        tolerance: f64,
+        max_iterations: usize,
+        t_stress: bool,
+    ) -> Result<Self, RunError> {
+        let nc = model.ops.nc;
+        let (ni, nq) = (model.g1.len(), model.s.ncols());
+        let [k0_i, k0_ii] = law.initial_stiffness();
+        let k: Vec<f64> = (0..nq).map(|e| if e % nc == 0 { k0_i } else { k0_ii }).collect();
+        let (m, h) = interface_operators(model, &k)?;
+        let n_sub = model.ops.sub.len();
+        Ok(Self {
+            model,
+            law,
+            nc,
+            k,
+            m,
+            h,
+            state: vec![LawState::INTACT; n_sub],
+            dissipated: vec![[0.0; 2]; n_sub],
+            folded: vec![false; n_sub],
+            active: Vec::new(),
+            in_active: vec![false; n_sub],
+            v: vec![0.0; ni],
+            lambda: 0.0,
+            trial_v: vec![0.0; ni],
+            trial_lambda: 0.0,
+            tolerance,
+            max_iterations,
+            t_stress,
+            ws: NewtonWorkspace {
+                pos: vec![usize::MAX; ni],
+                ..NewtonWorkspace::default()
+            },
+            tau: vec![0.0; n_sub * nc],
+        })
+    }
+
+    /// Separation (δn, δs) at sub-point q from node values `v`.
+    pub(super) fn delta(&self, v: &[f64], q: usize) -> [f64; 2] {
+        let sp = &self.model.ops.sub[q];
+        let (a, b) = (sp.node * self.nc, (sp.node + 1) * self.nc);
+        let mut d = [0.0; 2];
+        for c in 0..self.nc {
+            d[c] = sp.psi[0] * v[a + c] + sp.psi[1] * v[b + c];
+        }
+        d
+    }
+
+    /// Fills `ws.du` with the node unknowns touched by the active sub-points, ascending.
+    fn node_unknowns(&self, ws: &mut NewtonWorkspace) {
+        let nc = self.nc;
+        ws.du.clear();
+        for &q in &self.active {
+            let node = self.model.ops.sub[q].node;
+            ws.du.extend(node * nc..(node + 2) * nc);
+        }
+        ws.du.sort_unstable();
+        ws.du.dedup();
+    }
+
+    /// Fills `ws.qu`, `ws.r` (r = τ − k v) and `ws.tangents` for the active sub-points at
+    /// node values `v`.
+    fn linearize(&self, v: &[f64], ws: &mut NewtonWorkspace) {
+        let nc = self.nc;
+        ws.qu.clear();
+        ws.r.clear();
+        ws.tangents.clear();
+        for &q in &self.active {
+            let d = self.delta(v, q);
+            let resp = self.law.respond(d, self.state[q]);
+            for c in 0..nc {
+                let e = q * nc + c;
+                ws.qu.push(e);
+                ws.r.push(resp.traction[c] - self.k[e] * d[c]);
+            }
+            ws.tangents.push(resp.tangent);
+        }
+    }
+
+    /// Fills `ws.f` with F_a = v_a − λ h_a + Σ_e M_ae r_e over `ws.du` (after
+    /// [`Self::linearize`]); returns (max |F|, the separation scale max(v₀, max |v_D|)).
+    fn residual(&self, lambda: f64, v: &[f64], ws: &mut NewtonWorkspace) -> (f64, f64) {
+        ws.f.clear();
+        let mut vmax = self.law.onset_opening()[0];
+        for &i in &ws.du {
+            let mut s = v[i] - lambda * self.h[i];
+            for (b, &e) in ws.qu.iter().enumerate() {
+                s += self.m[(i, e)] * ws.r[b];
+            }
+            ws.f.push(s);
+            vmax = vmax.max(v[i].abs());
+        }
+        (ws.f.iter().fold(0.0f64, |m, x| m.max(x.abs())), vmax)
+    }
+
+    /// Fills `ws.jac` (column-major, |du|²) with J = I + M_{D,Q} R′, R′ = (T − k) ψ, and the
+    /// column −h_D in place of the controlled unknown `slot` (after [`Self::linearize`]).
+    fn jacobian(&self, slot: Option<usize>, ws: &mut NewtonWorkspace) {
+        let (n, nc) = (ws.du.len(), self.nc);
+        ws.jac.clear();
+        ws.jac.resize(n * n, 0.0);
+        for a in 0..n {
+            ws.jac[a * n + a] = 1.0;
+        }
+        for (k, &q) in self.active.iter().enumerate() {
+            let sp = &self.model.ops.sub[q];
+            for ce in 0..nc {
+                let e = q * nc + ce;
+                let col_m = self.m.col(e);
+                for c in 0..nc {
+                    let t = ws.tangents[k][ce][c] - if ce == c { self.k[e] } else { 0.0 };
+                    if t == 0.0 {
+                        continue;
+                    }
+                    for (side, psi) in [(sp.node, sp.psi[0]), (sp.node + 1, sp.psi[1])] {
+                        let b = ws.pos[side * nc + c];
+                        let coef = t * psi;
+                        let col = &mut ws.jac[b * n..(b + 1) * n];
+                        for (a, &i) in ws.du.iter().enumerate() {
+                            col[a] += col_m[i] * coef;
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(c) = slot {
+            for (a, &i) in ws.du.iter().enumerate() {
+                ws.jac[c * n + a] = -self.h[i];
+            }
+        }
+    }
+
+    /// Newton on the node unknowns next to the active sub-points; `v` holds the initial
+    /// guess. Under displacement control λ is given; under separation control (`control` =
+    /// (unknown, target)) that unknown is fixed at its target and λ is solved for instead.
+    fn newton(
+        &self,
+        lambda: &mut f64,
+        v: &mut [f64],
+        control: Option<(usize, f64)>,
+        ws: &mut NewtonWorkspace,
+    ) -> Result<usize, f64> {
+        self.node_unknowns(ws);
+        let n = ws.du.len();
+        let slot = control.and_then(|(i, _)| ws.du.iter().position(|&j| j == i));
+        if let Some((i, target)) = control {
+            v[i] = target;
+            if slot.is_none() {
+                if self.h[i].abs() < f64::MIN_POSITIVE {
+                    return Err(f64::NAN);
+                }
+                *lambda = target / self.h[i];
+            }
+        }
+        if n == 0 {
+            return Ok(0);
+        }
+        for (a, &i) in ws.du.iter().enumerate() {
+            ws.pos[i] = a;
+        }
+        let mut last = f64::INFINITY;
+        for it in 0..=self.max_iterations {
+            self.linearize(v, ws);
+            let (norm, vmax) = self.residual(*lambda, v, ws);
+            if !norm.is_finite() {
+                return Err(f64::NAN);
+            }
+            if norm <= self.tolerance * vmax {
+                return Ok(it);
+            }
+            if it == self.max_iterations || norm > 1e6 * last.max(self.tolerance * vmax) {
+                return Err(norm);
+            }
+            last = norm;
+            self.jacobian(slot, ws);
+            for x in ws.f.iter_mut() {
+                *x = -*x;
+            }
+            ws.lu.solve_in_place(&mut ws.jac, n, &mut ws.f).ok_or(f64::NAN)?;
+            for (a, &i) in ws.du.iter().enumerate() {
+                if Some(a) == slot {
+                    *lambda += ws.f[a];
+                } else {
+                    v[i] += ws.f[a];
+                }
+            }
+        }
+        Err(last)
+    }
+
+    /// v = λ h − M_{:,Q} r_Q for all node unknowns (after [`Self::linearize`]).
+    fn full_field(&self, lambda: f64, v: &mut [f64], ws: &NewtonWorkspace) {
+        for (vi, hi) in v.iter_mut().zip(&self.h) {
+            *vi = lambda * hi;
+        }
+        for (&e, &r) in ws.qu.iter().zip(&ws.r) {
+            if r != 0.0 {
+                let col = self.m.col(e);
+                for (i, vi) in v.iter_mut().enumerate() {
+                    *vi -= col[i] * r;
+                }
+            }
+        }
+    }
+
+    /// Newton, then adds newly damaged (and closing failed) sub-points and repeats.
+    fn solve_step(
+        &mut self,
+        lambda: &mut f64,
+        v: &mut [f64],
+        control: Option<(usize, f64)>,
+        ws: &mut NewtonWorkspace,
+    ) -> Result<usize, f64> {
+        let mut iterations = 0;
+        for _pass in 0..10_000 {
+            iterations += self.newton(lambda, v, control, ws)?;
+            self.linearize(v, ws);
+            self.full_field(*lambda, v, ws);
+            if let Some((i, target)) = control {
+                v[i] = target;
+            }
+            let mut added = false;
+            for q in 0..self.in_active.len() {
+                if self.in_active[q] {
+                    continue;
+                }
+                let d = self.delta(v, q);
+                let enters = if self.folded[q] {
+                    d[0] < 0.0
+                } else {
+                    self.law.damage(self.law.respond(d, LawState::INTACT).state) > 0.0
+                };
+                if enters {
+                    self.in_active[q] = true;
+                    self.active.push(q);
+                    added = true;
+                }
+            }
+            if !added {
+                self.active.sort_unstable();
+                return Ok(iterations);
+            }
+        }
+        Err(f64::INFINITY)
+    }
+
+    /// The separation component (normal or shear) of largest magnitude among the nodes next
+    /// to unfailed damaged sub-points: the local crack-opening (or sliding) control.
+    fn control_unknown(&self) -> Option<usize> {
+        let nc = self.nc;
+        self.active
+            .iter()
+            .filter(|&&q| !self.folded[q] && self.law.damage(self.state[q]) < 1.0)
+            .flat_map(|&q| [self.model.ops.sub[q].node, self.model.ops.sub[q].node + 1])
+            .flat_map(|n| (0..nc).map(move |c| n * nc + c))
+            .max_by(|&a, &b| self.v[a].abs().total_cmp(&self.v[b].abs()))
+    }
+
+    /// Commits the history of the accepted state and folds the failed open sub-points out
+    /// of A (Woodbury, module doc).
+    fn commit(&mut self) -> Result<(), RunError> {
+        let mut fold = Vec::new();
+        for &q in &self.active {
+            let delta = self.delta(&self.v, q);
+            let resp = self.law.respond(delta, self.state[q]);
+            if resp.state != self.state[q] {
+                let released = self.law.dissipated(delta, resp.state) - self.law.dissipated(delta, self.state[q]);
+                let shares = self.law.mode_shares(delta);
+                for (d, s) in self.dissipated[q].iter_mut().zip(shares) {
+                    *d += s * released;
+                }
+            }
+            self.state[q] = resp.state;
+            if self.law.damage(resp.state) >= 1.0 && delta[0] >= 0.0 && !self.folded[q] {
+                fold.push(q);
+            }
+        }
+        if fold.is_empty() {
+            return Ok(());
+        }
+        let nc = self.nc;
+        let p: Vec<usize> = fold.iter().flat_map(|&q| (0..nc).map(move |c| q * nc + c)).collect();
+        self.fold(&p).map_err(|()| RunError::Singular {
+            x_mm: self.model.ops.sub[fold[0]].x,
+        })?;
+        for &q in &fold {
+            self.folded[q] = true;
+            self.in_active[q] = false;
+        }
+        let mut active = std::mem::take(&mut self.active);
+        active.retain(|&q| !self.folded[q] || self.delta(&self.v, q)[0] < 0.0);
+        for &q in &active {
+            self.in_active[q] = true;
+        }
+        self.active = active;
+        Ok(())
+    }
+
+    /// Removes the stiffness of the sub-point unknowns `p` from A by the Woodbury update of
+    /// M and h (module doc); Err when the capacitance matrix is singular.
+    fn fold(&mut self, p: &[usize]) -> Result<(), ()> {
+        let nc = self.nc;
+        let (ni, nq, np) = (self.h.len(), self.k.len(), p.len());
+        // Ψ_P rows: (q, c) → ψ over the node unknowns of its segment
+        let psi_row = |e: usize| {
+            let (q, c) = (e / nc, e % nc);
+            let sp = &self.model.ops.sub[q];
+            [(sp.node * nc + c, sp.psi[0]), ((sp.node + 1) * nc + c, sp.psi[1])]
+        };
+        let cmat = Mat::<f64>::from_fn(np, np, |a, b| {
+            let diag = if a == b { 1.0 / self.k[p[a]] } else { 0.0 };
+            diag - psi_row(p[a]).iter().map(|&(i, w)| w * self.m[(i, p[b])]).sum::<f64>()
+        });
+        if !(0..np).all(|a| cmat[(a, a)].is_finite()) {
+            return Err(());
+        }
+        // Z = C⁻¹ [Ψ_P M | Ψ_P h]
+        let mut z = Mat::<f64>::from_fn(np, nq + 1, |a, j| {
+            psi_row(p[a])
+                .iter()
+                .map(|&(i, w)| w * if j < nq { self.m[(i, j)] } else { self.h[i] })
+                .sum::<f64>()
+        });
+        cmat.partial_piv_lu()
+            .solve_in_place_with_conj(faer::Conj::No, z.as_mut());
+        if z.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+            return Err(());
+        }
+        let u = Mat::<f64>::from_fn(ni, np, |i, a| self.m[(i, p[a])]);
+        faer::linalg::matmul::matmul(
+            self.m.as_mut(),
+            Accum::Add,
+            u.as_ref(),
+            z.as_ref().subcols(0, nq),
+            1.0,
+            faer::Par::Seq,
+        );
+        for i in 0..ni {
+            self.h[i] += (0..np).map(|a| u[(i, a)] * z[(a, nq)]).sum::<f64>();
+        }
+        for &e in p {
+            self.k[e] = 0.0;
+        }
+        Ok(())
+    }
+}
+
+impl Stepper for InterfaceSystem<'_> {
+    fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    fn opening_at(&self, lambda: f64) -> f64 {
+        lambda * self.model.opening_per_lambda
+    }
+
+    fn can_control_separation(&self) -> bool {
+        self.control_unknown().is_some()
+    }
+
+    fn solve(&mut self, increment: Increment) -> Result<usize, NotConverged> {
+        let (mut lambda, control) = match increment {
+            Increment::Load(target) => (target, None),
+            Increment::Separation(step) => {
+                let i = self.control_unknown().ok_or(NotConverged {
+                    residual: f64::NAN,
+                    lambda: self.lambda,
+                })?;
+                (self.lambda, Some((i, self.v[i] + step.copysign(self.v[i]))))
+            }
+        };
+        let mut v = std::mem::take(&mut self.trial_v);
+        for ((t, vi), hi) in v.iter_mut().zip(&self.v).zip(&self.h) {
+            *t = vi + (lambda - self.lambda) * hi;
+        }
+        let mut ws = std::mem::take(&mut self.ws);
+        let result = self.solve_step(&mut lambda, &mut v, control, &mut ws);
+        self.ws = ws;
+        self.trial_v = v;
+        self.trial_lambda = lambda;
+        result.map_err(|residual| NotConverged { residual, lambda })
+    }
+
+    fn accept(&mut self, iterations: usize, previous: &CurvePoint) -> Result<CurvePoint, RunError> {
+        self.v.copy_from_slice(&self.trial_v);
+        self.lambda = self.trial_lambda;
+        self.commit()?;
+        self.record(iterations, previous)
+    }
+
+    fn softening_zone(&self) -> ProcessZone {
+        ProcessZone::of(
+            self.active
+                .iter()
+                .filter(|&&q| {
+                    let d = self.law.damage(self.state[q]);
+                    !self.folded[q] && d > 0.0 && d < 1.0
+                })
+                .map(|&q| {
+                    let sp = &self.model.ops.sub[q];
+                    (sp.x, sp.node, sp.node + 1)
+                }),
+        )
+    }
+
+    fn active_unknowns(&self) -> usize {
+        self.active.len() * self.nc
+    }
+
+    fn failed_points(&self) -> usize {
+        self.folded.iter().filter(|f| **f).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cohesive::BilinearLaw;
+    use crate::par::Par;
+    use crate::specimen::DcbConfig;
+
+    /// The paper specimen (a₀ = 50) on a coarse discretization: 4 × 2 mm adherend particles,
+    /// 0.5 mm separation nodes; about 0.1 s to set up.
+    fn coarse_dcb() -> (CondensedModel, BilinearLaw) {
+        let mut cfg: DcbConfig = toml::from_str(include_str!("../../configs/paper_mode1_a50.toml")).unwrap();
+        cfg.discretization.adherend = [4.0, 2.0];
+        cfg.discretization.crack_path_dx = Some(2.0);
+        cfg.discretization.cohesive = 0.5;
+        let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
+        (cfg.build(Par::Seq).unwrap(), law)
+    }
+
+    /// Steps displacement-controlled to opening `opening_mm` in steps of 0.02 mm.
+    fn step_to(system: &mut InterfaceSystem<'_>, opening_mm: f64) {
+        let mut point = CurvePoint::unloaded(system.model.line.nodes[0]);
+        while system.opening_at(system.lambda) < opening_mm - 1e-12 {
+            let target = (system.lambda + 0.02 / system.model.opening_per_lambda)
+                .min(opening_mm / system.model.opening_per_lambda);
+            let iterations = system.solve(Increment::Load(target)).unwrap();
+            point = system.accept(iterations, &point).unwrap();
+        }
+    }
+
+    #[test]
+    fn the_condensed_jacobian_matches_central_differences_in_the_softening_zone() {
+        // at a trial state past a converged one: every active point is on its loading branch,
+        // so the residual is smooth there; h = 1e-7 v₀ gives a truncation error O(h²) far
+        // below the 1e-6 tolerance relative to the largest entry
+        let (model, law) = coarse_dcb();
+        let mut system = InterfaceSystem::new(&model, &law, 1e-9, 30, false).unwrap();
+        step_to(&mut system, 1.2);
+        assert!(system.folded.iter().any(|&f| f), "the crack has not grown yet");
+        let target = system.lambda + 0.01 / model.opening_per_lambda;
+        system.solve(Increment::Load(target)).unwrap();
+        let damaged = system
+            .active
+            .iter()
+            .filter(|&&q| {
+                let d = system.delta(&system.trial_v, q);
+                law.damage(law.respond(d, system.state[q]).state) > law.damage(system.state[q])
+            })
+            .count();
+        assert!(damaged >= 5, "only {damaged} softening points");
+        let mut ws = NewtonWorkspace {
+            pos: vec![usize::MAX; system.h.len()],
+            ..NewtonWorkspace::default()
+        };
+        let v = system.trial_v.clone();
+        system.node_unknowns(&mut ws);
+        for (a, &i) in ws.du.iter().enumerate() {
+            ws.pos[i] = a;
+        }
+        // the λ column (separation control) in place of the first unknown's
+        for slot in [None, Some(0)] {
+            system.linearize(&v, &mut ws);
+            system.jacobian(slot, &mut ws);
+            let (n, jac) = (ws.du.len(), ws.jac.clone());
+            let largest = jac.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let h = 1e-7 * law.onset_opening()[0];
+            for b in 0..n {
+                let column = |sign: f64, ws: &mut NewtonWorkspace| {
+                    let (mut vp, mut lp) = (v.clone(), target);
+                    if slot == Some(b) {
+                        lp += sign * h;
+                    } else {
+                        vp[ws.du[b]] += sign * h;
+                    }
+                    system.linearize(&vp, ws);
+                    system.residual(lp, &vp, ws);
+                    ws.f.clone()
+                };
+                let (up, down) = (column(1.0, &mut ws), column(-1.0, &mut ws));
+                for a in 0..n {
+                    let fd = (up[a] - down[a]) / (2.0 * h);
+                    assert!(
+                        (jac[b * n + a] - fd).abs() <= 1e-6 * largest,
+                        "slot {slot:?}: J[{a}][{b}] = {} against {fd}",
+                        jac[b * n + a]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_woodbury_fold_equals_a_fresh_factorization() {
+        // M and h after the failed points were folded out one step at a time, against
+        // A = I + S diag(k) Ψ formed and factorized afresh with their stiffness removed:
+        // round-off of a few updates, well below 1e-9 of the largest entry
+        let (model, law) = coarse_dcb();
+        let mut system = InterfaceSystem::new(&model, &law, 1e-9, 30, false).unwrap();
+        step_to(&mut system, 1.6);
+        let folded = system.folded.iter().filter(|&&f| f).count();
+        assert!(folded >= 10, "only {folded} failed points");
+        assert!(system.k.iter().filter(|&&k| k == 0.0).count() == folded * system.nc);
+        let (m, h) = interface_operators(&model, &system.k).unwrap();
+        let scale = m
+            .col_iter()
+            .flat_map(|c| c.iter().copied())
+            .fold(0.0f64, |a, x| a.max(x.abs()));
+        for j in 0..m.ncols() {
+            for i in 0..m.nrows() {
+                assert!((m[(i, j)] - system.m[(i, j)]).abs() <= 1e-9 * scale, "M[{i}][{j}]");
+            }
+        }
+        let h_scale = h.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        for (a, b) in h.iter().zip(&system.h) {
+            assert!((a - b).abs() <= 1e-9 * h_scale);
+        }
+    }
+}
