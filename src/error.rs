@@ -38,6 +38,36 @@ impl InputError {
     }
 }
 
+/// One way to break a valid value for a requirement test: (field, requirement text, how).
+#[cfg(test)]
+pub(crate) type Breakage<T> = (&'static str, &'static str, fn(&mut T));
+
+/// Breaks a clone of `base` in each way of `cases` and checks that `validate` names the
+/// field and the requirement that failed (the `validate()` tests of every config type).
+#[cfg(test)]
+pub(crate) fn check_requirements<T: Clone>(
+    base: &T,
+    cases: &[Breakage<T>],
+    validate: impl Fn(&T) -> Result<(), InputError>,
+) {
+    validate(base).expect("the base value is valid");
+    for (field, requirement, break_it) in cases {
+        let mut value = base.clone();
+        break_it(&mut value);
+        match validate(&value) {
+            Err(InputError::Requirement {
+                field: f,
+                requirement: r,
+                ..
+            }) => assert!(
+                f == *field && r.contains(requirement),
+                "expected {field}: {requirement}, got {f}: {r}"
+            ),
+            other => panic!("{field} ({requirement}): {other:?}"),
+        }
+    }
+}
+
 /// Failure of the SSPH approximation at a point.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]

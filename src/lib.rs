@@ -12,11 +12,17 @@
 //!
 //! | type | module | role |
 //! |---|---|---|
-//! | [`geometry::ParticleSet`] | `geometry` | particle positions and local spacings |
-//! | [`geometry::Body`] | `geometry` | rectangular body made of horizontal material layers |
+//! | [`geometry::ParticleSet`], [`geometry::Body`] | `geometry` | particles; rectangular bodies of material layers |
 //! | [`basis::Ssph`] | `basis` | SSPH shape functions K1, K2, K3 (Eqs. A.1–A.8) |
-//! | [`weak_form::ElasticModel`] | `weak_form` | assembled MLPG system (Eqs. A.29–A.33) |
-//! | [`weak_form::ElasticSolution`] | `weak_form` | displacement, strain, stress, reactions |
+//! | [`weak_form::ElasticModel`] | `weak_form` | assembled MLPG system (Eqs. A.29–A.33) and its solution |
+//! | [`cohesive::CohesiveLaw`] | `cohesive` | the law seam; [`cohesive::BilinearLaw`] (A.9–A.15) implements it |
+//! | [`solver::SpecimenModel`] | `solver` | the forward-model seam: [`solver::CondensedModel`] (SSPH), [`solver::BeamModel`] |
+//! | [`solver::Curve`] | `solver` | a load–displacement curve with crack length, energies, statistics |
+//! | [`specimen::DcbConfig`] | `specimen` | a DCB case (TOML) and its builders |
+//! | [`analysis::MixitySummary`] | `analysis` | mode mixity of a simulated curve (Eqs. 3.1–3.4, A.14) |
+//! | [`doe::ForwardModel`], [`doe::fit`] | `doe` | the identification (CCD, Eq. 5.1 surface, Eq. 5.2 objective, refinement) |
+//! | [`reduction::reduce_specimen`] | `reduction` | corrected beam theory of a test record (Eqs. 3.1–3.4, 6.1) |
+//! | [`workflow::reduce_files`] | `workflow` | the jobs behind the subcommands |
 //!
 //! ```
 //! use czm_fit::samples;

@@ -98,11 +98,20 @@ fn reference(path: &str) -> Vec<(f64, f64)> {
 /// softening branch. The blocks' exact field is linear in x₂, so the MLPG part is exact
 /// (patch test) and the error is the cohesive coupling's own: Newton tolerance 1e-9 and
 /// round-off, far below the paper's 4.1e-5 / 6.3e-5.
+/// The same against a clamped rigid base (`Coupling::RigidBase`: δ = u of the one block).
 #[test]
 fn cohesive_patch_test_follows_the_law() {
-    for mode in [1u8, 2] {
-        let r = czm_fit::verify::run_cohesive_patch(mode, 120, Par::default()).unwrap();
-        assert!(r.max_rel_error <= 1e-6, "mode {mode}: {:e}", r.max_rel_error);
+    for (mode, rigid) in [(1u8, false), (2, false), (1, true), (2, true)] {
+        let r = if rigid {
+            czm_fit::verify::run_cohesive_patch_on_rigid_base(mode, 120, Par::default()).unwrap()
+        } else {
+            czm_fit::verify::run_cohesive_patch(mode, 120, Par::default()).unwrap()
+        };
+        assert!(
+            r.max_rel_error <= 1e-6,
+            "mode {mode}, rigid base {rigid}: {:e}",
+            r.max_rel_error
+        );
         // the run went through onset, softening and complete failure
         let peak = r.traction_mpa.iter().cloned().fold(0.0, f64::max);
         assert!((peak - 5.0).abs() < 0.05, "peak traction {peak}");
@@ -315,6 +324,38 @@ fn synthetic(model: &ModeIForward, tau: f64, k0: f64) -> TargetCurve {
         .map(|d| (d, c.load_at(d).unwrap()))
         .collect();
     TargetCurve::new(pts).unwrap()
+}
+
+/// One run cache shared by two models (the coarse SSPH model and the beam model of the same
+/// config, and the SSPH model under another G_Ic) never answers one model with the other's
+/// curve: the key holds each model's identity, not only the (τ_cr, K₀) bits.
+#[test]
+fn a_shared_run_cache_keeps_the_models_apart() {
+    let ssph = coarse_paper_model();
+    let mut cfg = config("configs/paper_mode1_a50.toml");
+    cfg.loading = SteppingParams {
+        max_opening_mm: 3.05,
+        steps: 100,
+        ..cfg.loading
+    };
+    let beam = ModeIForward::beam(&cfg).unwrap();
+    let mut tougher = cfg.clone();
+    tougher.cohesive.g_ic_n_per_mm *= 1.2;
+    // the discretization of `coarse_paper_model`: the same specimen model, another law
+    tougher.discretization.adherend = [4.0, 2.0];
+    tougher.discretization.crack_path_dx = Some(2.0);
+    tougher.discretization.cohesive = 0.5;
+    let tougher = ModeIForward::ssph(&tougher, Par::default()).unwrap();
+    let cache = RunCache::default();
+    let (tau, k0) = (11.6, 2940.0);
+    let peak = |m: &dyn ForwardModel| cache.curve(m, tau, k0).unwrap().peak().unwrap().load_n;
+    let (p_ssph, p_beam, p_tough) = (peak(&ssph), peak(&beam), peak(&tougher));
+    assert_eq!(cache.forward_runs(), 3, "each model ran once");
+    assert!((p_ssph - p_beam).abs() > 1e-3 * p_ssph, "beam {p_beam} = ssph {p_ssph}");
+    assert!(p_tough > 1.02 * p_ssph, "G_Ic × 1.2 gave {p_tough} against {p_ssph}");
+    // asked again, each model gets its own curve from the cache
+    assert_eq!((peak(&beam), peak(&ssph), peak(&tougher)), (p_beam, p_ssph, p_tough));
+    assert_eq!((cache.forward_runs(), cache.hits()), (3, 3));
 }
 
 /// Noise-free data from the same model at (12.3 MPa, 2600 N/mm³), inside the region and off

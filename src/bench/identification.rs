@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::{Family, Level};
 use crate::doe::{fit, sweep, FitOptions, ModeIForward, RunCache, TargetCurve};
-use crate::error::InputError;
+use crate::error::{BulkError, InputError};
 use crate::par::Par;
 use crate::specimen::DcbConfig;
 
@@ -70,12 +70,12 @@ impl IdentificationRun {
 
 /// Error of an identification ladder: which level failed and why.
 #[derive(Debug, thiserror::Error)]
-#[error("level {level}: {message}")]
+#[error("level {level}: {source}")]
 pub struct IdentificationError {
     /// The level's label.
     pub level: String,
-    /// The cause.
-    pub message: String,
+    /// The cause: the model's build (a bulk error wraps the config's input errors) or the fit.
+    pub source: BulkError,
 }
 
 /// Fits `exp` at every λ of `lambdas` on each level of `ladder` (the config covering the
@@ -93,15 +93,15 @@ pub fn run_identification_ladder(
 ) -> Result<Vec<IdentificationRun>, IdentificationError> {
     let mut runs = Vec::with_capacity(ladder.len());
     for level in ladder {
-        let fail = |message: String| IdentificationError {
+        let fail = |source: BulkError| IdentificationError {
             level: level.label(),
-            message,
+            source,
         };
         let cfg = level.apply(base).covering(exp.range()[1]);
         let t0 = Instant::now();
         let model = match level.family {
-            Family::Beam => ModeIForward::beam(&cfg).map_err(|e| fail(e.to_string()))?,
-            _ => ModeIForward::ssph(&cfg, Par::default()).map_err(|e| fail(e.to_string()))?,
+            Family::Beam => ModeIForward::beam(&cfg).map_err(|e| fail(e.into()))?,
+            _ => ModeIForward::ssph(&cfg, Par::default()).map_err(fail)?,
         };
         // size: beam nodes, or SSPH particles
         let setup = model.model().setup_stats();
@@ -118,7 +118,7 @@ pub fn run_identification_ladder(
             [lambda] => fit(&model, exp, *lambda, opts, &cache, &|| {}).map(|r| vec![r]),
             _ => sweep(&model, exp, lambdas, opts, &cache, &|| {}),
         }
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(|e| fail(e.into()))?;
         let seconds_fit = t1.elapsed().as_secs_f64();
         runs.push(IdentificationRun {
             level: *level,

@@ -13,9 +13,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::standard_ladder;
-use crate::cohesive::BilinearLaw;
+use crate::cohesive::{BilinearLaw, CohesiveError};
+use crate::error::BulkError;
 use crate::par::Par;
-use crate::solver::{relative_load_misfit, run, Curve, ENERGY_TOLERANCE};
+use crate::solver::{relative_load_misfit, run, Curve, RunError, ENERGY_TOLERANCE};
 use crate::specimen::DcbConfig;
 
 /// Peak tolerance of a numerical perturbation against the unperturbed run: about three
@@ -96,7 +97,7 @@ pub fn stress_cases(base: &DcbConfig) -> Vec<StressCase> {
             expectation: expectation.clone(),
         });
     };
-    // the MLPG system of a random cloud loses the error cancellation of graded grids (README,
+    // the MLPG system of a random cloud loses the error cancellation of graded grids (docs/limitations.md,
     // MMS): beyond 10 % the energy balance catches it
     for (j, expect) in [
         (0.1, numerical.clone()),
@@ -189,7 +190,7 @@ pub fn stress_cases(base: &DcbConfig) -> Vec<StressCase> {
         );
     }
     // small supports: too few or collinear neighbours at the edges; large ones: the
-    // interface Newton stalls (README: stress tests)
+    // interface Newton stalls (docs/stress.md)
     for (kappa, expect) in [
         (1.5, Expectation::Fails("support factor")),
         (2.0, Expectation::Fails("support factor")),
@@ -261,12 +262,26 @@ pub struct StressOutcome {
     pub passed: bool,
 }
 
+/// Why a stress case produced no curve.
+#[derive(Debug, thiserror::Error)]
+enum CaseError {
+    /// The setup (config validation, basis, assembly) refused it.
+    #[error(transparent)]
+    Build(#[from] BulkError),
+    /// The law is not a bilinear law.
+    #[error("cohesive: {0}")]
+    Law(#[from] CohesiveError),
+    /// The run stopped.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
 /// The curve of `cfg` and its setup's conditioning warning; the build validates the config
 /// first, so a bad law is reported by its field.
-fn curve_of(cfg: &DcbConfig) -> Result<(Curve, Option<String>), String> {
-    let model = cfg.build(Par::default()).map_err(|e| e.to_string())?;
-    let law = BilinearLaw::new(cfg.cohesive_params()).map_err(|e| format!("cohesive: {e}"))?;
-    let curve = run(&model, &law, &cfg.loading).map_err(|e| e.to_string())?;
+fn curve_of(cfg: &DcbConfig) -> Result<(Curve, Option<String>), CaseError> {
+    let model = cfg.build(Par::default())?;
+    let law = BilinearLaw::new(cfg.cohesive_params())?;
+    let curve = run(&model, &law, &cfg.loading)?;
     Ok((curve, model.stats().conditioning_warning()))
 }
 
@@ -291,6 +306,7 @@ pub fn run_case(case: &StressCase, base_curve: &Curve) -> StressOutcome {
     let (curve, warning) = match result {
         Ok(r) => r,
         Err(e) => {
+            let e = e.to_string();
             out.passed = matches!(case.expectation, Expectation::Fails(says) if e.contains(says));
             out.error = Some(e);
             return out;

@@ -48,6 +48,41 @@ impl FitOptions {
             par: Par::default(),
         }
     }
+
+    /// Checks the ranges (the region validates itself in [`Region::new`]).
+    ///
+    /// # Errors
+    /// [`InputError::Requirement`] naming the field.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let tau_ok = self.region.tau[0] > 0.0 && self.region.tau[1] > self.region.tau[0];
+        let k0_ok = self.region.k0[0] > 0.0 && self.region.k0[1] > self.region.k0[0];
+        InputError::require(
+            tau_ok && k0_ok,
+            "region",
+            "0 < lo < hi for τ_cr and K₀",
+            format!("{:?}", self.region),
+        )?;
+        InputError::require(
+            (1..=100).contains(&self.centre),
+            "centre",
+            "1 ≤ centre points ≤ 100",
+            self.centre,
+        )?;
+        InputError::require(self.n_points >= 10, "n_points", "≥ 10", self.n_points)?;
+        let design = ccd_points(self.kind, self.centre).len();
+        InputError::require(
+            self.max_design_runs >= design,
+            "max_design_runs",
+            "≥ the runs of one design (8 + centre points)",
+            self.max_design_runs,
+        )?;
+        InputError::require(
+            self.refine_iterations <= 10_000,
+            "refine_iterations",
+            "≤ 10000",
+            self.refine_iterations,
+        )
+    }
 }
 
 /// A cached forward run: the curve, or the run's error.
@@ -226,7 +261,7 @@ impl CostFunction for TrueObjective<'_> {
 ///
 /// # References
 /// §5.1, Eqs. 5.1–5.2; the sequential RSM and the refinement are described in the module doc
-/// of `doe` and in the README.
+/// of `doe` and in docs/identification.md.
 pub fn fit(
     model: &dyn ForwardModel,
     exp: &TargetCurve,
@@ -236,7 +271,7 @@ pub fn fit(
     progress: &(dyn Fn() + Sync),
 ) -> Result<FitResult, InputError> {
     InputError::require((0.0..=1.0).contains(&lambda), "lambda", "0 ≤ λ ≤ 1", lambda)?;
-    InputError::require(opts.n_points >= 10, "n_points", "≥ 10", opts.n_points)?;
+    opts.validate()?;
     let t0 = Instant::now();
     let mut region = opts.region;
     let (mut design, mut stages, mut notes) = (Vec::new(), Vec::new(), Vec::new());
@@ -436,4 +471,31 @@ pub fn sweep(
     })
     .into_iter()
     .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::{check_requirements, Breakage};
+
+    /// Every requirement of [`FitOptions::validate`], one at a time on valid options.
+    #[test]
+    fn every_requirement_names_its_field() {
+        let base = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
+        let cases: [Breakage<FitOptions>; 7] = [
+            ("region", "0 < lo < hi", |o| o.region.tau = [16.0, 8.0]),
+            ("region", "0 < lo < hi", |o| o.region.k0 = [0.0, 10.0]),
+            ("centre", "1 ≤ centre points ≤ 100", |o| o.centre = 0),
+            ("n_points", "≥ 10", |o| o.n_points = 9),
+            ("max_design_runs", "≥ the runs of one design", |o| {
+                o.max_design_runs = 8
+            }),
+            ("max_design_runs", "≥ the runs of one design", |o| {
+                o.centre = 5;
+                o.max_design_runs = 12;
+            }),
+            ("refine_iterations", "≤ 10000", |o| o.refine_iterations = 10_001),
+        ];
+        check_requirements(&base, &cases, FitOptions::validate);
+    }
 }

@@ -25,7 +25,7 @@ fn register_font() {
 /// The legend box shared by every figure.
 fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
-) -> Result<(), String> {
+) -> Result<(), DrawFailure> {
     chart
         .configure_series_labels()
         .label_font((FAMILY, 15))
@@ -33,7 +33,7 @@ fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .border_style(BLACK)
         .position(SeriesLabelPosition::UpperRight)
         .draw()
-        .map_err(|e| e.to_string())
+        .map_err(DrawFailure::from)
 }
 
 /// How a series is drawn.
@@ -97,6 +97,17 @@ pub struct Chart {
     pub series: Vec<Series>,
 }
 
+/// What the drawing backend (or the data) refused, as its message: plotters' errors are
+/// generic over the backend, so only their text crosses into [`PlotError`].
+#[derive(Debug)]
+struct DrawFailure(String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawFailure {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        Self(e.to_string())
+    }
+}
+
 /// Error of a figure: the file and what went wrong.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot draw figure {path}: {message}")]
@@ -138,7 +149,7 @@ impl Chart {
         save_panels(std::slice::from_ref(self), path, size)
     }
 
-    fn range(&self, pick: impl Fn(&(f64, f64)) -> f64, scale: Scale) -> Result<(f64, f64), String> {
+    fn range(&self, pick: impl Fn(&(f64, f64)) -> f64, scale: Scale) -> Result<(f64, f64), DrawFailure> {
         let values = self
             .series
             .iter()
@@ -146,7 +157,7 @@ impl Chart {
             .filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0));
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         if !lo.is_finite() {
-            return Err("no finite data to plot".into());
+            return Err(DrawFailure("no finite data to plot".into()));
         }
         Ok(match scale {
             Scale::Linear => {
@@ -164,10 +175,10 @@ impl Chart {
         })
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), DrawFailure> {
         let (x0, x1) = self.range(|p| p.0, self.x_scale)?;
         let (y0, y1) = self.range(|p| p.1, self.y_scale)?;
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(DrawFailure::from)?;
         let mut builder = ChartBuilder::on(root);
         builder
             .caption(&self.title, (FAMILY, 22))
@@ -176,31 +187,31 @@ impl Chart {
             .y_label_area_size(78);
         match (self.x_scale, self.y_scale) {
             (Scale::Linear, Scale::Linear) => {
-                let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+                let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(DrawFailure::from)?;
                 self.fill(chart)
             }
             (Scale::Log, Scale::Linear) => {
                 let chart = builder
                     .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-                    .map_err(|e| e.to_string())?;
+                    .map_err(DrawFailure::from)?;
                 self.fill(chart)
             }
             (Scale::Linear, Scale::Log) => {
                 let chart = builder
                     .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                    .map_err(|e| e.to_string())?;
+                    .map_err(DrawFailure::from)?;
                 self.fill(chart)
             }
             (Scale::Log, Scale::Log) => {
                 let chart = builder
                     .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                    .map_err(|e| e.to_string())?;
+                    .map_err(DrawFailure::from)?;
                 self.fill(chart)
             }
         }
     }
 
-    fn fill<'a, DB, X, Y>(&self, mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<(), String>
+    fn fill<'a, DB, X, Y>(&self, mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<(), DrawFailure>
     where
         DB: DrawingBackend + 'a,
         X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
@@ -214,7 +225,7 @@ impl Chart {
             .axis_desc_style((FAMILY, 17))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
-            .map_err(|e| e.to_string())?;
+            .map_err(DrawFailure::from)?;
         for (k, s) in self.series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             let pts: Vec<(f64, f64)> = s
@@ -231,7 +242,7 @@ impl Chart {
             let line = |c: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>| {
                 c.draw_series(LineSeries::new(pts.clone(), line_style))
                     .map(|_| ())
-                    .map_err(|e| e.to_string())
+                    .map_err(DrawFailure::from)
             };
             let anno = match s.style {
                 Style::Line => chart.draw_series(LineSeries::new(pts.clone(), line_style)),
@@ -242,7 +253,7 @@ impl Chart {
                     chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
                 }
             }
-            .map_err(|e| e.to_string())?;
+            .map_err(DrawFailure::from)?;
             anno.label(&s.label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line_style));
         }
@@ -255,23 +266,25 @@ impl Chart {
 /// the extension of `path` chooses the backend (`.png` or `.svg`).
 pub fn save_panels(charts: &[Chart], path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
     register_font();
-    let err = |m: String| PlotError {
+    let err = |m: DrawFailure| PlotError {
         path: path.display().to_string(),
-        message: m,
+        message: m.0,
     };
     fn draw_all<DB: DrawingBackend>(
         charts: &[Chart],
         root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String> {
+    ) -> Result<(), DrawFailure> {
         for (chart, area) in charts.iter().zip(root.split_evenly((charts.len().max(1), 1))) {
             chart.draw(&area)?;
         }
-        root.present().map_err(|e| e.to_string())
+        root.present().map_err(DrawFailure::from)
     }
     match path.extension().and_then(|e| e.to_str()).unwrap_or("") {
         "png" => draw_all(charts, BitMapBackend::new(path, size).into_drawing_area()).map_err(err),
         "svg" => draw_all(charts, SVGBackend::new(path, size).into_drawing_area()).map_err(err),
-        other => Err(err(format!("unknown figure extension '{other}' (allowed: png, svg)"))),
+        other => Err(err(DrawFailure(format!(
+            "unknown figure extension '{other}' (allowed: png, svg)"
+        )))),
     }
 }
 
@@ -395,7 +408,7 @@ impl Heatmap<'_> {
                     )
                 });
         }
-        draw_legend(&mut chart).map_err(err)?;
+        draw_legend(&mut chart).map_err(|e| err(e.0))?;
         root.draw(&Text::new(
             format!("Y from {lo:.4} (dark) to {hi:.4} (light)"),
             (90, size.1 as i32 - 18),

@@ -16,7 +16,7 @@ pub enum RunError {
     #[error(
         "Newton did not converge at opening {opening_mm:.6} mm (step {step}) after {cutbacks} step cuts \
          (residual {residual:.3e}); use more steps or a finer cohesive spacing, loading.path_following = true if \
-         the load drops suddenly, and a regular particle grid with support_factor ≤ 3.5 (README: stress tests)"
+         the load drops suddenly, and a regular particle grid with support_factor ≤ 3.5 (docs/stress.md)"
     )]
     NoConvergence {
         /// Step index.

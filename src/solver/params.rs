@@ -38,7 +38,7 @@ pub struct SteppingParams {
     pub control_step_mm: Option<f64>,
     /// Fewest separation nodes the developed process zone must span once the crack grows;
     /// a run with fewer stops with [`RunError::UnresolvedProcessZone`] naming the spacing
-    /// to use (see the README's stress tests for how the peak error grows below it).
+    /// to use (see docs/stress.md for how the peak error grows below it).
     /// 0 switches the check off. Requirement: ≤ 1000.
     #[serde(default = "SteppingParams::default_process_zone_nodes")]
     pub min_process_zone_nodes: usize,
@@ -143,3 +143,33 @@ pub const PROCESS_ZONE_NODES: usize = 5;
 /// Default of [`SteppingParams::max_energy_error`]: twice the largest error of the shipped
 /// cases and ladder levels (0.99 % on the coarsest ladder level).
 pub const ENERGY_TOLERANCE: f64 = 0.02;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::{check_requirements, Breakage};
+
+    /// Every requirement of [`SteppingParams::validate`], one at a time on valid controls.
+    #[test]
+    fn every_requirement_names_its_field() {
+        let base = SteppingParams::new(3.0, 150);
+        let cases: [Breakage<SteppingParams>; 11] = [
+            ("max_opening_mm", "> 0", |p| p.max_opening_mm = 0.0),
+            ("max_opening_mm", "> 0", |p| p.max_opening_mm = f64::NAN),
+            ("steps", "2 ≤ steps ≤ 100000", |p| p.steps = 1),
+            ("steps", "2 ≤ steps ≤ 100000", |p| p.steps = 100_001),
+            ("tolerance", "1e-14 ≤ tol ≤ 1e-4", |p| p.tolerance = 1e-3),
+            ("max_iterations", "3 ≤ n ≤ 200", |p| p.max_iterations = 2),
+            ("max_cutbacks", "≤ 40", |p| p.max_cutbacks = 41),
+            ("max_arm_displacement_mm", "> 0", |p| {
+                p.max_arm_displacement_mm = Some(-1.0)
+            }),
+            ("control_step_mm", "> 0", |p| p.control_step_mm = Some(0.0)),
+            ("max_energy_error", "0 < e ≤ 1", |p| p.max_energy_error = 0.0),
+            ("min_process_zone_nodes", "≤ 1000", |p| {
+                p.min_process_zone_nodes = 1001
+            }),
+        ];
+        check_requirements(&base, &cases, SteppingParams::validate);
+    }
+}

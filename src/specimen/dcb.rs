@@ -647,6 +647,156 @@ impl DcbConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::{check_requirements, Breakage};
+
+    fn config(text: &str) -> DcbConfig {
+        let cfg: DcbConfig = toml::from_str(text).unwrap();
+        cfg.validate().unwrap();
+        cfg
+    }
+
+    /// Every requirement of [`DcbConfig::validate`], triggered one at a time on a valid
+    /// config: the error names the field and the requirement that failed.
+    #[test]
+    fn every_requirement_names_its_field() {
+        let plain = config(include_str!("../../configs/paper_mode1_a50.toml"));
+        let layered = config(include_str!("../../configs/paper_mode1_a50_adhesive.toml"));
+        let two_arm = config(include_str!("../../configs/mixed_R-2_a80.toml"));
+        let cases: [(&DcbConfig, Breakage<DcbConfig>); 28] = [
+            (
+                &plain,
+                ("specimen.arm_thickness_mm", "> 0", |c| {
+                    c.specimen.arm_thickness_mm = 0.0
+                }),
+            ),
+            (&plain, ("specimen.width_mm", "> 0", |c| c.specimen.width_mm = f64::NAN)),
+            (
+                &plain,
+                ("specimen.crack_length_mm", "> 0", |c| c.specimen.crack_length_mm = -1.0),
+            ),
+            (
+                &plain,
+                ("specimen.load_line_mm", "≥ 0", |c| c.specimen.load_line_mm = -1.0),
+            ),
+            (
+                &plain,
+                ("specimen.length_mm", "a bonded ligament", |c| {
+                    c.specimen.length_mm = 60.0
+                }),
+            ),
+            (&plain, ("E", "E > 0", |c| c.adherend.e = 0.0)),
+            (&plain, ("nu", "0 ≤ ν < 0.5", |c| c.adherend.nu = 0.5)),
+            (
+                &plain,
+                ("specimen.ratio_r", "finite", |c| c.specimen.ratio_r = f64::INFINITY),
+            ),
+            (
+                &plain,
+                ("loading.max_arm_displacement_mm", "pure mode II", |c| {
+                    c.specimen.ratio_r = -1.0
+                }),
+            ),
+            (
+                &two_arm,
+                ("specimen.clamp_length_mm", "0 < clamp < bonded length", |c| {
+                    c.specimen.clamp_length_mm = Some(1e3)
+                }),
+            ),
+            (
+                &layered,
+                ("adhesive", "vise clamp", |c| c.specimen.clamp_length_mm = Some(25.0)),
+            ),
+            (&layered, ("adhesive", "R ≠ 1", |c| c.specimen.ratio_r = -2.0)),
+            (
+                &plain,
+                ("discretization.adherend", "dx, dy > 0", |c| {
+                    c.discretization.adherend = [0.0, 1.0]
+                }),
+            ),
+            (
+                &plain,
+                ("discretization.adherend", "dy ≤ h/2", |c| {
+                    c.discretization.adherend = [2.0, 7.0]
+                }),
+            ),
+            (
+                &plain,
+                ("discretization.cohesive", "> 0", |c| c.discretization.cohesive = 0.0),
+            ),
+            (
+                &plain,
+                ("discretization.jitter", "0 ≤ jitter < 0.5", |c| {
+                    c.discretization.jitter = 0.5
+                }),
+            ),
+            (
+                &plain,
+                ("discretization.grading", "1 < r ≤ 2", |c| {
+                    c.discretization.grading = 1.0
+                }),
+            ),
+            (
+                &plain,
+                ("discretization.crack_path_dx", "> 0", |c| {
+                    c.discretization.crack_path_dx = Some(-1.0)
+                }),
+            ),
+            (
+                &plain,
+                ("discretization.cohesive_coarse", "> 0", |c| {
+                    c.discretization.cohesive_coarse = Some(0.0)
+                }),
+            ),
+            (
+                &plain,
+                ("discretization.cohesive_nodes", "> 0", |c| {
+                    c.discretization.cohesive_nodes = Some(0.0)
+                }),
+            ),
+            (
+                &layered,
+                ("adhesive.thickness_mm", "> 0", |c| {
+                    c.adhesive.as_mut().unwrap().thickness_mm = 0.0
+                }),
+            ),
+            (&layered, ("E", "E > 0", |c| c.adhesive.as_mut().unwrap().e = -3.0)),
+            (
+                &layered,
+                ("adhesive.spacing", "dx, dy > 0", |c| {
+                    c.adhesive.as_mut().unwrap().spacing = [0.5, 0.0]
+                }),
+            ),
+            (
+                &plain,
+                ("cohesive", "a valid bilinear law", |c| c.cohesive.g_ic_n_per_mm = 1e-6),
+            ),
+            (
+                &plain,
+                ("cohesive", "a valid bilinear law", |c| c.cohesive.tau_mpa = 0.0),
+            ),
+            (&plain, ("steps", "2 ≤ steps ≤ 100000", |c| c.loading.steps = 1)),
+            (
+                &plain,
+                ("support_factor", "1.5 ≤ κ ≤ 6", |c| {
+                    let mut n = MlpgParams::default();
+                    n.approx.support_factor = 7.0;
+                    c.numerics = Some(n);
+                }),
+            ),
+            (
+                &plain,
+                ("quadrature_points", "2 ≤ n ≤ 20", |c| {
+                    c.numerics = Some(MlpgParams {
+                        quadrature_points: 1,
+                        ..MlpgParams::default()
+                    });
+                }),
+            ),
+        ];
+        for (base, case) in cases {
+            check_requirements(base, &[case], DcbConfig::validate);
+        }
+    }
 
     #[test]
     fn graded_line_hits_the_ends_and_respects_the_spacings() {

@@ -1,7 +1,11 @@
-//! Builders of the paper's verification cases from closed-form displacement fields.
+//! Specimens: the DCB config and its builders (the condensed SSPH model with graded
+//! particles, any displacement ratio R, the vise clamp, an optional adhesive layer; the
+//! beam model of the same config), and the verification cases built from closed-form
+//! displacement fields.
 //!
 //! ```text
-//! given u(x):  ε = sym ∇u,  σ = D ε,  b = −div σ  (A.18),  t̄ = σ n on Γ_t,  ū = u on Γ_u
+//! DCB:          TOML config ─► DcbConfig::validate ─► build (CondensedModel) | build_beam (BeamModel)
+//! manufactured: given u(x):  ε = sym ∇u,  σ = D ε,  b = −div σ  (A.18),  t̄ = σ n on Γ_t,  ū = u on Γ_u
 //! ```
 mod dcb;
 mod fields;

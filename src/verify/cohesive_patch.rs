@@ -72,6 +72,26 @@ pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve
     )
 }
 
+/// The patch test of §4.2 with the upper block bonded to a clamped rigid base instead of a
+/// second block ([`Coupling::RigidBase`]: δ = u of the block), `steps` equal steps to 1.2 v_f.
+pub fn run_cohesive_patch_on_rigid_base(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, RunError> {
+    let p = patch_law_params();
+    let vf = if mode == 1 {
+        2.0 * p.g_ic / p.tau_i
+    } else {
+        2.0 * p.g_iic / p.tau_ii
+    };
+    let stepping = SteppingParams::new(1.2 * vf, steps);
+    patch(
+        mode,
+        Elastic { e: 1e6, nu: 0.33 },
+        0.5,
+        &stepping,
+        PatchBase::Rigid,
+        par,
+    )
+}
+
 /// The patch test with blocks of material `block` and height `h` [mm] each, under
 /// `stepping` (compliant blocks store more energy than the interface can dissipate after
 /// the peak: the response snaps back and needs path following).
@@ -80,6 +100,26 @@ pub fn run_cohesive_patch_with(
     block: Elastic,
     h: f64,
     stepping: &SteppingParams,
+    par: Par,
+) -> Result<PatchCurve, RunError> {
+    patch(mode, block, h, stepping, PatchBase::Block, par)
+}
+
+/// What the upper block is bonded to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum PatchBase {
+    /// A second block of the same material below the line, clamped at its bottom.
+    Block,
+    /// A clamped rigid base.
+    Rigid,
+}
+
+fn patch(
+    mode: u8,
+    block: Elastic,
+    h: f64,
+    stepping: &SteppingParams,
+    base: PatchBase,
     par: Par,
 ) -> Result<PatchCurve, RunError> {
     let l = 2.0;
@@ -128,8 +168,13 @@ pub fn run_cohesive_patch_with(
             par,
         )
     };
-    let upper = make([0.0, h], true)?;
-    let lower = make([-h, 0.0], false)?;
+    let (bodies, coupling) = match base {
+        PatchBase::Block => (
+            vec![make([0.0, h], true)?, make([-h, 0.0], false)?],
+            Coupling::TwoBodies { upper: 0, lower: 1 },
+        ),
+        PatchBase::Rigid => (vec![make([0.0, h], true)?], Coupling::RigidBase { body: 0 }),
+    };
     // Segment ends at every multiple of 0.05 mm include the subdomain edges x_I ± 0.75·0.2 of
     // the particles, and 3 Gauss points integrate the quartic test functions exactly.
     let breaks = uniform_coordinates(0.0, l, 41)?;
@@ -138,7 +183,7 @@ pub fn run_cohesive_patch_with(
         nodes: breaks,
         sub_segments: 1,
         points_per_segment: 3,
-        coupling: Coupling::TwoBodies { upper: 0, lower: 1 },
+        coupling,
     };
     let component = if mode == 1 { 1 } else { 0 };
     let load = LoadOutput {
@@ -152,7 +197,7 @@ pub fn run_cohesive_patch_with(
         sign: 1.0,
         displacement_per_lambda: 1.0,
     };
-    let model = CondensedModel::new(vec![upper, lower], line, vec![arm], 1.0, 1.0, par)?;
+    let model = CondensedModel::new(bodies, line, vec![arm], 1.0, 1.0, par)?;
     let p = patch_law_params();
     let law = BilinearLaw::new(p).map_err(|e| crate::error::InputError::Requirement {
         field: "patch law",

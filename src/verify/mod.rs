@@ -5,7 +5,9 @@ mod errors;
 mod mms;
 mod pirondi;
 
-pub use cohesive_patch::{patch_law_params, run_cohesive_patch, run_cohesive_patch_with, PatchCurve};
+pub use cohesive_patch::{
+    patch_law_params, run_cohesive_patch, run_cohesive_patch_on_rigid_base, run_cohesive_patch_with, PatchCurve,
+};
 pub use errors::{relative_l2_errors, FieldErrors};
 pub use mms::{
     convergence_rates, default_grids, run_mms_level, run_mms_study, run_sensitivity, sensitivity_variations,

@@ -18,7 +18,7 @@
 //! (∇W times a linear stress) is a polynomial of degree ≤ 4 per direction, so a Gauss rule
 //! with ≥ 3 points per direction integrates it exactly and the quadratic patch test passes
 //! to round-off. A Gaussian test function (the paper's literal recipe) leaves a quadrature
-//! error that the bending mode of a slender beam amplifies (see the README).
+//! error that the bending mode of a slender beam amplifies (see docs/numerics.md).
 mod bc;
 mod condition;
 mod functional;

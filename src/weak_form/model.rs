@@ -15,7 +15,7 @@ use crate::par::{map_indexed_with, Par};
 use crate::quadrature::GaussRule;
 
 /// Numerical parameters of the MLPG discretization (defaults from the MMS sensitivity
-/// study in the README).
+/// study, docs/verification.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MlpgParams {
@@ -291,5 +291,33 @@ impl ElasticModel {
             return Err(BulkError::NonFinite { dof });
         }
         Ok(ElasticSolution::new(self, u_hat, timings))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::basis::JumpShape;
+    use crate::error::{check_requirements, Breakage};
+
+    /// Every requirement of [`MlpgParams::validate`] (with its approximation's), one at a
+    /// time on the defaults.
+    #[test]
+    fn every_requirement_names_its_field() {
+        let base = MlpgParams::default();
+        let cases: [Breakage<MlpgParams>; 7] = [
+            ("support_factor", "1.5 ≤ κ ≤ 6", |p| p.approx.support_factor = 1.4),
+            ("kernel shape", "0.1 ≤ c ≤ 2", |p| p.approx.kernel.shape = 3.0),
+            ("dm_factor", "1 ≤ d_m/spacing ≤ 20", |p| {
+                p.approx.jump = Some(JumpShape::Cubic { dm_factor: 0.5 })
+            }),
+            ("subdomain_factor", "0.25 ≤ β ≤ 1.5", |p| p.subdomain_factor = 2.0),
+            ("quadrature_points", "2 ≤ n ≤ 20", |p| p.quadrature_points = 21),
+            ("penalty_factor", "1 ≤ factor ≤ 1e12", |p| p.penalty_factor = 0.5),
+            ("penalty_factor", "1 ≤ factor ≤ 1e12", |p| {
+                p.penalty_factor = f64::NAN
+            }),
+        ];
+        check_requirements(&base, &cases, MlpgParams::validate);
     }
 }
