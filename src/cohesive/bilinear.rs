@@ -277,15 +277,7 @@ mod tests {
 
     fn paper_patch() -> BilinearLaw {
         // §4.2 (DESIGN.md units): K0 = 1000 N/mm³, τ = 5 MPa, G_Ic = 0.05, G_IIc = 0.1 N/mm.
-        BilinearLaw::new(CohesiveParams {
-            k0_i: 1000.0,
-            tau_i: 5.0,
-            g_ic: 0.05,
-            k0_ii: 1000.0,
-            tau_ii: 5.0,
-            g_iic: 0.1,
-        })
-        .unwrap()
+        BilinearLaw::new(crate::verify::patch_law_params()).unwrap()
     }
 
     #[test]

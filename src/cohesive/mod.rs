@@ -35,14 +35,7 @@ mod conformance {
         let bilinear = |p| Box::new(BilinearLaw::new(p).unwrap()) as Box<dyn CohesiveLaw>;
         vec![
             // §4.2 cohesive patch (DESIGN.md units)
-            bilinear(CohesiveParams {
-                k0_i: 1000.0,
-                tau_i: 5.0,
-                g_ic: 0.05,
-                k0_ii: 1000.0,
-                tau_ii: 5.0,
-                g_iic: 0.1,
-            }),
+            bilinear(crate::verify::patch_law_params()),
             // §5 paper values, mode II of §5.2
             bilinear(CohesiveParams {
                 k0_i: 2940.0,

@@ -57,17 +57,12 @@ pub struct PatchCurve {
 
 /// Runs the patch test of §4.2 in `mode` (1 or 2) with `steps` equal steps to 1.2 v_f.
 pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, RunError> {
-    let p = patch_law_params();
-    let vf = if mode == 1 {
-        2.0 * p.g_ic / p.tau_i
-    } else {
-        2.0 * p.g_iic / p.tau_ii
-    };
-    run_cohesive_patch_with(
+    patch(
         mode,
-        Elastic { e: 1e6, nu: 0.33 },
+        STIFF_BLOCK,
         0.5,
-        &SteppingParams::new(1.2 * vf, steps),
+        &patch_stepping(mode, steps),
+        PatchBase::Block,
         par,
     )
 }
@@ -75,21 +70,28 @@ pub fn run_cohesive_patch(mode: u8, steps: usize, par: Par) -> Result<PatchCurve
 /// The patch test of §4.2 with the upper block bonded to a clamped rigid base instead of a
 /// second block ([`Coupling::RigidBase`]: δ = u of the block), `steps` equal steps to 1.2 v_f.
 pub fn run_cohesive_patch_on_rigid_base(mode: u8, steps: usize, par: Par) -> Result<PatchCurve, RunError> {
+    patch(
+        mode,
+        STIFF_BLOCK,
+        0.5,
+        &patch_stepping(mode, steps),
+        PatchBase::Rigid,
+        par,
+    )
+}
+
+/// The §4.2 blocks: stiff, so that the separation is the load-line displacement.
+const STIFF_BLOCK: Elastic = Elastic { e: 1e6, nu: 0.33 };
+
+/// `steps` equal steps to 1.2 v_f of the patch law in `mode`.
+fn patch_stepping(mode: u8, steps: usize) -> SteppingParams {
     let p = patch_law_params();
     let vf = if mode == 1 {
         2.0 * p.g_ic / p.tau_i
     } else {
         2.0 * p.g_iic / p.tau_ii
     };
-    let stepping = SteppingParams::new(1.2 * vf, steps);
-    patch(
-        mode,
-        Elastic { e: 1e6, nu: 0.33 },
-        0.5,
-        &stepping,
-        PatchBase::Rigid,
-        par,
-    )
+    SteppingParams::new(1.2 * vf, steps)
 }
 
 /// The patch test with blocks of material `block` and height `h` [mm] each, under
