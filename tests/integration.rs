@@ -235,6 +235,11 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
         Err(e) => e,
     };
     assert!(err.to_string().contains("did not converge"), "{err}");
+    // the failure carries the converged part of the curve: up to the snap-back, not beyond
+    let partial = err.partial_curve().expect("Newton failures carry the partial curve");
+    assert!(partial.stats.steps > 10 && partial.points.len() == partial.stats.steps + 1);
+    let last = partial.points.last().unwrap();
+    assert!(last.load_n > 0.0 && last.opening_mm < 0.6, "{last:?}");
     let path = SteppingParams {
         path_following: true,
         ..stepping
