@@ -122,6 +122,21 @@ fn unknown_unit_is_an_error_naming_file_and_column() {
     assert_names(&e, &["unit.csv", "load_kN", "load_N"]);
 }
 
+/// The same file twice (also under another spelling of its path) would pool one specimen
+/// as two: refused, naming the file.
+#[test]
+fn a_file_given_twice_is_refused() {
+    let dir = scratch("twice");
+    let p = dir.join("twice.csv");
+    std::fs::write(&p, cbt_csv(0.45, 20.0)).unwrap();
+    let again = dir.join(".").join("twice.csv");
+    let e = reduce_files(&[p.clone(), again], &paper_config())
+        .unwrap_err()
+        .to_string();
+    assert_names(&e, &["twice.csv", "given twice"]);
+    assert!(reduce_files(&[p], &paper_config()).is_ok());
+}
+
 #[test]
 fn fewer_than_three_points_for_the_delta_fit_is_an_error() {
     let e = reduce_err(

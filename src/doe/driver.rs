@@ -14,6 +14,10 @@ use crate::error::InputError;
 use crate::par::{map_indexed, Par};
 use crate::solver::{Curve, RunError};
 
+/// Most openings n of Eq. 5.2 (a record has fewer samples than this in any real test; the
+/// comparison costs O(n) per run).
+pub const MAX_POINTS: usize = 100_000;
+
 /// Controls of a fit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FitOptions {
@@ -68,7 +72,12 @@ impl FitOptions {
             "1 ≤ centre points ≤ 100",
             self.centre,
         )?;
-        InputError::require(self.n_points >= 10, "n_points", "≥ 10", self.n_points)?;
+        InputError::require(
+            (10..=MAX_POINTS).contains(&self.n_points),
+            "n_points",
+            "10 ≤ n ≤ 100000",
+            self.n_points,
+        )?;
         let design = ccd_points(self.kind, self.centre).len();
         InputError::require(
             self.max_design_runs >= design,
@@ -482,11 +491,12 @@ mod tests {
     #[test]
     fn every_requirement_names_its_field() {
         let base = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
-        let cases: [Breakage<FitOptions>; 7] = [
+        let cases: [Breakage<FitOptions>; 8] = [
             ("region", "0 < lo < hi", |o| o.region.tau = [16.0, 8.0]),
             ("region", "0 < lo < hi", |o| o.region.k0 = [0.0, 10.0]),
             ("centre", "1 ≤ centre points ≤ 100", |o| o.centre = 0),
-            ("n_points", "≥ 10", |o| o.n_points = 9),
+            ("n_points", "10 ≤ n ≤ 100000", |o| o.n_points = 9),
+            ("n_points", "10 ≤ n ≤ 100000", |o| o.n_points = usize::MAX),
             ("max_design_runs", "≥ the runs of one design", |o| {
                 o.max_design_runs = 8
             }),

@@ -227,7 +227,12 @@ pub fn fit_mode2<M: Mode2Forward>(
         format!("{lo}, {hi}"),
     )?;
     InputError::require(opts.grid >= 3, "grid", "≥ 3", opts.grid)?;
-    InputError::require(opts.n_points >= 10, "n_points", "≥ 10", opts.n_points)?;
+    InputError::require(
+        (10..=super::driver::MAX_POINTS).contains(&opts.n_points),
+        "n_points",
+        "10 ≤ n ≤ 100000",
+        opts.n_points,
+    )?;
     InputError::require(opts.max_iterations >= 1, "max_iterations", "≥ 1", opts.max_iterations)?;
     let limit = 0.99 * model.tau_ii_limit();
     InputError::require(

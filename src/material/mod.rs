@@ -32,6 +32,9 @@ pub struct Elastic {
     pub nu: f64,
 }
 
+/// Largest Poisson's ratio accepted ([`Elastic::validate`]).
+pub const MAX_POISSON: f64 = 0.49;
+
 impl Elastic {
     /// A validated material.
     pub fn new(e: f64, nu: f64) -> Result<Self, InputError> {
@@ -40,13 +43,21 @@ impl Elastic {
         Ok(m)
     }
 
-    /// Checks E > 0 and 0 ≤ ν < 0.5.
+    /// Checks E > 0 and 0 ≤ ν ≤ 0.49: a nearly incompressible material (ν → 0.5) makes the
+    /// displacement-based plane-strain form lock (λ = Eν/((1+ν)(1−2ν)) → ∞), and the run would
+    /// fail later with a misleading energy-balance or Newton error.
     pub fn validate(&self) -> Result<(), InputError> {
         InputError::require(self.e.is_finite() && self.e > 0.0, "E", "E > 0 [MPa]", self.e)?;
         InputError::require(
             self.nu.is_finite() && (0.0..0.5).contains(&self.nu),
             "nu",
             "0 ≤ ν < 0.5",
+            self.nu,
+        )?;
+        InputError::require(
+            self.nu <= MAX_POISSON,
+            "nu",
+            "ν ≤ 0.49 (nearly incompressible: the displacement-based form locks)",
             self.nu,
         )
     }

@@ -63,6 +63,35 @@ impl DcbGeometry {
     }
 }
 
+/// A (dx, dy) pair from a config: exactly two numbers (a third value is refused, not dropped).
+fn exactly_two<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 2]>::try_from(v.as_slice())
+        .map_err(|_| serde::de::Error::custom(format!("expected 2 values [dx, dy], got {}: {v:?}", v.len())))
+}
+
+/// Memory a model may take before it is refused (a third of the machine's 24 GB).
+pub const MEMORY_LIMIT_BYTES: f64 = 8e9;
+
+/// Rough size of a DCB model before it is built: particles, interface unknowns (node and
+/// traction), and the memory they take.
+///
+/// ```text
+/// bytes ≈ 20 kB × particles                      (sparse rows, basis data, LU fill)
+///       + 8 B × (n_i² + 2 n_i n_q)               (the dense condensed S, M and A: n_i node, n_q traction unknowns)
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SizeEstimate {
+    /// Particles over all bodies.
+    pub particles: f64,
+    /// Separation node unknowns n_i.
+    pub interface_unknowns: f64,
+    /// Traction sub-point unknowns n_q.
+    pub traction_unknowns: f64,
+    /// Bytes.
+    pub bytes: f64,
+}
+
 /// A continuum adhesive layer of thickness t with the cohesive line at its mid-plane.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,6 +103,7 @@ pub struct AdhesiveLayer {
     /// Poisson's ratio.
     pub nu: f64,
     /// Particle spacing (dx, dy) in the layer [mm]; dy also sets the first adherend rows.
+    #[serde(deserialize_with = "exactly_two")]
     pub spacing: [f64; 2],
 }
 
@@ -103,6 +133,7 @@ pub struct DcbCohesive {
 #[serde(deny_unknown_fields)]
 pub struct DcbDiscretization {
     /// Coarse adherend spacing (dx, dy). Requirement: both > 0, dy ≤ h/2.
+    #[serde(deserialize_with = "exactly_two")]
     pub adherend: [f64; 2],
     /// Adherend dx over the crack path (default: `adherend[0]`, a uniform grid).
     #[serde(default)]
@@ -320,7 +351,47 @@ impl DcbConfig {
         if let Some(n) = &self.numerics {
             n.validate()?;
         }
-        Ok(())
+        let size = self.size_estimate();
+        InputError::require(
+            size.bytes <= MEMORY_LIMIT_BYTES,
+            "discretization",
+            "a model that fits in memory (estimate ≤ 8 GB): coarsen the spacings",
+            format!(
+                "{:.3e} particles, {:.3e} interface × {:.3e} traction unknowns, about {:.0} GB",
+                size.particles,
+                size.interface_unknowns,
+                size.traction_unknowns,
+                size.bytes / 1e9
+            ),
+        )
+    }
+
+    /// The size of the model [`Self::build`] would make, from the spacings alone (cheap: no
+    /// coordinate is generated), for refusing a discretization that cannot fit in memory.
+    pub fn size_estimate(&self) -> SizeEstimate {
+        let (g, d) = (&self.specimen, &self.discretization);
+        let lm = self.modelled_length();
+        let [z0, z1] = self.fine_zone();
+        let fine = (z1 - z0).max(0.0);
+        let dx_fine = d.crack_path_dx.unwrap_or(d.adherend[0]).min(d.adherend[0]);
+        let columns = fine / dx_fine + (lm - fine).max(0.0) / d.adherend[0] + 1.0;
+        let layer_rows = self.adhesive.map_or(0.0, |a| 0.5 * a.thickness_mm / a.spacing[1]);
+        let rows = g.arm_thickness_mm / d.adherend[1] + 1.0 + layer_rows;
+        let arms = if self.is_two_arm() { 2.0 } else { 1.0 };
+        let traction = d.cohesive.min(0.25 * dx_fine);
+        let node = d.cohesive_nodes.unwrap_or(0.25 * dx_fine).max(traction);
+        let coarse = d.cohesive_coarse.unwrap_or(d.adherend[0]).max(node);
+        let bonded = (lm - g.crack_length_mm).max(0.0);
+        let components = if self.is_two_arm() { 2.0 } else { 1.0 };
+        let ni = components * (fine / node + (bonded - fine).max(0.0) / coarse + 1.0);
+        let nq = components * d.points_per_segment as f64 * (fine / traction + (bonded - fine).max(0.0) / coarse);
+        let particles = arms * columns * rows;
+        SizeEstimate {
+            particles,
+            interface_unknowns: ni,
+            traction_unknowns: nq,
+            bytes: 2e4 * particles + 8.0 * (ni * ni + 2.0 * ni * nq),
+        }
     }
 
     /// The cohesive parameters (mode II defaults to mode I).
@@ -662,7 +733,7 @@ mod tests {
         let plain = config(include_str!("../../configs/paper_mode1_a50.toml"));
         let layered = config(include_str!("../../configs/paper_mode1_a50_adhesive.toml"));
         let two_arm = config(include_str!("../../configs/mixed_R-2_a80.toml"));
-        let cases: [(&DcbConfig, Breakage<DcbConfig>); 28] = [
+        let cases: [(&DcbConfig, Breakage<DcbConfig>); 31] = [
             (
                 &plain,
                 ("specimen.arm_thickness_mm", "> 0", |c| {
@@ -686,6 +757,17 @@ mod tests {
             ),
             (&plain, ("E", "E > 0", |c| c.adherend.e = 0.0)),
             (&plain, ("nu", "0 ≤ ν < 0.5", |c| c.adherend.nu = 0.5)),
+            (&plain, ("nu", "nearly incompressible", |c| c.adherend.nu = 0.4999)),
+            (
+                &plain,
+                ("discretization", "fits in memory", |c| c.discretization.cohesive = 1e-4),
+            ),
+            (
+                &plain,
+                ("discretization", "fits in memory", |c| {
+                    c.discretization.adherend = [1e-3, 1e-3]
+                }),
+            ),
             (
                 &plain,
                 ("specimen.ratio_r", "finite", |c| c.specimen.ratio_r = f64::INFINITY),
@@ -795,6 +877,35 @@ mod tests {
         ];
         for (base, case) in cases {
             check_requirements(base, &[case], DcbConfig::validate);
+        }
+    }
+
+    #[test]
+    fn a_spacing_pair_takes_exactly_two_values() {
+        let text = include_str!("../../configs/paper_mode1_a50.toml");
+        for (pair, count) in [("[2.0, 1.0, 3.0]", 3), ("[2.0]", 1)] {
+            let broken = text.replace("adherend = [2.0, 1.0]", &format!("adherend = {pair}"));
+            assert_ne!(broken, text);
+            let e = toml::from_str::<DcbConfig>(&broken).unwrap_err().to_string();
+            assert!(e.contains(&format!("expected 2 values [dx, dy], got {count}")), "{e}");
+        }
+    }
+
+    #[test]
+    fn the_size_estimate_brackets_the_built_model() {
+        // within a factor 1.5 of the particles and interface unknowns actually built
+        let cfg = config(include_str!("../../configs/paper_mode1_a50.toml"));
+        let size = cfg.size_estimate();
+        let built = cfg.build(Par::Seq).unwrap().stats();
+        for (estimate, actual) in [
+            (size.particles, built.n_particles as f64),
+            (size.interface_unknowns, built.n_interface as f64),
+            (size.traction_unknowns, built.n_traction_points as f64),
+        ] {
+            assert!(
+                estimate / actual < 1.5 && actual / estimate < 1.5,
+                "{estimate} against {actual}"
+            );
         }
     }
 

@@ -4,7 +4,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{relative_l2_errors, FieldErrors};
-use crate::error::BulkError;
+use crate::error::{BulkError, InputError};
 use crate::par::Par;
 use crate::samples;
 use crate::specimen::{manufactured_spec, ExactField, MmsBeamField};
@@ -243,8 +243,15 @@ pub fn default_grids() -> Vec<[usize; 2]> {
     g
 }
 
+/// Largest grid of [`run_mms_study`] (the memory limit of a DCB model at 20 kB per particle).
+pub const MAX_GRID_PARTICLES: f64 = 4e5;
+
 /// Runs the MMS problem on every grid and computes the rates; `progress` is called after
 /// each grid.
+///
+/// # Errors
+/// [`BulkError::Input`] for a grid above [`MAX_GRID_PARTICLES`] (before anything is built),
+/// and the build's and solve's errors.
 pub fn run_mms_study(
     grids: &[[usize; 2]],
     jitter: f64,
@@ -252,6 +259,15 @@ pub fn run_mms_study(
     par: Par,
     progress: &dyn Fn(),
 ) -> Result<(MmsStudy, Vec<MmsProfiles>), BulkError> {
+    for g in grids {
+        // about 20 kB per particle (sparse rows, basis data, LU fill): refuse what cannot fit
+        InputError::require(
+            (g[0] as f64) * (g[1] as f64) <= MAX_GRID_PARTICLES,
+            "grid",
+            "nx·ny ≤ 400000 particles (about 8 GB at 20 kB each)",
+            format!("{}x{}", g[0], g[1]),
+        )?;
+    }
     let mut levels = Vec::with_capacity(grids.len());
     let mut profiles = Vec::with_capacity(grids.len());
     for g in grids {
@@ -262,4 +278,23 @@ pub fn run_mms_study(
     }
     let rates = convergence_rates(&levels);
     Ok((MmsStudy { params, levels, rates }, profiles))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_grid_too_large_for_memory_is_refused_before_anything_is_built() {
+        let e = run_mms_study(
+            &[[21, 11], [100_000, 100_000]],
+            0.0,
+            MlpgParams::default(),
+            Par::Seq,
+            &|| {},
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("nx·ny ≤ 400000") && e.contains("100000x100000"), "{e}");
+    }
 }

@@ -35,6 +35,16 @@ pub fn reduce_files(files: &[PathBuf], config: &ReduceConfig) -> Result<ReduceRu
             message: "no experiment file given".into(),
         });
     }
+    // the same file twice would be pooled twice (one specimen counted as two)
+    for (k, f) in files.iter().enumerate() {
+        let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
+        if files[..k].iter().any(|g| canonical(g) == canonical(f)) {
+            return Err(IoError::Invalid {
+                file: f.display().to_string(),
+                message: "given twice: each record file may be reduced once".into(),
+            });
+        }
+    }
     let (mut reductions, mut extras) = (Vec::new(), Vec::new());
     for f in files {
         for exp in read_experiment(f)? {
