@@ -171,7 +171,14 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| default_out(&p.exp_path, args.lambda));
-    write_fit(&out, &p.exp, &result, &fitted, &inputs_json(&p, args))?;
+    write_fit(
+        &out,
+        &p.exp,
+        &czm_fit::io::record_label(&p.exp_path)?,
+        &result,
+        &fitted,
+        &inputs_json(&p, args),
+    )?;
     let (s, r) = (result.surface_optimum, result.refined);
     println!(
         "λ = {}: P_exp = {:.2} N (smoothed; largest sample {:.2} N)",
@@ -278,11 +285,13 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("results/sweep-{stem}")));
-    write_sweep(&out, &p.exp, &results, &curves)?;
+    let label = czm_fit::io::record_label(&p.exp_path)?;
+    write_sweep(&out, &p.exp, &label, &results, &curves)?;
     for (r, c) in results.iter().zip(&curves) {
         write_fit(
             &out.join(format!("l{}", r.lambda)),
             &p.exp,
+            &label,
             r,
             c,
             &inputs_json(&p, &args.fit),

@@ -5,6 +5,7 @@
 //! experiments/*.csv ─► read_experiment ─► TestRecords ─► reduction (workflow::reduce_files)
 //! configs/*.toml    ─► ReduceConfig::from_file ─► Beam, ReductionOptions
 //! DIR/summary.json  ─► gic_from_summary, giic_from_summary (G_Ic, G_IIc for the fits)
+//! experiments/*.csv ─► record_label (a record's name in figures: first comment, else file name)
 //! ```
 mod experiment;
 mod reduce_config;
@@ -215,6 +216,53 @@ pub fn read_load_curve(path: &std::path::Path) -> Result<Vec<(f64, f64)>, IoErro
         .collect())
 }
 
+/// Longest label [`record_label`] takes from a comment line, in characters.
+const LABEL_CHARS: usize = 60;
+
+/// The name of a record in figures: its first comment line (`# …`) up to the first `(` or
+/// `;` (the details that follow belong in the file, not in a legend), shortened at a word
+/// to at most 60 characters; the file name when there is no comment.
+///
+/// # Errors
+/// [`IoError::Open`] when the file cannot be read.
+pub fn record_label(path: &std::path::Path) -> Result<String, IoError> {
+    let text = std::fs::read(path).map_err(|e| IoError::Open {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let name = path
+        .file_name()
+        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    Ok(label_of(&String::from_utf8_lossy(&text), name))
+}
+
+/// The label of a record of text `text`; `name` when it has no comment line.
+fn label_of(text: &str, name: String) -> String {
+    let comment = text
+        .lines()
+        .find_map(|l| l.strip_prefix('#'))
+        .map(|c| c.split(['(', ';']).next().unwrap_or("").trim())
+        .filter(|c| !c.is_empty());
+    let Some(comment) = comment else {
+        return name;
+    };
+    if comment.chars().count() <= LABEL_CHARS {
+        return comment.to_string();
+    }
+    let mut label = String::new();
+    for word in comment.split_whitespace() {
+        if label.chars().count() + word.chars().count() + 2 > LABEL_CHARS {
+            break;
+        }
+        if !label.is_empty() {
+            label.push(' ');
+        }
+        label.push_str(word);
+    }
+    label.push('…');
+    label
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,6 +285,22 @@ mod tests {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
         p
+    }
+
+    #[test]
+    fn record_label_is_the_first_comment_or_the_file_name() {
+        let name = || "mode1.csv".to_string();
+        assert_eq!(label_of("displacement_mm,load_N\n0.1,1\n", name()), "mode1.csv");
+        assert_eq!(label_of("#   \ndisplacement_mm,load_N\n", name()), "mode1.csv");
+        let text = "# synthetic mode II record (czm-fit's own SSPH model; seed 2014)\n# second\nx\n";
+        assert_eq!(label_of(text, name()), "synthetic mode II record");
+        let long = format!("# {}\n", "word ".repeat(30));
+        let label = label_of(&long, name());
+        assert!(label.ends_with('…') && label.chars().count() <= LABEL_CHARS, "{label}");
+        let p = file("labelled.csv", "# measured, specimen 3\ndisplacement_mm,load_N\n");
+        assert_eq!(record_label(&p).unwrap(), "measured, specimen 3");
+        let e = record_label(std::path::Path::new("/nonexistent/x.csv")).unwrap_err();
+        assert!(e.to_string().contains("x.csv"), "{e}");
     }
 
     #[test]

@@ -6,10 +6,10 @@ use crate::doe::{FitResult, TargetCurve};
 use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::solver::Curve;
 
-/// A load–opening chart with the experiment as markers.
-fn experiment_chart(title: &str, exp: &TargetCurve) -> Chart {
+/// A load–opening chart with the experiment as markers, named `exp_label`.
+fn experiment_chart(title: &str, exp: &TargetCurve, exp_label: &str) -> Chart {
     Chart::new(title, "load-line opening δ₁ + δ₂ [mm]", "load F [N]").with(Series::new(
-        "experiment (synthetic)",
+        exp_label,
         exp.points.clone(),
         Style::Markers,
     ))
@@ -25,10 +25,12 @@ fn within(curve: &Curve, exp: &TargetCurve) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Writes the outputs of one fit; `fitted` is the curve at the refined optimum.
+/// Writes the outputs of one fit; `exp_label` names the experiment in the figure
+/// ([`crate::io::record_label`]), `fitted` is the curve at the refined optimum.
 pub fn write_fit(
     dir: &Path,
     exp: &TargetCurve,
+    exp_label: &str,
     result: &FitResult,
     fitted: &Curve,
     inputs: &serde_json::Value,
@@ -58,7 +60,7 @@ pub fn write_fit(
         "fit: τ_cr = {:.2} MPa, K₀ = {:.0} N/mm³ (λ = {})",
         result.refined.tau_cr_mpa, result.refined.k0_n_per_mm3, result.lambda
     );
-    let chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp).with(Series::new(
+    let chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp, exp_label).with(Series::new(
         label,
         within(fitted, exp),
         Style::Line,
@@ -114,8 +116,15 @@ pub fn write_fit(
     Ok(())
 }
 
-/// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment and the fitted curve per λ).
-pub fn write_sweep(dir: &Path, exp: &TargetCurve, results: &[FitResult], curves: &[Curve]) -> Result<(), ReportError> {
+/// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment, named `exp_label`, and the
+/// fitted curve per λ).
+pub fn write_sweep(
+    dir: &Path,
+    exp: &TargetCurve,
+    exp_label: &str,
+    results: &[FitResult],
+    curves: &[Curve],
+) -> Result<(), ReportError> {
     let mut csv = String::from("lambda,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y\n");
     let mut md = String::from("| λ | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | Y |\n|---|---|---|---|---|---|\n");
     for r in results {
@@ -129,7 +138,7 @@ pub fn write_sweep(dir: &Path, exp: &TargetCurve, results: &[FitResult], curves:
             r.lambda, o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y
         ));
     }
-    let mut chart = experiment_chart("Fig. 9 analogue: experiment and fits per λ", exp);
+    let mut chart = experiment_chart("Fig. 9 analogue: experiment and fits per λ", exp, exp_label);
     for (r, c) in results.iter().zip(curves) {
         chart = chart.with(Series::new(
             format!(
