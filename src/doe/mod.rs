@@ -18,5 +18,5 @@ pub use design::{ccd_points, CcdKind, Region};
 pub use driver::{fit, sweep, CachedRun, DesignPoint, FitOptions, FitResult, Optimum, PointError, RunCache};
 pub use forward::{DcbMode2Forward, ForwardModel, ModeIForward};
 pub use mode2::{fit_mode2, nearly_linear_range, LinearRange, Mode2Evaluation, Mode2Fit, Mode2Forward, Mode2Options};
-pub use objective::{ObjectiveParts, TargetCurve};
+pub use objective::{check_lambda, ObjectiveParts, TargetCurve};
 pub use surface::{QuadraticSurface, StationaryKind};

@@ -43,6 +43,15 @@ pub struct ObjectiveParts {
     pub p_num: f64,
 }
 
+/// Checks the weight λ of Eq. 5.2: requirement 0 ≤ λ ≤ 1. The one check of λ: every job
+/// makes it before it builds anything, and [`super::fit`] refuses the same values.
+///
+/// # Errors
+/// [`InputError::Requirement`] naming `lambda` and the value.
+pub fn check_lambda(lambda: f64) -> Result<(), InputError> {
+    InputError::require((0.0..=1.0).contains(&lambda), "lambda", "0 ≤ λ ≤ 1", lambda)
+}
+
 impl ObjectiveParts {
     /// Y = λ E_f + (1 − λ) E_p.
     pub fn y(&self, lambda: f64) -> f64 {
@@ -200,6 +209,15 @@ impl TargetCurve {
 mod tests {
     use super::*;
     use crate::solver::CurvePoint;
+
+    #[test]
+    fn lambda_outside_zero_one_is_refused_by_name() {
+        for bad in [-0.1, 1.5, f64::NAN] {
+            let e = check_lambda(bad).unwrap_err().to_string();
+            assert!(e.contains("lambda") && e.contains("0 ≤ λ ≤ 1"), "{e}");
+        }
+        assert!(check_lambda(0.0).is_ok() && check_lambda(1.0).is_ok());
+    }
 
     fn curve(pts: &[(f64, f64)]) -> Curve {
         let mut c = Curve::default();

@@ -1,4 +1,4 @@
-//! Files of the identification: `fit.json`, `design.csv`, `curves.csv`, figures, Table 3.
+//! Files of the identification: `fit.json`, `design.csv`, `curves.csv`, figures, Tables 3–4.
 use std::path::Path;
 
 use super::{write_file, ReportError};
@@ -153,4 +153,44 @@ pub fn write_sweep(
     write_file(dir, "table3.md", &md)?;
     chart.save(&dir.join("fig9.png"), (900, 600))?;
     Ok(())
+}
+
+/// The fit on one particle distribution of Table 2: a row of Table 4.
+#[derive(Clone, Debug)]
+pub struct DistributionFit {
+    /// The distribution's number in Table 2.
+    pub number: usize,
+    /// Adherend spacing (dx, dy) [mm].
+    pub adherend: [f64; 2],
+    /// Cohesive-line spacing dxc [mm].
+    pub cohesive: f64,
+    /// The fit.
+    pub result: FitResult,
+}
+
+/// Writes `table4.csv` and `table4.md` (τ_cr, K₀, E_f, E_p per distribution); returns the
+/// markdown table.
+pub fn write_table4(dir: &Path, rows: &[DistributionFit]) -> Result<String, ReportError> {
+    let mut csv = String::from("distribution,adherend_dx_mm,adherend_dy_mm,cohesive_dxc_mm,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y,forward_runs,seconds\n");
+    let mut md = String::from("| distribution | adherend (dx, dy) | dxc | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | seconds |\n|---|---|---|---|---|---|---|---|\n");
+    for DistributionFit {
+        number: k,
+        adherend: a,
+        cohesive: dxc,
+        result: r,
+    } in rows
+    {
+        let o = r.refined;
+        csv.push_str(&format!(
+            "{k},{},{},{dxc},{},{},{:e},{:e},{:e},{},{:.2}\n",
+            a[0], a[1], o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y, r.forward_runs, r.seconds
+        ));
+        md.push_str(&format!(
+            "| {k} | {}, {} | {dxc} | {:.2} | {:.0} | {:.4} | {:.4} | {:.1} |\n",
+            a[0], a[1], o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, r.seconds
+        ));
+    }
+    write_file(dir, "table4.csv", &csv)?;
+    write_file(dir, "table4.md", &md)?;
+    Ok(md)
 }

@@ -117,6 +117,16 @@ pub struct Simulation<'a> {
     pub width_mm: f64,
 }
 
+/// File name of the converged part of a forward run that stopped early.
+pub const PARTIAL_CURVE: &str = "partial_curve.csv";
+
+/// Writes `partial_curve.csv` (the columns of `curve.csv`, the CBT columns NaN): the
+/// converged steps of a run that stopped early ([`crate::solver::RunError::partial_curve`]).
+/// Nothing else is written. Returns the file's path.
+pub fn write_partial_curve(dir: &Path, partial: &Curve) -> Result<std::path::PathBuf, ReportError> {
+    write_file(dir, PARTIAL_CURVE, &curve_csv(partial, None))
+}
+
 /// Writes `curve.csv`, `summary.json` and `curve.png` (with `reference` dashed, if given);
 /// once the crack grows, load and T-stress against crack length (Figs. 13–14), and for a
 /// curve with a mode II part, Ψ and T-stress against crack length (Fig. 17) and G_total

@@ -10,8 +10,11 @@ mod mode2;
 mod reduce;
 
 pub use bench::{write_identification, write_ladders, write_stress};
-pub use fit::{write_fit, write_sweep};
-pub use forward::{curve_csv, write_cohesive_patch, write_pirondi, write_simulation, Simulation, SimulationSummary};
+pub use fit::{write_fit, write_sweep, write_table4, DistributionFit};
+pub use forward::{
+    curve_csv, write_cohesive_patch, write_partial_curve, write_pirondi, write_simulation, Simulation,
+    SimulationSummary, PARTIAL_CURVE,
+};
 pub use mms::{write_mms_study, write_sensitivity};
 pub use mode2::write_mode2_fit;
 pub use reduce::write_reduce_outputs;

@@ -1,6 +1,59 @@
 //! The jobs behind the subcommands: each composes the layers below (records, reduction,
-//! forward models, identification, reports) into one library call that the CLI and the
-//! integration tests make alike.
+//! forward models, identification, benchmarks, verification) into one library call that
+//! the CLI and the integration tests make alike. A job takes its arguments as a struct,
+//! reports progress through [`Progress`], and returns what it computed; writing the files
+//! is left to [`crate::report`], so that a failed job writes nothing.
+//!
+//! | job | command | function |
+//! |---|---|---|
+//! | forward run | `simulate` | [`simulate`] |
+//! | mode I fit, λ sweep, Table 4 | `--exp`, `sweep` | [`fit`], [`sweep`], [`fit_distributions`] |
+//! | mode II fit | `fit-mode2` | [`fit_mode2`] |
+//! | data reduction | `reduce` | [`reduce`] ([`reduce_files`]) |
+//! | verification | `verify …`, `bench mms` | [`verify_mms`], [`verify_sensitivity`], [`verify_patch`], [`verify_cohesive`], [`verify_pirondi`] |
+//! | benchmarks | `bench …` | [`bench_forward`], [`bench_table5`], [`bench_stress`], [`bench_identification`] |
+//!
+//! Every identification job follows one thread policy, [`with_identification_threads`].
+mod bench;
+mod error;
+mod fit;
+mod mode2;
+mod range;
 mod reduce;
+mod simulate;
+mod verify;
 
-pub use reduce::{reduce_files, ReduceRun};
+pub use bench::{
+    bench_forward, bench_identification, bench_stress, bench_table5, ForwardBench, ForwardBenchJob,
+    IdentificationBenchJob, Ladders, Scaling,
+};
+pub use error::WorkflowError;
+pub use fit::{
+    fit, fit_distributions, sweep, with_identification_threads, Distribution, FitJob, FitRun, ForwardKind, SweepRun,
+    TABLE2,
+};
+pub use mode2::{fit_mode2, GiicSource, K0iiSource, Mode2Job, Mode2Run};
+pub use range::ParamRange;
+pub use reduce::{reduce, reduce_files, ReduceJob, ReduceRun};
+pub use simulate::{simulate, ReferenceComparison, SimulateJob, SimulationRun};
+pub use verify::{
+    verify_cohesive, verify_mms, verify_patch, verify_pirondi, verify_sensitivity, MmsJob, PatchErrors, PirondiJob,
+    PirondiRun,
+};
+
+/// What a job reports while it runs: a progress bar, or nothing ([`Silent`]).
+pub trait Progress: Sync {
+    /// A new stage of `len` steps named `what`; the count starts again from 0.
+    fn stage(&self, what: &str, len: usize);
+    /// One step of the current stage is done (called from any thread).
+    fn tick(&self);
+}
+
+/// Reports nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Silent;
+
+impl Progress for Silent {
+    fn stage(&self, _what: &str, _len: usize) {}
+    fn tick(&self) {}
+}

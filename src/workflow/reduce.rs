@@ -2,8 +2,68 @@
 //! `czm-fit reduce`; the outputs are written by [`crate::report::write_reduce_outputs`]).
 use std::path::PathBuf;
 
+use super::WorkflowError;
+use crate::error::InputError;
 use crate::io::{build_summary, read_experiment, ExtraColumn, IoError, ReduceConfig, Summary};
-use crate::reduction::{pool, reduce_specimen, Locus, Mode, Pooled, SpecimenReduction};
+use crate::reduction::{pool, reduce_specimen, GiMethod, Locus, Mode, Pooled, SpecimenReduction};
+
+/// Relative difference between the modulus a specimen's C^(1/3) slope implies and the one
+/// used beyond which [`ReduceRun::modulus_warnings`] warns.
+const APPARENT_MODULUS_TOLERANCE: f64 = 0.05;
+
+/// The arguments of `czm-fit reduce`: the record files and the specimen, from a config, or
+/// from the three values, each value replacing the config's.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReduceJob {
+    /// Test record files (CSV).
+    pub files: Vec<PathBuf>,
+    /// Specimen config (TOML); None: all of `width_mm`, `arm_thickness_mm`, `modulus_mpa`.
+    pub config: Option<PathBuf>,
+    /// Specimen width B [mm].
+    pub width_mm: Option<f64>,
+    /// Arm thickness h [mm].
+    pub arm_thickness_mm: Option<f64>,
+    /// Young's modulus E [MPa] (the config's plane_strain still applies).
+    pub modulus_mpa: Option<f64>,
+    /// G_I formula instead of the config's.
+    pub g_i_method: Option<GiMethod>,
+}
+
+/// Builds the specimen of `job` (config, then its values), validates it and reduces every
+/// file with [`reduce_files`].
+///
+/// # Errors
+/// [`WorkflowError::Input`] without a config and one of the three values; an unreadable or
+/// invalid specimen ([`WorkflowError::Io`], [`WorkflowError::Specimen`]); the errors of
+/// [`reduce_files`].
+pub fn reduce(job: &ReduceJob) -> Result<ReduceRun, WorkflowError> {
+    let mut cfg = match (&job.config, job.width_mm, job.arm_thickness_mm, job.modulus_mpa) {
+        (Some(p), ..) => ReduceConfig::from_file(p)?,
+        (None, Some(b), Some(h), Some(e)) => ReduceConfig::new(b, h, e),
+        _ => {
+            return Err(InputError::Requirement {
+                field: "specimen",
+                requirement: "a config, or all of width_mm, arm_thickness_mm and modulus_mpa",
+                value: "neither".into(),
+            }
+            .into())
+        }
+    };
+    if let Some(b) = job.width_mm {
+        cfg.width_mm = b;
+    }
+    if let Some(h) = job.arm_thickness_mm {
+        cfg.arm_thickness_mm = h;
+    }
+    if let Some(e) = job.modulus_mpa {
+        cfg.modulus_mpa = e;
+    }
+    if let Some(m) = job.g_i_method {
+        cfg.g_i_method = m;
+    }
+    cfg.validate().map_err(WorkflowError::Specimen)?;
+    Ok(reduce_files(&job.files, &cfg)?)
+}
 
 /// The result of a reduce run, before anything is written.
 #[derive(Clone, Debug)]
@@ -20,6 +80,30 @@ pub struct ReduceRun {
     pub locus: Option<Locus>,
     /// The summary that `summary.json` holds.
     pub summary: Summary,
+}
+
+impl ReduceRun {
+    /// One warning per specimen whose C^(1/3) slope implies a modulus more than 5 % from
+    /// the one used: Eq. 3.2 and the measured compliance then disagree, and G_I from Eq. 3.2
+    /// may be biased (see docs/reduce.md).
+    pub fn modulus_warnings(&self) -> Vec<String> {
+        let used = self.summary.modulus.used_mpa;
+        self.summary
+            .specimens
+            .iter()
+            .filter_map(|s| {
+                let e_app = s
+                    .apparent_modulus_mpa
+                    .filter(|e| (e / used - 1.0).abs() > APPARENT_MODULUS_TOLERANCE)?;
+                Some(format!(
+                    "{}: the C^(1/3) slope implies E = {e_app:.0} MPa ({:+.1} % from the modulus used); \
+                     G_I from Eq. 3.2 may be biased, compare g_i_method = \"compliance\"",
+                    s.specimen,
+                    100.0 * (e_app / used - 1.0)
+                ))
+            })
+            .collect()
+    }
 }
 
 /// Reads and reduces every file with one config (library form of `czm-fit reduce`).

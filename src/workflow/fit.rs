@@ -1,0 +1,374 @@
+//! The mode I identification jobs of §5.1: one fit (`czm-fit --exp`), a λ sweep (Table 3,
+//! `czm-fit sweep`), a fit per particle distribution of Table 2 (Table 4,
+//! `czm-fit sweep --distributions`), and the thread policy every identification job follows.
+//!
+//! ```text
+//! FitJob ─► config (file or embedded §5.1 specimen, G_Ic override, covering the record)
+//!        ─► TargetCurve (record), ModeIForward (SSPH or beam), FitOptions (region, design)
+//!        ─► doe::fit / doe::sweep with one RunCache ─► FitRun, SweepRun, DistributionFit
+//! ```
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::{Progress, WorkflowError};
+use crate::doe::{
+    check_lambda, fit as fit_at, sweep as sweep_at, CcdKind, FitOptions, FitResult, ForwardModel, ModeIForward, Region,
+    RunCache, TargetCurve,
+};
+use crate::error::InputError;
+use crate::io::{gic_from_summary, read_dcb_config, read_load_curve, record_label, IoError};
+use crate::par::Par;
+use crate::report::DistributionFit;
+use crate::solver::Curve;
+use crate::specimen::DcbConfig;
+use crate::workflow::ParamRange;
+
+/// The paper's §5.1 specimen (a₀ = 50, G_Ic = 0.4663, zero thickness), used without a config.
+const DEFAULT_SPECIMEN: &str = include_str!("../../configs/paper_mode1_a50.toml");
+
+/// Forward runs of one fit, for progress: 9 design points and about 40 refinement runs.
+const RUNS_PER_FIT: usize = 9 + 40;
+
+/// Forward runs of one fit on a Table 2 distribution, for progress (finer distributions
+/// take more refinement runs).
+const RUNS_PER_DISTRIBUTION_FIT: usize = 9 + 60;
+
+/// Runs each faer kernel of an identification job on one thread when the job's own loops
+/// fan out (`par` is not [`Par::Seq`]), and restores faer's setting afterwards.
+///
+/// The policy of every identification entry point ([`fit`], [`sweep`], [`fit_distributions`],
+/// [`super::fit_mode2`], [`super::bench_identification`]), for the whole job, model setup
+/// included: the parallelism of an identification is over its design points (and over λ in
+/// a sweep), with one forward run per thread, so that the cores are not oversubscribed by
+/// nested pools and every identification's timings are measured the same way. With
+/// `par = Par::Seq` faer keeps its own (rayon) setting.
+///
+/// faer's setting is global to the process: jobs run concurrently in one process share it.
+pub fn with_identification_threads<T>(par: Par, job: impl FnOnce() -> T) -> T {
+    struct Restore(faer::Par);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            faer::set_global_parallelism(self.0);
+        }
+    }
+    let _restore = Restore(faer::get_global_parallelism());
+    if par != Par::Seq {
+        faer::set_global_parallelism(faer::Par::Seq);
+    }
+    job()
+}
+
+/// The forward model of a mode I fit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ForwardKind {
+    /// The condensed SSPH/MLPG DCB (the paper's model).
+    Ssph,
+    /// The Timoshenko beam on the cohesive foundation (fast, approximate).
+    Beam,
+}
+
+/// The arguments of a mode I identification (those of `czm-fit --exp` and `czm-fit sweep`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitJob {
+    /// Experimental curve (`displacement_mm`, `load_N`).
+    pub exp: PathBuf,
+    /// Weight λ of E_f in Eq. 5.2. Requirement: 0 ≤ λ ≤ 1 (a sweep takes its own list).
+    pub lambda: f64,
+    /// DCB case; None: the paper's §5.1 specimen (`configs/paper_mode1_a50.toml`, embedded).
+    pub config: Option<PathBuf>,
+    /// The forward model.
+    pub model: ForwardKind,
+    /// τ_cr range [MPa] (coded ±1 of the first design). Requirement: 0 < low < high.
+    pub tau_range: ParamRange,
+    /// K₀ range [N/mm³] (coded ±1 of the first design). Requirement: 0 < low < high.
+    pub k0_range: ParamRange,
+    /// Displacements n of Eq. 5.2. Requirement: n ≥ 10.
+    pub n_points: usize,
+    /// Centre replicates of the design (≥ 1; 0 is taken as 1).
+    pub centre: usize,
+    /// The central composite design.
+    pub design: CcdKind,
+    /// A `czm-fit reduce` summary.json whose G_Ic replaces the config's.
+    pub gic_from: Option<PathBuf>,
+}
+
+/// One fit and what its files need.
+#[derive(Clone, Debug)]
+pub struct FitRun {
+    /// The record fitted.
+    pub exp: TargetCurve,
+    /// Its name in figures: see [`record_label`].
+    pub exp_label: String,
+    /// The fit.
+    pub result: FitResult,
+    /// The curve at the refined optimum.
+    pub fitted: Curve,
+    /// The inputs as `fit.json` records them (experiment, config, G_Ic, options, model).
+    pub inputs: serde_json::Value,
+}
+
+/// A λ sweep and what its files need.
+#[derive(Clone, Debug)]
+pub struct SweepRun {
+    /// The record fitted.
+    pub exp: TargetCurve,
+    /// Its name in figures.
+    pub exp_label: String,
+    /// One fit per λ, in the order given.
+    pub results: Vec<FitResult>,
+    /// The curve at each fit's refined optimum.
+    pub curves: Vec<Curve>,
+    /// The inputs, as for [`FitRun::inputs`].
+    pub inputs: serde_json::Value,
+    /// Forward runs computed for the whole sweep.
+    pub forward_runs: usize,
+    /// Requests answered from the run cache.
+    pub cache_hits: usize,
+    /// Wall time of the fits [s].
+    pub seconds: f64,
+}
+
+/// A particle distribution of Table 2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Distribution {
+    /// Its number in Table 2 (1, 2, 3).
+    pub number: usize,
+    /// Adherend spacing (dx, dy) [mm].
+    pub adherend: [f64; 2],
+    /// Cohesive-line spacing dxc [mm].
+    pub cohesive: f64,
+}
+
+/// Table 2 of the paper: adherend (dx, dy) and cohesive dxc [mm].
+pub const TABLE2: [Distribution; 3] = [
+    Distribution {
+        number: 1,
+        adherend: [4.0, 2.0],
+        cohesive: 0.1,
+    },
+    Distribution {
+        number: 2,
+        adherend: [2.0, 1.0],
+        cohesive: 0.05,
+    },
+    Distribution {
+        number: 3,
+        adherend: [2.0, 1.0],
+        cohesive: 0.01,
+    },
+];
+
+/// A fit ready to run.
+struct Prepared {
+    exp: TargetCurve,
+    exp_label: String,
+    model: ModeIForward,
+    opts: FitOptions,
+    inputs: serde_json::Value,
+}
+
+/// The config, record, model and options of `job`, with the spacings of `distribution`.
+fn prepare(job: &FitJob, distribution: Option<Distribution>) -> Result<Prepared, WorkflowError> {
+    let mut cfg = match &job.config {
+        Some(p) => read_dcb_config(p)?,
+        None => toml::from_str::<DcbConfig>(DEFAULT_SPECIMEN).map_err(|e| IoError::Invalid {
+            file: "embedded paper_mode1_a50".into(),
+            message: e.to_string(),
+        })?,
+    };
+    if let Some(p) = &job.gic_from {
+        cfg.cohesive.g_ic_n_per_mm = gic_from_summary(p)?;
+    }
+    if let Some(d) = distribution {
+        cfg.discretization.adherend = d.adherend;
+        cfg.discretization.crack_path_dx = None;
+        cfg.discretization.cohesive = d.cohesive;
+    }
+    let exp = TargetCurve::new(read_load_curve(&job.exp)?).map_err(|error| WorkflowError::Experiment {
+        file: job.exp.display().to_string(),
+        error,
+    })?;
+    let cfg = cfg.covering(exp.range()[1]);
+    cfg.validate()?;
+    let region = Region::new(job.tau_range.bounds(), job.k0_range.bounds())?;
+    let opts = FitOptions {
+        kind: job.design,
+        n_points: job.n_points,
+        centre: job.centre,
+        // the fan-out that `with_identification_threads(Par::default(), …)` is made for
+        par: Par::default(),
+        ..FitOptions::new(region)
+    };
+    let model = match job.model {
+        ForwardKind::Beam => ModeIForward::beam(&cfg)?,
+        ForwardKind::Ssph => ModeIForward::ssph(&cfg, Par::default())?,
+    };
+    let inputs = serde_json::json!({
+        "experiment": job.exp.display().to_string(),
+        "config": job.config.as_ref().map_or("embedded paper_mode1_a50".to_string(), |c| c.display().to_string()),
+        "g_ic_n_per_mm": cfg.cohesive.g_ic_n_per_mm,
+        "options": opts,
+        "model": model.describe(),
+    });
+    Ok(Prepared {
+        exp,
+        exp_label: record_label(&job.exp)?,
+        model,
+        opts,
+        inputs,
+    })
+}
+
+/// The curve at a fit's refined optimum: the fit ran it already, so it comes from the cache.
+fn optimum_curve(p: &Prepared, cache: &RunCache, r: &FitResult) -> Result<Curve, WorkflowError> {
+    let run = cache.curve(&p.model, r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3);
+    run.map(|c| (*c).clone()).map_err(WorkflowError::Optimum)
+}
+
+/// Fits (τ_cr, K₀) to `job.exp` at `job.lambda` (`czm-fit --exp FILE --lambda L`); one
+/// progress stage, "forward runs". Follows [`with_identification_threads`].
+///
+/// # Errors
+/// [`WorkflowError`]: a bad λ (before anything is built), an unreadable record or config, a
+/// record that cannot be a target, a bad range or design, a model that cannot be built.
+///
+/// # References
+/// §5.1, Eqs. 5.1–5.2.
+pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowError> {
+    check_lambda(job.lambda)?;
+    with_identification_threads(Par::default(), || {
+        let p = prepare(job, None)?;
+        let cache = RunCache::default();
+        progress.stage("forward runs", RUNS_PER_FIT);
+        let result = fit_at(&p.model, &p.exp, job.lambda, &p.opts, &cache, &|| progress.tick())?;
+        let fitted = optimum_curve(&p, &cache, &result)?;
+        Ok(FitRun {
+            exp_label: p.exp_label,
+            exp: p.exp,
+            result,
+            fitted,
+            inputs: p.inputs,
+        })
+    })
+}
+
+/// Fits at every λ of `lambdas` with one cache of forward runs (`czm-fit sweep`, the
+/// Table 3 analogue); `job.lambda` is not used. One progress stage. Follows
+/// [`with_identification_threads`].
+///
+/// # Errors
+/// As [`fit`], for every λ of `lambdas` (0 ≤ λ ≤ 1).
+pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<SweepRun, WorkflowError> {
+    lambdas.iter().try_for_each(|&l| check_lambda(l))?;
+    with_identification_threads(Par::default(), || {
+        let p = prepare(job, None)?;
+        let cache = RunCache::default();
+        progress.stage("forward runs", lambdas.len() * RUNS_PER_FIT);
+        let t0 = Instant::now();
+        let results = sweep_at(&p.model, &p.exp, lambdas, &p.opts, &cache, &|| progress.tick())?;
+        let seconds = t0.elapsed().as_secs_f64();
+        let curves = results
+            .iter()
+            .map(|r| optimum_curve(&p, &cache, r))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(SweepRun {
+            exp_label: p.exp_label,
+            exp: p.exp,
+            results,
+            curves,
+            inputs: p.inputs,
+            forward_runs: cache.forward_runs(),
+            cache_hits: cache.hits(),
+            seconds,
+        })
+    })
+}
+
+/// Fits at `job.lambda` on each particle distribution of Table 2 named in `numbers` (1, 2,
+/// 3; `czm-fit sweep --distributions`, the Table 4 analogue); one progress stage per
+/// distribution. Follows [`with_identification_threads`].
+///
+/// # Errors
+/// A number outside 1–3, and the errors of [`fit`].
+pub fn fit_distributions(
+    job: &FitJob,
+    numbers: &[usize],
+    progress: &dyn Progress,
+) -> Result<Vec<DistributionFit>, WorkflowError> {
+    check_lambda(job.lambda)?;
+    let distributions = numbers
+        .iter()
+        .map(|&k| {
+            TABLE2
+                .iter()
+                .find(|d| d.number == k)
+                .copied()
+                .ok_or_else(|| InputError::Requirement {
+                    field: "distributions",
+                    requirement: "1, 2 or 3 (Table 2)",
+                    value: k.to_string(),
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    with_identification_threads(Par::default(), || {
+        distributions
+            .into_iter()
+            .map(|distribution| {
+                let p = prepare(job, Some(distribution))?;
+                let cache = RunCache::default();
+                progress.stage(
+                    &format!("distribution {}", distribution.number),
+                    RUNS_PER_DISTRIBUTION_FIT,
+                );
+                let result = fit_at(&p.model, &p.exp, job.lambda, &p.opts, &cache, &|| progress.tick())?;
+                Ok(DistributionFit {
+                    number: distribution.number,
+                    adherend: distribution.adherend,
+                    cohesive: distribution.cohesive,
+                    result,
+                })
+            })
+            .collect()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identification_threads_are_one_faer_thread_and_restored() {
+        let before = faer::get_global_parallelism();
+        let inside = with_identification_threads(Par::default(), faer::get_global_parallelism);
+        #[cfg(feature = "rayon")]
+        assert_eq!(inside, faer::Par::Seq);
+        assert_eq!(faer::get_global_parallelism(), before);
+        let serial = with_identification_threads(Par::Seq, faer::get_global_parallelism);
+        assert_eq!(serial, before, "serial design points leave faer's setting alone");
+    }
+
+    #[test]
+    fn distribution_numbers_are_those_of_table2() {
+        assert_eq!(TABLE2.map(|d| d.number), [1, 2, 3]);
+        let job = FitJob {
+            exp: "missing.csv".into(),
+            lambda: 0.5,
+            config: None,
+            model: ForwardKind::Beam,
+            tau_range: ParamRange::new(8.0, 16.0),
+            k0_range: ParamRange::new(1500.0, 4500.0),
+            n_points: 100,
+            centre: 1,
+            design: CcdKind::Rotatable,
+            gic_from: None,
+        };
+        let e = fit_distributions(&job, &[4], &crate::workflow::Silent)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("distributions") && e.contains("got 4"), "{e}");
+        let e = fit(&FitJob { lambda: -0.1, ..job }, &crate::workflow::Silent)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("0 ≤ λ ≤ 1") && e.contains("-0.1"), "{e}");
+    }
+}

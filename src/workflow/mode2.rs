@@ -1,0 +1,181 @@
+//! The mode II identification of §5.2 (`czm-fit fit-mode2`): τ_II by E_f over the nearly
+//! linear part of a record, K₀_II and G_IIc fixed (from the config, the job, the adhesive's
+//! shear modulus or a `reduce` summary).
+//!
+//! ```text
+//! K₀_II = G_a / t = E_a / (2 (1 + ν_a)) / t      (--k0-ii-from-shear)
+//! ```
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::{with_identification_threads, ParamRange, Progress, WorkflowError};
+use crate::doe::{fit_mode2 as fit_tau_ii, DcbMode2Forward, Mode2Fit, Mode2Options};
+use crate::error::InputError;
+use crate::io::{giic_from_summary, read_curve_records, read_dcb_config, IoError};
+use crate::par::Par;
+use crate::solver::Curve;
+use crate::specimen::DcbConfig;
+
+/// The paper's specimen in pure mode II (a₀ = 80, vise clamp), embedded.
+const DEFAULT_SPECIMEN: &str = include_str!("../../configs/mode2_a80.toml");
+
+/// Where K₀_II comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum K0iiSource {
+    /// The config's `cohesive.k0_ii_n_per_mm3`.
+    Config,
+    /// This value [N/mm³].
+    Given(f64),
+    /// G_a/t of the adhesive layer: Young's modulus E_a [MPa], Poisson's ratio ν_a and
+    /// thickness t [mm]. Requirement: E_a > 0, 0 ≤ ν_a < 0.5, t > 0.
+    Shear {
+        /// E_a [MPa].
+        e_mpa: f64,
+        /// ν_a.
+        nu: f64,
+        /// t [mm].
+        t_mm: f64,
+    },
+}
+
+/// Where G_IIc comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GiicSource {
+    /// The config's `cohesive.g_iic_n_per_mm`.
+    Config,
+    /// This value [N/mm].
+    Given(f64),
+    /// The pooled mode II plateau of a `czm-fit reduce` summary.json.
+    Summary(PathBuf),
+}
+
+/// The arguments of a mode II fit (those of `czm-fit fit-mode2`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mode2Job {
+    /// Mode II record `delta1_mm,delta2_mm,load1_N,load2_N`; the top arm's δ₁, F₁ are fitted.
+    pub exp: PathBuf,
+    /// DCB case with `specimen.ratio_r = −1`; None: `configs/mode2_a80.toml`, embedded.
+    pub config: Option<PathBuf>,
+    /// K₀_II.
+    pub k0_ii: K0iiSource,
+    /// G_IIc.
+    pub giic: GiicSource,
+    /// Search interval of τ_II [MPa]. Requirement: 0 < low < high.
+    pub tau_range: ParamRange,
+    /// Secant-stiffness drop that ends the nearly linear part. Requirement: 0 < drop < 0.5.
+    pub secant_drop: f64,
+}
+
+/// A mode II fit and what its files need.
+#[derive(Clone, Debug)]
+pub struct Mode2Run {
+    /// The whole record (δ₁, F₁).
+    pub record: Vec<(f64, f64)>,
+    /// The fit.
+    pub fit: Mode2Fit,
+    /// The full curve at the fitted τ_II.
+    pub fitted: Curve,
+    /// K₀_II used [N/mm³].
+    pub k0_ii: f64,
+    /// G_IIc used [N/mm].
+    pub g_iic: f64,
+    /// The inputs as `fit_mode2.json` records them (sources of K₀_II and G_IIc, options).
+    pub inputs: serde_json::Value,
+    /// Wall time of the job [s].
+    pub seconds: f64,
+}
+
+/// Fits τ_II to the nearly linear part of `job.exp`; one progress stage of one step (the
+/// model build, the τ_II scan and Brent's refinement). Follows
+/// [`with_identification_threads`] (the scan runs its τ_II values in parallel).
+///
+/// # Errors
+/// [`WorkflowError`]: an unreadable record, config or summary; shear properties or a
+/// config outside their ranges ([`WorkflowError::Overrides`]); the fit's requirements
+/// (range, record); a model that cannot be built or run.
+///
+/// # References
+/// §5.2, Fig. 11.
+pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, WorkflowError> {
+    let t0 = Instant::now();
+    let mut cfg = match &job.config {
+        Some(p) => read_dcb_config(p)?,
+        None => toml::from_str::<DcbConfig>(DEFAULT_SPECIMEN).map_err(|e| IoError::Invalid {
+            file: "embedded mode2_a80".into(),
+            message: e.to_string(),
+        })?,
+    };
+    let k0_source = match job.k0_ii {
+        K0iiSource::Shear { e_mpa, nu, t_mm } => {
+            InputError::require(
+                e_mpa > 0.0 && (0.0..0.5).contains(&nu) && t_mm > 0.0,
+                "adhesive (E, ν, t) for K₀_II = G/t",
+                "E > 0, 0 ≤ ν < 0.5, t > 0",
+                format!("{e_mpa}, {nu}, {t_mm}"),
+            )?;
+            cfg.cohesive.k0_ii_n_per_mm3 = Some(e_mpa / (2.0 * (1.0 + nu)) / t_mm);
+            format!("G/t of the adhesive (E {e_mpa}, ν {nu}, t {t_mm})")
+        }
+        K0iiSource::Given(k) => {
+            cfg.cohesive.k0_ii_n_per_mm3 = Some(k);
+            "command line".into()
+        }
+        K0iiSource::Config => "config".into(),
+    };
+    let g_source = match &job.giic {
+        GiicSource::Summary(p) => {
+            cfg.cohesive.g_iic_n_per_mm = Some(giic_from_summary(p)?);
+            format!("reduce summary {}", p.display())
+        }
+        GiicSource::Given(g) => {
+            cfg.cohesive.g_iic_n_per_mm = Some(*g);
+            "command line".into()
+        }
+        GiicSource::Config => "config".into(),
+    };
+    cfg.validate().map_err(WorkflowError::Overrides)?;
+    let specimens = read_curve_records(&job.exp)?;
+    let rec = &specimens
+        .first()
+        .ok_or_else(|| IoError::Empty {
+            file: job.exp.display().to_string(),
+        })?
+        .records;
+    let record: Vec<(f64, f64)> = rec.delta1.iter().copied().zip(rec.load1.iter().copied()).collect();
+    let opts = Mode2Options {
+        tau_bounds: job.tau_range.bounds(),
+        secant_drop: job.secant_drop,
+        ..Mode2Options::default()
+    };
+    progress.stage("mode II fit (building the model, then the τ_II scan and Brent)", 1);
+    with_identification_threads(Par::default(), || {
+        let model = DcbMode2Forward::from_config(&cfg, Par::default())?;
+        let fit = fit_tau_ii(&model, &record, &opts).map_err(|error| WorkflowError::Experiment {
+            file: job.exp.display().to_string(),
+            error,
+        })?;
+        let fitted = model.full_curve(fit.tau_ii_mpa)?;
+        progress.tick();
+        let p = model.params();
+        let seconds = t0.elapsed().as_secs_f64();
+        let inputs = serde_json::json!({
+            "experiment": job.exp.display().to_string(),
+            "config": job.config.as_ref().map_or("embedded mode2_a80".to_string(), |c| c.display().to_string()),
+            "k0_ii_n_per_mm3": p.k0_ii,
+            "k0_ii_source": k0_source,
+            "g_iic_n_per_mm": p.g_iic,
+            "g_iic_source": g_source,
+            "options": opts,
+            "seconds": seconds,
+        });
+        Ok(Mode2Run {
+            record,
+            fit,
+            fitted,
+            k0_ii: p.k0_ii,
+            g_iic: p.g_iic,
+            inputs,
+            seconds,
+        })
+    })
+}

@@ -1,0 +1,146 @@
+//! The forward run of a DCB case (`czm-fit simulate`): config, overrides and fitted
+//! parameters in; the curve, its CBT mode mixity and the summary out.
+//!
+//! ```text
+//! config.toml ─► --params fit.json… ─► --tau/--k0/--gic ─► validate ─► build (timed)
+//!             ─► run (timed) ─► Curve ─► curve_mixity (CBT, Δ), MixitySummary, Eq. 6.1 locus
+//! ```
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::WorkflowError;
+use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
+use crate::cohesive::BilinearLaw;
+use crate::io::{apply_fitted_params, read_dcb_config, read_load_curve};
+use crate::par::Par;
+use crate::reduction::{Locus, ReductionError};
+use crate::report::SimulationSummary;
+use crate::solver::{relative_load_misfit, run, Curve, CurvePoint};
+use crate::specimen::DcbConfig;
+
+/// The arguments of a forward run (those of `czm-fit simulate`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimulateJob {
+    /// DCB case (TOML).
+    pub config: PathBuf,
+    /// τ_cr [MPa] instead of the config's (after `params`).
+    pub tau: Option<f64>,
+    /// K₀ [N/mm³] instead of the config's (after `params`).
+    pub k0: Option<f64>,
+    /// G_Ic [N/mm] instead of the config's (after `params`).
+    pub gic: Option<f64>,
+    /// Fits whose parameters replace the config's, in order: `fit.json` (mode I) or
+    /// `fit_mode2.json` (mode II), see [`apply_fitted_params`].
+    pub params: Vec<PathBuf>,
+    /// A reference curve (`displacement_mm`, `load_N`) to compare with.
+    pub reference: Option<PathBuf>,
+    /// Compute the T-stress along the curve (also switched on by the config).
+    pub t_stress: bool,
+}
+
+/// The comparison of a simulated curve with its reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceComparison {
+    /// Relative difference of the peaks, P/P_ref − 1.
+    pub peak_difference: f64,
+    /// E_f of Eq. 5.2 over 100 openings of the reference (NaN when they do not overlap).
+    pub e_f: f64,
+}
+
+/// A forward run and everything its files and log need.
+#[derive(Debug)]
+pub struct SimulationRun {
+    /// The config as run (overrides applied).
+    pub config: DcbConfig,
+    /// The curve.
+    pub curve: Curve,
+    /// The point of largest load.
+    pub peak: CurvePoint,
+    /// Its CBT mode mixity, or why the curve cannot be reduced.
+    pub mixity: Result<CurveMixity, ReductionError>,
+    /// Eq. 6.1 of the law's G_Ic, G_IIc.
+    pub locus: Locus,
+    /// The summary (`summary.json`); `params_from` says what each fit file applied.
+    pub summary: SimulationSummary,
+    /// The reference curve, if one was given.
+    pub reference: Option<Vec<(f64, f64)>>,
+    /// The curve against the reference, if one was given.
+    pub against_reference: Option<ReferenceComparison>,
+}
+
+/// Runs the case of `job`: reads the config, applies `params`, then `tau`, `k0`, `gic` and
+/// `t_stress`, validates, builds the model and runs it; reduces the curve's mode mixity
+/// with corrected beam theory.
+///
+/// # Errors
+/// [`WorkflowError::Io`] for an unreadable config, fit file or reference;
+/// [`WorkflowError::Overrides`] when the overridden config is invalid; the build and run
+/// errors. A run that stopped early ([`crate::solver::RunError::NoConvergence`],
+/// [`crate::solver::RunError::PathNotCompleted`]) keeps its converged part:
+/// [`WorkflowError::partial_curve`].
+pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
+    let mut cfg = read_dcb_config(&job.config)?;
+    let params_from = job
+        .params
+        .iter()
+        .map(|p| apply_fitted_params(p, &mut cfg.cohesive))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(t) = job.tau {
+        cfg.cohesive.tau_mpa = t;
+    }
+    if let Some(k) = job.k0 {
+        cfg.cohesive.k0_n_per_mm3 = k;
+    }
+    if let Some(g) = job.gic {
+        cfg.cohesive.g_ic_n_per_mm = g;
+    }
+    cfg.loading.t_stress |= job.t_stress;
+    cfg.validate().map_err(WorkflowError::Overrides)?;
+    let reference = job.reference.as_deref().map(read_load_curve).transpose()?;
+    let law = BilinearLaw::new(cfg.cohesive_params())?;
+    let t0 = Instant::now();
+    let model = cfg.build(Par::default())?;
+    let seconds_setup = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let curve = run(&model, &law, &cfg.loading)?;
+    let seconds_run = t1.elapsed().as_secs_f64();
+    let peak = curve.peak().ok_or(WorkflowError::EmptyCurve)?;
+    let mixity = curve_mixity(&curve, &cfg.cbt_beam()?, cfg.specimen.crack_correction_mm);
+    let params = law.params();
+    let locus = Locus::new(params.g_ic, params.g_iic)?;
+    let summary = SimulationSummary {
+        config: job.config.display().to_string(),
+        tau_mpa: cfg.cohesive.tau_mpa,
+        k0_n_per_mm3: cfg.cohesive.k0_n_per_mm3,
+        g_ic_n_per_mm: cfg.cohesive.g_ic_n_per_mm,
+        cohesive: params,
+        params_from,
+        peak_load_n: peak.load_n,
+        opening_at_peak_mm: peak.opening_mm,
+        final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),
+        energy_balance_error: curve.energy_balance_error(),
+        setup: model.stats(),
+        conditioning_warning: model.stats().conditioning_warning(),
+        run: curve.stats,
+        seconds_setup,
+        seconds_run,
+        mixity: MixitySummary::new(&curve, &mixity, &params, cfg.specimen.width_mm),
+    };
+    let against_reference = reference.as_deref().map(|r| {
+        let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        ReferenceComparison {
+            peak_difference: peak.load_n / p_ref - 1.0,
+            e_f: relative_load_misfit(r, &curve, 100).unwrap_or(f64::NAN),
+        }
+    });
+    Ok(SimulationRun {
+        config: cfg,
+        curve,
+        peak,
+        mixity,
+        locus,
+        summary,
+        reference,
+        against_reference,
+    })
+}

@@ -1,0 +1,148 @@
+//! The jobs behind the subcommands (`czm_fit::workflow`), called as the CLI calls them:
+//! argument errors first, then a forward run against the solver it wraps, and a fit with
+//! its design as asked.
+use std::path::{Path, PathBuf};
+
+use czm_fit::cohesive::BilinearLaw;
+use czm_fit::doe::CcdKind;
+use czm_fit::par::Par;
+use czm_fit::solver::run;
+use czm_fit::specimen::DcbConfig;
+use czm_fit::workflow::{self, FitJob, ForwardKind, ParamRange, Silent, SimulateJob};
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// A temporary folder removed when dropped.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn scratch(name: &str) -> Scratch {
+    let dir = std::env::temp_dir().join(format!("czm-fit-workflow-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    Scratch(dir)
+}
+
+/// The paper specimen of §5.1 on a coarse (fast) discretization, written to `dir`.
+fn coarse_paper_config(dir: &Path) -> (DcbConfig, PathBuf) {
+    let mut cfg = czm_fit::io::read_dcb_config(&repo("configs/paper_mode1_a50.toml")).unwrap();
+    cfg.discretization.adherend = [4.0, 2.0];
+    cfg.discretization.crack_path_dx = Some(2.0);
+    cfg.discretization.cohesive = 0.5;
+    cfg.loading.steps = 100;
+    let path = dir.join("coarse.toml");
+    std::fs::write(&path, toml::to_string(&cfg).unwrap()).unwrap();
+    (cfg, path)
+}
+
+fn fit_job(exp: PathBuf) -> FitJob {
+    FitJob {
+        exp,
+        lambda: 0.5,
+        config: None,
+        model: ForwardKind::Ssph,
+        tau_range: ParamRange::new(8.0, 16.0),
+        k0_range: ParamRange::new(1500.0, 4500.0),
+        n_points: 100,
+        centre: 1,
+        design: CcdKind::Rotatable,
+        gic_from: None,
+    }
+}
+
+#[test]
+fn a_range_given_as_one_value_or_three_is_refused() {
+    for bad in ["10", "8,16,20", ""] {
+        let e = bad.parse::<ParamRange>().unwrap_err().to_string();
+        assert!(e.contains("two numbers low,high"), "{bad}: {e}");
+    }
+    assert_eq!("8,16".parse::<ParamRange>().unwrap().bounds(), [8.0, 16.0]);
+}
+
+#[test]
+fn bad_lambda_and_bad_ranges_are_refused_by_the_library_before_any_run() {
+    let exp = repo("experiments/mode1.csv");
+    let e = workflow::fit(
+        &FitJob {
+            lambda: -0.1,
+            ..fit_job(exp.clone())
+        },
+        &Silent,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("0 ≤ λ ≤ 1") && e.contains("-0.1"), "{e}");
+    let e = workflow::sweep(&fit_job(exp.clone()), &[0.0, 1.5], &Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("0 ≤ λ ≤ 1") && e.contains("1.5"), "{e}");
+    let e = workflow::fit(
+        &FitJob {
+            tau_range: ParamRange::new(16.0, 8.0),
+            model: ForwardKind::Beam,
+            ..fit_job(exp)
+        },
+        &Silent,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("tau range") && e.contains("0 < low < high"), "{e}");
+}
+
+#[test]
+fn simulate_on_a_coarse_paper_config_returns_the_peak_of_the_solver() {
+    let dir = scratch("simulate");
+    let (cfg, path) = coarse_paper_config(&dir.0);
+    let sim = workflow::simulate(&SimulateJob {
+        config: path,
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
+    let curve = run(&cfg.build(Par::default()).unwrap(), &law, &cfg.loading).unwrap();
+    let peak = curve.peak().unwrap();
+    println!(
+        "coarse paper specimen: peak {:.3} N at {:.4} mm",
+        peak.load_n, peak.opening_mm
+    );
+    assert_eq!(sim.peak.load_n, peak.load_n);
+    assert_eq!(sim.summary.peak_load_n, peak.load_n);
+    assert_eq!(sim.curve.points.len(), curve.points.len());
+    assert!(sim.against_reference.is_none() && sim.reference.is_none());
+    let overridden = workflow::simulate(&SimulateJob {
+        config: dir.0.join("coarse.toml"),
+        gic: Some(-1.0),
+        ..SimulateJob::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(overridden.contains("after the command-line overrides"), "{overridden}");
+}
+
+#[test]
+fn a_fit_with_three_centre_points_records_them_and_names_its_record() {
+    let dir = scratch("centre");
+    let (_, config) = coarse_paper_config(&dir.0);
+    let job = FitJob {
+        config: Some(config),
+        centre: 3,
+        ..fit_job(repo("experiments/mode1.csv"))
+    };
+    let run = workflow::fit(&job, &Silent).unwrap();
+    let first: Vec<_> = run.result.design.iter().filter(|d| d.stage == 0).collect();
+    let centre = first.iter().filter(|d| d.coded == [0.0, 0.0]).count();
+    assert_eq!((first.len(), centre), (11, 3), "4 factorial, 4 axial, 3 centre points");
+    assert_eq!(run.inputs["options"]["centre"], 3);
+    assert_eq!(
+        run.exp_label, "mode1.csv",
+        "a record without a comment is named by its file"
+    );
+    assert_eq!(run.fitted.peak().map(|p| p.load_n > 0.0), Some(true));
+}
