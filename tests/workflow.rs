@@ -1,6 +1,6 @@
 //! The jobs behind the subcommands (`czm_fit::workflow`), called as the CLI calls them:
-//! argument errors first, then a forward run against the solver it wraps, and a fit with
-//! its design as asked.
+//! argument errors first, then a forward run against the solver it wraps, a fit with its
+//! design as asked, and a run that stops early (through the binary: what it writes).
 use std::path::{Path, PathBuf};
 
 use czm_fit::cohesive::BilinearLaw;
@@ -145,4 +145,48 @@ fn a_fit_with_three_centre_points_records_them_and_names_its_record() {
         "a record without a comment is named by its file"
     );
     assert_eq!(run.fitted.peak().map(|p| p.load_n > 0.0), Some(true));
+}
+
+/// τ_cr = 60 MPa with K₀ = 1e4 on the paper specimen: the load drops suddenly and Newton
+/// stops at step 74 under displacement control (a stress case of `bench stress`).
+#[test]
+fn simulate_that_stops_early_writes_only_the_partial_curve_and_names_it() {
+    let dir = scratch("partial");
+    let out = dir.0.join("out");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_czm-fit"))
+        .args([
+            "simulate",
+            "--config",
+            "configs/paper_mode1_a50.toml",
+            "--tau",
+            "60",
+            "--k0",
+            "10000",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(err.contains("step 74") && err.contains("partial_curve.csv"), "{err}");
+    let files: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(files, ["partial_curve.csv"]);
+    let text = std::fs::read_to_string(out.join("partial_curve.csv")).unwrap();
+    let curve_csv = czm_fit::report::curve_csv(&czm_fit::solver::Curve::default(), None);
+    assert_eq!(
+        text.lines().next(),
+        curve_csv.lines().next(),
+        "the columns of curve.csv"
+    );
+    assert_eq!(
+        text.lines().count(),
+        1 + 1 + 73,
+        "header, unloaded state, 73 converged steps"
+    );
 }

@@ -1,0 +1,269 @@
+//! `czm-fit --exp FILE --lambda L` and `czm-fit sweep`: the mode I identification.
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+
+use super::common::{stem, with_progress};
+use czm_fit::doe::CcdKind;
+use czm_fit::report::{write_fit, write_sweep, write_table4};
+use czm_fit::workflow::{self, FitJob, ForwardKind, ParamRange};
+
+// The variants carry no doc comments: clap would list them one per line in `--help`.
+
+/// The forward model, as named on the command line ([`ForwardKind`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    // ForwardKind::Ssph
+    Ssph,
+    // ForwardKind::Beam
+    Beam,
+}
+
+/// The central composite design, as named on the command line ([`CcdKind`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DesignArg {
+    // CcdKind::Rotatable
+    Rotatable,
+    // CcdKind::FaceCentred
+    FaceCentred,
+    // CcdKind::Inscribed
+    Inscribed,
+}
+
+/// Options shared by a fit and a sweep.
+#[derive(Args, Debug, Clone)]
+pub struct FitArgs {
+    /// Experimental curve (displacement_mm, load_N), e.g. experiments/mode1.csv.
+    #[arg(long)]
+    pub exp: Option<PathBuf>,
+    /// Weight λ of E_f in Eq. 5.2 (0 ≤ λ ≤ 1).
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub lambda: f64,
+    /// DCB case (default: the paper's §5.1 specimen, embedded).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Forward model: the SSPH/MLPG DCB, or the fast Timoshenko beam on the cohesive foundation.
+    #[arg(long, value_enum, default_value_t = ModelArg::Ssph)]
+    pub model: ModelArg,
+    /// τ_cr range low,high [MPa] (coded ±1 of the design).
+    #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
+    pub tau_range: ParamRange,
+    /// K₀ range low,high [N/mm³].
+    #[arg(
+        long,
+        value_name = "LOW,HIGH",
+        default_value = "1500,4500",
+        allow_hyphen_values = true
+    )]
+    pub k0_range: ParamRange,
+    /// Displacements n of Eq. 5.2.
+    #[arg(long, default_value_t = 100)]
+    pub n_points: usize,
+    /// Centre replicates of the design (≥ 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=9))]
+    pub centre: u8,
+    /// Design: rotatable, face-centred or inscribed.
+    #[arg(long, value_enum, default_value_t = DesignArg::Rotatable)]
+    pub design: DesignArg,
+    /// Take G_Ic from a `czm-fit reduce` summary.json instead of the config.
+    #[arg(long)]
+    pub gic_from: Option<PathBuf>,
+    /// Output folder (default results/fit-<exp>-l<λ>/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl FitArgs {
+    /// The job of these arguments.
+    fn job(&self) -> Result<FitJob> {
+        let exp = self
+            .exp
+            .clone()
+            .context("--exp FILE is required (e.g. --exp experiments/mode1.csv)")?;
+        Ok(FitJob {
+            exp,
+            lambda: self.lambda,
+            config: self.config.clone(),
+            model: match self.model {
+                ModelArg::Ssph => ForwardKind::Ssph,
+                ModelArg::Beam => ForwardKind::Beam,
+            },
+            tau_range: self.tau_range,
+            k0_range: self.k0_range,
+            n_points: self.n_points,
+            centre: self.centre.into(),
+            design: match self.design {
+                DesignArg::Rotatable => CcdKind::Rotatable,
+                DesignArg::FaceCentred => CcdKind::FaceCentred,
+                DesignArg::Inscribed => CcdKind::Inscribed,
+            },
+            gic_from: self.gic_from.clone(),
+        })
+    }
+}
+
+/// Arguments of `czm-fit sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    fit: FitArgs,
+    /// The λ values.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.0, 0.5, 1.0], allow_hyphen_values = true)]
+    lambdas: Vec<f64>,
+    /// Instead of a λ sweep: fit at --lambda for each particle distribution of Table 2
+    /// (1: adherend 4×2, dxc 0.1; 2: 2×1, 0.05; 3: 2×1, 0.01), the Table 4 analogue.
+    #[arg(long, value_delimiter = ',')]
+    distributions: Vec<usize>,
+}
+
+/// `czm-fit --exp FILE --lambda L`.
+pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
+    let job = args.job()?;
+    let run = with_progress(quiet, |p| workflow::fit(&job, p))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("results/fit-{}-l{}", stem(&job.exp), job.lambda)));
+    let result = &run.result;
+    write_fit(&out, &run.exp, &run.exp_label, result, &run.fitted, &run.inputs)?;
+    let (s, r) = (result.surface_optimum, result.refined);
+    println!(
+        "λ = {}: P_exp = {:.2} N (smoothed; largest sample {:.2} N)",
+        result.lambda, result.p_exp_n, result.p_exp_raw_n
+    );
+    for note in &result.notes {
+        println!("  {note}");
+    }
+    println!(
+        "  surface optimum: τ_cr = {:.3} MPa, K₀ = {:.1} N/mm³, Y = {:.5} (E_f {:.5}, E_p {:.5})",
+        s.tau_cr_mpa, s.k0_n_per_mm3, s.y, s.e_f, s.e_p
+    );
+    println!(
+        "  refined:         τ_cr = {:.3} MPa, K₀ = {:.1} N/mm³, Y = {:.5} (E_f {:.5}, E_p {:.5})",
+        r.tau_cr_mpa, r.k0_n_per_mm3, r.y, r.e_f, r.e_p
+    );
+    println!(
+        "  {} forward runs, {} cache hits, {:.1} s; wrote {}",
+        result.forward_runs,
+        result.cache_hits,
+        result.seconds,
+        out.display()
+    );
+    Ok(())
+}
+
+/// `czm-fit sweep --exp FILE --lambdas 0,0.5,1` (Table 3) or `--distributions 1,2,3`
+/// (Table 4).
+pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
+    let job = args.fit.job()?;
+    if !args.distributions.is_empty() {
+        return run_distributions(args, &job, quiet);
+    }
+    let run = with_progress(quiet, |p| workflow::sweep(&job, &args.lambdas, p))?;
+    let out = args
+        .fit
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("results/sweep-{}", stem(&job.exp))));
+    write_sweep(&out, &run.exp, &run.exp_label, &run.results, &run.curves)?;
+    for (r, c) in run.results.iter().zip(&run.curves) {
+        write_fit(
+            &out.join(format!("l{}", r.lambda)),
+            &run.exp,
+            &run.exp_label,
+            r,
+            c,
+            &run.inputs,
+        )?;
+    }
+    println!("| λ | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | Y |");
+    for r in &run.results {
+        let o = r.refined;
+        println!(
+            "| {} | {:.2} | {:.0} | {:.4} | {:.4} | {:.4} |",
+            r.lambda, o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y
+        );
+    }
+    println!(
+        "{} forward runs, {} cache hits, {:.1} s; wrote {}",
+        run.forward_runs,
+        run.cache_hits,
+        run.seconds,
+        out.display()
+    );
+    Ok(())
+}
+
+/// `czm-fit sweep --exp FILE --distributions 1,2,3`: the Table 4 analogue.
+fn run_distributions(args: &SweepArgs, job: &FitJob, quiet: bool) -> Result<()> {
+    let rows = with_progress(quiet, |p| workflow::fit_distributions(job, &args.distributions, p))?;
+    let out = args
+        .fit
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("results/table4-{}", stem(&job.exp))));
+    let md = write_table4(&out, &rows)?;
+    print!("{md}");
+    println!("λ = {}; wrote {}", job.lambda, out.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use crate::cli::{Cli, Command};
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("czm-fit").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn a_range_of_one_or_three_values_is_refused_with_a_clear_message() {
+        for (bad, says) in [
+            ("10", "got 1 value)"),
+            ("8,16,20", "got 3 values"),
+            ("8,x", "'x' is not a number"),
+        ] {
+            let e = parse(&["--exp", "e.csv", "--tau-range", bad]).unwrap_err().to_string();
+            assert!(e.contains("--tau-range") && e.contains(says), "{bad}: {e}");
+            let e = parse(&["sweep", "--exp", "e.csv", "--k0-range", bad])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("--k0-range") && e.contains(says), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn negative_numbers_reach_the_library_checks() {
+        let cli = parse(&["--exp", "e.csv", "--lambda", "-0.1", "--tau-range", "-8,16"]).unwrap();
+        assert_eq!((cli.fit.lambda, cli.fit.tau_range.low), (-0.1, -8.0));
+        let Some(Command::Sweep(s)) = parse(&["sweep", "--lambdas", "-0.5,1"]).unwrap().command else {
+            panic!("not a sweep");
+        };
+        assert_eq!(s.lambdas, [-0.5, 1.0]);
+    }
+
+    #[test]
+    fn fit_arguments_become_the_job_with_the_centre_points() {
+        let cli = parse(&[
+            "--exp",
+            "e.csv",
+            "--centre",
+            "3",
+            "--tau-range",
+            "9,15",
+            "--design",
+            "face-centred",
+        ])
+        .unwrap();
+        let job = cli.fit.job().unwrap();
+        assert_eq!(job.centre, 3);
+        assert_eq!(job.tau_range.bounds(), [9.0, 15.0]);
+        assert_eq!(job.k0_range.bounds(), [1500.0, 4500.0]);
+        assert_eq!(job.design, czm_fit::doe::CcdKind::FaceCentred);
+        let e = parse(&[]).unwrap().fit.job().unwrap_err().to_string();
+        assert!(e.contains("--exp FILE is required"), "{e}");
+    }
+}

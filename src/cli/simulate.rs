@@ -1,0 +1,164 @@
+//! `czm-fit simulate`: the forward run of a DCB case.
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Result};
+use clap::Args;
+
+use czm_fit::report::{write_partial_curve, write_simulation, Simulation};
+use czm_fit::workflow::{self, SimulateJob, SimulationRun, WorkflowError};
+
+/// Arguments of `czm-fit simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// DCB case (TOML), e.g. configs/paper_mode1_a50.toml.
+    #[arg(long)]
+    config: PathBuf,
+    /// Override τ_cr [MPa].
+    #[arg(long, allow_hyphen_values = true)]
+    tau: Option<f64>,
+    /// Override K₀ [N/mm³].
+    #[arg(long, allow_hyphen_values = true)]
+    k0: Option<f64>,
+    /// Override G_Ic [N/mm].
+    #[arg(long, allow_hyphen_values = true)]
+    gic: Option<f64>,
+    /// Cohesive parameters from a fit: fit.json of `czm-fit --exp` (mode I) or fit_mode2.json
+    /// of `fit-mode2` (mode II); may be given twice. Applied before --tau/--k0/--gic.
+    #[arg(long)]
+    params: Vec<PathBuf>,
+    /// Reference curve (displacement_mm, load_N) drawn dashed in the plot, with E_f reported.
+    #[arg(long)]
+    reference: Option<PathBuf>,
+    /// Compute the T-stress along the curve (reconstructs the bulk at every step).
+    #[arg(long)]
+    t_stress: bool,
+    /// Output folder.
+    #[arg(long, default_value = "results/simulate")]
+    out: PathBuf,
+}
+
+/// `czm-fit simulate`. A run that stops early writes its converged part to
+/// `partial_curve.csv`, and nothing else.
+pub fn simulate(args: &SimulateArgs) -> Result<()> {
+    let job = SimulateJob {
+        config: args.config.clone(),
+        tau: args.tau,
+        k0: args.k0,
+        gic: args.gic,
+        params: args.params.clone(),
+        reference: args.reference.clone(),
+        t_stress: args.t_stress,
+    };
+    let sim = workflow::simulate(&job).map_err(|e| stopped_early(e, &args.out))?;
+    let sim_files = Simulation {
+        summary: &sim.summary,
+        curve: &sim.curve,
+        mixity: sim.mixity.as_ref().ok(),
+        locus: &sim.locus,
+        width_mm: sim.config.specimen.width_mm,
+    };
+    write_simulation(
+        &args.out,
+        &sim_files,
+        sim.reference.as_deref().map(|r| ("reference", r)),
+    )?;
+    print_summary(&sim);
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// The error of a failed run; when the run stopped early, its converged part is written to
+/// `out/partial_curve.csv` and the message names the file.
+fn stopped_early(e: WorkflowError, out: &Path) -> anyhow::Error {
+    let Some(partial) = e.partial_curve() else {
+        return e.into();
+    };
+    let last = partial.points.last().map_or(0.0, |p| p.opening_mm);
+    match write_partial_curve(out, partial) {
+        Ok(path) => anyhow!(
+            "{e}\nthe {} converged steps (to opening {last:.6} mm) are in {}",
+            partial.stats.steps,
+            path.display()
+        ),
+        Err(w) => anyhow!("{e}\n(the converged part could not be written: {w})"),
+    }
+}
+
+/// The log of a run: parameters applied, peak, sizes, timings, conditioning, reference,
+/// mode mixity.
+fn print_summary(sim: &SimulationRun) {
+    let (summary, curve, peak) = (&sim.summary, &sim.curve, &sim.peak);
+    for applied in &summary.params_from {
+        println!("{applied}");
+    }
+    println!(
+        "peak {:.2} N at opening {:.4} mm (δ₁ {:.4} mm); {} particles, {} dofs, {} interface unknowns; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
+        peak.load_n,
+        peak.opening_mm,
+        peak.delta1_mm,
+        summary.setup.n_particles,
+        summary.setup.n_dofs,
+        summary.setup.n_interface,
+        summary.seconds_setup,
+        summary.seconds_run,
+        curve.stats.steps,
+        curve.stats.newton_iterations,
+        summary.energy_balance_error
+    );
+    println!(
+        "conditioning: moment matrices ≤ {:.2e}, global system κ₁ ≈ {:.2e}; process zone {:.2} mm over {} separation nodes",
+        summary.setup.moment_condition_max,
+        summary.setup.system_condition_estimate,
+        curve.stats.process_zone.length_mm,
+        curve.stats.process_zone.nodes
+    );
+    if let Some(w) = &summary.conditioning_warning {
+        eprintln!("warning: {w}");
+    }
+    if let Some(r) = &sim.against_reference {
+        println!(
+            "against the reference: peak {:+.3} %, E_f {:.4}",
+            100.0 * r.peak_difference,
+            r.e_f
+        );
+    }
+    let m = &summary.mixity;
+    match (&m.note, m.delta_source) {
+        (None, Some(source)) => println!(
+            "CBT mode mixity (Δ {:.2} mm, {source:?}): Ψ {:.1}°–{:.1}° while the crack grows; |Ψ_CBT − Ψ_rate| mean {:.2}°, max {:.2}°; |Ψ_CBT − Ψ_tip| mean {:.2}°, max {:.2}°",
+            m.delta_mm,
+            m.psi_range_deg[0],
+            m.psi_range_deg[1],
+            m.psi_rate_difference_deg[0],
+            m.psi_rate_difference_deg[1],
+            m.psi_tip_difference_deg[0],
+            m.psi_tip_difference_deg[1],
+        ),
+        (note, _) => println!("{}", note.as_deref().unwrap_or("no CBT mode mixity")),
+    }
+    if m.max_a14_deviation.is_finite() {
+        println!(
+            "crack-tip energy against A.14: |D_I/G_Ic + D_II/G_IIc − 1| ≤ {:.2e}",
+            m.max_a14_deviation
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use crate::cli::{Cli, Command};
+
+    #[test]
+    fn negative_overrides_parse_and_are_left_to_the_config_check() {
+        let cli = Cli::try_parse_from([
+            "czm-fit", "simulate", "--config", "c.toml", "--tau", "-3", "--gic", "-1e-3",
+        ])
+        .unwrap();
+        let Some(Command::Simulate(a)) = cli.command else {
+            panic!("not simulate");
+        };
+        assert_eq!((a.tau, a.gic), (Some(-3.0), Some(-1e-3)));
+    }
+}
