@@ -29,8 +29,8 @@ const DEFAULT_SPECIMEN: &str = include_str!("../../configs/paper_mode1_a50.toml"
 /// Forward runs of one fit, for progress: 9 design points and about 40 refinement runs.
 const RUNS_PER_FIT: usize = 9 + 40;
 
-/// Forward runs of one fit on a Table 2 distribution, for progress (finer distributions
-/// take more refinement runs).
+/// Forward runs of one fit on a Table 2 distribution, for progress: an estimate, 9 design
+/// points and about 60 refinement runs.
 const RUNS_PER_DISTRIBUTION_FIT: usize = 9 + 60;
 
 /// Runs each faer kernel of an identification job on one thread when the job's own loops
