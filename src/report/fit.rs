@@ -1,4 +1,4 @@
-//! Files of the identification: `fit.json`, `design.csv`, `curves.csv`, figures, Table 3.
+//! Files of the identification: `fit.json`, `design.csv`, `curves.csv`, figures, Tables 3–4.
 use std::path::Path;
 
 use super::{write_file, ReportError};
@@ -6,10 +6,10 @@ use crate::doe::{FitResult, TargetCurve};
 use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::solver::Curve;
 
-/// A load–opening chart with the experiment as markers.
-fn experiment_chart(title: &str, exp: &TargetCurve) -> Chart {
+/// A load–opening chart with the experiment as markers, named `exp_label`.
+fn experiment_chart(title: &str, exp: &TargetCurve, exp_label: &str) -> Chart {
     Chart::new(title, "load-line opening δ₁ + δ₂ [mm]", "load F [N]").with(Series::new(
-        "experiment (synthetic)",
+        exp_label,
         exp.points.clone(),
         Style::Markers,
     ))
@@ -25,10 +25,12 @@ fn within(curve: &Curve, exp: &TargetCurve) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Writes the outputs of one fit; `fitted` is the curve at the refined optimum.
+/// Writes the outputs of one fit; `exp_label` names the experiment in the figure
+/// ([`crate::io::record_label`]), `fitted` is the curve at the refined optimum.
 pub fn write_fit(
     dir: &Path,
     exp: &TargetCurve,
+    exp_label: &str,
     result: &FitResult,
     fitted: &Curve,
     inputs: &serde_json::Value,
@@ -58,7 +60,7 @@ pub fn write_fit(
         "fit: τ_cr = {:.2} MPa, K₀ = {:.0} N/mm³ (λ = {})",
         result.refined.tau_cr_mpa, result.refined.k0_n_per_mm3, result.lambda
     );
-    let chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp).with(Series::new(
+    let chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp, exp_label).with(Series::new(
         label,
         within(fitted, exp),
         Style::Line,
@@ -114,8 +116,15 @@ pub fn write_fit(
     Ok(())
 }
 
-/// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment and the fitted curve per λ).
-pub fn write_sweep(dir: &Path, exp: &TargetCurve, results: &[FitResult], curves: &[Curve]) -> Result<(), ReportError> {
+/// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment, named `exp_label`, and the
+/// fitted curve per λ).
+pub fn write_sweep(
+    dir: &Path,
+    exp: &TargetCurve,
+    exp_label: &str,
+    results: &[FitResult],
+    curves: &[Curve],
+) -> Result<(), ReportError> {
     let mut csv = String::from("lambda,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y\n");
     let mut md = String::from("| λ | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | Y |\n|---|---|---|---|---|---|\n");
     for r in results {
@@ -129,7 +138,7 @@ pub fn write_sweep(dir: &Path, exp: &TargetCurve, results: &[FitResult], curves:
             r.lambda, o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y
         ));
     }
-    let mut chart = experiment_chart("Fig. 9 analogue: experiment and fits per λ", exp);
+    let mut chart = experiment_chart("Fig. 9 analogue: experiment and fits per λ", exp, exp_label);
     for (r, c) in results.iter().zip(curves) {
         chart = chart.with(Series::new(
             format!(
@@ -144,4 +153,44 @@ pub fn write_sweep(dir: &Path, exp: &TargetCurve, results: &[FitResult], curves:
     write_file(dir, "table3.md", &md)?;
     chart.save(&dir.join("fig9.png"), (900, 600))?;
     Ok(())
+}
+
+/// The fit on one particle distribution of Table 2: a row of Table 4.
+#[derive(Clone, Debug)]
+pub struct DistributionFit {
+    /// The distribution's number in Table 2.
+    pub number: usize,
+    /// Adherend spacing (dx, dy) [mm].
+    pub adherend: [f64; 2],
+    /// Cohesive-line spacing dxc [mm].
+    pub cohesive: f64,
+    /// The fit.
+    pub result: FitResult,
+}
+
+/// Writes `table4.csv` and `table4.md` (τ_cr, K₀, E_f, E_p per distribution); returns the
+/// markdown table.
+pub fn write_table4(dir: &Path, rows: &[DistributionFit]) -> Result<String, ReportError> {
+    let mut csv = String::from("distribution,adherend_dx_mm,adherend_dy_mm,cohesive_dxc_mm,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y,forward_runs,seconds\n");
+    let mut md = String::from("| distribution | adherend (dx, dy) | dxc | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | seconds |\n|---|---|---|---|---|---|---|---|\n");
+    for DistributionFit {
+        number: k,
+        adherend: a,
+        cohesive: dxc,
+        result: r,
+    } in rows
+    {
+        let o = r.refined;
+        csv.push_str(&format!(
+            "{k},{},{},{dxc},{},{},{:e},{:e},{:e},{},{:.2}\n",
+            a[0], a[1], o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, o.y, r.forward_runs, r.seconds
+        ));
+        md.push_str(&format!(
+            "| {k} | {}, {} | {dxc} | {:.2} | {:.0} | {:.4} | {:.4} | {:.1} |\n",
+            a[0], a[1], o.tau_cr_mpa, o.k0_n_per_mm3, o.e_f, o.e_p, r.seconds
+        ));
+    }
+    write_file(dir, "table4.csv", &csv)?;
+    write_file(dir, "table4.md", &md)?;
+    Ok(md)
 }
