@@ -279,7 +279,7 @@ pub fn fit(
     cache: &RunCache,
     progress: &(dyn Fn() + Sync),
 ) -> Result<FitResult, InputError> {
-    InputError::require((0.0..=1.0).contains(&lambda), "lambda", "0 ≤ λ ≤ 1", lambda)?;
+    super::check_lambda(lambda)?;
     opts.validate()?;
     let t0 = Instant::now();
     let mut region = opts.region;
