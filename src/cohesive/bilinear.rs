@@ -23,6 +23,18 @@ pub struct CohesiveParams {
 }
 
 impl CohesiveParams {
+    /// The law of the cohesive patch test of §4.2 in the units of DESIGN.md: K₀ = 1000 N/mm³,
+    /// τ = 5 MPa, G_Ic = 0.05, G_IIc = 0.1 N/mm (the paper prints J/m², which would put v_f
+    /// below v₀).
+    pub const PATCH_TEST: Self = Self {
+        k0_i: 1000.0,
+        tau_i: 5.0,
+        g_ic: 0.05,
+        k0_ii: 1000.0,
+        tau_ii: 5.0,
+        g_iic: 0.1,
+    };
+
     /// The same parameters in both modes (the reference curves of pure mode I use this).
     pub fn isotropic(k0: f64, tau: f64, g_c: f64) -> Self {
         Self {
@@ -277,7 +289,7 @@ mod tests {
 
     fn paper_patch() -> BilinearLaw {
         // §4.2 (DESIGN.md units): K0 = 1000 N/mm³, τ = 5 MPa, G_Ic = 0.05, G_IIc = 0.1 N/mm.
-        BilinearLaw::new(crate::verify::patch_law_params()).unwrap()
+        BilinearLaw::new(CohesiveParams::PATCH_TEST).unwrap()
     }
 
     #[test]

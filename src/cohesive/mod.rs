@@ -35,7 +35,7 @@ mod conformance {
         let bilinear = |p| Box::new(BilinearLaw::new(p).unwrap()) as Box<dyn CohesiveLaw>;
         vec![
             // §4.2 cohesive patch (DESIGN.md units)
-            bilinear(crate::verify::patch_law_params()),
+            bilinear(CohesiveParams::PATCH_TEST),
             // §5 paper values, mode II of §5.2
             bilinear(CohesiveParams {
                 k0_i: 2940.0,

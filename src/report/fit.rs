@@ -5,6 +5,7 @@ use super::{write_file, ReportError};
 use crate::doe::{FitResult, TargetCurve};
 use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::solver::Curve;
+use crate::workflow::DistributionFit;
 
 /// A load–opening chart with the experiment as markers, named `exp_label`.
 fn experiment_chart(title: &str, exp: &TargetCurve, exp_label: &str) -> Chart {
@@ -153,19 +154,6 @@ pub fn write_sweep(
     write_file(dir, "table3.md", &md)?;
     chart.save(&dir.join("fig9.png"), (900, 600))?;
     Ok(())
-}
-
-/// The fit on one particle distribution of Table 2: a row of Table 4.
-#[derive(Clone, Debug)]
-pub struct DistributionFit {
-    /// The distribution's number in Table 2.
-    pub number: usize,
-    /// Adherend spacing (dx, dy) [mm].
-    pub adherend: [f64; 2],
-    /// Cohesive-line spacing dxc [mm].
-    pub cohesive: f64,
-    /// The fit.
-    pub result: FitResult,
 }
 
 /// Writes `table4.csv` and `table4.md` (τ_cr, K₀, E_f, E_p per distribution); returns the

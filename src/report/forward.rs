@@ -4,12 +4,12 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::{write_file, ReportError};
-use crate::analysis::{tip_mixity_deg, CurveMixity, MixitySummary, StepMixity, GROWTH_WINDOW_MM};
-use crate::cohesive::CohesiveParams;
+use crate::analysis::{tip_mixity_deg, CurveMixity, StepMixity, GROWTH_WINDOW_MM};
 use crate::plot::{save_panels, Chart, Series, Style};
 use crate::reduction::{mixity_deg, Locus};
-use crate::solver::{Curve, CurvePoint, SetupStats};
+use crate::solver::{Curve, CurvePoint};
 use crate::verify::{DistributionRun, PatchCurve};
+use crate::workflow::SimulationSummary;
 
 /// `curve.csv` text: one line per converged step; the CBT columns (`g_i_N_per_mm`,
 /// `g_ii_N_per_mm`, `psi_deg`) are NaN when `mixity` is absent.
@@ -48,44 +48,6 @@ pub fn curve_csv(curve: &Curve, mixity: Option<&CurveMixity>) -> String {
         ));
     }
     s
-}
-
-/// Summary of a simulation.
-#[derive(Clone, Debug, Serialize)]
-pub struct SimulationSummary {
-    /// Config file.
-    pub config: String,
-    /// τ_cr, K₀, G_Ic used.
-    pub tau_mpa: f64,
-    /// K₀ [N/mm³].
-    pub k0_n_per_mm3: f64,
-    /// G_Ic [N/mm].
-    pub g_ic_n_per_mm: f64,
-    /// The whole law, both modes.
-    pub cohesive: CohesiveParams,
-    /// What `--params` applied.
-    pub params_from: Vec<String>,
-    /// Peak load [N].
-    pub peak_load_n: f64,
-    /// Opening at the peak [mm].
-    pub opening_at_peak_mm: f64,
-    /// Final crack length from the load line [mm].
-    pub final_crack_length_mm: f64,
-    /// Largest energy-balance error |W − ½Fδ − D|/W.
-    pub energy_balance_error: f64,
-    /// Setup sizes and timings (particles, DOFs, interface unknowns) and the condition
-    /// numbers of the moment matrices and the global systems.
-    pub setup: SetupStats,
-    /// Set when a condition number exceeds its threshold ([`SetupStats::conditioning_warning`]).
-    pub conditioning_warning: Option<String>,
-    /// Solver statistics (steps, Newton iterations, cutbacks, seconds).
-    pub run: crate::solver::RunStats,
-    /// Setup seconds.
-    pub seconds_setup: f64,
-    /// Run seconds (parameter setup and stepping).
-    pub seconds_run: f64,
-    /// CBT mode mixity against the cohesive zone's.
-    pub mixity: MixitySummary,
 }
 
 fn curve_chart(title: &str, curves: &[(&str, &Curve)], reference: Option<(&str, &[(f64, f64)])>) -> Chart {

@@ -10,10 +10,9 @@ mod mode2;
 mod reduce;
 
 pub use bench::{write_identification, write_ladders, write_stress};
-pub use fit::{write_fit, write_sweep, write_table4, DistributionFit};
+pub use fit::{write_fit, write_sweep, write_table4};
 pub use forward::{
-    curve_csv, write_cohesive_patch, write_partial_curve, write_pirondi, write_simulation, Simulation,
-    SimulationSummary, PARTIAL_CURVE,
+    curve_csv, write_cohesive_patch, write_partial_curve, write_pirondi, write_simulation, Simulation, PARTIAL_CURVE,
 };
 pub use mms::{write_mms_study, write_sensitivity};
 pub use mode2::write_mode2_fit;

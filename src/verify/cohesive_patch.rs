@@ -21,16 +21,9 @@ use crate::par::Par;
 use crate::solver::{run, CohesiveLine, CondensedModel, Coupling, LoadOutput, RunError, RunStats, SteppingParams};
 use crate::weak_form::{ComponentBc, EdgeCondition, ElasticModel, MlpgParams, ModelSpec};
 
-/// The law of §4.2 in the units of DESIGN.md.
+/// The law of §4.2 in the units of DESIGN.md ([`CohesiveParams::PATCH_TEST`]).
 pub fn patch_law_params() -> CohesiveParams {
-    CohesiveParams {
-        k0_i: 1000.0,
-        tau_i: 5.0,
-        g_ic: 0.05,
-        k0_ii: 1000.0,
-        tau_ii: 5.0,
-        g_iic: 0.1,
-    }
+    CohesiveParams::PATCH_TEST
 }
 
 /// Result of one loading direction.

@@ -18,7 +18,6 @@ use crate::doe::{
 use crate::error::InputError;
 use crate::io::{gic_from_summary, read_dcb_config, read_load_curve, record_label, IoError};
 use crate::par::Par;
-use crate::report::DistributionFit;
 use crate::solver::Curve;
 use crate::specimen::DcbConfig;
 use crate::workflow::ParamRange;
@@ -282,6 +281,19 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
             seconds,
         })
     })
+}
+
+/// The fit on one particle distribution of Table 2: a row of Table 4.
+#[derive(Clone, Debug)]
+pub struct DistributionFit {
+    /// The distribution's number in Table 2.
+    pub number: usize,
+    /// Adherend spacing (dx, dy) [mm].
+    pub adherend: [f64; 2],
+    /// Cohesive-line spacing dxc [mm].
+    pub cohesive: f64,
+    /// The fit.
+    pub result: FitResult,
 }
 
 /// Fits at `job.lambda` on each particle distribution of Table 2 named in `numbers` (1, 2,

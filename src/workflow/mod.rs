@@ -29,13 +29,13 @@ pub use bench::{
 };
 pub use error::WorkflowError;
 pub use fit::{
-    fit, fit_distributions, sweep, with_identification_threads, Distribution, FitJob, FitRun, ForwardKind, SweepRun,
-    TABLE2,
+    fit, fit_distributions, sweep, with_identification_threads, Distribution, DistributionFit, FitJob, FitRun,
+    ForwardKind, SweepRun, TABLE2,
 };
 pub use mode2::{fit_mode2, GiicSource, K0iiSource, Mode2Job, Mode2Run};
 pub use range::ParamRange;
 pub use reduce::{reduce, reduce_files, ReduceJob, ReduceRun};
-pub use simulate::{simulate, ReferenceComparison, SimulateJob, SimulationRun};
+pub use simulate::{simulate, ReferenceComparison, SimulateJob, SimulationRun, SimulationSummary};
 pub use verify::{
     verify_cohesive, verify_mms, verify_patch, verify_pirondi, verify_sensitivity, MmsJob, PatchErrors, PirondiJob,
     PirondiRun,

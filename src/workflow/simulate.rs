@@ -8,15 +8,54 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use serde::Serialize;
+
 use super::WorkflowError;
 use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
-use crate::cohesive::BilinearLaw;
+use crate::cohesive::{BilinearLaw, CohesiveParams};
 use crate::io::{apply_fitted_params, read_dcb_config, read_load_curve};
 use crate::par::Par;
 use crate::reduction::{Locus, ReductionError};
-use crate::report::SimulationSummary;
-use crate::solver::{relative_load_misfit, run, Curve, CurvePoint};
+use crate::solver::{relative_load_misfit, run, Curve, CurvePoint, SetupStats};
 use crate::specimen::DcbConfig;
+
+/// Summary of a simulation.
+#[derive(Clone, Debug, Serialize)]
+pub struct SimulationSummary {
+    /// Config file.
+    pub config: String,
+    /// τ_cr, K₀, G_Ic used.
+    pub tau_mpa: f64,
+    /// K₀ [N/mm³].
+    pub k0_n_per_mm3: f64,
+    /// G_Ic [N/mm].
+    pub g_ic_n_per_mm: f64,
+    /// The whole law, both modes.
+    pub cohesive: CohesiveParams,
+    /// What `--params` applied.
+    pub params_from: Vec<String>,
+    /// Peak load [N].
+    pub peak_load_n: f64,
+    /// Opening at the peak [mm].
+    pub opening_at_peak_mm: f64,
+    /// Final crack length from the load line [mm].
+    pub final_crack_length_mm: f64,
+    /// Largest energy-balance error |W − ½Fδ − D|/W.
+    pub energy_balance_error: f64,
+    /// Setup sizes and timings (particles, DOFs, interface unknowns) and the condition
+    /// numbers of the moment matrices and the global systems.
+    pub setup: SetupStats,
+    /// Set when a condition number exceeds its threshold ([`SetupStats::conditioning_warning`]).
+    pub conditioning_warning: Option<String>,
+    /// Solver statistics (steps, Newton iterations, cutbacks, seconds).
+    pub run: crate::solver::RunStats,
+    /// Setup seconds.
+    pub seconds_setup: f64,
+    /// Run seconds (parameter setup and stepping).
+    pub seconds_run: f64,
+    /// CBT mode mixity against the cohesive zone's.
+    pub mixity: MixitySummary,
+}
 
 /// The arguments of a forward run (those of `czm-fit simulate`).
 #[derive(Clone, Debug, Default, PartialEq)]
