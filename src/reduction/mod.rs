@@ -13,7 +13,8 @@
 //! plane-strain data). The module is numerical only: it works on [`TestRecords`] (plain
 //! vectors); reading files is `crate::io`'s job.
 //!
-//! Main entry points: [`reduce_specimen`] (one specimen), [`pool`] (several of one mode),
+//! Main entry points: [`clean_records`] (raw records to the loading envelope, with a
+//! receipt), [`reduce_specimen`] (one specimen), [`pool`] (several of one mode),
 //! [`Locus`] (Eq. 6.1).
 //!
 //! ```
@@ -38,6 +39,7 @@
 //! assert!((red.plateau_g_i.mean - 0.4663).abs() < 1e-12);
 //! ```
 mod cbt;
+mod cleaning;
 mod compliance;
 mod locus;
 mod plateau;
@@ -45,6 +47,7 @@ mod r_curve;
 mod records;
 
 pub use cbt::{mixity_deg, partition, Beam, GiMethod};
+pub use cleaning::{clean_records, CleaningOptions, CleaningReceipt, CrackReceipt, RowSpan, ToeMode, ToeReceipt};
 pub use compliance::{fit_crack_correction, fit_line, CrackCorrection, LineFit};
 pub use locus::Locus;
 pub use plateau::{median, plateau_run, Stats};
@@ -98,6 +101,14 @@ pub enum ReductionError {
     ModeIINeedsDelta {
         /// Source file.
         file: String,
+    },
+    /// Raw records that cannot be cleaned.
+    #[error("{file}: cannot clean the record: {why}")]
+    Cleaning {
+        /// Source file.
+        file: String,
+        /// Reason.
+        why: String,
     },
     /// No plateau of at least three records.
     #[error("{file}: no propagation plateau: the longest run within ±{band} of the median has {longest} record(s), 3 needed")]

@@ -95,6 +95,20 @@ impl TestRecords {
     /// [`ReductionError::BadRecord`] naming file, line, column, value and the rule;
     /// [`ReductionError::Requirement`] when the vectors have different lengths.
     pub fn validate(&self) -> Result<(), ReductionError> {
+        self.check(true)
+    }
+
+    /// The checks of [`TestRecords::validate`] that hold for raw records too (equal lengths,
+    /// finite values, a ≥ 0), without the two rules that cleaning restores (a crack that
+    /// does not decrease, no zero load away from the origin).
+    ///
+    /// # Errors
+    /// As [`TestRecords::validate`].
+    pub(crate) fn validate_values(&self) -> Result<(), ReductionError> {
+        self.check(false)
+    }
+
+    fn check(&self, order: bool) -> Result<(), ReductionError> {
         let n = self.len();
         if [
             self.lines.len(),
@@ -121,7 +135,7 @@ impl TestRecords {
                     return Err(self.bad(j, name, v, "a finite number".into()));
                 }
             }
-            if self.load1[j] == 0.0 && self.load2[j] == 0.0 && self.opening[j] != 0.0 {
+            if order && self.load1[j] == 0.0 && self.load2[j] == 0.0 && self.opening[j] != 0.0 {
                 return Err(self.bad(j, &c.load1, 0.0, "a non-zero load where the opening is non-zero".into()));
             }
             if let Some(a) = self.crack_length[j] {
@@ -131,7 +145,7 @@ impl TestRecords {
                 if a < 0.0 {
                     return Err(self.bad(j, &c.crack_length, a, "crack length ≥ 0".into()));
                 }
-                if let Some((prev, line)) = last {
+                if let Some((prev, line)) = last.filter(|_| order) {
                     if a < prev {
                         let why = format!("crack length must not decrease (it was {prev} at line {line})");
                         return Err(self.bad(j, &c.crack_length, a, why));

@@ -1,0 +1,292 @@
+//! The five rules of the cleaning (module doc of `cleaning`), on the rows that remain.
+use super::receipt::{CleaningReceipt, CrackReceipt, RowSpan, ToeReceipt};
+use super::{CleaningOptions, ToeMode};
+use crate::reduction::{fit_line, median, ReductionError, TestRecords};
+
+/// Smallest default crack tolerance [mm].
+const MIN_CRACK_TOLERANCE: f64 = 0.05;
+/// Default crack tolerance in units of the scatter step s.
+const CRACK_TOLERANCE_STEPS: f64 = 20.0;
+/// A fitted toe shift at most this fraction of the largest opening is round-off.
+const ROUND_OFF: f64 = 1e-9;
+
+/// The rows still kept and the crack lengths as changed so far.
+struct Work<'a> {
+    rec: &'a TestRecords,
+    /// Input rows still kept, in order.
+    rows: Vec<usize>,
+    /// Crack length of each input row (carried and raised values).
+    crack: Vec<Option<f64>>,
+    /// Crack lengths carried from removed rows.
+    carried: usize,
+}
+
+impl Work<'_> {
+    /// P of input row `i`.
+    fn load(&self, i: usize) -> f64 {
+        0.5 * (self.rec.load1[i].abs() + self.rec.load2[i].abs())
+    }
+
+    /// Position (in `rows`) of the first largest P.
+    fn peak_position(&self) -> usize {
+        (0..self.rows.len()).fold(0, |best, k| {
+            if self.load(self.rows[k]) > self.load(self.rows[best]) {
+                k
+            } else {
+                best
+            }
+        })
+    }
+
+    /// Removes the kept rows at the positions where `remove[k]`, carrying crack lengths to
+    /// the next kept row that has none; returns the runs removed, in order.
+    fn remove(&mut self, remove: &[bool]) -> Vec<RowSpan> {
+        let (mut spans, mut kept) = (Vec::new(), Vec::with_capacity(self.rows.len()));
+        let (mut run, mut pending): (Option<RowSpan>, Option<f64>) = (None, None);
+        for (k, &i) in self.rows.iter().enumerate() {
+            let (line, d) = (self.rec.lines[i], self.rec.opening[i]);
+            if remove[k] {
+                pending = self.crack[i].or(pending);
+                let s = run.get_or_insert(RowSpan {
+                    rows: 0,
+                    first_line: line,
+                    last_line: line,
+                    opening_min_mm: d,
+                    opening_max_mm: d,
+                });
+                s.rows += 1;
+                s.last_line = line;
+                s.opening_min_mm = s.opening_min_mm.min(d);
+                s.opening_max_mm = s.opening_max_mm.max(d);
+                continue;
+            }
+            spans.extend(run.take());
+            if let (None, Some(a)) = (self.crack[i], pending.take()) {
+                self.crack[i] = Some(a);
+                self.carried += 1;
+            }
+            kept.push(i);
+        }
+        spans.extend(run);
+        self.rows = kept;
+        spans
+    }
+
+    /// Removes the first `n` positions.
+    fn remove_first(&mut self, n: usize) -> Option<RowSpan> {
+        let remove: Vec<bool> = (0..self.rows.len()).map(|k| k < n).collect();
+        self.remove(&remove).pop()
+    }
+
+    /// Removes the positions from `start` on.
+    fn remove_from(&mut self, start: usize) -> Option<RowSpan> {
+        let remove: Vec<bool> = (0..self.rows.len()).map(|k| k >= start).collect();
+        self.remove(&remove).pop()
+    }
+}
+
+/// The rules, in order (the caller has validated options and records).
+pub(super) fn clean(
+    rec: &TestRecords,
+    options: &CleaningOptions,
+) -> Result<(TestRecords, CleaningReceipt), ReductionError> {
+    let cleaning_error = |why: String| ReductionError::Cleaning {
+        file: rec.source.clone(),
+        why,
+    };
+    let mut w = Work {
+        rec,
+        rows: (0..rec.len()).collect(),
+        crack: rec.crack_length.clone(),
+        carried: 0,
+    };
+    let peak = w.rows.iter().map(|&i| w.load(i)).fold(0.0, f64::max);
+    if peak <= 0.0 {
+        return Err(cleaning_error(format!("no positive load in {} rows", rec.len())));
+    }
+    // 1 leading rows before the load starts.
+    let lead = (w.rows.iter())
+        .take_while(|&&i| w.load(i) <= options.lead_fraction * peak)
+        .count();
+    let leading = w.remove_first(lead.saturating_sub(1));
+    // 2 the final break.
+    let top = w.peak_position();
+    let brk = (top + 1..w.rows.len()).find(|&k| w.load(w.rows[k]) < options.break_fraction * peak);
+    let after_break = brk.and_then(|k| w.remove_from(k));
+    // 3 the loading envelope.
+    let mut max = f64::NEG_INFINITY;
+    let remove: Vec<bool> = (w.rows.iter())
+        .map(|&i| {
+            let d = rec.opening[i];
+            let back = d <= max;
+            max = max.max(d);
+            back
+        })
+        .collect();
+    let at_end = remove.last().copied().unwrap_or(false);
+    let mut backward_steps = w.remove(&remove);
+    let after_last_opening_maximum = if at_end { backward_steps.pop() } else { None };
+    // 4 crack lengths that do not heal.
+    let crack = crack_rule(&mut w, options.crack_tolerance)?;
+    // 5 toe compensation.
+    let toe = toe_rule(&mut w, options, peak).map_err(cleaning_error)?;
+    if w.rows.len() < 2 {
+        return Err(cleaning_error(format!(
+            "{} of {} rows remain after cleaning; at least 2 needed",
+            w.rows.len(),
+            rec.len()
+        )));
+    }
+    let s = toe.shift_mm;
+    let pick = |v: &[f64]| w.rows.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    let out = TestRecords {
+        specimen: rec.specimen.clone(),
+        source: rec.source.clone(),
+        lines: w.rows.iter().map(|&i| rec.lines[i]).collect(),
+        opening: w.rows.iter().map(|&i| rec.opening[i] - s).collect(),
+        delta1: w.rows.iter().map(|&i| rec.delta1[i] - 0.5 * s).collect(),
+        load1: pick(&rec.load1),
+        load2: pick(&rec.load2),
+        crack_length: w.rows.iter().map(|&i| w.crack[i]).collect(),
+        columns: rec.columns.clone(),
+    };
+    out.validate()?;
+    let receipt = CleaningReceipt {
+        specimen: rec.specimen.clone(),
+        source: rec.source.clone(),
+        rows_in: rec.len(),
+        rows_out: out.len(),
+        peak_load_n: peak,
+        leading,
+        after_break,
+        backward_steps,
+        after_last_opening_maximum,
+        crack: CrackReceipt {
+            carried: w.carried,
+            ..crack
+        },
+        toe,
+    };
+    Ok((out, receipt))
+}
+
+/// Rule 4: the running maximum within the tolerance (`carried` is filled by the caller).
+fn crack_rule(w: &mut Work, given: Option<f64>) -> Result<CrackReceipt, ReductionError> {
+    let measured: Vec<usize> = w.rows.iter().copied().filter(|&i| w.crack[i].is_some()).collect();
+    let values: Vec<f64> = measured.iter().map(|&i| w.crack[i].unwrap_or(f64::NAN)).collect();
+    let steps: Vec<f64> = (values.windows(2))
+        .map(|p| (p[1] - p[0]).abs())
+        .filter(|d| *d > 0.0)
+        .collect();
+    let scatter_step_mm = (!steps.is_empty()).then(|| median(&steps));
+    let (tolerance_mm, tolerance_from) = match given {
+        Some(t) => (t, "given"),
+        None => (
+            MIN_CRACK_TOLERANCE.max(CRACK_TOLERANCE_STEPS * scatter_step_mm.unwrap_or(0.0)),
+            "scatter",
+        ),
+    };
+    let mut receipt = CrackReceipt {
+        tolerance_mm,
+        tolerance_from,
+        scatter_step_mm,
+        raised: 0,
+        largest_decrease_mm: 0.0,
+        largest_decrease_line: None,
+        carried: 0,
+    };
+    let mut top: Option<(f64, usize)> = None;
+    for (&i, &a) in measured.iter().zip(&values) {
+        match top {
+            Some((m, line)) if a < m => {
+                let d = m - a;
+                if d > tolerance_mm {
+                    let why = format!(
+                        "a crack length at most {tolerance_mm:.4} mm (the crack tolerance, from the {tolerance_from}) below \
+                         the running maximum {m} of line {line}; a decrease of {d:.4} mm is not tracking jitter: \
+                         check the column, or give a larger crack tolerance"
+                    );
+                    return Err(w.rec.bad(i, &w.rec.columns.crack_length, a, why));
+                }
+                w.crack[i] = Some(m);
+                receipt.raised += 1;
+                if d > receipt.largest_decrease_mm {
+                    receipt.largest_decrease_mm = d;
+                    receipt.largest_decrease_line = Some(w.rec.lines[i]);
+                }
+            }
+            _ => top = Some((a, w.rec.lines[i])),
+        }
+    }
+    Ok(receipt)
+}
+
+/// Rule 5: the toe line, the shift, and the rows at or before the new origin.
+fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeReceipt, String> {
+    let [lo, hi] = options.toe_window.map(|f| f * peak);
+    let mut receipt = ToeReceipt {
+        mode: options.toe,
+        shift_mm: 0.0,
+        fitted_shift_mm: None,
+        compliance_mm_per_n: None,
+        r2: None,
+        window_load_n: [lo, hi],
+        window_rows: 0,
+        note: None,
+        rows_removed: None,
+    };
+    if options.toe == ToeMode::Off {
+        return Ok(receipt);
+    }
+    let rec = w.rec;
+    let end = (w.rows.iter()).position(|&i| w.load(i) > hi).unwrap_or(w.rows.len());
+    let window: Vec<usize> = w.rows[..end].iter().copied().filter(|&i| w.load(i) >= lo).collect();
+    let p: Vec<f64> = window.iter().map(|&i| w.load(i)).collect();
+    let d: Vec<f64> = window.iter().map(|&i| rec.opening[i]).collect();
+    receipt.window_rows = window.len();
+    let fit = fit_line(&p, &d).filter(|f| f.n >= 3 && f.slope > 0.0);
+    if let Some(f) = fit {
+        (receipt.fitted_shift_mm, receipt.compliance_mm_per_n, receipt.r2) =
+            (Some(f.intercept), Some(f.slope), Some(f.r2));
+    }
+    receipt.shift_mm = match (options.toe, fit) {
+        (ToeMode::Shift(v), _) => v,
+        (_, None) => {
+            receipt.note = Some(format!(
+                "{} row(s) with {lo:.4} N ≤ P ≤ {hi:.4} N before the load first exceeds {hi:.4} N, \
+                 a line of positive slope through at least 3 needed",
+                window.len()
+            ));
+            0.0
+        }
+        (_, Some(f)) => {
+            let largest = w.rows.iter().map(|&i| rec.opening[i].abs()).fold(0.0, f64::max);
+            if f.intercept.abs() <= ROUND_OFF * largest {
+                receipt.note = Some(format!("the fitted shift {:.3e} mm is round-off", f.intercept));
+                0.0
+            } else {
+                f.intercept
+            }
+        }
+    };
+    let s = receipt.shift_mm;
+    if s == 0.0 {
+        return Ok(receipt);
+    }
+    let before = (w.rows.iter())
+        .take_while(|&&i| rec.opening[i] - s <= 0.0 || w.load(i) == 0.0)
+        .count();
+    let top = w.peak_position();
+    if before > top {
+        return Err(format!(
+            "a toe shift of {s} mm removes the rows up to the peak load (opening {} mm at line {})",
+            rec.opening[w.rows[top]], rec.lines[w.rows[top]]
+        ));
+    }
+    receipt.rows_removed = w.remove_first(before);
+    Ok(receipt)
+}
+
+#[cfg(test)]
+#[path = "rules_tests.rs"]
+mod tests;
