@@ -21,6 +21,8 @@
 //! | [`specimen::DcbConfig`] | `specimen` | a DCB case (TOML) and its builders |
 //! | [`analysis::MixitySummary`] | `analysis` | mode mixity of a simulated curve (Eqs. 3.1–3.4, A.14) |
 //! | [`doe::ForwardModel`], [`doe::fit`] | `doe` | the identification (CCD, Eq. 5.1 surface, Eq. 5.2 objective, refinement) |
+//! | [`io::read_experiment_with`], [`io::RecordFormat`] | `io` | the one reader of test records (separator, column map, units) |
+//! | [`reduction::clean_records`] | `reduction` | cleaning of raw records with a [`reduction::CleaningReceipt`] |
 //! | [`reduction::reduce_specimen`] | `reduction` | corrected beam theory of a test record (Eqs. 3.1–3.4, 6.1) |
 //! | [`workflow::reduce_files`] | `workflow` | the jobs behind the subcommands |
 //!

@@ -95,17 +95,21 @@ fn zero_load_is_an_error_with_file_line_column() {
 }
 
 #[test]
-fn nan_is_an_error_with_file_line_column() {
+fn nan_is_an_error_except_as_an_unmeasured_crack_length() {
     let e = reduce_err(
         "nan.csv",
         "displacement_mm,load_N,crack_length_mm\n0.1,1,50\nNaN,2,51\n",
     );
     assert_names(&e, &["nan.csv", "line 3", "displacement_mm", "NaN"]);
-    let e = reduce_err(
-        "nan2.csv",
-        "delta1_mm,delta2_mm,load1_N,load2_N,crack_length_mm\n0.1,0.1,1,1,nan\n",
-    );
-    assert_names(&e, &["nan2.csv", "line 2", "crack_length_mm", "NaN"]);
+    // A NaN crack length means "not measured" (as an empty cell does), not an error.
+    let dir = scratch("nan2");
+    let p = dir.join("nan2.csv");
+    std::fs::write(
+        &p,
+        "delta1_mm,delta2_mm,load1_N,load2_N,crack_length_mm\n0.1,0.1,1,1,nan\n0.2,0.2,2,2,80\n",
+    )
+    .unwrap();
+    assert_eq!(read_experiment(&p).unwrap()[0].records.crack_length, [None, Some(80.0)]);
 }
 
 #[test]

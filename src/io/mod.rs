@@ -1,21 +1,32 @@
-//! Files in: test records (polars CSV), configs (TOML) and the summaries of earlier runs
-//! (JSON); it reads and parses, and draws nothing.
+//! Files in: test records (CSV, one reader for every command), configs (TOML) and the
+//! summaries of earlier runs (JSON); it reads and parses, and draws nothing.
 //!
 //! ```text
-//! experiments/*.csv ─► read_experiment ─► TestRecords ─► reduction (workflow::reduce_files)
+//! experiments/*.csv ─► read_experiment[_with] (RecordFormat: separator, column map, units)
+//!                   ─► SpecimenRecord { TestRecords, extras, time } ─► reduction, fits
 //! configs/*.toml    ─► ReduceConfig::from_file ─► Beam, ReductionOptions
 //! DIR/summary.json  ─► gic_from_summary, giic_from_summary (G_Ic, G_IIc for the fits)
 //! ```
-mod experiment;
+mod delimited;
+mod record;
+mod record_columns;
+mod record_format;
 mod reduce_config;
 mod summary;
+mod units;
 
-pub use experiment::{read_curve_records, read_experiment, ExtraColumn, SpecimenRecord};
+pub use delimited::Delimiter;
+pub use record::{
+    read_curve_records, read_curve_records_with, read_experiment, read_experiment_with, read_load_curve,
+    read_load_curve_with, ExtraColumn, SpecimenRecord,
+};
+pub use record_format::{ColumnMap, ColumnSpec, RecordFormat, RecordFormatError};
 pub use reduce_config::ReduceConfig;
 pub use summary::{
     build_summary, gic_from_summary, giic_from_summary, LocusSummary, ModulusSummary, PooledSummaries, PooledSummary,
     SpecimenSummary, Summary, PLATEAU_RULE,
 };
+pub use units::{Dimension, Unit};
 
 /// Errors of reading and writing files; each names the file, and the line and column
 /// where a value is at fault.
@@ -28,14 +39,6 @@ pub enum IoError {
         /// File.
         file: String,
         /// Reason.
-        message: String,
-    },
-    /// The CSV parser failed.
-    #[error("{file}: CSV error: {message}")]
-    Csv {
-        /// File.
-        file: String,
-        /// Parser message.
         message: String,
     },
     /// The file has a header but no records.
@@ -77,6 +80,25 @@ pub enum IoError {
         text: String,
         /// Reason.
         why: String,
+    },
+    /// A line that cannot be split into cells (an open quote, more cells than the header
+    /// has columns, a column that appears twice).
+    #[error("{file}, line {line}: {why}")]
+    BadLine {
+        /// File.
+        file: String,
+        /// Line in the file (1-based).
+        line: usize,
+        /// Reason.
+        why: String,
+    },
+    /// A record format (column map, separator) that cannot read the file.
+    #[error("{file}: {source}")]
+    Format {
+        /// File.
+        file: String,
+        /// The format's error.
+        source: RecordFormatError,
     },
     /// A config or summary that does not parse or validate.
     #[error("{file}: {message}")]
@@ -196,23 +218,6 @@ pub(crate) fn read_toml<T: serde::de::DeserializeOwned, E: std::fmt::Display>(
     let cfg: T = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
     validate(&cfg).map_err(|e| invalid(e.to_string()))?;
     Ok(cfg)
-}
-
-/// Reads a load–displacement curve (`displacement_mm`, `load_N`) as (opening, load) pairs.
-pub fn read_load_curve(path: &std::path::Path) -> Result<Vec<(f64, f64)>, IoError> {
-    let specimens = read_curve_records(path)?;
-    let records = &specimens
-        .first()
-        .ok_or(IoError::Empty {
-            file: path.display().to_string(),
-        })?
-        .records;
-    Ok(records
-        .opening
-        .iter()
-        .copied()
-        .zip(records.load1.iter().copied())
-        .collect())
 }
 
 #[cfg(test)]
