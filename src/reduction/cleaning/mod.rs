@@ -15,7 +15,8 @@
 //! 4 crack       A_j = max_{i ≤ j} a_i over the measured crack lengths (running maximum);
 //!               A_j − a_j ≤ tol: a_j := A_j (tracking jitter);  A_j − a_j > tol: error
 //!               naming the line, a_j and A_j with its line
-//!               tol = given, or max(0.05 mm, 20·s),
+//!               tol = given, or 20·s clamped to [0.05 mm, 1 mm] (a coarse-stepped record
+//!               must not let a real decrease of millimetres pass as jitter),
 //!               s = median |a_k − a_{k−1}| over consecutive measured lengths that differ
 //!               (the tracking's resolution or its typical step; 20·s covers the largest
 //!               jitter of the measured records in data/real: 16 s in DCB-06, 3.7 s in DCB-01)

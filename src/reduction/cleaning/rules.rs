@@ -7,6 +7,9 @@ use crate::reduction::{fit_line, median, ReductionError, TestRecords};
 const MIN_CRACK_TOLERANCE: f64 = 0.05;
 /// Default crack tolerance in units of the scatter step s.
 const CRACK_TOLERANCE_STEPS: f64 = 20.0;
+/// Largest default crack tolerance [mm]: a record whose crack advances in coarse steps
+/// (s ≈ 0.13 mm in DCB-01) must not make a real 2 mm decrease pass as jitter.
+const MAX_CRACK_TOLERANCE: f64 = 1.0;
 /// A fitted toe shift at most this fraction of the largest opening is round-off.
 const ROUND_OFF: f64 = 1e-9;
 
@@ -182,7 +185,7 @@ fn crack_rule(w: &mut Work, given: Option<f64>) -> Result<CrackReceipt, Reductio
     let (tolerance_mm, tolerance_from) = match given {
         Some(t) => (t, "given"),
         None => (
-            MIN_CRACK_TOLERANCE.max(CRACK_TOLERANCE_STEPS * scatter_step_mm.unwrap_or(0.0)),
+            (CRACK_TOLERANCE_STEPS * scatter_step_mm.unwrap_or(0.0)).clamp(MIN_CRACK_TOLERANCE, MAX_CRACK_TOLERANCE),
             "scatter",
         ),
     };

@@ -96,7 +96,7 @@ fn a_crack_decrease_beyond_the_tolerance_names_the_line_and_both_values() {
     a[30] = Some(35.0);
     let e = err(&records(&d, &p, &a), &off());
     assert!(
-        e.contains("line 32") && e.contains("value 35") && e.contains("42.9 of line 31") && e.contains("2.0000 mm"),
+        e.contains("line 32") && e.contains("value 35") && e.contains("42.9 of line 31") && e.contains("1.0000 mm"),
         "{e}"
     );
     let mut jitter = a.clone();
@@ -170,8 +170,8 @@ fn crack_jitter_is_raised_to_the_running_maximum_within_the_scatter_tolerance() 
         (2, Some(5), "scatter")
     );
     assert!((k.largest_decrease_mm - 0.05).abs() < 1e-12);
-    // Steps 0.5, 0.05, 0.15, 0.02, 0.42: s = 0.15, tolerance 20 s = 3 mm.
-    assert!((k.scatter_step_mm.unwrap() - 0.15).abs() < 1e-12 && (k.tolerance_mm - 3.0).abs() < 1e-9);
+    // Steps 0.5, 0.05, 0.15, 0.02, 0.42: s = 0.15, 20 s = 3 mm capped at the 1 mm ceiling.
+    assert!((k.scatter_step_mm.unwrap() - 0.15).abs() < 1e-12 && k.tolerance_mm == 1.0);
     assert!(r.summary().contains("2 crack lengths raised"), "{}", r.summary());
     // A tracking resolution of 1 µm gives the 0.05 mm floor.
     let fine: Vec<Option<f64>> = (0..7).map(|j| Some(40.0 + 0.001 * j as f64)).collect();
