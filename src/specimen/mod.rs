@@ -8,9 +8,11 @@
 //! manufactured: given u(x):  ε = sym ∇u,  σ = D ε,  b = −div σ  (A.18),  t̄ = σ n on Γ_t,  ū = u on Γ_u
 //! ```
 mod dcb;
+mod dcb_build;
 mod fields;
 mod manufactured;
 
-pub use dcb::{graded_line, AdhesiveLayer, DcbCohesive, DcbConfig, DcbDiscretization, DcbGeometry};
+pub use dcb::{AdhesiveLayer, DcbCohesive, DcbConfig, DcbDiscretization, DcbGeometry};
+pub use dcb_build::graded_line;
 pub use fields::{BimaterialField, ExactField, MmsBeamField, QuadraticField};
 pub use manufactured::{manufactured_spec, ManufacturedCase};
