@@ -381,8 +381,33 @@ fn identification_recovers_known_parameters_from_noise_free_data() {
     assert!((r.refined.tau_cr_mpa / tau - 1.0).abs() < 0.01);
     assert!((r.refined.k0_n_per_mm3 / k0 - 1.0).abs() < 0.05);
     assert!(r.refined.y <= r.surface_optimum.y);
+    assert!(!r.extrapolated && !r.notes.iter().any(|n| n.contains("EXTRAPOLATION")));
     // the design ran as a rotatable CCD: 4 factorial, 4 axial, 1 centre point
     assert_eq!(r.design.iter().filter(|d| d.stage == 0).count(), 9);
+}
+
+/// Ranges that exclude the truth: the sequential designs walk out of them, and the fit says
+/// so loudly (flag and note) instead of returning the point silently.
+#[test]
+fn an_optimum_outside_the_given_ranges_is_reported_as_an_extrapolation() {
+    let model = coarse_paper_model();
+    let exp = synthetic(&model, 12.3, 2600.0);
+    let mut opts = FitOptions::new(Region::new([8.0, 10.0], [1500.0, 4500.0]).unwrap());
+    opts.refine_iterations = 20;
+    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    println!(
+        "τ {:.3}, K₀ {:.1}; notes {:?}",
+        r.refined.tau_cr_mpa, r.refined.k0_n_per_mm3, r.notes
+    );
+    assert!(r.refined.tau_cr_mpa > 10.0, "stayed inside: {}", r.refined.tau_cr_mpa);
+    assert!(r.extrapolated);
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.starts_with("EXTRAPOLATION") && n.contains("8–10 MPa")),
+        "{:?}",
+        r.notes
+    );
 }
 
 /// A λ sweep reuses the design's forward runs; bad λ is refused.

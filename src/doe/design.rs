@@ -59,6 +59,11 @@ pub struct Region {
 }
 
 impl Region {
+    /// Whether the natural point `p` = (τ_cr, K₀) lies in the ranges (ends included).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        (self.tau[0]..=self.tau[1]).contains(&p[0]) && (self.k0[0]..=self.k0[1]).contains(&p[1])
+    }
+
     /// A validated region: 0 < lo < hi for both.
     pub fn new(tau: [f64; 2], k0: [f64; 2]) -> Result<Self, InputError> {
         for (name, r) in [("tau range", tau), ("k0 range", k0)] {

@@ -223,6 +223,9 @@ pub struct FitResult {
     pub refined: Optimum,
     /// What the sequential RSM did.
     pub notes: Vec<String>,
+    /// The refined optimum lies outside the ranges the fit was given (an extrapolation the
+    /// notes describe; the ranges do not contain what the record supports).
+    pub extrapolated: bool,
     /// Forward runs computed in the process so far (cache).
     pub forward_runs: usize,
     /// Cache hits so far.
@@ -438,6 +441,16 @@ pub fn fit(
             surface_optimum
         }
     };
+    let extrapolated = !opts.region.contains([refined.tau_cr_mpa, refined.k0_n_per_mm3]);
+    if extrapolated {
+        let r = opts.region;
+        notes.push(format!(
+            "EXTRAPOLATION: the refined optimum (τ_cr {:.4} MPa, K₀ {:.1} N/mm³) lies outside the given ranges \
+             (τ_cr {}–{} MPa, K₀ {}–{} N/mm³): the sequential designs left them; widen the ranges and fit again \
+             before trusting it",
+            refined.tau_cr_mpa, refined.k0_n_per_mm3, r.tau[0], r.tau[1], r.k0[0], r.k0[1]
+        ));
+    }
     Ok(FitResult {
         lambda,
         model: model.describe(),
@@ -448,6 +461,7 @@ pub fn fit(
         surface_optimum,
         refined,
         notes,
+        extrapolated,
         forward_runs: cache.forward_runs(),
         cache_hits: cache.hits(),
         seconds: t0.elapsed().as_secs_f64(),
