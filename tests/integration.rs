@@ -386,6 +386,38 @@ fn identification_recovers_known_parameters_from_noise_free_data() {
     assert_eq!(r.design.iter().filter(|d| d.stage == 0).count(), 9);
 }
 
+/// When the design's runs fail, the error says how many and the most common reason (here
+/// every run: an energy-balance tolerance no curve meets).
+#[test]
+fn a_design_whose_runs_fail_says_how_many_and_why() {
+    let mut cfg = config("configs/paper_mode1_a50.toml");
+    cfg.discretization.adherend = [4.0, 2.0];
+    cfg.discretization.crack_path_dx = Some(2.0);
+    cfg.discretization.cohesive = 0.5;
+    cfg.loading.steps = 100;
+    cfg.loading.max_opening_mm = 3.05;
+    let strict = ModeIForward::ssph(
+        &czm_fit::specimen::DcbConfig {
+            loading: SteppingParams {
+                max_energy_error: 1e-6,
+                ..cfg.loading
+            },
+            ..cfg.clone()
+        },
+        Par::default(),
+    )
+    .unwrap();
+    let exp = synthetic(&coarse_paper_model(), 12.3, 2600.0);
+    let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
+    let e = fit(&strict, &exp, 0.5, &opts, &RunCache::default(), &|| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("9 of 9 runs of design 0 failed; most common (9 runs): the energy balance"),
+        "{e}"
+    );
+}
+
 /// Ranges that exclude the truth: the sequential designs walk out of them, and the fit says
 /// so loudly (flag and note) instead of returning the point silently.
 #[test]

@@ -234,6 +234,42 @@ pub struct FitResult {
     pub seconds: f64,
 }
 
+/// Design runs with values a quadratic surface (Eq. 5.1, six coefficients) needs.
+const SURFACE_POINTS: usize = 6;
+
+/// The error of a design with too few successful runs: how many failed, and the most common
+/// reason (messages grouped by their text with the numbers left out).
+fn too_few_runs(design: &[DesignPoint], stage: usize) -> InputError {
+    let points: Vec<&DesignPoint> = design.iter().filter(|d| d.stage == stage).collect();
+    let failed: Vec<&str> = points.iter().filter_map(|d| d.error.as_deref()).collect();
+    let shape = |m: &str| {
+        m.chars()
+            .filter(|c| !c.is_ascii_digit() && *c != '.')
+            .collect::<String>()
+    };
+    let mut groups: Vec<(String, usize, &str)> = Vec::new();
+    for m in &failed {
+        let s = shape(m);
+        match groups.iter_mut().find(|g| g.0 == s) {
+            Some(g) => g.1 += 1,
+            None => groups.push((s, 1, m)),
+        }
+    }
+    let common = groups
+        .iter()
+        .max_by_key(|g| g.1)
+        .map_or(String::new(), |g| format!("; most common ({} runs): {}", g.1, g.2));
+    InputError::Requirement {
+        field: "design",
+        requirement: "at least 6 design runs with values for the quadratic surface (Eq. 5.1)",
+        value: format!(
+            "{} of {} runs of design {stage} failed{common}",
+            failed.len(),
+            points.len()
+        ),
+    }
+}
+
 /// Objective parts of (τ, K₀), or why there are none.
 fn evaluate(
     model: &dyn ForwardModel,
@@ -332,6 +368,9 @@ pub fn fit(
                 y,
                 error,
             });
+        }
+        if xs.len() < SURFACE_POINTS {
+            return Err(too_few_runs(&design, stage));
         }
         let surface = QuadraticSurface::fit(&xs, &ys)?;
         let (xs_stat, kind) = surface.stationary();
