@@ -418,6 +418,29 @@ fn a_design_whose_runs_fail_says_how_many_and_why() {
     );
 }
 
+/// A K₀ range wide enough that the rotatable design's axial point falls below zero: the point
+/// is pulled in to half the range's lower end (and noted), not refused.
+#[test]
+fn an_axial_point_below_zero_is_pulled_in() {
+    let model = coarse_paper_model();
+    let exp = synthetic(&model, 12.3, 2600.0);
+    let mut opts = FitOptions::new(Region::new([8.0, 16.0], [100.0, 4500.0]).unwrap());
+    opts.refine_iterations = 10;
+    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    assert!(
+        r.notes[0].contains("design 0: 1 point(s) beyond τ_cr ≤ 0 or K₀ ≤ 0 pulled in"),
+        "{:?}",
+        r.notes
+    );
+    let low = r
+        .design
+        .iter()
+        .filter(|d| d.stage == 0)
+        .map(|d| d.k0_n_per_mm3)
+        .fold(f64::INFINITY, f64::min);
+    assert!((low - 50.0).abs() < 1e-9, "lowest K₀ of design 0: {low}");
+}
+
 /// Ranges that exclude the truth: the sequential designs walk out of them, and the fit says
 /// so loudly (flag and note) instead of returning the point silently.
 #[test]

@@ -234,6 +234,31 @@ pub struct FitResult {
     pub seconds: f64,
 }
 
+/// The design `coded` in `region` with every coordinate whose natural value would be ≤ 0
+/// (an axial point of a wide range) moved to half the range's lower end, where the law is
+/// still defined; the surface is fitted at the moved coded points. Returns the points and
+/// how many moved.
+fn admissible(region: &Region, coded: &[[f64; 2]]) -> (Vec<[f64; 2]>, usize) {
+    let lower = [0.5 * region.tau[0], 0.5 * region.k0[0]];
+    let floor = region.coded(lower);
+    let mut moved = 0;
+    let points = coded
+        .iter()
+        .map(|&x| {
+            let p = region.natural(x);
+            let mut y = x;
+            for c in 0..2 {
+                if p[c] <= 0.0 {
+                    y[c] = floor[c];
+                }
+            }
+            moved += usize::from(y != x);
+            y
+        })
+        .collect();
+    (points, moved)
+}
+
 /// Design runs with values a quadratic surface (Eq. 5.1, six coefficients) needs.
 const SURFACE_POINTS: usize = 6;
 
@@ -323,7 +348,7 @@ pub fn fit(
     let t0 = Instant::now();
     let mut region = opts.region;
     let (mut design, mut stages, mut notes) = (Vec::new(), Vec::new(), Vec::new());
-    let coded = ccd_points(opts.kind, opts.centre);
+    let coded_ccd = ccd_points(opts.kind, opts.centre);
     let extent = if opts.kind == CcdKind::Rotatable {
         opts.kind.alpha()
     } else {
@@ -332,15 +357,13 @@ pub fn fit(
     let mut runs_used = 0;
     let surface_x = loop {
         let stage = stages.len();
-        let natural: Vec<[f64; 2]> = coded.iter().map(|&x| region.natural(x)).collect();
-        for p in &natural {
-            InputError::require(
-                p[0] > 0.0 && p[1] > 0.0,
-                "design region",
-                "all design points with τ_cr > 0 and K₀ > 0",
-                format!("{p:?} (narrow the ranges)"),
-            )?;
+        let (coded, pulled) = admissible(&region, &coded_ccd);
+        if pulled > 0 {
+            notes.push(format!(
+                "design {stage}: {pulled} point(s) beyond τ_cr ≤ 0 or K₀ ≤ 0 pulled in to half the range's lower end"
+            ));
         }
+        let natural: Vec<[f64; 2]> = coded.iter().map(|&x| region.natural(x)).collect();
         let parts = map_indexed(natural.len(), opts.par, |i| {
             let r = evaluate(model, exp, opts.n_points, cache, natural[i]);
             progress();
@@ -393,7 +416,7 @@ pub fn fit(
             .min_by(|a, b| a.y.total_cmp(&b.y))
             .map(|d| d.coded)
             .unwrap_or([0.0, 0.0]);
-        if runs_used + coded.len() > opts.max_design_runs {
+        if runs_used + coded_ccd.len() > opts.max_design_runs {
             notes.push(format!("design {stage}: {kind:?} not inside the region and the budget of {} runs is spent; using the best design point", opts.max_design_runs));
             break best;
         }
@@ -402,7 +425,7 @@ pub fn fit(
         let mut next = region.recentred(best, factor);
         // keep every design point physical: shrink about the (physical) new centre
         let mut shrink = 1.0;
-        while coded.iter().any(|&x| next.natural(x).iter().any(|v| *v <= 0.0)) && shrink > 1e-3 {
+        while coded_ccd.iter().any(|&x| next.natural(x).iter().any(|v| *v <= 0.0)) && shrink > 1e-3 {
             shrink *= 0.7;
             next = region.recentred(best, factor * shrink);
         }
