@@ -448,11 +448,9 @@ fn fit_command_refuses_bad_input_and_writes_nothing() {
             vec![],
             "load_N",
         ),
-        (
-            write("backwards.csv", &good.replace("0.05,50", "0.01,50")),
-            vec![],
-            "increasing",
-        ),
+        // a backward step is cleaned, not refused (tests/raw_records.rs); a bad cleaning
+        // option is refused
+        (write("toe.csv", &good), vec!["--toe", "sideways"], "toe"),
         (write("ok.csv", &good), vec!["--lambda", "1.5"], "λ"),
         (write("ok2.csv", &good), vec!["--tau-range", "5,5"], "tau range"),
     ];

@@ -8,9 +8,18 @@
 use std::path::{Path, PathBuf};
 
 use czm_fit::io::{read_experiment_with, ColumnMap, RecordFormat, SpecimenRecord};
-use czm_fit::reduction::{median, reduce_specimen, Beam, CleaningOptions, ReductionOptions};
+use czm_fit::reduction::{median, reduce_specimen, Beam, CleaningOptions, ReductionOptions, ToeMode};
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/real/hartlen_dcb");
+
+/// The cleaning of the measured records: the defaults with the toe compensated (they have
+/// a soft toe; the default leaves the toe, for records that have none).
+fn cleaning() -> CleaningOptions {
+    CleaningOptions {
+        toe: ToeMode::Auto,
+        ..CleaningOptions::default()
+    }
+}
 
 /// (file, data rows, a₀ of row 1 [mm], the author's median G_I for a − a₀ > 5 mm [N/mm]),
 /// as the README gives them.
@@ -65,7 +74,7 @@ fn hartlen_records_clean_to_the_loading_envelope_with_a_receipt() {
     for (file, _, a0, _) in RECORDS {
         let Some(s) = hartlen(file) else { return };
         let raw = &s.records;
-        let (clean, receipt) = s.cleaned(&CleaningOptions::default()).unwrap();
+        let (clean, receipt) = s.cleaned(&cleaning()).unwrap();
         eprintln!("{}", receipt.summary());
         let c = &clean.records;
         c.validate().unwrap();
@@ -124,7 +133,7 @@ fn cleaned_hartlen_records_reduce_to_the_authors_toughness() {
     let beam = Beam::new(25.0, 2.7, 19_300.0).unwrap();
     for (file, _, _, author) in RECORDS {
         let Some(s) = hartlen(file) else { return };
-        let (clean, _) = s.cleaned(&CleaningOptions::default()).unwrap();
+        let (clean, _) = s.cleaned(&cleaning()).unwrap();
         let r = reduce_specimen(&clean.records, &beam, &ReductionOptions::default()).unwrap();
         let a0 = clean.records.crack_length[0].unwrap();
         let g: Vec<f64> = r.points.iter().filter(|p| p.a - a0 > 5.0).map(|p| p.g_i).collect();

@@ -7,7 +7,9 @@
 use std::path::{Path, PathBuf};
 
 use czm_fit::io::{read_experiment, ReduceConfig};
-use czm_fit::reduction::{mixity_deg, partition, reduce_specimen, Beam, GiMethod, Mode, ReductionOptions};
+use czm_fit::reduction::{
+    mixity_deg, partition, reduce_specimen, Beam, CleaningOptions, GiMethod, Mode, ReductionOptions,
+};
 use czm_fit::workflow::reduce_files;
 
 fn fixture(name: &str) -> PathBuf {
@@ -61,7 +63,9 @@ fn reduce_err(name: &str, text: &str) -> String {
     let dir = scratch(name);
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
-    reduce_files(&[p], &paper_config()).unwrap_err().to_string()
+    reduce_files(&[p], &paper_config(), &CleaningOptions::default())
+        .unwrap_err()
+        .to_string()
 }
 
 fn assert_names(e: &str, parts: &[&str]) {
@@ -82,15 +86,17 @@ fn decreasing_crack_length_is_an_error_with_file_line_column() {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     lines[10] = lines[10].rsplit_once(',').map(|(h, _)| format!("{h},51")).unwrap();
     let e = reduce_err("dec.csv", &(lines.join("\n") + "\n"));
-    assert_names(&e, &["dec.csv", "line 11", "crack_length_mm", "must not decrease"]);
+    // more than the crack tolerance below the running maximum: not jitter, refused
+    assert_names(&e, &["dec.csv", "line 11", "crack_length_mm", "running maximum"]);
 }
 
 #[test]
 fn zero_load_is_an_error_with_file_line_column() {
     let e = reduce_err(
         "zero.csv",
-        "displacement_mm,load_N,crack_length_mm\n0.1,1,50\n0.2,0,51\n",
+        "displacement_mm,load_N,crack_length_mm\n0.1,1,50\n0.2,0,51\n0.3,2,52\n",
     );
+    // before the peak (after it, the cleaning takes a zero load for the final break)
     assert_names(&e, &["zero.csv", "line 3", "load_N", "non-zero load"]);
 }
 
@@ -134,11 +140,11 @@ fn a_file_given_twice_is_refused() {
     let p = dir.join("twice.csv");
     std::fs::write(&p, cbt_csv(0.45, 20.0)).unwrap();
     let again = dir.join(".").join("twice.csv");
-    let e = reduce_files(&[p.clone(), again], &paper_config())
+    let e = reduce_files(&[p.clone(), again], &paper_config(), &CleaningOptions::default())
         .unwrap_err()
         .to_string();
     assert_names(&e, &["twice.csv", "given twice"]);
-    assert!(reduce_files(&[p], &paper_config()).is_ok());
+    assert!(reduce_files(&[p], &paper_config(), &CleaningOptions::default()).is_ok());
 }
 
 #[test]
@@ -162,7 +168,7 @@ fn beam_theory_mode_i_records_give_back_delta_and_g() {
     for method in [GiMethod::Modulus, GiMethod::Compliance] {
         let mut cfg = paper_config();
         cfg.g_i_method = method;
-        let run = reduce_files(std::slice::from_ref(&p), &cfg).unwrap();
+        let run = reduce_files(std::slice::from_ref(&p), &cfg, &CleaningOptions::default()).unwrap();
         let r = &run.reductions[0];
         assert!((r.delta / delta - 1.0).abs() <= 1e-9, "Δ = {}", r.delta);
         assert!(
@@ -217,7 +223,7 @@ fn beam_theory_mixed_records_partition_and_mixity_are_exact() {
 
 /// Reduces a reference curve with E′ and returns (G_c recovered, Δ, R²).
 fn reference(file: &str, cfg: &ReduceConfig) -> (f64, f64, f64) {
-    let run = reduce_files(&[fixture(file)], cfg).unwrap();
+    let run = reduce_files(&[fixture(file)], cfg, &CleaningOptions::default()).unwrap();
     let s = &run.summary.specimens[0];
     assert_eq!(s.mode, "mode_i");
     assert_eq!(run.summary.modulus.used_mpa, cfg.modulus_used());
@@ -282,7 +288,12 @@ fn mixed_reference_lies_near_the_eq_6_1_locus() {
     let mut cfg = paper_config();
     cfg.locus_g_ic_n_per_mm = Some(0.4663);
     cfg.locus_g_iic_n_per_mm = Some(1.897);
-    let run = reduce_files(&[fixture("mixed_R-2_a80_reference.csv")], &cfg).unwrap();
+    let run = reduce_files(
+        &[fixture("mixed_R-2_a80_reference.csv")],
+        &cfg,
+        &CleaningOptions::default(),
+    )
+    .unwrap();
     let s = &run.summary.specimens[0];
     assert_eq!(s.mode, "mixed");
     let l = run.summary.locus.as_ref().unwrap();
@@ -317,7 +328,7 @@ fn specimen_column_gives_one_reduction_per_specimen_and_a_pooled_result() {
     let dir = scratch("spec");
     let p = dir.join("two.csv");
     std::fs::write(&p, text).unwrap();
-    let run = reduce_files(&[p], &paper_config()).unwrap();
+    let run = reduce_files(&[p], &paper_config(), &CleaningOptions::default()).unwrap();
     let names: Vec<&str> = run.summary.specimens.iter().map(|s| s.specimen.as_str()).collect();
     assert_eq!(names, ["two:S1", "two:S2"]);
     assert!((run.summary.specimens[0].delta_mm / d1 - 1.0).abs() < 1e-9);

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use czm_fit::cohesive::BilinearLaw;
 use czm_fit::doe::CcdKind;
+use czm_fit::io::RecordFormat;
 use czm_fit::par::Par;
+use czm_fit::reduction::CleaningOptions;
 use czm_fit::solver::run;
 use czm_fit::specimen::DcbConfig;
 use czm_fit::workflow::{self, FitJob, ForwardKind, ParamRange, Silent, SimulateJob};
@@ -45,6 +47,8 @@ fn coarse_paper_config(dir: &Path) -> (DcbConfig, PathBuf) {
 fn fit_job(exp: PathBuf) -> FitJob {
     FitJob {
         exp,
+        format: RecordFormat::default(),
+        cleaning: CleaningOptions::default(),
         lambda: 0.5,
         config: None,
         model: ForwardKind::Ssph,

@@ -1,10 +1,61 @@
-//! What the subcommands share: the progress bar, the output-folder names, and the
-//! formatting of table cells.
+//! What the subcommands share: the record options, the progress bar, the output-folder
+//! names, and the formatting of table cells.
 use std::path::Path;
 
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use czm_fit::io::{ColumnMap, Delimiter, RecordFormat};
+use czm_fit::reduction::{CleaningOptions, CleaningReceipt, ToeMode};
 use czm_fit::workflow::Progress;
+
+/// How a command reads and cleans its record: the options of every command that reads one
+/// (fit, sweep, reduce, simulate --reference, fit-mode2).
+#[derive(Args, Debug, Clone, Default)]
+pub struct RecordArgs {
+    /// Column map quantity=column[:unit],… e.g. opening=Disp,load=Force:kN,crack=CrackExt
+    /// (units converted to mm and N; default: the fixed column names).
+    #[arg(long, value_name = "MAP")]
+    pub columns: Option<ColumnMap>,
+    /// Column separator: ",", ";" or tab (default: detected from the header).
+    #[arg(long, value_name = "SEP")]
+    pub delimiter: Option<Delimiter>,
+    /// Toe compensation: off (default), auto (the initial linear part extrapolated to zero
+    /// load is the origin) or a shift VALUE [mm].
+    #[arg(long, value_name = "off|auto|VALUE", allow_hyphen_values = true)]
+    pub toe: Option<ToeMode>,
+    /// Largest decrease of the crack length taken as tracking jitter [mm] (default: from
+    /// the record's scatter).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub crack_tolerance: Option<f64>,
+}
+
+impl RecordArgs {
+    /// The record format of these options.
+    pub fn format(&self) -> RecordFormat {
+        RecordFormat {
+            delimiter: self.delimiter,
+            columns: self.columns.clone(),
+        }
+    }
+
+    /// The cleaning of these options (the library's defaults for what is not given).
+    pub fn cleaning(&self) -> CleaningOptions {
+        let defaults = CleaningOptions::default();
+        CleaningOptions {
+            toe: self.toe.unwrap_or(defaults.toe),
+            crack_tolerance: self.crack_tolerance,
+            ..defaults
+        }
+    }
+}
+
+/// Prints the one line of a cleaning receipt (`record: …`), unless it is empty.
+pub(crate) fn print_receipt(receipt: &CleaningReceipt) {
+    if !receipt.is_empty() {
+        println!("record: {}", receipt.summary());
+    }
+}
 
 /// A progress bar on stderr (hidden with `--quiet`), one stage at a time.
 struct Bar(ProgressBar);

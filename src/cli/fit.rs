@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 
-use super::common::{stem, with_progress};
+use super::common::{print_receipt, stem, with_progress, RecordArgs};
 use czm_fit::doe::CcdKind;
 use czm_fit::report::{write_fit, write_sweep, write_table4};
 use czm_fit::workflow::{self, FitJob, ForwardKind, ParamRange};
@@ -34,9 +34,12 @@ pub enum DesignArg {
 /// Options shared by a fit and a sweep.
 #[derive(Args, Debug, Clone)]
 pub struct FitArgs {
-    /// Experimental curve (displacement_mm, load_N), e.g. experiments/mode1.csv.
+    /// Experimental curve (displacement_mm, load_N, or as --columns maps it), e.g.
+    /// experiments/mode1.csv.
     #[arg(long)]
     pub exp: Option<PathBuf>,
+    #[command(flatten)]
+    pub record: RecordArgs,
     /// Weight λ of E_f in Eq. 5.2 (0 ≤ λ ≤ 1).
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub lambda: f64,
@@ -83,6 +86,8 @@ impl FitArgs {
             .context("--exp FILE is required (e.g. --exp experiments/mode1.csv)")?;
         Ok(FitJob {
             exp,
+            format: self.record.format(),
+            cleaning: self.record.cleaning(),
             lambda: self.lambda,
             config: self.config.clone(),
             model: match self.model {
@@ -126,7 +131,16 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("results/fit-{}-l{}", stem(&job.exp), job.lambda)));
     let result = &run.result;
-    write_fit(&out, &run.exp, &run.exp_label, result, &run.fitted, &run.inputs)?;
+    write_fit(
+        &out,
+        &run.exp,
+        &run.exp_label,
+        &run.record_cleaning,
+        result,
+        &run.fitted,
+        &run.inputs,
+    )?;
+    print_receipt(&run.record_cleaning);
     let (s, r) = (result.surface_optimum, result.refined);
     println!(
         "λ = {}: P_exp = {:.2} N (smoothed; largest sample {:.2} N)",
@@ -172,11 +186,13 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
             &out.join(format!("l{}", r.lambda)),
             &run.exp,
             &run.exp_label,
+            &run.record_cleaning,
             r,
             c,
             &run.inputs,
         )?;
     }
+    print_receipt(&run.record_cleaning);
     println!("| λ | τ_cr (MPa) | K₀ (N/mm³) | E_f | E_p | Y |");
     for r in &run.results {
         let o = r.refined;

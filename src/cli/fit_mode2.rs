@@ -4,16 +4,19 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use super::common::with_progress;
+use super::common::{print_receipt, with_progress, RecordArgs};
 use czm_fit::report::write_mode2_fit;
 use czm_fit::workflow::{self, GiicSource, K0iiSource, Mode2Job, ParamRange};
 
 /// Arguments of `czm-fit fit-mode2`.
 #[derive(Args, Debug)]
 pub struct FitMode2Args {
-    /// Mode II record: delta1_mm,delta2_mm,load1_N,load2_N (top-arm δ₁ and F₁ are fitted).
+    /// Mode II record: delta1_mm,delta2_mm,load1_N,load2_N, or as --columns maps it
+    /// (delta1=…,delta2=…,load1=…,load2=…); top-arm δ₁ and F₁ are fitted.
     #[arg(long)]
     exp: PathBuf,
+    #[command(flatten)]
+    record: RecordArgs,
     /// DCB case with specimen.ratio_r = −1 (default: configs/mode2_a80.toml, embedded).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -68,6 +71,8 @@ impl FitMode2Args {
         };
         Mode2Job {
             exp: self.exp.clone(),
+            format: self.record.format(),
+            cleaning: self.record.cleaning(),
             config: self.config.clone(),
             k0_ii,
             giic,
@@ -80,7 +85,15 @@ impl FitMode2Args {
 /// `czm-fit fit-mode2`.
 pub fn fit_mode2_command(args: &FitMode2Args, quiet: bool) -> Result<()> {
     let run = with_progress(quiet, |p| workflow::fit_mode2(&args.job(), p))?;
-    write_mode2_fit(&args.out, &run.record, &run.fit, &run.fitted, &run.inputs)?;
+    write_mode2_fit(
+        &args.out,
+        &run.record,
+        &run.record_cleaning,
+        &run.fit,
+        &run.fitted,
+        &run.inputs,
+    )?;
+    print_receipt(&run.record_cleaning);
     let fit = &run.fit;
     let edge = |v: f64, open: bool, sign: &str| {
         if open {

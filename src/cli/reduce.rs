@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 
+use super::common::{print_receipt, RecordArgs};
 use czm_fit::reduction::GiMethod;
 use czm_fit::report::write_reduce_outputs;
 use czm_fit::workflow::{self, ReduceJob};
@@ -22,8 +23,11 @@ pub enum GiMethodArg {
 pub struct ReduceArgs {
     /// Test record files (CSV): mode I `displacement_mm,load_N,crack_length_mm` or mixed
     /// mode `delta1_mm,delta2_mm,load1_N,load2_N,crack_length_mm`.
+    /// Other layouts with --columns (or the config's [record] table; the flags override it).
     #[arg(long = "exp", required = true, num_args = 1..)]
     pub exp: Vec<PathBuf>,
+    #[command(flatten)]
+    pub record: RecordArgs,
     /// Specimen config (TOML: width_mm, arm_thickness_mm, modulus_mpa, ...).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -56,10 +60,15 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
             GiMethodArg::Modulus => GiMethod::Modulus,
             GiMethodArg::Compliance => GiMethod::Compliance,
         }),
+        format: args.record.format(),
+        cleaning: args.record.cleaning(),
     };
     let run = workflow::reduce(&job)?;
     let written = write_reduce_outputs(&run, &args.out)?;
     for s in &run.summary.specimens {
+        if let Some(receipt) = &s.record_cleaning {
+            print_receipt(receipt);
+        }
         println!(
             "{}: {} Δ = {:.3} mm ({}), G plateau = {:.4} N/mm ±{:.1} % over {} records, Ψ {:.1}–{:.1}°",
             s.specimen,

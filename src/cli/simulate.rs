@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Result};
 use clap::Args;
 
+use super::common::{print_receipt, RecordArgs};
 use czm_fit::report::{write_partial_curve, write_simulation, Simulation};
 use czm_fit::workflow::{self, SimulateJob, SimulationRun, WorkflowError};
 
@@ -26,9 +27,13 @@ pub struct SimulateArgs {
     /// of `fit-mode2` (mode II); may be given twice. Applied before --tau/--k0/--gic.
     #[arg(long)]
     params: Vec<PathBuf>,
-    /// Reference curve (displacement_mm, load_N) drawn dashed in the plot, with E_f reported.
+    /// Reference curve (displacement_mm, load_N, or as --columns maps it) drawn dashed in
+    /// the plot, with E_f reported.
     #[arg(long)]
     reference: Option<PathBuf>,
+    /// How the reference is read and cleaned.
+    #[command(flatten)]
+    record: RecordArgs,
     /// Compute the T-stress along the curve (reconstructs the bulk at every step).
     #[arg(long)]
     t_stress: bool,
@@ -47,6 +52,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         gic: args.gic,
         params: args.params.clone(),
         reference: args.reference.clone(),
+        format: args.record.format(),
+        cleaning: args.record.cleaning(),
         t_stress: args.t_stress,
     };
     let sim = workflow::simulate(&job).map_err(|e| stopped_early(e, &args.out))?;
@@ -114,6 +121,9 @@ fn print_summary(sim: &SimulationRun) {
     );
     if let Some(w) = &summary.conditioning_warning {
         eprintln!("warning: {w}");
+    }
+    if let Some(receipt) = &summary.record_cleaning {
+        print_receipt(receipt);
     }
     if let Some(r) = &sim.against_reference {
         println!(

@@ -4,11 +4,19 @@
 //! E_used = E / (1 − ν²)   when plane_strain = true   (plane-strain data, e.g. 2-D FE)
 //! E_used = E              otherwise                  (the paper's Eqs. 3.2–3.3)
 //! ```
+//!
+//! An optional `[record]` table says how the record files are laid out (separator, column
+//! map with units; see [`RecordFormat`]), e.g.
+//!
+//! ```toml
+//! [record]
+//! columns = { opening = "Disp", load = "Force", crack = "CrackExt" }
+//! ```
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::IoError;
+use super::{IoError, RecordFormat};
 use crate::reduction::{Beam, GiMethod, Locus, ReductionError, ReductionOptions};
 
 /// The specimen and reduction settings.
@@ -45,6 +53,11 @@ pub struct ReduceConfig {
     /// G_IIc [N/mm] for the Eq. 6.1 curve; default: the pooled mode II result.
     #[serde(default)]
     pub locus_g_iic_n_per_mm: Option<f64>,
+    /// How the record files are laid out (`[record]`: delimiter, columns); default: the
+    /// separator detected, the fixed column names. Checked by the reader (the error names
+    /// the record file). Not written back to summaries.
+    #[serde(default, skip_serializing)]
+    pub record: RecordFormat,
 }
 
 impl ReduceConfig {
@@ -65,6 +78,7 @@ impl ReduceConfig {
             plateau_band: Self::default_band(),
             locus_g_ic_n_per_mm: None,
             locus_g_iic_n_per_mm: None,
+            record: RecordFormat::default(),
         }
     }
 

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use super::{IoError, ReduceConfig};
-use crate::reduction::{GiMethod, Locus, Mode, Pooled, ReducedPoint, SpecimenReduction, Stats};
+use crate::reduction::{CleaningReceipt, GiMethod, Locus, Mode, Pooled, ReducedPoint, SpecimenReduction, Stats};
 
 /// The plateau rule, as written into the summary.
 pub const PLATEAU_RULE: &str = "propagation records: crack length > first crack length; q = G_I (mode I), \
@@ -71,6 +71,10 @@ pub struct SpecimenSummary {
     pub g_ii_range_n_per_mm: [f64; 2],
     /// Records with a crack length.
     pub records_with_crack_length: usize,
+    /// What the cleaning of the specimen's records removed and changed (written, not read
+    /// back).
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub record_cleaning: Option<CleaningReceipt>,
 }
 
 /// Pooled results of one mode.
@@ -198,6 +202,7 @@ fn specimen_summary(r: &SpecimenReduction, cfg: &ReduceConfig) -> SpecimenSummar
         g_i_range_n_per_mm: range(r, |p| p.g_i),
         g_ii_range_n_per_mm: range(r, |p| p.g_ii),
         records_with_crack_length: r.points.len(),
+        record_cleaning: None,
     }
 }
 

@@ -4,6 +4,7 @@ use std::path::Path;
 use super::{write_file, ReportError};
 use crate::doe::{FitResult, TargetCurve};
 use crate::plot::{Chart, Heatmap, Series, Style};
+use crate::reduction::CleaningReceipt;
 use crate::solver::Curve;
 use crate::workflow::DistributionFit;
 
@@ -27,17 +28,23 @@ fn within(curve: &Curve, exp: &TargetCurve) -> Vec<(f64, f64)> {
 }
 
 /// Writes the outputs of one fit; `exp_label` names the experiment in the figure
-/// ([`crate::io::record_label`]), `fitted` is the curve at the refined optimum.
+/// ([`crate::io::record_label`]), `record_cleaning` is what the cleaning of the record did
+/// (`fit.json`'s `record_cleaning`), `fitted` is the curve at the refined optimum.
 pub fn write_fit(
     dir: &Path,
     exp: &TargetCurve,
     exp_label: &str,
+    record_cleaning: &CleaningReceipt,
     result: &FitResult,
     fitted: &Curve,
     inputs: &serde_json::Value,
 ) -> Result<(), ReportError> {
-    let json = serde_json::to_string_pretty(&serde_json::json!({ "inputs": inputs, "result": result }))
-        .map_err(|source| ReportError::Json { what: "fit", source })?;
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "inputs": inputs,
+        "record_cleaning": record_cleaning,
+        "result": result,
+    }))
+    .map_err(|source| ReportError::Json { what: "fit", source })?;
     let mut design = String::from("stage,x1,x2,tau_cr_mpa,k0_n_per_mm3,e_f,e_p,y,error\n");
     for d in &result.design {
         design.push_str(&format!(

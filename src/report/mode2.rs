@@ -5,24 +5,29 @@ use std::path::Path;
 use super::{write_file, ReportError};
 use crate::doe::Mode2Fit;
 use crate::plot::{Chart, Series, Style};
+use crate::reduction::CleaningReceipt;
 use crate::solver::Curve;
 
-/// Writes the outputs of a mode II fit: `record` is the whole experiment (δ₁, F₁),
+/// Writes the outputs of a mode II fit: `record` is the whole experiment (δ₁, F₁) as
+/// cleaned, `record_cleaning` what the cleaning did (`fit_mode2.json`'s `record_cleaning`),
 /// `fitted` the full curve at the fitted τ_II.
 pub fn write_mode2_fit(
     dir: &Path,
     record: &[(f64, f64)],
+    record_cleaning: &CleaningReceipt,
     fit: &Mode2Fit,
     fitted: &Curve,
     inputs: &serde_json::Value,
 ) -> Result<(), ReportError> {
-    let json =
-        serde_json::to_string_pretty(&serde_json::json!({ "inputs": inputs, "result": fit })).map_err(|source| {
-            ReportError::Json {
-                what: "mode II fit",
-                source,
-            }
-        })?;
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "inputs": inputs,
+        "record_cleaning": record_cleaning,
+        "result": fit,
+    }))
+    .map_err(|source| ReportError::Json {
+        what: "mode II fit",
+        source,
+    })?;
     let mut curves = String::from("delta1_mm,load_exp_N,in_fit_range\n");
     for &(d, f) in record {
         curves.push_str(&format!("{d:e},{f:e},{}\n", u8::from(d <= fit.range.end_delta1_mm)));

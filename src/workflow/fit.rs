@@ -4,20 +4,22 @@
 //!
 //! ```text
 //! FitJob ─► config (file or embedded §5.1 specimen, G_Ic override, covering the record)
-//!        ─► TargetCurve (record), ModeIForward (SSPH or beam), FitOptions (region, design)
+//!        ─► record (format, cleaning with its receipt) ─► TargetCurve, ModeIForward (SSPH or beam), FitOptions (region, design)
 //!        ─► doe::fit / doe::sweep with one RunCache ─► FitRun, SweepRun, DistributionFit
 //! ```
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::record::cleaned_curve;
 use super::{Progress, WorkflowError};
 use crate::doe::{
     check_lambda, fit as fit_at, sweep as sweep_at, CcdKind, FitOptions, FitResult, ForwardModel, ModeIForward, Region,
     RunCache, TargetCurve,
 };
 use crate::error::InputError;
-use crate::io::{gic_from_summary, read_dcb_config, read_load_curve, record_label, IoError};
+use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, RecordFormat};
 use crate::par::Par;
+use crate::reduction::{CleaningOptions, CleaningReceipt};
 use crate::solver::Curve;
 use crate::specimen::DcbConfig;
 use crate::workflow::ParamRange;
@@ -69,8 +71,13 @@ pub enum ForwardKind {
 /// The arguments of a mode I identification (those of `czm-fit --exp` and `czm-fit sweep`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitJob {
-    /// Experimental curve (`displacement_mm`, `load_N`).
+    /// Experimental curve (`displacement_mm`, `load_N`, or as `format` maps it).
     pub exp: PathBuf,
+    /// How `exp` is laid out (separator, column map with units); the default reads the
+    /// fixed column names.
+    pub format: RecordFormat,
+    /// How `exp` is cleaned before it is fitted.
+    pub cleaning: CleaningOptions,
     /// Weight λ of E_f in Eq. 5.2. Requirement: 0 ≤ λ ≤ 1 (a sweep takes its own list).
     pub lambda: f64,
     /// DCB case; None: the paper's §5.1 specimen (`configs/paper_mode1_a50.toml`, embedded).
@@ -94,8 +101,10 @@ pub struct FitJob {
 /// One fit and what its files need.
 #[derive(Clone, Debug)]
 pub struct FitRun {
-    /// The record fitted.
+    /// The record fitted (cleaned).
     pub exp: TargetCurve,
+    /// What the cleaning of the record removed and changed.
+    pub record_cleaning: CleaningReceipt,
     /// Its name in figures: see [`record_label`].
     pub exp_label: String,
     /// The fit.
@@ -109,8 +118,10 @@ pub struct FitRun {
 /// A λ sweep and what its files need.
 #[derive(Clone, Debug)]
 pub struct SweepRun {
-    /// The record fitted.
+    /// The record fitted (cleaned).
     pub exp: TargetCurve,
+    /// What the cleaning of the record removed and changed.
+    pub record_cleaning: CleaningReceipt,
     /// Its name in figures.
     pub exp_label: String,
     /// One fit per λ, in the order given.
@@ -160,6 +171,7 @@ pub const TABLE2: [Distribution; 3] = [
 /// A fit ready to run.
 struct Prepared {
     exp: TargetCurve,
+    record_cleaning: CleaningReceipt,
     exp_label: String,
     model: ModeIForward,
     opts: FitOptions,
@@ -183,7 +195,11 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>) -> Result<Prepared,
         cfg.discretization.crack_path_dx = None;
         cfg.discretization.cohesive = d.cohesive;
     }
-    let exp = TargetCurve::new(read_load_curve(&job.exp)?).map_err(|error| WorkflowError::Experiment {
+    let (record, record_cleaning) = cleaned_curve(&job.exp, &job.format, &job.cleaning)?;
+    let points = (record.records.opening.iter().copied())
+        .zip(record.records.load1.iter().copied())
+        .collect();
+    let exp = TargetCurve::new(points).map_err(|error| WorkflowError::Experiment {
         file: job.exp.display().to_string(),
         error,
     })?;
@@ -211,6 +227,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>) -> Result<Prepared,
     });
     Ok(Prepared {
         exp,
+        record_cleaning,
         exp_label: record_label(&job.exp)?,
         model,
         opts,
@@ -244,6 +261,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
         Ok(FitRun {
             exp_label: p.exp_label,
             exp: p.exp,
+            record_cleaning: p.record_cleaning,
             result,
             fitted,
             inputs: p.inputs,
@@ -273,6 +291,7 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
         Ok(SweepRun {
             exp_label: p.exp_label,
             exp: p.exp,
+            record_cleaning: p.record_cleaning,
             results,
             curves,
             inputs: p.inputs,
@@ -364,6 +383,8 @@ mod tests {
         assert_eq!(TABLE2.map(|d| d.number), [1, 2, 3]);
         let job = FitJob {
             exp: "missing.csv".into(),
+            format: RecordFormat::default(),
+            cleaning: CleaningOptions::default(),
             lambda: 0.5,
             config: None,
             model: ForwardKind::Beam,

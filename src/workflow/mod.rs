@@ -13,12 +13,18 @@
 //! | verification | `verify …`, `bench mms` | [`verify_mms`], [`verify_sensitivity`], [`verify_patch`], [`verify_cohesive`], [`verify_pirondi`] |
 //! | benchmarks | `bench …` | [`bench_forward`], [`bench_table5`], [`bench_stress`], [`bench_identification`] |
 //!
+//! Every job that reads a record reads it with the job's [`crate::io::RecordFormat`]
+//! (separator, column map with units) and cleans it with the job's
+//! [`crate::reduction::CleaningOptions`] before using it; the job returns the
+//! [`crate::reduction::CleaningReceipt`], which the reports write as `record_cleaning`.
+//!
 //! Every identification job follows one thread policy, [`with_identification_threads`].
 mod bench;
 mod error;
 mod fit;
 mod mode2;
 mod range;
+mod record;
 mod reduce;
 mod simulate;
 mod verify;

@@ -8,11 +8,13 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::record::cleaned_curve;
 use super::{with_identification_threads, ParamRange, Progress, WorkflowError};
 use crate::doe::{fit_mode2 as fit_tau_ii, DcbMode2Forward, Mode2Fit, Mode2Options};
 use crate::error::InputError;
-use crate::io::{giic_from_summary, read_curve_records, read_dcb_config, IoError};
+use crate::io::{giic_from_summary, read_dcb_config, IoError, RecordFormat};
 use crate::par::Par;
+use crate::reduction::{CleaningOptions, CleaningReceipt};
 use crate::solver::Curve;
 use crate::specimen::DcbConfig;
 
@@ -54,6 +56,11 @@ pub enum GiicSource {
 pub struct Mode2Job {
     /// Mode II record `delta1_mm,delta2_mm,load1_N,load2_N`; the top arm's δ₁, F₁ are fitted.
     pub exp: PathBuf,
+    /// How `exp` is laid out (separator, column map with units: `delta1`, `delta2`,
+    /// `load1`, `load2`); the default reads the fixed column names.
+    pub format: RecordFormat,
+    /// How `exp` is cleaned before it is fitted.
+    pub cleaning: CleaningOptions,
     /// DCB case with `specimen.ratio_r = −1`; None: `configs/mode2_a80.toml`, embedded.
     pub config: Option<PathBuf>,
     /// K₀_II.
@@ -69,8 +76,10 @@ pub struct Mode2Job {
 /// A mode II fit and what its files need.
 #[derive(Clone, Debug)]
 pub struct Mode2Run {
-    /// The whole record (δ₁, F₁).
+    /// The whole record (δ₁, F₁), cleaned.
     pub record: Vec<(f64, f64)>,
+    /// What the cleaning of the record removed and changed.
+    pub record_cleaning: CleaningReceipt,
     /// The fit.
     pub fit: Mode2Fit,
     /// The full curve at the fitted τ_II.
@@ -134,13 +143,8 @@ pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, Wo
         GiicSource::Config => "config".into(),
     };
     cfg.validate().map_err(WorkflowError::Overrides)?;
-    let specimens = read_curve_records(&job.exp)?;
-    let rec = &specimens
-        .first()
-        .ok_or_else(|| IoError::Empty {
-            file: job.exp.display().to_string(),
-        })?
-        .records;
+    let (specimen, record_cleaning) = cleaned_curve(&job.exp, &job.format, &job.cleaning)?;
+    let rec = &specimen.records;
     let record: Vec<(f64, f64)> = rec.delta1.iter().copied().zip(rec.load1.iter().copied()).collect();
     let opts = Mode2Options {
         tau_bounds: job.tau_range.bounds(),
@@ -170,6 +174,7 @@ pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, Wo
         });
         Ok(Mode2Run {
             record,
+            record_cleaning,
             fit,
             fitted,
             k0_ii: p.k0_ii,

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use super::WorkflowError;
 use crate::error::InputError;
-use crate::io::{build_summary, read_experiment, ExtraColumn, IoError, ReduceConfig, Summary};
-use crate::reduction::{pool, reduce_specimen, GiMethod, Locus, Mode, Pooled, SpecimenReduction};
+use crate::io::{build_summary, read_experiment_with, ExtraColumn, IoError, RecordFormat, ReduceConfig, Summary};
+use crate::reduction::{pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction};
 
 /// Relative difference between the modulus a specimen's C^(1/3) slope implies and the one
 /// used beyond which [`ReduceRun::modulus_warnings`] warns.
@@ -27,10 +27,14 @@ pub struct ReduceJob {
     pub modulus_mpa: Option<f64>,
     /// G_I formula instead of the config's.
     pub g_i_method: Option<GiMethod>,
+    /// How the files are laid out; each field given replaces the config's `[record]` one.
+    pub format: RecordFormat,
+    /// How every specimen is cleaned before it is reduced.
+    pub cleaning: CleaningOptions,
 }
 
-/// Builds the specimen of `job` (config, then its values), validates it and reduces every
-/// file with [`reduce_files`].
+/// Builds the specimen of `job` (config, then its values and its record format), validates
+/// it and reduces every file with [`reduce_files`].
 ///
 /// # Errors
 /// [`WorkflowError::Input`] without a config and one of the three values; an unreadable or
@@ -61,8 +65,14 @@ pub fn reduce(job: &ReduceJob) -> Result<ReduceRun, WorkflowError> {
     if let Some(m) = job.g_i_method {
         cfg.g_i_method = m;
     }
+    if let Some(d) = job.format.delimiter {
+        cfg.record.delimiter = Some(d);
+    }
+    if let Some(c) = &job.format.columns {
+        cfg.record.columns = Some(c.clone());
+    }
     cfg.validate().map_err(WorkflowError::Specimen)?;
-    Ok(reduce_files(&job.files, &cfg)?)
+    Ok(reduce_files(&job.files, &cfg, &job.cleaning)?)
 }
 
 /// The result of a reduce run, before anything is written.
@@ -106,11 +116,17 @@ impl ReduceRun {
     }
 }
 
-/// Reads and reduces every file with one config (library form of `czm-fit reduce`).
+/// Reads every file with the config's `[record]` format, cleans every specimen with
+/// `cleaning` and reduces it with one config (library form of `czm-fit reduce`); each
+/// specimen's receipt is its summary's `record_cleaning`.
 ///
 /// # Errors
-/// The first [`IoError`] met (reading, or the reduction of a specimen).
-pub fn reduce_files(files: &[PathBuf], config: &ReduceConfig) -> Result<ReduceRun, IoError> {
+/// The first [`IoError`] met (reading, cleaning, or the reduction of a specimen).
+pub fn reduce_files(
+    files: &[PathBuf],
+    config: &ReduceConfig,
+    cleaning: &CleaningOptions,
+) -> Result<ReduceRun, IoError> {
     let beam = config.beam()?;
     let opts = config.options();
     if files.is_empty() {
@@ -129,11 +145,13 @@ pub fn reduce_files(files: &[PathBuf], config: &ReduceConfig) -> Result<ReduceRu
             });
         }
     }
-    let (mut reductions, mut extras) = (Vec::new(), Vec::new());
+    let (mut reductions, mut extras, mut receipts) = (Vec::new(), Vec::new(), Vec::new());
     for f in files {
-        for exp in read_experiment(f)? {
+        for raw in read_experiment_with(f, &config.record)? {
+            let (exp, receipt) = raw.cleaned(cleaning)?;
             reductions.push(reduce_specimen(&exp.records, &beam, &opts)?);
             extras.push(exp.extra);
+            receipts.push(receipt);
         }
     }
     let pooled = [
@@ -145,7 +163,10 @@ pub fn reduce_files(files: &[PathBuf], config: &ReduceConfig) -> Result<ReduceRu
         pooled[0].as_ref().map(|p| p.g.mean),
         pooled[1].as_ref().map(|p| p.g.mean),
     );
-    let summary = build_summary(config, &reductions, &pooled, locus.as_ref());
+    let mut summary = build_summary(config, &reductions, &pooled, locus.as_ref());
+    for (s, receipt) in summary.specimens.iter_mut().zip(receipts) {
+        s.record_cleaning = Some(receipt);
+    }
     Ok(ReduceRun {
         config: config.clone(),
         reductions,

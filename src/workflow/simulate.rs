@@ -10,12 +10,13 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::record::cleaned_curve;
 use super::WorkflowError;
 use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
 use crate::cohesive::{BilinearLaw, CohesiveParams};
-use crate::io::{apply_fitted_params, read_dcb_config, read_load_curve};
+use crate::io::{apply_fitted_params, read_dcb_config, RecordFormat};
 use crate::par::Par;
-use crate::reduction::{Locus, ReductionError};
+use crate::reduction::{CleaningOptions, CleaningReceipt, Locus, ReductionError};
 use crate::solver::{relative_load_misfit, run, Curve, CurvePoint, SetupStats};
 use crate::specimen::DcbConfig;
 
@@ -55,6 +56,9 @@ pub struct SimulationSummary {
     pub seconds_run: f64,
     /// CBT mode mixity against the cohesive zone's.
     pub mixity: MixitySummary,
+    /// What the cleaning of the reference removed and changed (only with a reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub record_cleaning: Option<CleaningReceipt>,
 }
 
 /// The arguments of a forward run (those of `czm-fit simulate`).
@@ -71,8 +75,13 @@ pub struct SimulateJob {
     /// Fits whose parameters replace the config's, in order: `fit.json` (mode I) or
     /// `fit_mode2.json` (mode II), see [`apply_fitted_params`].
     pub params: Vec<PathBuf>,
-    /// A reference curve (`displacement_mm`, `load_N`) to compare with.
+    /// A reference curve (`displacement_mm`, `load_N`, or as `format` maps it) to compare
+    /// with.
     pub reference: Option<PathBuf>,
+    /// How `reference` is laid out (separator, column map with units).
+    pub format: RecordFormat,
+    /// How `reference` is cleaned before the comparison.
+    pub cleaning: CleaningOptions,
     /// Compute the T-stress along the curve (also switched on by the config).
     pub t_stress: bool,
 }
@@ -135,7 +144,16 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     }
     cfg.loading.t_stress |= job.t_stress;
     cfg.validate().map_err(WorkflowError::Overrides)?;
-    let reference = job.reference.as_deref().map(read_load_curve).transpose()?;
+    let (reference, record_cleaning): (Option<Vec<(f64, f64)>>, _) = match &job.reference {
+        Some(p) => {
+            let (r, receipt) = cleaned_curve(p, &job.format, &job.cleaning)?;
+            let points = (r.records.opening.iter().copied())
+                .zip(r.records.load1.iter().copied())
+                .collect();
+            (Some(points), Some(receipt))
+        }
+        None => (None, None),
+    };
     let law = BilinearLaw::new(cfg.cohesive_params())?;
     let t0 = Instant::now();
     let model = cfg.build(Par::default())?;
@@ -164,6 +182,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         seconds_setup,
         seconds_run,
         mixity: MixitySummary::new(&curve, &mixity, &params, cfg.specimen.width_mm),
+        record_cleaning,
     };
     let against_reference = reference.as_deref().map(|r| {
         let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);

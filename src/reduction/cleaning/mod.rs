@@ -8,10 +8,12 @@
 //!               all but the last of them are removed (the last is the loading origin)
 //! 2 break       the first row after the peak with P_j < f_break·P_max (the final break)
 //!               and every row after it are removed
-//! 3 envelope    row j is kept iff δ_j > δ_i for every kept row i < j: backward steps at
-//!               load drops, duplicates and unloading–reloading loops leave the strictly
-//!               increasing loading envelope; the removed rows after the last new maximum
-//!               (unloading, the machine stopping) are reported apart
+//! 3 envelope    travel t_j = δ_j for a mode I record (F₁ = F₂ on every row), else δ₁,j
+//!               (the top arm: in pure mode II δ₁ + δ₂ = 0); row j is kept iff t_j > t_i
+//!               for every kept row i < j: backward steps at load drops, duplicates and
+//!               unloading–reloading loops leave the strictly increasing loading envelope;
+//!               the removed rows after the last new maximum (unloading, the machine
+//!               stopping) are reported apart
 //! 4 crack       A_j = max_{i ≤ j} a_i over the measured crack lengths (running maximum);
 //!               A_j − a_j ≤ tol: a_j := A_j (tracking jitter);  A_j − a_j > tol: error
 //!               naming the line, a_j and A_j with its line
@@ -28,9 +30,15 @@
 //!               are removed; a fitted |s| ≤ 1e-9·max δ is round-off and not applied
 //! removed rows  a crack length measured on a removed row is carried to the next kept row
 //!               when that row has none (a crack does not heal; the measurement is kept)
-//! defaults      f_lead = 0.01, f_break = 0.05, tol from the scatter, toe auto,
+//! defaults      f_lead = 0.01, f_break = 0.05, tol from the scatter, toe off,
 //!               (w_lo, w_hi) = (0.10, 0.50)
 //! ```
+//!
+//! The toe is off by default: on a record without a toe the 10–50 % window already holds
+//! some of the nonlinearity of the cohesive zone, so the fitted line does not pass through
+//! the origin (the synthetic records of `experiments/` give fitted shifts of −0.004 to
+//! −0.033 mm, which would change every result on them). A measured record with a soft
+//! start asks for `auto` (`--toe auto`).
 //!
 //! Toe compensation: ASTM D5528 (mode I DCB of composites) and ISO 25217 (mode I of
 //! adhesive joints) take the initial compliance C₀ and the deviation-from-linearity and
@@ -93,7 +101,7 @@ pub struct CleaningOptions {
     /// Largest decrease of the crack length taken as jitter [mm]; `None`: from the record's
     /// scatter. Requirement: > 0 and finite when given.
     pub crack_tolerance: Option<f64>,
-    /// Toe compensation. Requirement: a finite shift. Default auto.
+    /// Toe compensation. Requirement: a finite shift. Default off (module doc).
     pub toe: ToeMode,
     /// (w_lo, w_hi): load window of the toe line, fractions of P_max.
     /// Requirement: 0 < w_lo < w_hi ≤ 1. Default (0.10, 0.50).
@@ -106,7 +114,7 @@ impl Default for CleaningOptions {
             lead_fraction: 0.01,
             break_fraction: 0.05,
             crack_tolerance: None,
-            toe: ToeMode::Auto,
+            toe: ToeMode::Off,
             toe_window: [0.10, 0.50],
         }
     }

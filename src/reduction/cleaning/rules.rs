@@ -116,11 +116,16 @@ pub(super) fn clean(
     let top = w.peak_position();
     let brk = (top + 1..w.rows.len()).find(|&k| w.load(w.rows[k]) < options.break_fraction * peak);
     let after_break = brk.and_then(|k| w.remove_from(k));
-    // 3 the loading envelope.
+    // 3 the loading envelope of the travel: δ (mode I), else δ₁.
+    let travel = if rec.load1 == rec.load2 {
+        &rec.opening
+    } else {
+        &rec.delta1
+    };
     let mut max = f64::NEG_INFINITY;
     let remove: Vec<bool> = (w.rows.iter())
         .map(|&i| {
-            let d = rec.opening[i];
+            let d = travel[i];
             let back = d <= max;
             max = max.max(d);
             back

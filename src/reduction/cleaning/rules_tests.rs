@@ -28,6 +28,13 @@ fn off() -> CleaningOptions {
     }
 }
 
+fn auto() -> CleaningOptions {
+    CleaningOptions {
+        toe: ToeMode::Auto,
+        ..CleaningOptions::default()
+    }
+}
+
 fn clean(r: &TestRecords, o: &CleaningOptions) -> (TestRecords, CleaningReceipt) {
     clean_records(r, o).unwrap()
 }
@@ -207,7 +214,7 @@ fn toe_record(s0: f64, c0: f64) -> TestRecords {
 fn the_toe_line_extrapolated_to_zero_load_is_the_new_origin() {
     let (s0, c0) = (0.3, 0.04);
     let raw = toe_record(s0, c0);
-    let (c, r) = clean(&raw, &CleaningOptions::default());
+    let (c, r) = clean(&raw, &auto());
     let t = &r.toe;
     assert!((t.shift_mm - s0).abs() < 1e-9 && (t.compliance_mm_per_n.unwrap() - c0).abs() < 1e-12);
     assert!(t.r2.unwrap() > 1.0 - 1e-12 && t.note.is_none());
@@ -240,10 +247,7 @@ fn the_toe_line_extrapolated_to_zero_load_is_the_new_origin() {
 fn auto_toe_without_a_window_is_reported_and_not_applied() {
     // Peak at the first row: no row below 50 % of it comes before.
     let d = [1.0, 2.0, 3.0, 4.0];
-    let (c, r) = clean(
-        &records(&d, &[100.0, 80.0, 70.0, 60.0], &[None; 4]),
-        &CleaningOptions::default(),
-    );
+    let (c, r) = clean(&records(&d, &[100.0, 80.0, 70.0, 60.0], &[None; 4]), &auto());
     assert_eq!(c.opening, d);
     assert_eq!(r.toe.shift_mm, 0.0);
     let note = r.toe.note.as_deref().unwrap();
@@ -253,7 +257,7 @@ fn auto_toe_without_a_window_is_reported_and_not_applied() {
 
 #[test]
 fn the_receipt_serializes_for_a_json_report() {
-    let (_, r) = clean(&toe_record(0.3, 0.04), &CleaningOptions::default());
+    let (_, r) = clean(&toe_record(0.3, 0.04), &auto());
     let v = serde_json::to_value(&r).unwrap();
     assert_eq!(v["toe"]["mode"], "auto");
     assert_eq!(v["toe"]["rows_removed"]["rows"], 3);
@@ -270,7 +274,7 @@ proptest! {
     fn a_clean_record_passes_unchanged(n in 20usize..200, step in 0.05f64..0.5) {
         let (d, p, a) = dcb(n, step);
         let raw = records(&d, &p, &a);
-        for o in [CleaningOptions::default(), off()] {
+        for o in [auto(), off()] {
             let (c, r) = clean(&raw, &o);
             prop_assert_eq!(&c, &raw);
             prop_assert!(r.is_empty(), "{}", r.summary());
