@@ -262,6 +262,47 @@ mod tests {
     }
 
     #[test]
+    fn record_options_become_the_format_and_the_cleaning_of_the_job() {
+        use czm_fit::io::Delimiter;
+        use czm_fit::reduction::{CleaningOptions, ToeMode};
+        let job = parse(&[]).unwrap().fit.record;
+        assert_eq!(job.format(), czm_fit::io::RecordFormat::default());
+        assert_eq!(job.cleaning(), CleaningOptions::default(), "the library's defaults");
+        let cli = parse(&[
+            "--exp",
+            "e.csv",
+            "--columns",
+            "opening=Disp,load=Force:kN",
+            "--delimiter",
+            "tab",
+            "--toe",
+            "-0.05",
+            "--crack-tolerance",
+            "0.2",
+        ])
+        .unwrap();
+        let job = cli.fit.job().unwrap();
+        assert_eq!(job.format.delimiter, Some(Delimiter::Tab));
+        assert_eq!(job.format.columns.unwrap().load.unwrap().column, "Force");
+        assert_eq!(
+            (job.cleaning.toe, job.cleaning.crack_tolerance),
+            (ToeMode::Shift(-0.05), Some(0.2))
+        );
+        for (flag, bad, says) in [
+            ("--toe", "sideways", "off, auto"),
+            ("--columns", "opening=Disp", "opening and load"),
+            ("--delimiter", "|", "allowed"),
+        ] {
+            let e = parse(&["--exp", "e.csv", flag, bad]).unwrap_err().to_string();
+            assert!(e.contains(flag) && e.contains(says), "{flag} {bad}: {e}");
+        }
+        let Some(Command::Sweep(s)) = parse(&["sweep", "--toe", "auto"]).unwrap().command else {
+            panic!("not a sweep");
+        };
+        assert_eq!(s.fit.record.cleaning().toe, ToeMode::Auto);
+    }
+
+    #[test]
     fn fit_arguments_become_the_job_with_the_centre_points() {
         let cli = parse(&[
             "--exp",

@@ -246,7 +246,7 @@ fn optimum_curve(p: &Prepared, cache: &RunCache, r: &FitResult) -> Result<Curve,
 ///
 /// # Errors
 /// [`WorkflowError`]: a bad λ (before anything is built), an unreadable record or config, a
-/// record that cannot be a target, a bad range or design, a model that cannot be built.
+/// record that the cleaning refuses or that cannot be a target, a bad range or design, a model that cannot be built.
 ///
 /// # References
 /// §5.1, Eqs. 5.1–5.2.

@@ -99,7 +99,8 @@ pub struct Mode2Run {
 /// [`with_identification_threads`] (the scan runs its τ_II values in parallel).
 ///
 /// # Errors
-/// [`WorkflowError`]: an unreadable record, config or summary; shear properties or a
+/// [`WorkflowError`]: an unreadable record, config or summary; a record that the cleaning
+/// refuses; shear properties or a
 /// config outside their ranges ([`WorkflowError::Overrides`]); the fit's requirements
 /// (range, record); a model that cannot be built or run.
 ///

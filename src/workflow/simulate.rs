@@ -122,6 +122,7 @@ pub struct SimulationRun {
 ///
 /// # Errors
 /// [`WorkflowError::Io`] for an unreadable config, fit file or reference;
+/// [`WorkflowError::Reduction`] when the cleaning refuses the reference;
 /// [`WorkflowError::Overrides`] when the overridden config is invalid; the build and run
 /// errors. A run that stopped early ([`crate::solver::RunError::NoConvergence`],
 /// [`crate::solver::RunError::PathNotCompleted`]) keeps its converged part:
