@@ -4,13 +4,14 @@
 //!
 //! ```text
 //! FitJob ─► config (file or embedded §5.1 specimen, G_Ic override, covering the record)
-//!        ─► record (format, cleaning with its receipt) ─► TargetCurve, ModeIForward (SSPH or beam), FitOptions (region, design)
+//!        ─► record (format, cleaning with its receipt) ─► TargetCurve
+//!        ─► ModeIForward (SSPH or beam), FitOptions (region, design)
 //!        ─► doe::fit / doe::sweep with one RunCache ─► FitRun, SweepRun, DistributionFit
 //! ```
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::record::cleaned_curve;
+use super::record::cleaned_load_curve;
 use super::{Progress, WorkflowError};
 use crate::doe::{
     check_lambda, fit as fit_at, sweep as sweep_at, CcdKind, FitOptions, FitResult, ForwardModel, ModeIForward, Region,
@@ -195,10 +196,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>) -> Result<Prepared,
         cfg.discretization.crack_path_dx = None;
         cfg.discretization.cohesive = d.cohesive;
     }
-    let (record, record_cleaning) = cleaned_curve(&job.exp, &job.format, &job.cleaning)?;
-    let points = (record.records.opening.iter().copied())
-        .zip(record.records.load1.iter().copied())
-        .collect();
+    let (points, record_cleaning) = cleaned_load_curve(&job.exp, &job.format, &job.cleaning)?;
     let exp = TargetCurve::new(points).map_err(|error| WorkflowError::Experiment {
         file: job.exp.display().to_string(),
         error,
@@ -246,7 +244,8 @@ fn optimum_curve(p: &Prepared, cache: &RunCache, r: &FitResult) -> Result<Curve,
 ///
 /// # Errors
 /// [`WorkflowError`]: a bad λ (before anything is built), an unreadable record or config, a
-/// record that the cleaning refuses or that cannot be a target, a bad range or design, a model that cannot be built.
+/// record that the cleaning refuses or that cannot be a target, a bad range or design, a
+/// model that cannot be built.
 ///
 /// # References
 /// §5.1, Eqs. 5.1–5.2.

@@ -23,3 +23,21 @@ pub(crate) fn cleaned_curve(
     })?;
     Ok(first.cleaned(cleaning)?)
 }
+
+/// [`cleaned_curve`] as (opening δ [mm], load F₁ [N]) pairs: the mode I record of a fit or
+/// of `simulate --reference`, and its receipt.
+///
+/// # Errors
+/// As [`cleaned_curve`].
+pub(crate) fn cleaned_load_curve(
+    path: &Path,
+    format: &RecordFormat,
+    cleaning: &CleaningOptions,
+) -> Result<(Vec<(f64, f64)>, CleaningReceipt), WorkflowError> {
+    let (specimen, receipt) = cleaned_curve(path, format, cleaning)?;
+    let r = &specimen.records;
+    Ok((
+        r.opening.iter().copied().zip(r.load1.iter().copied()).collect(),
+        receipt,
+    ))
+}

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::record::cleaned_curve;
+use super::record::cleaned_load_curve;
 use super::WorkflowError;
 use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
 use crate::cohesive::{BilinearLaw, CohesiveParams};
@@ -145,12 +145,9 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     }
     cfg.loading.t_stress |= job.t_stress;
     cfg.validate().map_err(WorkflowError::Overrides)?;
-    let (reference, record_cleaning): (Option<Vec<(f64, f64)>>, _) = match &job.reference {
+    let (reference, record_cleaning) = match &job.reference {
         Some(p) => {
-            let (r, receipt) = cleaned_curve(p, &job.format, &job.cleaning)?;
-            let points = (r.records.opening.iter().copied())
-                .zip(r.records.load1.iter().copied())
-                .collect();
+            let (points, receipt) = cleaned_load_curve(p, &job.format, &job.cleaning)?;
             (Some(points), Some(receipt))
         }
         None => (None, None),
