@@ -303,14 +303,20 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
 
 use czm_fit::doe::{fit, sweep, FitOptions, ForwardModel, ModeIForward, Region, RunCache, TargetCurve};
 
-/// The paper specimen on a coarse (fast) discretization, as a forward model.
-fn coarse_paper_model() -> ModeIForward {
+/// The paper specimen on a coarse (fast) discretization.
+fn coarse_paper_config() -> czm_fit::specimen::DcbConfig {
     let mut cfg = config("configs/paper_mode1_a50.toml");
     cfg.discretization.adherend = [4.0, 2.0];
     cfg.discretization.crack_path_dx = Some(2.0);
     cfg.discretization.cohesive = 0.5;
     cfg.loading.steps = 100;
     cfg.loading.max_opening_mm = 3.05;
+    cfg
+}
+
+/// [`coarse_paper_config`] as a forward model.
+fn coarse_paper_model() -> ModeIForward {
+    let cfg = coarse_paper_config();
     let model = cfg.build(Par::default()).unwrap();
     ModeIForward::new(
         Box::new(model),
@@ -344,12 +350,9 @@ fn a_shared_run_cache_keeps_the_models_apart() {
         ..cfg.loading
     };
     let beam = ModeIForward::beam(&cfg).unwrap();
-    let mut tougher = cfg.clone();
+    // the specimen model of `coarse_paper_model`, another law
+    let mut tougher = coarse_paper_config();
     tougher.cohesive.g_ic_n_per_mm *= 1.2;
-    // the discretization of `coarse_paper_model`: the same specimen model, another law
-    tougher.discretization.adherend = [4.0, 2.0];
-    tougher.discretization.crack_path_dx = Some(2.0);
-    tougher.discretization.cohesive = 0.5;
     let tougher = ModeIForward::ssph(&tougher, Par::default()).unwrap();
     let cache = RunCache::default();
     let (tau, k0) = (11.6, 2940.0);
@@ -390,12 +393,7 @@ fn identification_recovers_known_parameters_from_noise_free_data() {
 /// every run: an energy-balance tolerance no curve meets).
 #[test]
 fn a_design_whose_runs_fail_says_how_many_and_why() {
-    let mut cfg = config("configs/paper_mode1_a50.toml");
-    cfg.discretization.adherend = [4.0, 2.0];
-    cfg.discretization.crack_path_dx = Some(2.0);
-    cfg.discretization.cohesive = 0.5;
-    cfg.loading.steps = 100;
-    cfg.loading.max_opening_mm = 3.05;
+    let cfg = coarse_paper_config();
     let strict = ModeIForward::ssph(
         &czm_fit::specimen::DcbConfig {
             loading: SteppingParams {

@@ -7,30 +7,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use czm_fit::doe::CcdKind;
 use czm_fit::io::{ColumnMap, Delimiter, RecordFormat};
-use czm_fit::reduction::CleaningOptions;
-use czm_fit::workflow::{self, FitJob, ForwardKind, ParamRange, ReduceJob, Silent};
+use czm_fit::workflow::{self, FitJob, ForwardKind, ReduceJob, Silent};
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
-}
-
-/// A temporary folder removed when dropped.
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("czm-fit-raw-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
+mod common;
+use common::{repo, scratch};
 
 /// The first `k` numeric columns of a shipped CSV (comment lines and the header skipped).
 fn columns(path: &Path, k: usize) -> Vec<Vec<f64>> {
@@ -86,18 +67,8 @@ fn kn_map(crack: bool) -> ColumnMap {
 
 fn beam_fit(exp: PathBuf, format: RecordFormat) -> FitJob {
     FitJob {
-        exp,
         format,
-        cleaning: CleaningOptions::default(),
-        lambda: 0.5,
-        config: None,
-        model: ForwardKind::Beam,
-        tau_range: ParamRange::new(8.0, 16.0),
-        k0_range: ParamRange::new(1500.0, 4500.0),
-        n_points: 100,
-        centre: 1,
-        design: CcdKind::Rotatable,
-        gic_from: None,
+        ..FitJob::new(exp, ForwardKind::Beam)
     }
 }
 

@@ -4,33 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use czm_fit::cohesive::BilinearLaw;
-use czm_fit::doe::CcdKind;
-use czm_fit::io::RecordFormat;
 use czm_fit::par::Par;
-use czm_fit::reduction::CleaningOptions;
 use czm_fit::solver::run;
 use czm_fit::specimen::DcbConfig;
 use czm_fit::workflow::{self, FitJob, ForwardKind, ParamRange, Silent, SimulateJob};
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
-}
-
-/// A temporary folder removed when dropped.
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("czm-fit-workflow-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
+mod common;
+use common::{repo, scratch};
 
 /// The paper specimen of §5.1 on a coarse (fast) discretization, written to `dir`.
 fn coarse_paper_config(dir: &Path) -> (DcbConfig, PathBuf) {
@@ -45,20 +25,7 @@ fn coarse_paper_config(dir: &Path) -> (DcbConfig, PathBuf) {
 }
 
 fn fit_job(exp: PathBuf) -> FitJob {
-    FitJob {
-        exp,
-        format: RecordFormat::default(),
-        cleaning: CleaningOptions::default(),
-        lambda: 0.5,
-        config: None,
-        model: ForwardKind::Ssph,
-        tau_range: ParamRange::new(8.0, 16.0),
-        k0_range: ParamRange::new(1500.0, 4500.0),
-        n_points: 100,
-        centre: 1,
-        design: CcdKind::Rotatable,
-        gic_from: None,
-    }
+    FitJob::new(exp, ForwardKind::Ssph)
 }
 
 #[test]

@@ -99,6 +99,28 @@ pub struct FitJob {
     pub gic_from: Option<PathBuf>,
 }
 
+impl FitJob {
+    /// The §5.1 fit of `exp` with `model`: λ = 0.5, τ_cr 8–16 MPa, K₀ 1500–4500 N/mm³,
+    /// n = 100, a rotatable CCD with one centre point, the embedded specimen, the record
+    /// read with the fixed column names and the default cleaning (the CLI's defaults).
+    pub fn new(exp: PathBuf, model: ForwardKind) -> Self {
+        Self {
+            exp,
+            format: RecordFormat::default(),
+            cleaning: CleaningOptions::default(),
+            lambda: 0.5,
+            config: None,
+            model,
+            tau_range: ParamRange::new(8.0, 16.0),
+            k0_range: ParamRange::new(1500.0, 4500.0),
+            n_points: 100,
+            centre: 1,
+            design: CcdKind::Rotatable,
+            gic_from: None,
+        }
+    }
+}
+
 /// One fit and what its files need.
 #[derive(Clone, Debug)]
 pub struct FitRun {
@@ -380,20 +402,7 @@ mod tests {
     #[test]
     fn distribution_numbers_are_those_of_table2() {
         assert_eq!(TABLE2.map(|d| d.number), [1, 2, 3]);
-        let job = FitJob {
-            exp: "missing.csv".into(),
-            format: RecordFormat::default(),
-            cleaning: CleaningOptions::default(),
-            lambda: 0.5,
-            config: None,
-            model: ForwardKind::Beam,
-            tau_range: ParamRange::new(8.0, 16.0),
-            k0_range: ParamRange::new(1500.0, 4500.0),
-            n_points: 100,
-            centre: 1,
-            design: CcdKind::Rotatable,
-            gic_from: None,
-        };
+        let job = FitJob::new("missing.csv".into(), ForwardKind::Beam);
         let e = fit_distributions(&job, &[4], &crate::workflow::Silent)
             .unwrap_err()
             .to_string();
