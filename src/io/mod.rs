@@ -49,7 +49,7 @@ pub enum IoError {
         file: String,
     },
     /// A required column is missing.
-    #[error("{file}: missing column '{column}' (columns found: {found})")]
+    #[error("{file}: missing column '{column}' (columns found: {found}); other names are mapped with a column map, e.g. --columns opening=Disp,load=Force,crack=CrackExt or a [record] table")]
     MissingColumn {
         /// File.
         file: String,
