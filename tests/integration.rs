@@ -460,7 +460,8 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
 // ---------------------------------------------------------------------------------------
 
 use czm_fit::doe::{
-    fit, sweep, FitOptions, ForwardModel, ModeIForward, ParamVector, Region, RunCache, Scale, TargetCurve, K0_I, TAU_I,
+    fit, sweep, FitOptions, ForwardModel, ModeIForward, ParamVector, Region, RunCache, Scale, Target, TargetCurve,
+    K0_I, TAU_I,
 };
 
 /// The paper specimen on a coarse (fast) discretization.
@@ -536,7 +537,17 @@ fn identification_recovers_known_parameters_from_noise_free_data() {
     assert_eq!(exp.peak_n, exp.raw_peak_n, "no smoothing of a record without scatter");
     let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
     let cache = RunCache::default();
-    let r = fit(&model, &exp, 0.5, &opts, &cache, &|| {}).unwrap();
+    let r = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &cache,
+        &|| {},
+    )
+    .unwrap();
     println!(
         "recovered τ {:.4} (truth {tau}), K0 {:.1} (truth {k0}); Y {:.2e}; {} runs",
         r.refined.params.get(TAU_I).unwrap(),
@@ -570,9 +581,18 @@ fn a_design_whose_runs_fail_says_how_many_and_why() {
     .unwrap();
     let exp = synthetic(&coarse_paper_model(), 12.3, 2600.0);
     let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
-    let e = fit(&strict, &exp, 0.5, &opts, &RunCache::default(), &|| {})
-        .unwrap_err()
-        .to_string();
+    let e = fit(
+        &[Target {
+            model: &strict,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         e.contains("9 of 9 runs of design 0 failed; most common (9 runs): the energy balance"),
         "{e}"
@@ -589,7 +609,17 @@ fn an_axial_point_below_zero_is_pulled_in() {
     let region = Region::new([8.0, 16.0], [400.0, 4500.0]).unwrap();
     let mut opts = FitOptions::new(region.with_scale(K0_I, Scale::Linear));
     opts.refine_iterations = 10;
-    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    let r = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap();
     assert!(
         r.notes[0].contains("design 0: 1 point(s) beyond a parameter ≤ 0 pulled in"),
         "{:?}",
@@ -614,7 +644,17 @@ fn design_points_where_the_law_does_not_exist_are_pulled_in() {
     let (tau, k0) = (12.3, 2600.0);
     let exp = synthetic(&model, tau, k0);
     let opts = FitOptions::new(Region::new([8.0, 16.0], [100.0, 4500.0]).unwrap());
-    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    let r = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap();
     println!(
         "notes {:?}; τ {:.4}, K₀ {:.1}",
         r.notes,
@@ -668,7 +708,17 @@ fn runs_that_end_before_the_record_say_by_how_much_and_what_to_raise() {
     let short = ModeIForward::ssph(&cfg, Par::default()).unwrap();
     let exp = synthetic(&coarse_paper_model(), 12.3, 2600.0);
     let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
-    let e = fit(&short, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap_err();
+    let e = fit(
+        &[Target {
+            model: &short,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap_err();
     let text = e.to_string();
     assert!(
         text.contains(
@@ -695,7 +745,17 @@ fn an_optimum_outside_the_given_ranges_is_reported_as_an_extrapolation() {
     let exp = synthetic(&model, 12.3, 2600.0);
     let mut opts = FitOptions::new(Region::new([8.0, 10.0], [1500.0, 4500.0]).unwrap());
     opts.refine_iterations = 20;
-    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    let r = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap();
     println!(
         "τ {:.3}, K₀ {:.1}; notes {:?}",
         r.refined.params.get(TAU_I).unwrap(),
@@ -725,17 +785,36 @@ fn sweep_reuses_the_design_runs_and_refuses_bad_lambda() {
     let mut opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
     opts.refine_iterations = 5;
     let cache = RunCache::default();
-    let results = sweep(&model, &exp, &[0.0, 1.0], &opts, &cache, &|| {}).unwrap();
+    let results = sweep(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        &[0.0, 1.0],
+        &opts,
+        &cache,
+        &|| {},
+    )
+    .unwrap();
     let design_points = results[0].design.len();
     assert!(
         cache.hits() >= design_points,
         "{} hits for {design_points} design points",
         cache.hits()
     );
-    assert!(fit(&model, &exp, 1.5, &opts, &cache, &|| {})
-        .unwrap_err()
-        .to_string()
-        .contains("λ"));
+    assert!(fit(
+        &[Target {
+            model: &model,
+            exp: &exp
+        }],
+        1.5,
+        &opts,
+        &cache,
+        &|| {}
+    )
+    .unwrap_err()
+    .to_string()
+    .contains("λ"));
 }
 
 /// Regression: crack-path particles as fine as the cohesive spacing (dx = dxc = 0.25). The
@@ -939,7 +1018,17 @@ fn identification_with_the_beam_model_recovers_known_parameters() {
     )
     .unwrap();
     let opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
-    let r = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    let r = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap();
     println!(
         "beam fit: τ {:.4} (truth {tau}), K0 {:.1} (truth {k0})",
         r.refined.params.get(TAU_I).unwrap(),
@@ -1198,7 +1287,17 @@ fn identification_over_three_factors_recovers_tau_k0_and_gc() {
     ])
     .unwrap();
     let opts = FitOptions::new(region);
-    let r: FitResult = fit(&model, &exp, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    let r: FitResult = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap();
     println!(
         "3 factors: {} (truth {}); Y {:.2e}; {} runs; notes {:?}",
         r.refined.params.describe(),
@@ -1220,8 +1319,17 @@ fn identification_over_three_factors_recovers_tau_k0_and_gc() {
         Factor::new("tau9", [1.0, 2.0], Scale::Linear),
     ])
     .unwrap();
-    let e = fit(&model, &exp, 0.5, &FitOptions::new(bad), &RunCache::default(), &|| {})
-        .unwrap_err()
-        .to_string();
+    let e = fit(
+        &[Target {
+            model: &model,
+            exp: &exp,
+        }],
+        0.5,
+        &FitOptions::new(bad),
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("'tau9'") && e.contains("k0_i, tau_i, g_ic"), "{e}");
 }

@@ -7,7 +7,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{Family, Level};
-use crate::doe::{fit, sweep, FitOptions, ModeIForward, RunCache, TargetCurve};
+use crate::doe::{fit, sweep, FitOptions, ModeIForward, RunCache, Target, TargetCurve};
 use crate::error::{BulkError, InputError};
 use crate::par::Par;
 use crate::specimen::DcbConfig;
@@ -114,9 +114,10 @@ pub fn run_identification_ladder(
         let cache = RunCache::default();
         let t1 = Instant::now();
         // one λ: a plain fit, whose design points run in parallel
+        let targets = [Target { model: &model, exp }];
         let results = match lambdas {
-            [lambda] => fit(&model, exp, *lambda, opts, &cache, &|| {}).map(|r| vec![r]),
-            _ => sweep(&model, exp, lambdas, opts, &cache, &|| {}),
+            [lambda] => fit(&targets, *lambda, opts, &cache, &|| {}).map(|r| vec![r]),
+            _ => sweep(&targets, lambdas, opts, &cache, &|| {}),
         }
         .map_err(|e| fail(InputError::from(e).into()))?;
         let seconds_fit = t1.elapsed().as_secs_f64();

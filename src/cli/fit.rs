@@ -9,9 +9,11 @@ use super::common::{
     PlausibilityArgs, RecordArgs,
 };
 use czm_fit::analysis::{Calibration, CalibrationTarget};
-use czm_fit::doe::{CcdKind, Core, Scale};
-use czm_fit::report::{write_failed_fit, write_fit, write_sweep, write_table4, FitChecks, OutputFolder};
-use czm_fit::workflow::{self, FactorSpec, FitJob, ForwardKind, ParamRange, WorkflowError};
+use czm_fit::doe::{CcdKind, Core, Refinement, Scale};
+use czm_fit::report::{
+    uncertainty_lines, write_failed_fit, write_fit, write_sweep, write_table4, FitChecks, OutputFolder,
+};
+use czm_fit::workflow::{self, FactorSpec, FitJob, FixedParameter, ForwardKind, ParamRange, PriorSpec, WorkflowError};
 
 // The variants carry no doc comments: clap would list them one per line in `--help`.
 
@@ -62,6 +64,15 @@ pub enum ScaleArg {
     Log,
     // Scale::Linear
     Linear,
+}
+
+/// How the surface optimum is refined, as named on the command line ([`Refinement`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RefineArg {
+    // Refinement::GaussNewton
+    GaussNewton,
+    // Refinement::NelderMead
+    NelderMead,
 }
 
 /// Options shared by a fit and a sweep.
@@ -126,6 +137,23 @@ pub struct FitArgs {
     /// Design: rotatable, face-centred or inscribed.
     #[arg(long, value_enum, default_value_t = DesignArg::Rotatable)]
     pub design: DesignArg,
+    /// Refinement of the surface optimum: gauss-newton (on the residuals of Eq. 5.2 in
+    /// log-parameters, with the uncertainty) or nelder-mead (the simplex, no uncertainty).
+    #[arg(long, value_enum, default_value_t = RefineArg::GaussNewton)]
+    pub refine: RefineArg,
+    /// Fix a law parameter instead of fitting it or taking it from the config, e.g.
+    /// --fix k0_i=3846 (G_a/t of the adhesive); any parameter of the law (tau_cr, k0, gc
+    /// for the bilinear mode I); repeatable. A fixed default factor leaves the fit.
+    #[arg(long = "fix", value_name = "NAME=VALUE")]
+    pub fix: Vec<FixedParameter>,
+    /// A Gaussian prior on ln of a fitted parameter, NAME=MEDIAN,S with S the standard
+    /// deviation of ln θ (e.g. --prior k0_i=3846,0.3: about ±30 %); repeatable.
+    #[arg(long = "prior", value_name = "NAME=MEDIAN,S")]
+    pub prior: Vec<PriorSpec>,
+    /// Do not estimate the forward model's discretization error for the uncertainty (one
+    /// run per record at the optimum on spacings × 1.5).
+    #[arg(long)]
+    pub no_discretization_error: bool,
     /// Take G_Ic from a `czm-fit reduce` summary.json instead of the config.
     #[arg(long)]
     pub gic_from: Option<PathBuf>,
@@ -177,6 +205,13 @@ impl FitArgs {
                 DesignArg::FaceCentred => CcdKind::FaceCentred,
                 DesignArg::Inscribed => CcdKind::Inscribed,
             },
+            refinement: match self.refine {
+                RefineArg::GaussNewton => Refinement::GaussNewton,
+                RefineArg::NelderMead => Refinement::NelderMead,
+            },
+            fixed: self.fix.clone(),
+            priors: self.prior.iter().map(|p| p.0.clone()).collect(),
+            discretization_error: !self.no_discretization_error,
             gic_from: self.gic_from.clone(),
             calibrate: self.calibrate,
             skip_plausibility: self.plausibility.skip_plausibility,
@@ -284,6 +319,9 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
         r.e_f,
         r.e_p
     );
+    for line in uncertainty_lines(result) {
+        println!("  {line}");
+    }
     println!(
         "  {} forward runs, {} cache hits ({} from disk), {:.1} s; wrote {}",
         result.forward_runs,
@@ -327,7 +365,7 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
         folder,
         true,
     )?;
-    write_sweep(folder.path(), &run.exp, &run.exp_label, &run.results, &run.curves)?;
+    let table = write_sweep(folder.path(), &run.exp, &run.exp_label, &run.results, &run.curves)?;
     for (k, (r, c)) in run.results.iter().zip(&run.curves).enumerate() {
         let checks = FitChecks::of_sweep(&run, k);
         let dir = folder.path().join(format!("l{}", r.lambda));
@@ -342,17 +380,13 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
             println!("warning: λ = {}: {w}", r.lambda);
         }
     }
-    println!("| λ | parameters | E_f | E_p | Y |");
-    for r in &run.results {
-        let o = &r.refined;
-        println!(
-            "| {} | {} | {:.4} | {:.4} | {:.4} |",
-            r.lambda,
-            o.params.describe(),
-            o.e_f,
-            o.e_p,
-            o.y
-        );
+    print!("{table}");
+    if let Some(r) = run.results.first() {
+        // the intervals are in the table; the correlation, noise and priors once
+        let per_parameter = r.uncertainty.as_ref().map_or(0, |u| u.parameters.len());
+        for line in uncertainty_lines(r).iter().skip(per_parameter) {
+            println!("{line}");
+        }
     }
     println!(
         "{} forward runs, {} cache hits ({} from disk), {:.1} s; wrote {}",

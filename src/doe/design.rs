@@ -302,16 +302,17 @@ impl Region {
         ])
     }
 
-    /// A validated region: 2 to 5 factors with distinct names, each range finite with
+    /// A validated region: 1 to 5 factors with distinct names (a design needs 2 to 5,
+    /// [`FACTORS`]; one factor is refined without a design), each range finite with
     /// 0 < low < high (every law parameter is positive).
     ///
     /// # Errors
     /// [`InputError::Requirement`] naming the factor.
     pub fn from_factors(factors: Vec<Factor>) -> Result<Self, InputError> {
         InputError::require(
-            FACTORS.contains(&factors.len()),
+            (1..=*FACTORS.end()).contains(&factors.len()),
             "factors",
-            "2 to 5 fitted parameters (design factors)",
+            "1 to 5 fitted parameters (2 to 5 design factors, or one refined alone)",
             factors.len(),
         )?;
         for (i, f) in factors.iter().enumerate() {
@@ -406,8 +407,9 @@ mod tests {
         assert!(Region::new([-1.0, 5.0], [1.0, 2.0]).is_err());
         assert!(Region::new([1.0, 5.0], [f64::NAN, 2.0]).is_err());
         let f = |n: &str| Factor::new(n, [1.0, 2.0], Scale::Linear);
-        let e = Region::from_factors(vec![f("tau_i")]).unwrap_err().to_string();
-        assert!(e.contains("2 to 5") && e.contains("got 1"), "{e}");
+        let e = Region::from_factors(Vec::new()).unwrap_err().to_string();
+        assert!(e.contains("1 to 5") && e.contains("got 0"), "{e}");
+        assert_eq!(Region::from_factors(vec![f("tau_i")]).unwrap().dim(), 1);
         let six = ["a", "b", "c", "d", "e", "f"].map(f).to_vec();
         assert!(Region::from_factors(six).is_err());
         let e = Region::from_factors(vec![f("tau_i"), f("tau_i")])

@@ -6,14 +6,17 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use argmin::core::{CostFunction, Executor, State};
-use argmin::solver::neldermead::NelderMead;
 use serde::Serialize;
 
 use super::design::quadratic_terms;
+use super::refine::{
+    gauss_newton, log_priors, nelder_mead, objective, residuals_of, GaussNewtonReport, Linearization, Prior, Problem,
+    Refinement, Target,
+};
+use super::uncertainty::{analyse, Uncertainty};
 use super::{
     Canonical, Ccd, CcdKind, Core, ForwardModel, ObjectiveParts, ParamVector, QuadraticSurface, Region, RunStore,
-    StationaryKind, TargetCurve,
+    StationaryKind,
 };
 use crate::error::InputError;
 use crate::par::{map_indexed, Par};
@@ -38,8 +41,14 @@ pub struct FitOptions {
     pub n_points: usize,
     /// Budget of forward runs for the designs (sequential RSM stops when it is spent).
     pub max_design_runs: usize,
+    /// How the surface optimum is refined.
+    pub refinement: Refinement,
     /// Nelder–Mead iterations of the refinement.
     pub refine_iterations: u64,
+    /// Estimate the uncertainty of the refined optimum (module doc of `uncertainty`).
+    pub uncertainty: bool,
+    /// Gaussian priors on ln θ of some factors (module doc of `refine`).
+    pub priors: Vec<Prior>,
     /// Design points serial or in parallel.
     #[serde(skip)]
     pub par: Par,
@@ -47,8 +56,9 @@ pub struct FitOptions {
 
 impl FitOptions {
     /// Defaults around `region`: rotatable CCD with the default core, one centre point,
-    /// n = 100, a budget of 3 designs (27 runs for two factors), 60 refinement iterations per
-    /// factor beyond the first (60 for two factors).
+    /// n = 100, a budget of 3 designs (27 runs for two factors), the Gauss–Newton refinement
+    /// with the uncertainty (for Nelder–Mead 60 iterations per factor beyond the first, 60
+    /// for two factors), no priors.
     pub fn new(region: Region) -> Self {
         let k = region.dim();
         let runs = Ccd::new(CcdKind::Rotatable, k, Core::Auto, 1).map_or(0, |d| d.runs());
@@ -59,7 +69,10 @@ impl FitOptions {
             centre: 1,
             n_points: 100,
             max_design_runs: 3 * runs,
+            refinement: Refinement::GaussNewton,
             refine_iterations: 60 * k.saturating_sub(1).max(1) as u64,
+            uncertainty: true,
+            priors: Vec::new(),
             par: Par::default(),
         }
     }
@@ -88,32 +101,62 @@ impl FitOptions {
             "1 ≤ centre points ≤ 100",
             self.centre,
         )?;
-        let design = self.design()?;
         InputError::require(
             (10..=MAX_POINTS).contains(&self.n_points),
             "n_points",
             "10 ≤ n ≤ 100000",
             self.n_points,
         )?;
-        InputError::require(
-            self.max_design_runs >= design.runs(),
-            "max_design_runs",
-            "≥ the runs of one design (n_f factorial + 2k axial + centre points)",
-            format!(
-                "{} runs, but one design over {} factors takes {} ({} + {} + {})",
-                self.max_design_runs,
-                design.factors,
-                design.runs(),
-                design.factorial_points(),
-                2 * design.factors,
-                design.centre
-            ),
-        )?;
+        if self.region.dim() > 1 {
+            let design = self.design()?;
+            InputError::require(
+                self.max_design_runs >= design.runs(),
+                "max_design_runs",
+                "≥ the runs of one design (n_f factorial + 2k axial + centre points)",
+                format!(
+                    "{} runs, but one design over {} factors takes {} ({} + {} + {})",
+                    self.max_design_runs,
+                    design.factors,
+                    design.runs(),
+                    design.factorial_points(),
+                    2 * design.factors,
+                    design.centre
+                ),
+            )?;
+        }
         InputError::require(
             self.refine_iterations <= 10_000,
             "refine_iterations",
             "≤ 10000",
             self.refine_iterations,
+        )?;
+        let names = self.region.names();
+        for (i, p) in self.priors.iter().enumerate() {
+            p.validate()?;
+            InputError::require(
+                names.contains(&p.name),
+                "prior",
+                "a prior on a fitted parameter (a design factor)",
+                format!("{} (the factors: {})", p.name, names.join(", ")),
+            )?;
+            InputError::require(
+                self.priors[..i].iter().all(|q| q.name != p.name),
+                "prior",
+                "at most one prior per parameter",
+                &p.name,
+            )?;
+        }
+        InputError::require(
+            self.priors.is_empty() || self.refinement == Refinement::GaussNewton,
+            "refinement",
+            "gauss-newton with priors (Nelder–Mead minimizes Eq. 5.2 alone)",
+            format!("{} prior(s) with nelder-mead", self.priors.len()),
+        )?;
+        InputError::require(
+            self.region.dim() > 1 || self.refinement == Refinement::GaussNewton,
+            "refinement",
+            "gauss-newton for one factor (Nelder–Mead refines in the box of a design)",
+            "nelder-mead with one factor",
         )
     }
 }
@@ -309,6 +352,10 @@ pub struct Optimum {
     pub e_f: f64,
     /// E_p.
     pub e_p: f64,
+    /// E_f, E_p and the computed peak of each record of a joint fit, in the order of the
+    /// records (empty for one record); `e_f`, `e_p` are their means.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub per_record: Vec<ObjectiveParts>,
 }
 
 /// The result of one fit at one λ.
@@ -318,10 +365,13 @@ pub struct FitResult {
     pub lambda: f64,
     /// Forward model description.
     pub model: String,
+    /// Records fitted jointly (1: a single fit).
+    pub records: usize,
     /// The factors (law parameter names), in the order of the coded coordinates.
     pub factors: Vec<String>,
-    /// The design of every stage (variant, factors, core, centre points).
-    pub design_kind: Ccd,
+    /// The design of every stage (variant, factors, core, centre points); None for one
+    /// factor (no design).
+    pub design_kind: Option<Ccd>,
     /// The generator of a fractional core, e.g. `E = ABCD`.
     pub generator: Option<String>,
     /// P_exp (smoothed) and the raw largest sample [N].
@@ -334,8 +384,16 @@ pub struct FitResult {
     pub stages: Vec<Stage>,
     /// Minimum of the last response surface.
     pub surface_optimum: Optimum,
-    /// Nelder–Mead refinement on the true objective.
+    /// The refinement's optimum on the true objective (Gauss–Newton or Nelder–Mead).
     pub refined: Optimum,
+    /// What the Gauss–Newton refinement did (None for Nelder–Mead).
+    pub gauss_newton: Option<GaussNewtonReport>,
+    /// Standard errors, 95 % profile intervals and verdicts (`uncertainty`, per parameter)
+    /// and their basis (`uncertainty_basis`); None when not asked for or not computable.
+    #[serde(flatten)]
+    pub uncertainty: Option<Uncertainty>,
+    /// The Gaussian priors of the fit (module doc of `refine`).
+    pub priors: Vec<Prior>,
     /// What the sequential RSM did.
     pub notes: Vec<String>,
     /// The refined optimum lies outside the ranges the fit was given (an extrapolation the
@@ -416,16 +474,16 @@ fn admissible_design(
     (points, moved)
 }
 
-/// [`admissible_design`] for `model`, with the notes of design `stage` describing what moved
-/// (the law's reason for the first point step 2 moved).
-fn stage_design(
-    model: &dyn ForwardModel,
-    region: &Region,
-    coded: &[Vec<f64>],
-    stage: usize,
-) -> (Vec<Vec<f64>>, Vec<String>) {
+/// Why the law at `p` does not exist for some record, None when it does for all.
+fn inadmissible(targets: &[Target], p: &ParamVector) -> Option<RunError> {
+    targets.iter().find_map(|t| t.model.admissible(p).err())
+}
+
+/// [`admissible_design`] for the records' laws, with the notes of design `stage` describing
+/// what moved (the law's reason for the first point step 2 moved).
+fn stage_design(targets: &[Target], region: &Region, coded: &[Vec<f64>], stage: usize) -> (Vec<Vec<f64>>, Vec<String>) {
     let names = region.names();
-    let admissible = |p: &[f64]| model.admissible(&ParamVector::new(&names, p)).is_ok();
+    let admissible = |p: &[f64]| inadmissible(targets, &ParamVector::new(&names, p)).is_none();
     let (points, [positive, law]) = admissible_design(region, coded, &admissible);
     let mut notes = Vec::new();
     if positive > 0 {
@@ -437,7 +495,7 @@ fn stage_design(
         let why = coded
             .iter()
             .map(|x| ParamVector::new(&names, &region.natural(x)))
-            .find_map(|p| model.admissible(&p).err())
+            .find_map(|p| inadmissible(targets, &p))
             .map_or(String::new(), |e| format!(" (e.g. {e})"));
         notes.push(format!(
             "design {stage}: {law} point(s) where the law is not admissible pulled in along the ray from the \
@@ -497,30 +555,33 @@ fn too_few_runs(failures: &[&PointError], total: usize, stage: usize, k: usize) 
     }
 }
 
-/// Objective parts at the parameters `p`, or why there are none.
+/// Objective parts at the parameters `p`: the mean over the records of E_f and of E_p (Y is
+/// then the mean of the records' Y, each weighted equally), and each record's; or why
+/// there are none.
 fn evaluate(
-    model: &dyn ForwardModel,
-    exp: &TargetCurve,
+    targets: &[Target],
     n: usize,
     cache: &RunCache,
     p: &ParamVector,
-) -> Result<ObjectiveParts, PointError> {
-    let curve = cache.curve(model, p).map_err(PointError::Run)?;
-    let (end_mm, last_mm) = (
-        curve.points.iter().map(|c| c.opening_mm).fold(0.0, f64::max),
-        exp.range()[1],
-    );
-    if end_mm < last_mm * (1.0 - 1e-9) {
-        return Err(PointError::EndsEarly { end_mm, last_mm });
-    }
-    let parts = exp.compare(&curve, n)?;
-    InputError::require(
-        parts.e_f.is_finite() && parts.e_p.is_finite(),
-        "objective",
-        "finite E_f and E_p (Eq. 5.2)",
-        format!("E_f {}, E_p {}", parts.e_f, parts.e_p),
-    )?;
-    Ok(parts)
+) -> Result<(ObjectiveParts, Vec<ObjectiveParts>), PointError> {
+    let per_record = targets
+        .iter()
+        .map(|t| {
+            let r = residuals_of(t.model, t.exp, n, cache, p)?;
+            Ok(ObjectiveParts {
+                e_f: objective(std::slice::from_ref(&r), 1.0),
+                e_p: objective(std::slice::from_ref(&r), 0.0),
+                p_num: r.p_num,
+            })
+        })
+        .collect::<Result<Vec<_>, PointError>>()?;
+    let m = per_record.len().max(1) as f64;
+    let mean = ObjectiveParts {
+        e_f: per_record.iter().map(|o| o.e_f).sum::<f64>() / m,
+        e_p: per_record.iter().map(|o| o.e_p).sum::<f64>() / m,
+        p_num: per_record.first().map_or(f64::NAN, |o| o.p_num),
+    };
+    Ok((mean, per_record))
 }
 
 /// The design points of `stage` with their objective values at `lambda`, or the reason
@@ -553,36 +614,6 @@ fn design_points(
         .collect()
 }
 
-struct TrueObjective<'a> {
-    model: &'a dyn ForwardModel,
-    exp: &'a TargetCurve,
-    n: usize,
-    lambda: f64,
-    cache: &'a RunCache,
-    region: Region,
-}
-
-impl CostFunction for TrueObjective<'_> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    /// Y at a coded point of the box region; outside it (the bound) Y grows with the distance.
-    /// Where the law is not admissible ([`ForwardModel::admissible`]) the cost is +∞ without
-    /// a forward run: Nelder–Mead replaces such a vertex (a barrier, not a projection: the
-    /// simplex never steps onto such a point as its best).
-    fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
-        let outside: f64 = x.iter().map(|v| (v.abs() - 1.0).max(0.0)).sum();
-        let clamped: Vec<f64> = x.iter().map(|v| v.clamp(-1.0, 1.0)).collect();
-        let inside = ParamVector::new(&self.region.names(), &self.region.natural(&clamped));
-        if self.model.admissible(&inside).is_err() {
-            return Ok(f64::INFINITY);
-        }
-        let y = evaluate(self.model, self.exp, self.n, self.cache, &inside)
-            .map(|o| o.y(self.lambda))
-            .unwrap_or(f64::INFINITY);
-        Ok(y + outside)
-    }
-}
-
 /// Every factor of `region` a parameter of `model`'s law.
 fn check_factors(model: &dyn ForwardModel, region: &Region) -> Result<(), InputError> {
     let names = model.parameter_names();
@@ -597,29 +628,41 @@ fn check_factors(model: &dyn ForwardModel, region: &Region) -> Result<(), InputE
     Ok(())
 }
 
-/// Fits the factors of `opts.region` (law parameters by name; the paper's τ_cr and K₀ by
-/// default) to `exp` at weight `lambda` with `model`.
-///
-/// # References
-/// §5.1, Eqs. 5.1–5.2; the sequential RSM and the refinement are described in the module doc
-/// of `doe` and in docs/identification.md.
-pub fn fit(
-    model: &dyn ForwardModel,
-    exp: &TargetCurve,
+/// The checks of a fit's inputs shared by [`fit`] and [`sweep`]: the options, at least one
+/// record, every factor a parameter of every record's law.
+fn check_inputs(targets: &[Target], opts: &FitOptions) -> Result<(), InputError> {
+    opts.validate()?;
+    InputError::require(!targets.is_empty(), "records", "at least one record to fit", 0)?;
+    targets.iter().try_for_each(|t| check_factors(t.model, &opts.region))
+}
+
+/// What the sequential designs of [`fit`] leave for the refinement.
+struct Designs {
+    /// The refinement's start (natural values): the last surface's minimum, pulled in.
+    start: Vec<f64>,
+    /// The last design's box (Nelder–Mead's bound).
+    box_region: Region,
+    /// Every design point.
+    design: Vec<DesignPoint>,
+    /// The designs with their surfaces.
+    stages: Vec<Stage>,
+}
+
+/// The sequential response-surface designs of [`fit`] (§5.1): designs until the surface
+/// has a minimum inside its region or the budget is spent. `Err` holds the design failure.
+fn sequential_designs(
+    targets: &[Target],
     lambda: f64,
     opts: &FitOptions,
     cache: &RunCache,
     progress: &(dyn Fn() + Sync),
-) -> Result<FitResult, FitError> {
-    super::check_lambda(lambda)?;
-    opts.validate()?;
-    check_factors(model, &opts.region)?;
-    let t0 = Instant::now();
+    notes: &mut Vec<String>,
+) -> Result<Designs, FitError> {
     let ccd = opts.design()?;
     let (k, names) = (opts.region.dim(), opts.region.names());
     let named = |p: &[f64]| ParamVector::new(&names, p);
     let mut region = opts.region.clone();
-    let (mut design, mut stages, mut notes) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut design, mut stages) = (Vec::new(), Vec::new());
     if let Some(g) = ccd.generator() {
         notes.push(format!("design core: 2^({k}−1) half fraction, {g} (resolution V)"));
     }
@@ -628,11 +671,11 @@ pub fn fit(
     let mut runs_used = 0;
     let surface_x = loop {
         let stage = stages.len();
-        let (coded, pulled) = stage_design(model, &region, &coded_ccd, stage);
+        let (coded, pulled) = stage_design(targets, &region, &coded_ccd, stage);
         notes.extend(pulled);
         let natural: Vec<ParamVector> = coded.iter().map(|x| named(&region.natural(x))).collect();
         let parts = map_indexed(natural.len(), opts.par, |i| {
-            let r = evaluate(model, exp, opts.n_points, cache, &natural[i]);
+            let r = evaluate(targets, opts.n_points, cache, &natural[i]).map(|(mean, _)| mean);
             progress();
             r
         });
@@ -646,7 +689,7 @@ pub fn fit(
             return Err(FitError::Design(Box::new(DesignFailure {
                 lambda,
                 design,
-                notes,
+                notes: std::mem::take(notes),
                 error,
             })));
         }
@@ -700,70 +743,140 @@ pub fn fit(
         ));
         region = next;
     };
+    let clamped: Vec<f64> = surface_x.iter().map(|v| v.clamp(-extent, extent)).collect();
+    // the surface's minimum may lie where the law does not exist: pulled in like a design point
+    let (start, _) = stage_design(targets, &region, &[clamped], stages.len() - 1);
+    let box_region = region.recentred(&vec![0.0; k], extent);
+    Ok(Designs {
+        start: region.natural(&start[0]),
+        box_region,
+        design,
+        stages,
+    })
+}
+
+/// Fits the factors of `opts.region` (law parameters by name; the paper's τ_cr and K₀ by
+/// default) at weight `lambda` to the records of `targets` (one, or several for a joint
+/// fit: Y is the mean of the records' Y of Eq. 5.2): sequential designs and their response
+/// surfaces (none for one factor: the refinement starts at the centre of its range), the
+/// refinement (Gauss–Newton by default, module doc of `refine`), and the uncertainty of
+/// the refined optimum (module doc of `uncertainty`) when `opts.uncertainty`.
+///
+/// # References
+/// §5.1, Eqs. 5.1–5.2; the sequential RSM and the refinement are described in the module doc
+/// of `doe` and in docs/identification.md.
+pub fn fit(
+    targets: &[Target],
+    lambda: f64,
+    opts: &FitOptions,
+    cache: &RunCache,
+    progress: &(dyn Fn() + Sync),
+) -> Result<FitResult, FitError> {
+    super::check_lambda(lambda)?;
+    check_inputs(targets, opts)?;
+    let t0 = Instant::now();
+    let (k, names) = (opts.region.dim(), opts.region.names());
+    let named = |p: &[f64]| ParamVector::new(&names, p);
+    let mut notes = Vec::new();
+    let Designs {
+        start,
+        box_region,
+        design,
+        stages,
+    } = if k == 1 {
+        notes.push(format!(
+            "one factor ({}): no design; the refinement starts at the centre of its range",
+            names[0]
+        ));
+        let centre = opts.region.natural(&[0.0]);
+        if let Some(e) = inadmissible(targets, &named(&centre)) {
+            return Err(FitError::Input(InputError::Requirement {
+                field: "factor",
+                requirement: "a law that exists at the centre of the one factor's range (with the other \
+                              parameters fixed or from the config)",
+                value: format!("{}: {e}", named(&centre).describe()),
+            }));
+        }
+        Designs {
+            start: centre,
+            box_region: opts.region.clone(),
+            design: Vec::new(),
+            stages: Vec::new(),
+        }
+    } else {
+        sequential_designs(targets, lambda, opts, cache, progress, &mut notes)?
+    };
     let to_opt = |p: &[f64]| -> Optimum {
         let params = named(p);
-        match evaluate(model, exp, opts.n_points, cache, &params) {
-            Ok(o) => Optimum {
+        match evaluate(targets, opts.n_points, cache, &params) {
+            Ok((o, per_record)) => Optimum {
                 params,
                 y: o.y(lambda),
                 e_f: o.e_f,
                 e_p: o.e_p,
+                per_record: if targets.len() > 1 { per_record } else { Vec::new() },
             },
             Err(_) => Optimum {
                 params,
                 y: f64::NAN,
                 e_f: f64::NAN,
                 e_p: f64::NAN,
+                per_record: Vec::new(),
             },
         }
     };
-    let clamp = |x: &[f64]| -> Vec<f64> { x.iter().map(|v| v.clamp(-extent, extent)).collect() };
-    // the surface's minimum may lie where the law does not exist: pulled in like a design point
-    let (start, _) = stage_design(model, &region, &[clamp(&surface_x)], stages.len() - 1);
-    let start = region.natural(&start[0]);
     let surface_optimum = to_opt(&start);
-    // Refinement: Nelder–Mead on the true objective inside the design's extent.
-    // (a parameter may reach ≤ 0 for a wide linear range: the objective's barrier keeps the
-    // simplex off such points, with those where the law is not admissible)
-    let box_region = region.recentred(&vec![0.0; k], extent);
-    let problem = TrueObjective {
-        model,
-        exp,
+    let priors = log_priors(&names, &opts.priors);
+    let problem = Problem {
+        targets,
+        names: &names,
+        priors: &priors,
         n: opts.n_points,
-        lambda,
         cache,
-        region: box_region.clone(),
     };
-    // Nelder–Mead in the coded coordinates of the box (every parameter on one scale): the
-    // start and one vertex a step h along each axis.
-    let s0 = box_region.coded(&start);
-    let h = 0.1;
-    let simplex: Vec<Vec<f64>> = std::iter::once(s0.clone())
-        .chain((0..k).map(|i| {
-            let mut v = s0.clone();
-            v[i] += h;
-            v
-        }))
-        .collect();
-    let refined = match NelderMead::new(simplex).with_sd_tolerance(1e-9).map(|s| {
-        Executor::new(problem, s)
-            .configure(|st| st.max_iters(opts.refine_iterations))
-            .run()
-    }) {
-        Ok(Ok(res)) => {
-            let best = res.state().get_best_param().cloned().unwrap_or_else(|| s0.clone());
-            let p = box_region.natural(&best.iter().map(|v| v.clamp(-1.0, 1.0)).collect::<Vec<_>>());
-            let o = to_opt(&p);
-            if o.y.is_finite() && (o.y <= surface_optimum.y || !surface_optimum.y.is_finite()) {
-                o
-            } else {
-                surface_optimum.clone()
+    let (mut gauss_newton_report, mut last_linearization) = (None, None);
+    let refined_point = match opts.refinement {
+        Refinement::GaussNewton => match gauss_newton(problem, lambda, &start, opts.par) {
+            Ok(outcome) => {
+                gauss_newton_report = Some(outcome.report);
+                last_linearization = Some(outcome.linearization);
+                Some(outcome.point)
+            }
+            Err(e) => {
+                notes.push(format!(
+                    "Gauss–Newton refinement failed at its start ({e}); reporting the surface optimum"
+                ));
+                None
+            }
+        },
+        Refinement::NelderMead => {
+            // inside the last design's extent (a parameter may reach ≤ 0 for a wide linear
+            // range: the objective's barrier keeps the simplex off such points, with those
+            // where the law is not admissible)
+            let p = nelder_mead(problem, lambda, box_region, &start, opts.refine_iterations);
+            if p.is_none() {
+                notes.push("refinement failed; reporting the surface optimum".into());
+            }
+            p
+        }
+    };
+    // the priors pull the Gauss–Newton optimum off Eq. 5.2's: it stands even when its Y is
+    // larger than the start's
+    let prior_free = priors.iter().all(Option::is_none);
+    let refined = match refined_point.map(|p| to_opt(&p)) {
+        Some(o) if o.y.is_finite() && (!prior_free || o.y <= surface_optimum.y || !surface_optimum.y.is_finite()) => o,
+        _ => surface_optimum.clone(),
+    };
+    let uncertainty = if opts.uncertainty {
+        match uncertainty_at(problem, last_linearization, &refined.params.values, opts.par) {
+            Ok(u) => Some(u),
+            Err(e) => {
+                notes.push(format!("no uncertainty: the sensitivities at the optimum failed ({e})"));
+                None
             }
         }
-        _ => {
-            notes.push("refinement failed; reporting the surface optimum".into());
-            surface_optimum.clone()
-        }
+    } else {
+        None
     };
     let extrapolated = !opts.region.contains(&refined.params.values);
     if extrapolated {
@@ -777,18 +890,23 @@ pub fn fit(
             ranges.join(", ")
         ));
     }
+    let ccd = (k > 1).then(|| opts.design()).transpose()?;
     Ok(FitResult {
         lambda,
-        model: model.describe(),
+        model: targets[0].model.describe(),
+        records: targets.len(),
         factors: names.clone(),
+        generator: ccd.as_ref().and_then(Ccd::generator),
         design_kind: ccd,
-        generator: ccd.generator(),
-        p_exp_n: exp.peak_n,
-        p_exp_raw_n: exp.raw_peak_n,
+        p_exp_n: targets[0].exp.peak_n,
+        p_exp_raw_n: targets[0].exp.raw_peak_n,
         design,
         stages,
         surface_optimum,
         refined,
+        gauss_newton: gauss_newton_report,
+        uncertainty,
+        priors: opts.priors.clone(),
         notes,
         extrapolated,
         forward_runs: cache.forward_runs(),
@@ -798,39 +916,86 @@ pub fn fit(
     })
 }
 
+/// The uncertainty at `estimate` from the central linearization at `lin`'s point when that
+/// lies within 1 % of it (its forward runs cached), else from a new one at `estimate`.
+fn uncertainty_at(
+    problem: Problem,
+    lin: Option<Linearization>,
+    estimate: &[f64],
+    par: Par,
+) -> Result<Uncertainty, PointError> {
+    // within 1 % the Jacobian of a refinement that stopped one small step short serves
+    let close = |l: &Linearization| (l.point.iter().zip(estimate)).all(|(a, b)| (a / b).ln().abs() < 1e-2);
+    let lin = match lin {
+        Some(l) if l.central && close(&l) => l,
+        Some(l) if close(&l) => problem.linearize(&l.point, true, par)?,
+        _ => problem.linearize(estimate, true, par)?,
+    };
+    Ok(analyse(problem, &lin, estimate, par))
+}
+
 /// Fits at every λ with one shared cache. The first design does not depend on λ: its runs
 /// are computed once, in parallel, then the fits (whose refinements are sequential by
-/// nature) run in parallel over λ, each with serial design stages.
+/// nature) run in parallel over λ, each with serial design stages. The uncertainty (the
+/// likelihood of the records' loads, the same for every λ) is computed once, at the
+/// estimate of the largest λ, and given to every fit with its own estimate.
 pub fn sweep(
-    model: &dyn ForwardModel,
-    exp: &TargetCurve,
+    targets: &[Target],
     lambdas: &[f64],
     opts: &FitOptions,
     cache: &RunCache,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<FitResult>, FitError> {
-    opts.validate()?;
-    check_factors(model, &opts.region)?;
-    let (coded, _) = stage_design(model, &opts.region, &opts.design()?.points(), 0);
+    check_inputs(targets, opts)?;
     let names = opts.region.names();
-    let first: Vec<ParamVector> = coded
-        .iter()
-        .map(|x| ParamVector::new(&names, &opts.region.natural(x)))
-        .collect();
-    let _warm = map_indexed(first.len(), opts.par, |i| {
-        let c = cache.curve(model, &first[i]);
-        progress();
-        c
-    });
+    if opts.region.dim() > 1 {
+        let (coded, _) = stage_design(targets, &opts.region, &opts.design()?.points(), 0);
+        let first: Vec<ParamVector> = coded
+            .iter()
+            .map(|x| ParamVector::new(&names, &opts.region.natural(x)))
+            .collect();
+        let _warm = map_indexed(first.len() * targets.len(), opts.par, |i| {
+            let (p, t) = (i / targets.len(), i % targets.len());
+            let c = cache.curve(targets[t].model, &first[p]);
+            progress();
+            c
+        });
+    }
     let inner = FitOptions {
         par: Par::Seq,
+        uncertainty: false,
         ..opts.clone()
     };
-    map_indexed(lambdas.len(), opts.par, |k| {
-        fit(model, exp, lambdas[k], &inner, cache, progress)
+    let mut results = map_indexed(lambdas.len(), opts.par, |k| {
+        fit(targets, lambdas[k], &inner, cache, progress)
     })
     .into_iter()
-    .collect()
+    .collect::<Result<Vec<_>, _>>()?;
+    let last = results.iter().max_by(|a, b| a.lambda.total_cmp(&b.lambda));
+    if let (true, Some(last)) = (opts.uncertainty, last) {
+        let priors = log_priors(&names, &opts.priors);
+        let problem = Problem {
+            targets,
+            names: &names,
+            priors: &priors,
+            n: opts.n_points,
+            cache,
+        };
+        match uncertainty_at(problem, None, &last.refined.params.values.clone(), opts.par) {
+            Ok(u) => {
+                for r in &mut results {
+                    r.uncertainty = Some(u.with_estimate(&r.refined.params.values));
+                }
+            }
+            Err(e) => {
+                for r in &mut results {
+                    r.notes
+                        .push(format!("no uncertainty: the sensitivities at the optimum failed ({e})"));
+                }
+            }
+        }
+    }
+    Ok(results)
 }
 
 #[cfg(test)]

@@ -49,6 +49,14 @@ pub trait ForwardModel: Sync {
     fn canonical_identity(&self) -> Option<&[u8]> {
         None
     }
+    /// The same specimen and law on a coarser discretization, with the factor F that turns
+    /// a two-level difference into the estimated error of this model's curve,
+    /// f_exact − f ≈ F (f − f_coarse) (Richardson: F = 1/(r^p − 1) for a spacing ratio r
+    /// and order p): the discretization term of the uncertainty (`doe::uncertainty`).
+    /// None (the default): not estimated.
+    fn coarser(&self) -> Option<(&dyn ForwardModel, f64)> {
+        None
+    }
 }
 
 /// The law of `p`, its errors as run input errors.
@@ -103,6 +111,8 @@ pub struct ModeIForward {
     description: String,
     /// [`ForwardModel::canonical_identity`]: set by the constructors from a config.
     canonical: Option<Vec<u8>>,
+    /// [`ForwardModel::coarser`]: the coarser level and its Richardson factor.
+    coarser: Option<(Box<ModeIForward>, f64)>,
 }
 
 impl ModeIForward {
@@ -132,7 +142,18 @@ impl ModeIForward {
             stepping,
             description,
             canonical: None,
+            coarser: None,
         })
+    }
+
+    /// This model with `coarser`, the same specimen and law on a coarser discretization,
+    /// and the Richardson factor `factor` as its [`ForwardModel::coarser`] (the identity,
+    /// and so the run cache, stays this model's).
+    pub fn with_coarser(self, coarser: ModeIForward, factor: f64) -> Self {
+        Self {
+            coarser: Some((Box::new(coarser), factor)),
+            ..self
+        }
     }
 
     /// The model of a config, with its law ([`config_law`]).
@@ -227,6 +248,10 @@ impl ForwardModel for ModeIForward {
 
     fn canonical_identity(&self) -> Option<&[u8]> {
         self.canonical.as_deref()
+    }
+
+    fn coarser(&self) -> Option<(&dyn ForwardModel, f64)> {
+        (self.coarser.as_ref()).map(|(m, f)| (m.as_ref() as &dyn ForwardModel, *f))
     }
 }
 

@@ -15,8 +15,10 @@ mod forward;
 mod mode2;
 mod objective;
 mod params;
+mod refine;
 mod run_store;
 mod surface;
+mod uncertainty;
 
 pub use design::{quadratic_terms, Ccd, CcdKind, Core, Factor, Region, Scale, FACTORS, K0_I, TAU_I};
 pub use driver::{
@@ -26,10 +28,14 @@ pub use driver::{
 pub use fit_quality::{fit_quality, FitQuality};
 pub use forward::{config_law, DcbMode2Forward, ForwardModel, ModeIForward};
 pub use mode2::{fit_mode2, nearly_linear_range, LinearRange, Mode2Evaluation, Mode2Fit, Mode2Forward, Mode2Options};
-pub use objective::{check_lambda, record_noise, ObjectiveParts, TargetCurve};
-pub use params::ParamVector;
+pub use objective::{check_lambda, record_noise, ObjectiveParts, Residuals, TargetCurve};
+pub use params::{symbol_and_unit, ParamVector};
+pub use refine::{GaussNewtonReport, Prior, Refinement, Target, FD_STEP};
 pub use run_store::{
     canonical_bytes, canonical_model, default_dir, hex_digest, run_key, RunStore, RunStoreChoice, CACHE_ENV,
     DEFAULT_MAX_BYTES, EVICT_EVERY, STORE_FORMAT,
 };
 pub use surface::{has_full_column_rank, model_matrix, quadratic_row, Canonical, QuadraticSurface, StationaryKind};
+pub use uncertainty::{
+    with_noise, ParameterUncertainty, RecordNoise, Uncertainty, UncertaintyBasis, CHI2_1_95, PROFILE_REACH,
+};

@@ -103,6 +103,30 @@ pub fn record_noise(points: &[(f64, f64)]) -> f64 {
     1.4826 * dev[dev.len() / 2] / 1.5f64.sqrt()
 }
 
+/// The largest value of `points` (opening, load) smoothed by local quadratic regression over
+/// ±3 % of the opening range around each point (at least 7 points; module doc); −∞ when no
+/// window can be fitted. P_exp of a noisy record, and the smooth peak of a computed curve
+/// whose sensitivity the Gauss–Newton refinement uses (module doc of `refine`).
+pub(super) fn smoothed_peak(points: &[(f64, f64)]) -> f64 {
+    let half = 0.03 * (points[points.len() - 1].0 - points[0].0);
+    let mut peak_n = f64::NEG_INFINITY;
+    for (k, &(d, _)) in points.iter().enumerate() {
+        let mut window: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| (p.0 - d, p.1))
+            .filter(|p| p.0.abs() <= half)
+            .collect();
+        if window.len() < 7 {
+            let (lo, hi) = (k.saturating_sub(3), (k + 4).min(points.len()));
+            window = points[lo..hi].iter().map(|p| (p.0 - d, p.1)).collect();
+        }
+        if let Some(v) = local_quadratic_at_zero(&window) {
+            peak_n = peak_n.max(v);
+        }
+    }
+    peak_n
+}
+
 impl TargetCurve {
     /// Validates `points`: at least 10, finite, openings ≥ 0 and strictly increasing, some
     /// positive load.
@@ -140,22 +164,7 @@ impl TargetCurve {
                 raw_peak_n: raw,
             });
         }
-        let half = 0.03 * (points[points.len() - 1].0 - points[0].0);
-        let mut peak_n = f64::NEG_INFINITY;
-        for (k, &(d, _)) in points.iter().enumerate() {
-            let mut window: Vec<(f64, f64)> = points
-                .iter()
-                .map(|p| (p.0 - d, p.1))
-                .filter(|p| p.0.abs() <= half)
-                .collect();
-            if window.len() < 7 {
-                let (lo, hi) = (k.saturating_sub(3), (k + 4).min(points.len()));
-                window = points[lo..hi].iter().map(|p| (p.0 - d, p.1)).collect();
-            }
-            if let Some(v) = local_quadratic_at_zero(&window) {
-                peak_n = peak_n.max(v);
-            }
-        }
+        let mut peak_n = smoothed_peak(&points);
         if !peak_n.is_finite() {
             peak_n = raw;
         }
@@ -183,6 +192,22 @@ impl TargetCurve {
     /// branch reaching it, what displacement control of the actuator would record. The
     /// computed points must reach the experiment's last displacement.
     pub fn compare_points(&self, num: &[(f64, f64)], n: usize) -> Result<ObjectiveParts, InputError> {
+        let r = self.residuals(num, n)?;
+        Ok(ObjectiveParts {
+            e_f: r.fit.iter().map(|x| x * x).sum::<f64>().sqrt(),
+            e_p: r.peak.abs(),
+            p_num: r.p_num,
+        })
+    }
+
+    /// The residuals behind Eq. 5.2 of computed (displacement, load) pairs `num` at `n`
+    /// openings (as [`Self::compare_points`], which is their norm): the scaled load
+    /// residuals whose norm is E_f, the signed peak residual whose magnitude is E_p, the
+    /// smooth peak residual, and the load residuals at the record's own samples.
+    ///
+    /// # Errors
+    /// As [`Self::compare_points`].
+    pub fn residuals(&self, num: &[(f64, f64)], n: usize) -> Result<Residuals, InputError> {
         InputError::require(n >= 2, "n_points", "≥ 2", n)?;
         let [lo, hi] = self.range();
         let end = num.iter().map(|p| p.0).fold(0.0, f64::max);
@@ -192,29 +217,52 @@ impl TargetCurve {
             "a curve covering the experiment's range",
             format!("ends at {end} mm < {hi} mm"),
         )?;
-        let (mut e2, mut f2) = (0.0, 0.0);
+        let mut fit = Vec::with_capacity(n);
+        let mut f2 = 0.0;
         for i in 0..n {
             // clamped: lo + (hi − lo)·1 can round past hi, and a run may end within 1e-9 of it
             let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
-            let (fe, fnum) = (
-                interp(&self.points, d).unwrap_or(0.0),
-                interp(num, d.min(end)).unwrap_or(0.0),
-            );
-            e2 += (fe - fnum).powi(2);
+            let fe = interp(&self.points, d).unwrap_or(0.0);
+            fit.push(fe - interp(num, d.min(end)).unwrap_or(0.0));
             f2 += fe * fe;
         }
-        // computed peak sampled like the record: the largest computed load at the record's openings
-        let p_num = self
+        let norm = f2.sqrt();
+        for r in &mut fit {
+            *r /= norm;
+        }
+        // computed curve sampled like the record: the computed loads at the record's openings
+        let sampled: Vec<(f64, f64)> = self
             .points
             .iter()
-            .filter_map(|p| interp(num, p.0))
-            .fold(f64::NEG_INFINITY, f64::max);
-        Ok(ObjectiveParts {
-            e_f: (e2 / f2).sqrt(),
-            e_p: (self.peak_n - p_num).abs() / self.peak_n,
+            .map(|p| (p.0, interp(num, p.0).unwrap_or(0.0)))
+            .collect();
+        let p_num = sampled.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        Ok(Residuals {
+            fit,
+            peak: (self.peak_n - p_num) / self.peak_n,
+            smooth_peak: (self.peak_n - smoothed_peak(&sampled)) / self.peak_n,
             p_num,
+            samples: self.points.iter().zip(&sampled).map(|(e, c)| e.1 - c.1).collect(),
         })
     }
+}
+
+/// The residuals of one computed curve against a record ([`TargetCurve::residuals`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Residuals {
+    /// (f_exp − f_num)/‖f_exp‖ at the n openings of Eq. 5.2: ‖fit‖ = E_f.
+    pub fit: Vec<f64>,
+    /// (P_exp − P_num)/P_exp with P_num the largest computed load at the record's openings:
+    /// |peak| = E_p.
+    pub peak: f64,
+    /// (P_exp − P̃_num)/P_exp with P̃_num the smoothed peak of the computed loads at the
+    /// record's openings (the smoother of P_exp): a smooth function of the parameters whose
+    /// derivative stands for that of `peak`, a maximum over samples.
+    pub smooth_peak: f64,
+    /// P_num [N].
+    pub p_num: f64,
+    /// f_exp,i − f_num(δ_i) at the record's samples [N] (the likelihood of the uncertainty).
+    pub samples: Vec<f64>,
 }
 
 #[cfg(test)]

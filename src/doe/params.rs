@@ -55,6 +55,24 @@ impl ParamVector {
     }
 }
 
+/// The symbol and unit of a law parameter by name, for verdicts and tables (the name itself
+/// and no unit for a name this table does not know).
+pub fn symbol_and_unit(name: &str) -> (&str, &'static str) {
+    match name {
+        "tau_i" => ("τ_cr", "MPa"),
+        "k0_i" | "k0" => ("K₀", "N/mm³"),
+        "g_ic" => ("G_Ic", "N/mm"),
+        "tau_ii" => ("τ_II", "MPa"),
+        "k0_ii" => ("K₀,II", "N/mm³"),
+        "g_iic" => ("G_IIc", "N/mm"),
+        "tau_tip" => ("τ₁", "MPa"),
+        "g_tip" => ("G₁", "N/mm"),
+        "tau_bridge" => ("τ₂", "MPa"),
+        "g_bridge" => ("G₂", "N/mm"),
+        other => (other, ""),
+    }
+}
+
 impl Serialize for ParamVector {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut m = s.serialize_map(Some(self.names.len()))?;

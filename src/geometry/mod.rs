@@ -12,6 +12,5 @@ mod particles;
 
 pub use body::{Body, Edge, Layer};
 pub use neighbors::SupportIndex;
-#[cfg(test)]
 pub(crate) use particles::SplitMix64;
 pub use particles::{uniform_coordinates, ParticleSet};

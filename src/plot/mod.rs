@@ -304,6 +304,8 @@ pub struct Heatmap<'a> {
     pub field: &'a dyn Fn(f64, f64) -> f64,
     /// Marker sets: label and points.
     pub markers: Vec<(String, Vec<(f64, f64)>)>,
+    /// Closed curves drawn as lines over the field (a confidence region): label and points.
+    pub contours: Vec<(String, Vec<(f64, f64)>)>,
 }
 
 /// A perceptually ordered colour ramp (dark blue → teal → yellow) for t ∈ [0, 1].
@@ -378,7 +380,19 @@ impl Heatmap<'_> {
                 )
             }))
             .map_err(|e| err(e.to_string()))?;
-        let marker_colors = [WHITE, RED, BLACK, MAGENTA];
+        for (label, pts) in &self.contours {
+            let style = ShapeStyle {
+                color: WHITE.to_rgba(),
+                filled: false,
+                stroke_width: 3,
+            };
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), style))
+                .map_err(|e| err(e.to_string()))?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        let marker_colors = [WHITE, RED, BLACK, MAGENTA, CYAN];
         for (k, (label, pts)) in self.markers.iter().enumerate() {
             let color = marker_colors[k % marker_colors.len()];
             let size = if k == 0 { 4 } else { 7 };

@@ -82,6 +82,131 @@ fn within(curve: &Curve, exp: &TargetCurve) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The profile intervals' ends of the first two parameters of `r`, each on its axis through
+/// the likelihood's centre (the others at the centre's values).
+fn interval_ends(r: &FitResult) -> Vec<(f64, f64)> {
+    let Some(u) = &r.uncertainty else {
+        return Vec::new();
+    };
+    let names = &u.basis.parameters;
+    if names.len() < 2 {
+        return Vec::new();
+    }
+    let c = (u.basis.centre[&names[0]], u.basis.centre[&names[1]]);
+    let mut pts = Vec::new();
+    for end in interval(r, &names[0]).into_iter().flatten() {
+        pts.push((end, c.1));
+    }
+    for end in interval(r, &names[1]).into_iter().flatten() {
+        pts.push((c.0, end));
+    }
+    pts
+}
+
+/// The contour S − S_min = χ²₁(0.95) of the linearized likelihood over the first two
+/// parameters (an ellipse in their logarithms, the others profiled out by the covariance's
+/// 2×2 block: its shadow on each axis is the profile interval of a linear model; module doc
+/// of `doe::uncertainty`), clamped to the plot's ranges `xr`, `yr`.
+fn confidence_region(r: &FitResult, xr: [f64; 2], yr: [f64; 2]) -> Option<Vec<(f64, f64)>> {
+    let b = &r.uncertainty.as_ref()?.basis;
+    if b.parameters.len() < 2 {
+        return None;
+    }
+    let cov = nalgebra::Matrix2::new(
+        b.covariance_log[0][0],
+        b.covariance_log[0][1],
+        b.covariance_log[1][0],
+        b.covariance_log[1][1],
+    );
+    let l = cov.cholesky()?.l();
+    let radius = crate::doe::CHI2_1_95.sqrt();
+    let centre = (b.centre[&b.parameters[0]], b.centre[&b.parameters[1]]);
+    // clamped to the frame: a region larger than the plot runs along its border
+    let pts: Vec<(f64, f64)> = (0..=360)
+        .map(|k| {
+            let a = (k as f64).to_radians();
+            let d = l * nalgebra::Vector2::new(a.cos(), a.sin()) * radius;
+            (
+                (centre.0 * d[0].exp()).clamp(xr[0], xr[1]),
+                (centre.1 * d[1].exp()).clamp(yr[0], yr[1]),
+            )
+        })
+        .collect();
+    Some(pts)
+}
+
+/// The 95 % profile interval of parameter `name` of `r`: its two ends (None for an unbounded
+/// side, or without an uncertainty).
+fn interval(r: &FitResult, name: &str) -> [Option<f64>; 2] {
+    r.uncertainty
+        .as_ref()
+        .and_then(|u| u.parameters.get(name))
+        .map_or([None, None], |p| p.profile_95)
+}
+
+/// An interval in words for a table: "[lo, hi]", "≥ lo", "≤ hi" or "unbounded" (4
+/// significant figures).
+fn interval_text(b: [Option<f64>; 2]) -> String {
+    let g = |x: f64| {
+        let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    };
+    match b {
+        [Some(a), Some(b)] => format!("[{}, {}]", g(a), g(b)),
+        [Some(a), None] => format!("≥ {}", g(a)),
+        [None, Some(b)] => format!("≤ {}", g(b)),
+        [None, None] => "unbounded".into(),
+    }
+}
+
+/// The console lines of a fit's uncertainty: one per parameter (estimate ± standard error,
+/// the verdict), then the correlation, each record's noise and the priors.
+pub fn uncertainty_lines(r: &FitResult) -> Vec<String> {
+    let Some(u) = &r.uncertainty else {
+        return Vec::new();
+    };
+    let b = &u.basis;
+    let mut lines: Vec<String> = (b.parameters.iter())
+        .filter_map(|name| u.parameters.get(name).map(|p| (name, p)))
+        .map(|(name, p)| {
+            format!(
+                "{name} = {:.5} ± {:.3} (standard error): {}",
+                p.estimate, p.std_error, p.verdict
+            )
+        })
+        .collect();
+    for i in 0..b.parameters.len() {
+        for j in i + 1..b.parameters.len() {
+            lines.push(format!(
+                "correlation of ln {} and ln {}: {:.3}",
+                b.parameters[i], b.parameters[j], b.correlation[i][j]
+            ));
+        }
+    }
+    for (m, n) in b.records.iter().enumerate() {
+        let record = if b.records.len() > 1 {
+            format!("record {}: ", m + 1)
+        } else {
+            String::new()
+        };
+        lines.push(format!(
+            "{record}noise σ = {:.3} N over {} samples, lag-1 autocorrelation {:.2} (effective samples {:.0}){}",
+            n.sigma_n,
+            n.samples,
+            n.lag1_autocorrelation,
+            n.effective_samples,
+            n.discretization_rms_n.map_or(String::new(), |d| format!(
+                ", discretization error {d:.3} N RMS (Richardson)"
+            ))
+        ));
+    }
+    for (name, (median, s)) in &b.priors {
+        lines.push(format!("prior: ln {name} ~ N(ln {median}, {s}²)"));
+    }
+    lines.push(format!("{} profile runs", b.profile_runs));
+    lines
+}
+
 /// `design.csv`: every design point with its objective values, or the forward run's error;
 /// columns `stage,x1…xk,<factor names>,e_f,e_p,y,error` (for the paper's fit
 /// `stage,x1,x2,tau_i,k0_i,…`).
@@ -162,9 +287,15 @@ pub fn write_fit(
         within(fitted, exp),
         Style::Line,
     ));
+    write_file(dir, "fit.json", &json)?;
+    write_file(dir, "design.csv", &design)?;
+    write_file(dir, "curves.csv", &curves)?;
+    chart.save(&dir.join("fit_curve.png"), (900, 600))?;
     // the surface over the first two factors; with more, a slice through the refined
-    // optimum (the other coded coordinates at the optimum's)
-    let last = result.stages.last().expect("a fit has at least one design");
+    // optimum (the other coded coordinates at the optimum's); a fit of one factor has none
+    let Some(last) = result.stages.last() else {
+        return Ok(());
+    };
     let (r, s) = (&last.region, &last.surface);
     let alpha = result
         .design
@@ -214,49 +345,70 @@ pub fn write_fit(
                 vec![first_two(&result.surface_optimum.params.values)],
             ),
             ("refined optimum".into(), vec![first_two(&result.refined.params.values)]),
+            ("95 % profile interval ends".into(), interval_ends(result)),
         ],
+        contours: confidence_region(result, xr, yr)
+            .map(|pts| ("95 % likelihood region (linearized)".to_string(), pts))
+            .into_iter()
+            .collect(),
     };
-    write_file(dir, "fit.json", &json)?;
-    write_file(dir, "design.csv", &design)?;
-    write_file(dir, "curves.csv", &curves)?;
-    chart.save(&dir.join("fit_curve.png"), (900, 600))?;
     heat.save(&dir.join("surface.png"), (900, 700))?;
     Ok(())
 }
 
 /// Writes `table3.csv`, `table3.md` and `fig9.png` (experiment, named `exp_label`, and the
-/// fitted curve per λ).
+/// fitted curve per λ); returns the markdown table. The intervals are the 95 % profile
+/// intervals of the record's likelihood (the same for every λ; `doe::sweep`).
 pub fn write_sweep(
     dir: &Path,
     exp: &TargetCurve,
     exp_label: &str,
     results: &[FitResult],
     curves: &[Curve],
-) -> Result<(), ReportError> {
+) -> Result<String, ReportError> {
     let names = results.first().map_or(Vec::new(), |r| r.factors.clone());
-    let mut csv = format!("lambda,{},e_f,e_p,y\n", names.join(","));
+    let bounds: Vec<String> = names.iter().map(|n| format!("{n}_lo,{n}_hi")).collect();
+    let mut csv = format!("lambda,{},e_f,e_p,y,{}\n", names.join(","), bounds.join(","));
     let mut md = format!(
-        "| λ | {} | E_f | E_p | Y |\n|---|{}---|---|---|\n",
+        "| λ | {} | E_f | E_p | Y | {} |\n|---|{}---|---|---|{}\n",
         names.join(" | "),
+        names
+            .iter()
+            .map(|n| format!("{n} 95 %"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(names.len()),
         "---|".repeat(names.len())
     );
+    let cell = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
     for r in results {
         let o = &r.refined;
+        let intervals: Vec<[Option<f64>; 2]> = names.iter().map(|n| interval(r, n)).collect();
         csv.push_str(&format!(
-            "{},{},{:e},{:e},{:e}\n",
+            "{},{},{:e},{:e},{:e},{}\n",
             r.lambda,
             joined(&o.params.values),
             o.e_f,
             o.e_p,
-            o.y
+            o.y,
+            intervals
+                .iter()
+                .map(|b| format!("{},{}", cell(b[0]), cell(b[1])))
+                .collect::<Vec<_>>()
+                .join(",")
         ));
         md.push_str(&format!(
-            "| {} | {} | {:.4} | {:.4} | {:.4} |\n",
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {} |\n",
             r.lambda,
             md_values(&o.params.values),
             o.e_f,
             o.e_p,
-            o.y
+            o.y,
+            intervals
+                .iter()
+                .map(|b| interval_text(*b))
+                .collect::<Vec<_>>()
+                .join(" | ")
         ));
     }
     let mut chart = experiment_chart("Fig. 9 analogue: experiment and fits per λ", exp, exp_label);
@@ -270,7 +422,7 @@ pub fn write_sweep(
     write_file(dir, "table3.csv", &csv)?;
     write_file(dir, "table3.md", &md)?;
     chart.save(&dir.join("fig9.png"), (900, 600))?;
-    Ok(())
+    Ok(md)
 }
 
 /// Writes `table4.csv` and `table4.md` (τ_cr, K₀, E_f, E_p per distribution) and

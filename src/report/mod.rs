@@ -15,7 +15,7 @@ mod reduce;
 
 pub use bench::{write_identification, write_ladders, write_stress};
 pub use calibrate::write_calibration;
-pub use fit::{write_failed_fit, write_fit, write_sweep, write_table4, FitChecks};
+pub use fit::{uncertainty_lines, write_failed_fit, write_fit, write_sweep, write_table4, FitChecks};
 pub use forward::{
     curve_csv, write_cohesive_patch, write_partial_curve, write_pirondi, write_simulation, Simulation, PARTIAL_CURVE,
 };

@@ -14,6 +14,7 @@ use std::time::Instant;
 
 use super::calibrate::{calibrate_config, forward_model};
 use super::discretization::{check_discretization, DiscretizationCheck};
+use super::fixed::{apply_fixed, FixedParameter};
 use super::plausibility::RecordCheck;
 use super::record::checked_record;
 use super::{Progress, WorkflowError};
@@ -21,15 +22,15 @@ use crate::analysis::{Calibration, CalibrationTarget, CALIBRATION_WINDOW};
 use crate::doe::config_law;
 use crate::doe::{
     check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, DesignFailure, Factor, FitError,
-    FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Region, RunCache, RunStoreChoice, Scale,
-    TargetCurve, K0_I, TAU_I,
+    FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Refinement, Region, RunCache, RunStoreChoice,
+    Scale, Target, TargetCurve, K0_I, TAU_I,
 };
 use crate::error::InputError;
 use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, RecordFormat};
 use crate::par::Par;
 use crate::reduction::{CleaningOptions, CleaningReceipt};
 use crate::solver::Curve;
-use crate::specimen::{check_tolerance, DcbConfig};
+use crate::specimen::{check_tolerance, DcbConfig, COARSE_RATIO, SQUARE_PEAK_ORDER};
 use crate::workflow::{FactorSpec, ParamRange};
 
 /// The paper's §5.1 specimen (a₀ = 50, G_Ic = 0.4663, zero thickness), used without a config.
@@ -58,36 +59,62 @@ const FACTOR_ALIASES: [(&str, &str); 5] = [
     ("g_c", "g_ic"),
 ];
 
-/// The region of `job` for a law with the parameters `names`: the `--factor`s, their names
-/// resolved against the law's (aliases of [`FACTOR_ALIASES`] where the law lacks the
-/// name), or by default τ_cr (`tau_i`, linear) over `tau_range` and K₀ (`k0_i`,
-/// `k0_scale`) over `k0_range`.
+/// The law's name for `name`: itself when the law has it, else the parameter its alias of
+/// [`FACTOR_ALIASES`] stands for.
 ///
 /// # Errors
-/// [`InputError`] for a name the law does not have, a bad range, fewer than 2 or more than
-/// 5 factors.
-pub fn fit_region(job: &FitJob, names: &[&str]) -> Result<Region, InputError> {
-    if job.factors.is_empty() {
-        return Ok(Region::new(job.tau_range.bounds(), job.k0_range.bounds())?.with_scale(K0_I, job.k0_scale));
-    }
-    let factors = (job.factors.iter())
-        .map(|f| {
-            let alias = FACTOR_ALIASES.iter().find(|(a, _)| *a == f.name).map(|(_, n)| *n);
-            let name = match alias {
-                Some(n) if !names.contains(&f.name.as_str()) && names.contains(&n) => n.to_string(),
-                _ => f.name.clone(),
-            };
-            InputError::require(
-                names.contains(&name.as_str()),
-                "--factor",
-                "a parameter of the law (or tau_cr, k0, gc for tau_i, k0_i, g_ic)",
-                format!("'{}' (the law's parameters: {})", f.name, names.join(", ")),
-            )?;
-            let scale = f.scale_or_default(&name);
-            Ok(Factor::new(&name, f.range.bounds(), scale))
-        })
-        .collect::<Result<Vec<_>, InputError>>()?;
-    Region::from_factors(factors)
+/// [`InputError::Requirement`] naming `field` for a name the law does not have.
+fn resolve_name(name: &str, names: &[&str], field: &'static str) -> Result<String, InputError> {
+    let alias = FACTOR_ALIASES.iter().find(|(a, _)| *a == name).map(|(_, n)| *n);
+    let resolved = match alias {
+        Some(n) if !names.contains(&name) && names.contains(&n) => n.to_string(),
+        _ => name.to_string(),
+    };
+    InputError::require(
+        names.contains(&resolved.as_str()),
+        field,
+        "a parameter of the law (or tau_cr, k0, gc for tau_i, k0_i, g_ic)",
+        format!("'{name}' (the law's parameters: {})", names.join(", ")),
+    )?;
+    Ok(resolved)
+}
+
+/// The region of `job` for a law with the parameters `names`, without the parameters
+/// `fixed`: the `--factor`s, their names resolved against the law's ([`resolve_name`]), or
+/// by default τ_cr (`tau_i`, linear) over `tau_range` and K₀ (`k0_i`, `k0_scale`) over
+/// `k0_range`, less the fixed ones.
+///
+/// # Errors
+/// [`InputError`] for a name the law does not have, a bad range, a factor that is also
+/// fixed, no factor left or more than 5.
+pub fn fit_region(job: &FitJob, names: &[&str], fixed: &[String]) -> Result<Region, InputError> {
+    let factors = if job.factors.is_empty() {
+        Region::new(job.tau_range.bounds(), job.k0_range.bounds())?
+            .with_scale(K0_I, job.k0_scale)
+            .factors
+    } else {
+        (job.factors.iter())
+            .map(|f| {
+                let name = resolve_name(&f.name, names, "--factor")?;
+                InputError::require(
+                    !fixed.contains(&name),
+                    "--factor",
+                    "a parameter that is not also fixed (--fix)",
+                    &name,
+                )?;
+                let scale = f.scale_or_default(&name);
+                Ok(Factor::new(&name, f.range.bounds(), scale))
+            })
+            .collect::<Result<Vec<_>, InputError>>()?
+    };
+    let free: Vec<Factor> = factors.into_iter().filter(|f| !fixed.contains(&f.name)).collect();
+    InputError::require(
+        !free.is_empty(),
+        "--fix",
+        "at least one parameter left to fit",
+        format!("fixed: {}", fixed.join(", ")),
+    )?;
+    Region::from_factors(free)
 }
 
 /// Forward runs of one fit on a Table 2 distribution, for progress: an estimate, 9 design
@@ -165,6 +192,15 @@ pub struct FitJob {
     pub centre: usize,
     /// The central composite design.
     pub design: CcdKind,
+    /// How the surface optimum is refined.
+    pub refinement: Refinement,
+    /// Law parameters fixed (`--fix`): set on the config's law and not fitted.
+    pub fixed: Vec<FixedParameter>,
+    /// Gaussian priors on ln θ of fitted parameters (`--prior`).
+    pub priors: Vec<Prior>,
+    /// Estimate the forward model's discretization error at the optimum (one run per record
+    /// on the config's coarser level) and include it in the uncertainty.
+    pub discretization_error: bool,
     /// A `czm-fit reduce` summary.json whose G_Ic replaces the config's.
     pub gic_from: Option<PathBuf>,
     /// Calibrate the specimen to the record's initial compliance before fitting
@@ -206,6 +242,10 @@ impl FitJob {
             n_points: 100,
             centre: 1,
             design: CcdKind::Rotatable,
+            refinement: Refinement::GaussNewton,
+            fixed: Vec::new(),
+            priors: Vec::new(),
+            discretization_error: true,
             gic_from: None,
             calibrate: None,
             skip_plausibility: false,
@@ -379,8 +419,18 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         at.cohesive.tau_mpa = spacing_tau.unwrap_or(job.tau_range.bounds()[1]);
         cfg.discretization = at.with_tolerance_spacing(t).discretization;
     }
+    let law_names: Vec<&str> = config_law(&cfg)?.0.parameter_names().to_vec();
+    let fixed = apply_fixed(&mut cfg, &job.fixed, |n| resolve_name(n, &law_names, "--fix"))?;
     cfg.validate()?;
-    let region = fit_region(job, config_law(&cfg)?.0.parameter_names())?;
+    let region = fit_region(job, &law_names, &fixed)?;
+    let priors = (job.priors.iter())
+        .map(|p| {
+            Ok(Prior {
+                name: resolve_name(&p.name, &law_names, "--prior")?,
+                ..p.clone()
+            })
+        })
+        .collect::<Result<Vec<_>, InputError>>()?;
     let calibration = match job.calibrate {
         None => None,
         Some(target) => {
@@ -402,11 +452,17 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         n_points: job.n_points,
         centre: job.centre,
         max_design_runs: job.max_runs.unwrap_or(defaults.max_design_runs),
+        refinement: job.refinement,
+        priors,
         // the fan-out that `with_identification_threads(Par::default(), …)` is made for
         par: Par::default(),
         ..defaults
     };
-    let model = forward_model(&cfg, job.model)?;
+    let mut model = forward_model(&cfg, job.model)?;
+    if job.discretization_error {
+        let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
+        model = model.with_coarser(forward_model(&cfg.coarser_level(), job.model)?, factor);
+    }
     let inputs = serde_json::json!({
         "experiment": job.exp.display().to_string(),
         "config": job.config.as_ref().map_or("embedded paper_mode1_a50".to_string(), |c| c.display().to_string()),
@@ -418,6 +474,9 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
             "initial_line": line, "calibration": c, "k0_n_per_mm3": k0
         })),
         "options": opts,
+        "fixed": (fixed.iter().zip(&job.fixed))
+            .map(|(n, f)| (n.clone(), f.value))
+            .collect::<std::collections::BTreeMap<_, _>>(),
         "model": model.describe(),
     });
     Ok(Prepared {
@@ -435,6 +494,14 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
 }
 
 impl Prepared {
+    /// The records of the fit, with their forward models.
+    fn targets(&self) -> Vec<Target<'_>> {
+        vec![Target {
+            model: &self.model,
+            exp: &self.exp,
+        }]
+    }
+
     /// The workflow error of a failed fit: a design failure keeps its runs, with the record's
     /// receipt and the inputs, for the outputs.
     fn failed(&self, e: FitError, distribution: Option<usize>) -> WorkflowError {
@@ -534,7 +601,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             let p = prepare(job, None, pass)?;
             let cache = RunCache::with_store(store.clone());
             progress.stage("forward runs", RUNS_PER_FIT);
-            let result = fit_at(&p.model, &p.exp, job.lambda, &p.opts, &cache, &|| progress.tick())
+            let result = fit_at(&p.targets(), job.lambda, &p.opts, &cache, &|| progress.tick())
                 .map_err(|e| p.failed(e, None))?;
             // the calibration assumed a K₀ and the spacings a τ_cr: when the fit lands far
             // from them, calibrate (the undamaged compliance depends on both) or choose the
@@ -581,7 +648,7 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
         progress.stage("forward runs", lambdas.len() * RUNS_PER_FIT);
         let t0 = Instant::now();
         let results =
-            sweep_at(&p.model, &p.exp, lambdas, &p.opts, &cache, &|| progress.tick()).map_err(|e| p.failed(e, None))?;
+            sweep_at(&p.targets(), lambdas, &p.opts, &cache, &|| progress.tick()).map_err(|e| p.failed(e, None))?;
         let seconds = t0.elapsed().as_secs_f64();
         let curves = results
             .iter()
@@ -677,7 +744,7 @@ pub fn fit_distributions(
                 &format!("distribution {}", distribution.number),
                 RUNS_PER_DISTRIBUTION_FIT,
             );
-            let result = fit_at(&p.model, &p.exp, job.lambda, &p.opts, &cache, &|| progress.tick())
+            let result = fit_at(&p.targets(), job.lambda, &p.opts, &cache, &|| progress.tick())
                 .map_err(|e| p.failed(e, Some(distribution.number)))?;
             let fit = DistributionFit {
                 number: distribution.number,
@@ -719,8 +786,9 @@ mod tests {
     }
 
     /// `--factor` names resolve against the law's parameters (aliases only where the law
-    /// lacks the name); unknown names, one factor, or a bad range are refused by name; no
-    /// factor is the paper's (τ_cr, K₀).
+    /// lacks the name); unknown names or a bad range are refused by name; no factor is the
+    /// paper's (τ_cr, K₀); a fixed parameter leaves the default factors, and may not be a
+    /// `--factor` too; one factor is a region of one.
     #[test]
     fn factors_resolve_against_the_law() {
         let names = ["k0_i", "tau_i", "g_ic", "k0_ii", "tau_ii", "g_iic"];
@@ -729,26 +797,34 @@ mod tests {
             factors: f.iter().map(|t| spec(t)).collect(),
             ..FitJob::new("e.csv".into(), ForwardKind::Beam)
         };
-        let r = fit_region(&job(&[]), &names).unwrap();
+        let r = fit_region(&job(&[]), &names, &[]).unwrap();
         assert_eq!(r.names(), ["tau_i", "k0_i"]);
         assert_eq!((r.factors[0].scale, r.factors[1].scale), (Scale::Linear, Scale::Log));
-        let r = fit_region(&job(&["tau_cr=5,20", "k0=1000,10000", "gc=0.2,0.4"]), &names).unwrap();
+        let r = fit_region(&job(&["tau_cr=5,20", "k0=1000,10000", "gc=0.2,0.4"]), &names, &[]).unwrap();
         assert_eq!(r.names(), ["tau_i", "k0_i", "g_ic"]);
         assert_eq!(r.factors[2].range, [0.2, 0.4]);
         assert_eq!(r.factors[1].scale, Scale::Log);
         // a law with its own "k0" keeps it
-        let r = fit_region(&job(&["k0=1,2", "tau1=3,4"]), &["tau1", "k0"]).unwrap();
+        let r = fit_region(&job(&["k0=1,2", "tau1=3,4"]), &["tau1", "k0"], &[]).unwrap();
         assert_eq!(r.names(), ["k0", "tau1"]);
-        let e = fit_region(&job(&["tau9=1,2", "k0_i=1,2"]), &names)
+        let e = fit_region(&job(&["tau9=1,2", "k0_i=1,2"]), &names, &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("'tau9'") && e.contains("k0_i, tau_i, g_ic"), "{e}");
-        let e = fit_region(&job(&["tau_i=1,2"]), &names).unwrap_err().to_string();
-        assert!(e.contains("2 to 5"), "{e}");
-        let e = fit_region(&job(&["tau_i=2,1", "k0_i=1,2"]), &names)
+        assert_eq!(fit_region(&job(&["tau_i=1,2"]), &names, &[]).unwrap().dim(), 1);
+        let e = fit_region(&job(&["tau_i=2,1", "k0_i=1,2"]), &names, &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("tau_i") && e.contains("0 < low < high"), "{e}");
+        let fixed = ["k0_i".to_string()];
+        assert_eq!(fit_region(&job(&[]), &names, &fixed).unwrap().names(), ["tau_i"]);
+        let e = fit_region(&job(&["tau_i=1,2", "k0_i=1,2"]), &names, &fixed)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--factor") && e.contains("not also fixed"), "{e}");
+        let both = ["k0_i".to_string(), "tau_i".to_string()];
+        let e = fit_region(&job(&[]), &names, &both).unwrap_err().to_string();
+        assert!(e.contains("at least one parameter left"), "{e}");
     }
 
     #[test]

@@ -27,6 +27,7 @@ mod calibrate;
 mod discretization;
 mod error;
 mod fit;
+mod fixed;
 mod mode2;
 mod plausibility;
 mod range;
@@ -46,6 +47,7 @@ pub use fit::{
     fit, fit_distributions, fit_region, sweep, with_identification_threads, Distribution, DistributionFit,
     DistributionsRun, FitJob, FitRun, ForwardKind, PartialFit, SweepRun, TABLE2,
 };
+pub use fixed::{FixedParameter, PriorSpec};
 pub use mode2::{fit_mode2, GiicSource, K0iiSource, Mode2Job, Mode2Run};
 pub use plausibility::{ComplianceCheck, RecordCheck};
 pub use range::{FactorSpec, ParamRange};

@@ -1,0 +1,656 @@
+//! What the records support: standard errors, 95 % profile-likelihood intervals, the
+//! correlation of the fitted parameters and an identifiability verdict in words, with the
+//! forward model's discretization error in the budget.
+//!
+//! ```text
+//! ρ_m,i(u) = f_exp,i − f_num(δ_i; θ = e^u)      load residuals at record m's N_m samples
+//! J_m = ∂ρ_m/∂u (the refinement's sensitivities)
+//! noise of record m, at the linearized least-squares centre e_m = ρ_m + J_m z₀:
+//!     σ_m² = ‖e_m‖²/(N_m − k),  r₁ = Σ e_i e_{i+1}/Σ e_i² (clipped to [0, 0.95]),
+//!     c_m = (1 + r₁)/(1 − r₁),  a_m = c_m σ_m²,  N_eff,m = N_m/c_m   (AR(1))
+//! S(u) = Σ_m ‖T_m ρ_m(u)‖²/a_m + Σ_j ((u_j − μ_j)/s_j)²        (priors; T_m below)
+//! covariance C = (J̃ᵀJ̃)⁻¹ of the stacked, scaled J̃;  standard error of θ_j: θ_j √C_jj
+//! profile: S_p(u_j) = min over the others of S;  95 %: S_p − S_min ≤ χ²₁(0.95) = 3.841
+//! ```
+//! **The likelihood is that of the load residuals.** Eq. 5.2 weighs E_f against E_p by λ, a
+//! choice of the analyst, not a noise model; the records' information about the parameters
+//! is in their samples. The intervals are therefore those of the least-squares likelihood of
+//! the records' loads (the same for every λ), and the estimate reported beside them is the
+//! fit's at its λ (the verdict says when that estimate lies outside its interval). Each
+//! record has its own noise level a_m: a joint fit adds the records' log-likelihoods.
+//!
+//! **Neighbouring samples are not independent.** A misfit of the model's shape, or smoothing
+//! in the test machine, leaves residuals of one sign over runs of samples; white noise
+//! would make σ² the variance of one sample and N the count of independent ones. The lag-1
+//! autocorrelation r₁ turns N into the effective N_eff of an AR(1) series and inflates the
+//! variance by c; a model that does not describe the record (r₁ → 1) gets wide intervals
+//! instead of falsely narrow ones.
+//!
+//! **The discretization error in the budget.** With a coarser model (the same specimen on
+//! the coarser level of the a-posteriori check, [`super::ForwardModel::coarser`]) one more
+//! run at the estimate gives the Richardson estimate of this model's error at the samples,
+//! Δ = F (f − f_coarse) ≈ f_exact − f. The estimate's shift by it is the least-squares step
+//! +J⁺Δ (what fitting with the exact model instead would move: ρ_exact = ρ − Δ), and the
+//! likelihood takes the discretization error as a random-sign error of Δ's shape and size:
+//! Σ = a I + ΔΔᵀ, i.e. ‖ρ‖²_Σ = ‖Tρ‖²/a with T = I − κΔΔᵀ, κ = (1 − √(a/(a + ‖Δ‖²)))/‖Δ‖²,
+//! applied to every residual and Jacobian column. The profile intervals then hold both
+//! sources; the standard errors and the correlation are the noise's (and the priors')
+//! alone, and the verdict compares the shift with 1.96 standard errors to say which
+//! dominates. Without a coarser model, Δ = 0 and T = I.
+//!
+//! **The profile** walks out from the centre along each parameter in steps that double from
+//! its standard error, the others at their linear regression on it (C_oj/C_jj) plus the
+//! corrections found so far; at each point one forward run per record and the inner minimum
+//! over the others of the linearized residual ‖ρ̃ + J̃_o z‖ (J̃_o from the refinement: a frozen
+//! inner Jacobian, so one run per record and profile point). Once S_p − S_min passes the
+//! threshold the crossing is refined by [`SECANT_STEPS`] secant step on √(S_p − S_min) and
+//! a last interpolation. A side that has not crossed within a factor [`PROFILE_REACH`] of
+//! the estimate is unbounded (`null`): the records do not bound the parameter on that side.
+//! A side whose runs fail (the law does not exist there) ends there, also `null`, with the
+//! reason in the verdict.
+use std::collections::BTreeMap;
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::objective::Residuals;
+use super::params::symbol_and_unit;
+use super::refine::{logs, residuals_of, Linearization, Problem};
+use crate::par::{map_indexed, Par};
+
+/// χ²₁ quantile at 0.95.
+pub const CHI2_1_95: f64 = 3.841_458_820_694_124;
+
+/// A profile side not crossed within this factor of the estimate is unbounded.
+pub const PROFILE_REACH: f64 = 10.0;
+
+/// Secant steps on √(S_p − S_min) after the bracket (each one run per record); the last
+/// interpolation is reported without a run.
+pub const SECANT_STEPS: usize = 1;
+
+/// Largest lag-1 autocorrelation used (c ≤ 39).
+pub const MAX_AUTOCORRELATION: f64 = 0.95;
+
+/// One parameter's uncertainty (`result.uncertainty.<name>` of `fit.json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ParameterUncertainty {
+    /// The fit's estimate.
+    pub estimate: f64,
+    /// Standard error from the Gauss–Newton covariance (noise and priors, module doc), in
+    /// the parameter's unit.
+    pub std_error: f64,
+    /// The 95 % profile-likelihood interval, `null` for a side the records do not bound;
+    /// with the discretization error in the likelihood when it was estimated (module doc).
+    pub profile_95: [Option<f64>; 2],
+    /// The estimate's shift by the estimated discretization error, +J⁺Δ in the parameter's
+    /// unit (None: not estimated).
+    pub discretization_shift: Option<f64>,
+    /// What the records support, in words.
+    pub verdict: String,
+}
+
+/// One record's part of the likelihood (`result.uncertainty_basis.records`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecordNoise {
+    /// Samples N.
+    pub samples: usize,
+    /// σ: the RMS load residual at the likelihood's centre [N].
+    pub sigma_n: f64,
+    /// Lag-1 autocorrelation r₁ of the residuals (clipped to [0, 0.95]).
+    pub lag1_autocorrelation: f64,
+    /// N_eff = N (1 − r₁)/(1 + r₁).
+    pub effective_samples: f64,
+    /// RMS of the estimated discretization error Δ at the samples [N] (None: not estimated).
+    pub discretization_rms_n: Option<f64>,
+}
+
+/// How the intervals were obtained (`result.uncertainty_basis` of `fit.json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UncertaintyBasis {
+    /// Each record's noise, in the order of the fit's records.
+    pub records: Vec<RecordNoise>,
+    /// The coarser model of the discretization estimate, and its Richardson factor.
+    pub coarser_model: Option<(String, f64)>,
+    /// The likelihood's (linearized) centre, by parameter.
+    pub centre: BTreeMap<String, f64>,
+    /// S_p − S_min at the 95 % bound (S in units of each record's a_m).
+    pub threshold: f64,
+    /// Correlation of the estimates (in ln θ, from the noise and priors), row-major over
+    /// `parameters`.
+    pub correlation: Vec<Vec<f64>>,
+    /// Covariance of ln θ (noise, priors and discretization), row-major over `parameters`.
+    pub covariance_log: Vec<Vec<f64>>,
+    /// Names of the fitted parameters (the order of `correlation`).
+    pub parameters: Vec<String>,
+    /// Gaussian priors in ln θ by parameter: (median, s).
+    pub priors: BTreeMap<String, (f64, f64)>,
+    /// Forward runs of the profiles.
+    pub profile_runs: usize,
+}
+
+/// The uncertainty of a fit: per fitted parameter, and its basis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Uncertainty {
+    /// Per fitted parameter, by its name in `refined`.
+    #[serde(rename = "uncertainty")]
+    pub parameters: BTreeMap<String, ParameterUncertainty>,
+    /// The statistics behind them.
+    #[serde(rename = "uncertainty_basis")]
+    pub basis: UncertaintyBasis,
+}
+
+/// A profile's bound and how its walk ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Bound {
+    /// Crossed at this ln θ.
+    At(f64),
+    /// Not crossed within [`PROFILE_REACH`].
+    Unbounded,
+    /// Runs failed beyond this ln θ before a crossing.
+    RunsFail(f64),
+}
+
+/// The linear least-squares solution of min ‖ρ + J z‖ (SVD, for a nearly singular JᵀJ).
+fn least_squares(j: &DMatrix<f64>, rho: &DVector<f64>) -> DVector<f64> {
+    if j.ncols() == 0 {
+        return DVector::zeros(0);
+    }
+    j.clone()
+        .svd(true, true)
+        .solve(&(-rho), 1e-12)
+        .unwrap_or_else(|_| DVector::zeros(j.ncols()))
+}
+
+/// Lag-1 autocorrelation of `e`, clipped to [0, [`MAX_AUTOCORRELATION`]].
+pub(super) fn lag1_autocorrelation(e: &[f64]) -> f64 {
+    let s0: f64 = e.iter().map(|x| x * x).sum();
+    let s1: f64 = e.windows(2).map(|w| w[0] * w[1]).sum();
+    if s0 > 0.0 {
+        (s1 / s0).clamp(0.0, MAX_AUTOCORRELATION)
+    } else {
+        0.0
+    }
+}
+
+/// N_eff = N (1 − r₁)/(1 + r₁) of residuals `e` (module doc).
+pub(super) fn effective_samples(e: &[f64]) -> f64 {
+    let r1 = lag1_autocorrelation(e);
+    e.len() as f64 * (1.0 - r1) / (1.0 + r1)
+}
+
+/// The map T = I − κ ΔΔᵀ with TᵀT = a Σ⁻¹ for Σ = a I + ΔΔᵀ (module doc): κ = (1 −
+/// √(a/(a + ‖Δ‖²)))/‖Δ‖².
+#[derive(Clone, Debug)]
+struct Whitening {
+    delta: DVector<f64>,
+    kappa: f64,
+}
+
+impl Whitening {
+    fn new(delta: DVector<f64>, a: f64) -> Option<Self> {
+        let d2 = delta.norm_squared();
+        (d2 > 0.0 && a > 0.0).then(|| Self {
+            kappa: (1.0 - (a / (a + d2)).sqrt()) / d2,
+            delta,
+        })
+    }
+
+    fn apply(&self, v: &DVector<f64>) -> DVector<f64> {
+        v - &self.delta * (self.kappa * self.delta.dot(v))
+    }
+}
+
+/// The likelihood of module doc as a map of residuals to one stacked, scaled vector whose
+/// squared norm is S: per record T_m/√a_m, then one row per prior.
+struct Likelihood {
+    /// 1/√a_m per record.
+    scale: Vec<f64>,
+    /// T_m per record (None: Δ not estimated, T = I).
+    whitening: Vec<Option<Whitening>>,
+    /// (μ_j, s_j) per parameter.
+    priors: Vec<Option<(f64, f64)>>,
+}
+
+impl Likelihood {
+    fn record(&self, m: usize, v: &DVector<f64>) -> DVector<f64> {
+        let w = self.whitening[m].as_ref().map_or_else(|| v.clone(), |t| t.apply(v));
+        w * self.scale[m]
+    }
+
+    /// The stacked residual vector of `rs` at the log-point `u`.
+    fn residual(&self, rs: &[Residuals], u: &[f64]) -> DVector<f64> {
+        let mut parts: Vec<f64> = Vec::new();
+        for (m, r) in rs.iter().enumerate() {
+            parts.extend(self.record(m, &DVector::from_column_slice(&r.samples)).iter());
+        }
+        for (p, &x) in self.priors.iter().zip(u) {
+            if let Some((mu, s)) = p {
+                parts.push((x - mu) / s);
+            }
+        }
+        DVector::from_vec(parts)
+    }
+
+    /// The stacked Jacobian of `lin` (the prior rows: 1/s_j).
+    fn jacobian(&self, lin: &Linearization) -> DMatrix<f64> {
+        let k = lin.point.len();
+        let columns: Vec<DVector<f64>> = (0..k)
+            .map(|j| {
+                let mut col: Vec<f64> = Vec::new();
+                for (m, d) in lin.d.iter().enumerate() {
+                    col.extend(self.record(m, &DVector::from_column_slice(&d.samples[j])).iter());
+                }
+                for (i, p) in self.priors.iter().enumerate() {
+                    if let Some((_, s)) = p {
+                        col.push(if i == j { 1.0 / s } else { 0.0 });
+                    }
+                }
+                DVector::from_vec(col)
+            })
+            .collect();
+        DMatrix::from_columns(&columns)
+    }
+}
+
+/// The walk of one profile side (module doc).
+struct Profile<'a> {
+    problem: Problem<'a>,
+    likelihood: &'a Likelihood,
+    /// Centre in ln θ.
+    centre: DVector<f64>,
+    s_min: f64,
+    /// Frozen stacked Jacobian.
+    jac: DMatrix<f64>,
+    /// Covariance in ln θ.
+    cov: DMatrix<f64>,
+}
+
+impl Profile<'_> {
+    /// S_p − S_min at offset `t` of parameter `j` from the centre, with the others at their
+    /// regression on it plus `offset`; the others' new offset; None when a run fails.
+    fn excess(&self, j: usize, t: f64, offset: &DVector<f64>) -> Option<(f64, DVector<f64>)> {
+        let k = self.centre.len();
+        let mut u = self.centre.clone();
+        for c in 0..k {
+            u[c] += if c == j {
+                t
+            } else {
+                self.cov[(c, j)] / self.cov[(j, j)] * t + offset[c]
+            };
+        }
+        let point: Vec<f64> = u.iter().map(|x| x.exp()).collect();
+        let rs = self.problem.trial(&point)?;
+        let rho = self.likelihood.residual(&rs, u.as_slice());
+        let others: Vec<usize> = (0..k).filter(|&c| c != j).collect();
+        let jo = DMatrix::from_fn(rho.len(), others.len(), |i, c| self.jac[(i, others[c])]);
+        let z = least_squares(&jo, &rho);
+        let s = (&rho + &jo * &z).norm_squared();
+        let mut next = offset.clone();
+        for (c, &o) in others.iter().enumerate() {
+            next[o] += z[c];
+        }
+        Some((s - self.s_min, next))
+    }
+
+    /// The bound of parameter `j` on side `sign` and the runs it took.
+    fn side(&self, j: usize, sign: f64, se: f64) -> (Bound, usize) {
+        let reach = PROFILE_REACH.ln();
+        let mut step = se.clamp(1e-4, reach / 4.0);
+        let k = self.centre.len();
+        let (mut prev_t, mut prev_q, mut offset) = (0.0f64, 0.0f64, DVector::zeros(k));
+        let mut runs = 0;
+        loop {
+            let t = sign * step.min(reach);
+            runs += 1;
+            let Some((q, next)) = self.excess(j, t, &offset) else {
+                return (Bound::RunsFail(self.centre[j] + prev_t), runs);
+            };
+            if q > CHI2_1_95 {
+                // secant on √q, which is about linear in t near a quadratic minimum
+                let (mut a, mut qa, mut b, mut qb) = (prev_t, prev_q.max(0.0), t, q);
+                let root = CHI2_1_95.sqrt();
+                for _ in 0..SECANT_STEPS {
+                    let (ra, rb) = (qa.sqrt(), qb.sqrt());
+                    let m = a + (root - ra) * (b - a) / (rb - ra);
+                    runs += 1;
+                    let Some((qm, _)) = self.excess(j, m, &offset) else {
+                        break;
+                    };
+                    if qm > CHI2_1_95 {
+                        (b, qb) = (m, qm);
+                    } else {
+                        (a, qa) = (m, qm.max(0.0));
+                    }
+                }
+                let (ra, rb) = (qa.sqrt(), qb.sqrt());
+                let m = a + (root - ra) * (b - a) / (rb - ra);
+                return (Bound::At(self.centre[j] + m), runs);
+            }
+            if step >= reach {
+                return (Bound::Unbounded, runs);
+            }
+            (prev_t, prev_q, offset) = (t, q, next);
+            step *= 2.0;
+        }
+    }
+}
+
+/// Significant-figure formatting for verdicts.
+fn sig(x: f64) -> String {
+    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.digits$}")
+}
+
+/// The verdict on parameter `name` in words.
+fn verdict(name: &str, estimate: f64, lo: Bound, hi: Bound) -> String {
+    let (sym, unit) = symbol_and_unit(name);
+    let failed = |b: Bound| match b {
+        Bound::RunsFail(u) => format!("; the forward runs fail beyond {} {unit}", sig(u.exp())),
+        _ => String::new(),
+    };
+    let why = format!("{}{}", failed(lo), failed(hi));
+    let reach = format!("within a factor {PROFILE_REACH} of the estimate");
+    match (lo, hi) {
+        (Bound::At(a), Bound::At(b)) => {
+            let (a, b) = (a.exp(), b.exp());
+            let half = 0.5 * (b - a) / estimate;
+            let quality = if half < 0.1 {
+                "determined by the data"
+            } else if half < 0.5 {
+                "poorly determined by the data"
+            } else {
+                "barely determined by the data"
+            };
+            let outside = if estimate < a || estimate > b {
+                " (the fit's estimate lies outside it: E_p pulls the estimate off the load curve's likelihood)"
+            } else {
+                ""
+            };
+            format!(
+                "{sym} in [{}, {}] {unit} (95 %, ±{:.0} %): {quality}{outside}",
+                sig(a),
+                sig(b),
+                100.0 * half
+            )
+        }
+        (Bound::At(a), _) => format!(
+            "{sym} ≥ {} {unit} (not bounded above by the data {reach}){why}",
+            sig(a.exp())
+        ),
+        (_, Bound::At(b)) => format!(
+            "{sym} ≤ {} {unit} (not bounded below by the data {reach}){why}",
+            sig(b.exp())
+        ),
+        _ => format!("{sym} is not identifiable from the data (no bound {reach}){why}"),
+    }
+}
+
+/// The covariance (JᵀJ)⁻¹ of a Jacobian `jac` (pseudo-inverse: a flat direction gets a
+/// zero, the profile then finds no bound).
+fn covariance(jac: &DMatrix<f64>) -> DMatrix<f64> {
+    let k = jac.ncols();
+    let jtj = jac.transpose() * jac;
+    jtj.clone()
+        .pseudo_inverse(1e-12 * jtj.norm())
+        .unwrap_or_else(|_| DMatrix::zeros(k, k))
+}
+
+/// The estimated discretization error Δ = F (f − f_coarse) of every record's run at `point`
+/// at its samples [N] (None without a coarser model, or when a coarser run fails).
+fn discretization_error(problem: Problem, point: &[f64], base: &[Residuals]) -> Option<Vec<DVector<f64>>> {
+    let p = problem.point(point);
+    (problem.targets.iter().zip(base))
+        .map(|(t, r)| {
+            let (coarser, factor) = t.model.coarser()?;
+            let coarse = residuals_of(coarser, t.exp, problem.n, problem.cache, &p).ok()?;
+            // ρ = f_exp − f: f − f_coarse = ρ_coarse − ρ
+            Some(DVector::from_iterator(
+                r.samples.len(),
+                r.samples.iter().zip(&coarse.samples).map(|(f, c)| factor * (c - f)),
+            ))
+        })
+        .collect()
+}
+
+/// The uncertainty of the fit whose estimate is `estimate` (module doc), from the central
+/// linearization `lin` (at the estimate or within 1 % of it); the profiles' sides run in
+/// parallel under `par`.
+pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], par: Par) -> Uncertainty {
+    let k = lin.point.len();
+    let u_lin = DVector::from_vec(logs(&lin.point));
+    // the noise of each record, from the unweighted least-squares residuals at the centre
+    let plain = Likelihood {
+        scale: vec![1.0; lin.base.len()],
+        whitening: vec![None; lin.base.len()],
+        priors: vec![None; k],
+    };
+    let z0 = least_squares(&plain.jacobian(lin), &plain.residual(&lin.base, u_lin.as_slice()));
+    let noise: Vec<(f64, f64, f64)> = (lin.base.iter().zip(&lin.d))
+        .map(|(r, d)| {
+            let e: Vec<f64> = (0..r.samples.len())
+                .map(|i| r.samples[i] + (0..k).map(|j| d.samples[j][i] * z0[j]).sum::<f64>())
+                .collect();
+            let r1 = lag1_autocorrelation(&e);
+            let sigma2 = e.iter().map(|x| x * x).sum::<f64>() / (e.len().saturating_sub(k).max(1)) as f64;
+            (sigma2, r1, (1.0 + r1) / (1.0 - r1) * sigma2)
+        })
+        .collect();
+    let scale: Vec<f64> = noise.iter().map(|n| 1.0 / n.2.sqrt().max(f64::MIN_POSITIVE)).collect();
+    let noise_only = Likelihood {
+        scale: scale.clone(),
+        whitening: vec![None; lin.base.len()],
+        priors: problem.priors.to_vec(),
+    };
+    let jac_noise = noise_only.jacobian(lin);
+    let noise_cov = covariance(&jac_noise);
+    let se_noise: Vec<f64> = (0..k).map(|c| noise_cov[(c, c)].max(0.0).sqrt()).collect();
+    // the discretization error: its parameter shift, and the likelihood that includes it
+    let delta = discretization_error(problem, &lin.point, &lin.base);
+    let shift = delta.as_ref().map(|ds| {
+        let stacked: Vec<f64> = (ds.iter().enumerate())
+            .flat_map(|(m, d)| (d * scale[m]).iter().copied().collect::<Vec<_>>())
+            .chain(problem.priors.iter().flatten().map(|_| 0.0))
+            .collect();
+        -least_squares(&jac_noise, &DVector::from_vec(stacked))
+    });
+    let likelihood = Likelihood {
+        whitening: match &delta {
+            Some(ds) => (ds.iter().zip(&noise))
+                .map(|(d, n)| Whitening::new(d.clone(), n.2))
+                .collect(),
+            None => vec![None; lin.base.len()],
+        },
+        ..noise_only
+    };
+    let rho = likelihood.residual(&lin.base, u_lin.as_slice());
+    let jac = likelihood.jacobian(lin);
+    let step = least_squares(&jac, &rho);
+    let centre = &u_lin + &step;
+    let s_min = (&rho + &jac * &step).norm_squared();
+    let cov = covariance(&jac);
+    let profile = Profile {
+        problem,
+        likelihood: &likelihood,
+        centre: centre.clone(),
+        s_min,
+        jac,
+        cov: cov.clone(),
+    };
+    let se_u: Vec<f64> = (0..k).map(|c| cov[(c, c)].max(0.0).sqrt()).collect();
+    let sides = map_indexed(2 * k, par, |i| {
+        let (c, sign) = (i / 2, if i % 2 == 0 { -1.0 } else { 1.0 });
+        profile.side(c, sign, se_u[c])
+    });
+    let mut parameters = BTreeMap::new();
+    for (c, name) in problem.names.iter().enumerate() {
+        let (lo, hi) = (sides[2 * c].0, sides[2 * c + 1].0);
+        let value = |b: Bound| match b {
+            Bound::At(u) => Some(u.exp()),
+            _ => None,
+        };
+        let shift = shift.as_ref().map(|s| estimate[c] * s[c].exp_m1());
+        parameters.insert(
+            name.clone(),
+            ParameterUncertainty {
+                estimate: estimate[c],
+                std_error: estimate[c] * se_noise[c],
+                profile_95: [value(lo), value(hi)],
+                discretization_shift: shift,
+                verdict: format!(
+                    "{}{}",
+                    verdict(name, estimate[c], lo, hi),
+                    budget(name, shift, estimate[c] * se_noise[c])
+                ),
+            },
+        );
+    }
+    let correlation = (0..k)
+        .map(|a| {
+            (0..k)
+                .map(|b| noise_cov[(a, b)] / (se_noise[a] * se_noise[b]))
+                .collect()
+        })
+        .collect();
+    let records = (lin.base.iter().zip(&noise).enumerate())
+        .map(|(m, (r, n))| RecordNoise {
+            samples: r.samples.len(),
+            sigma_n: n.0.sqrt(),
+            lag1_autocorrelation: n.1,
+            effective_samples: r.samples.len() as f64 * (1.0 - n.1) / (1.0 + n.1),
+            discretization_rms_n: (delta.as_ref()).map(|d| d[m].norm() / (r.samples.len() as f64).sqrt()),
+        })
+        .collect();
+    let coarser_model = (problem.targets.first())
+        .and_then(|t| t.model.coarser())
+        .map(|(m, f)| (m.describe(), f));
+    Uncertainty {
+        parameters,
+        basis: UncertaintyBasis {
+            records,
+            coarser_model,
+            centre: (problem.names.iter().cloned())
+                .zip(centre.iter().map(|u| u.exp()))
+                .collect(),
+            threshold: CHI2_1_95,
+            correlation,
+            covariance_log: (0..k).map(|a| (0..k).map(|b| cov[(a, b)]).collect()).collect(),
+            parameters: problem.names.to_vec(),
+            priors: (problem.names.iter().zip(problem.priors))
+                .filter_map(|(n, p)| p.map(|(mu, s)| (n.clone(), (mu.exp(), s))))
+                .collect(),
+            profile_runs: sides.iter().map(|s| s.1).sum(),
+        },
+    }
+}
+
+/// The sentence of the error budget: the discretization shift against the noise's 1.96
+/// standard errors, and which dominates (empty when the shift was not estimated).
+fn budget(name: &str, shift: Option<f64>, std_error: f64) -> String {
+    let unit = symbol_and_unit(name).1;
+    shift.map_or(String::new(), |s| {
+        let noise = 1.96 * std_error;
+        let dominant = if s.abs() > noise { "discretization" } else { "noise" };
+        format!(
+            "; discretization shift {} {unit} (Richardson) against the noise's 1.96 standard errors {} {unit}: \
+             the {dominant} dominates",
+            sig(s),
+            sig(noise)
+        )
+    })
+}
+
+/// `points` (opening, load) with independent multiplicative Gaussian noise of relative
+/// standard deviation `sigma_rel` on the load (the noise model of the synthetic records of
+/// `../shared/data`), reproducible by `seed`.
+pub fn with_noise(points: &[(f64, f64)], sigma_rel: f64, seed: u64) -> Vec<(f64, f64)> {
+    let mut rng = crate::geometry::SplitMix64(seed);
+    points
+        .iter()
+        .map(|&(d, f)| (d, f * (1.0 + sigma_rel * rng.gaussian())))
+        .collect()
+}
+
+impl Uncertainty {
+    /// The same intervals with the estimates `estimate` (by the fit's parameter order) of
+    /// another fit on the same records (a sweep's other λ: the likelihood does not depend
+    /// on λ, module doc); the verdicts re-read.
+    pub fn with_estimate(&self, estimate: &[f64]) -> Self {
+        let mut u = self.clone();
+        for (name, &e) in self.basis.parameters.iter().zip(estimate) {
+            if let Some(p) = u.parameters.get_mut(name) {
+                let ratio = e / p.estimate;
+                p.std_error *= ratio;
+                p.discretization_shift = p.discretization_shift.map(|s| s * ratio);
+                p.estimate = e;
+                let bound = |v: Option<f64>| v.map_or(Bound::Unbounded, |x| Bound::At(x.ln()));
+                p.verdict = format!(
+                    "{}{}",
+                    verdict(name, e, bound(p.profile_95[0]), bound(p.profile_95[1])),
+                    budget(name, p.discretization_shift, p.std_error)
+                );
+            }
+        }
+        u
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lag1_autocorrelation_of_known_series() {
+        // alternating signs: negative, clipped to 0; a constant: 1 − 1/N, clipped to 0.95
+        let alt: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        assert_eq!(lag1_autocorrelation(&alt), 0.0);
+        assert_eq!(lag1_autocorrelation(&[1.0; 100]), MAX_AUTOCORRELATION);
+        // an AR(1) series with φ = 0.5 from a fixed pseudo-random sequence: r₁ ≈ 0.5 within
+        // its sampling error √((1 − φ²)/N) ≈ 0.009 for N = 10⁴ (4 standard errors allowed)
+        let mut rng = crate::geometry::SplitMix64(12345);
+        let (mut x, mut e) = (0.0, Vec::new());
+        for _ in 0..10_000 {
+            x = 0.5 * x + rng.gaussian();
+            e.push(x);
+        }
+        assert!(
+            (lag1_autocorrelation(&e) - 0.5).abs() < 0.036,
+            "{}",
+            lag1_autocorrelation(&e)
+        );
+        // N_eff of white noise is N within the same sampling error
+        let white: Vec<f64> = (0..10_000).map(|_| rng.gaussian()).collect();
+        assert!((effective_samples(&white) / 1e4 - 1.0).abs() < 0.08);
+    }
+
+    #[test]
+    fn verdicts_name_the_bounded_sides() {
+        let v = verdict("k0_i", 2468.0, Bound::At(1800f64.ln()), Bound::Unbounded);
+        assert!(v.starts_with("K₀ ≥ 1800 N/mm³ (not bounded above by the data"), "{v}");
+        let v = verdict("tau_i", 11.5, Bound::At(11.3f64.ln()), Bound::At(11.7f64.ln()));
+        assert!(
+            v.contains("τ_cr in [11.30, 11.70] MPa") && v.contains("determined by the data"),
+            "{v}"
+        );
+        let v = verdict("k0_i", 2468.0, Bound::Unbounded, Bound::RunsFail(5000f64.ln()));
+        assert!(v.contains("not identifiable") && v.contains("fail beyond 5000"), "{v}");
+        let v = verdict("tau_bridge", 2.0, Bound::At(1.5f64.ln()), Bound::At(2.5f64.ln()));
+        assert!(v.starts_with("τ₂ in [1.500, 2.500] MPa"), "{v}");
+    }
+
+    /// The whitening T satisfies TᵀT = a Σ⁻¹ for Σ = a I + ΔΔᵀ: checked on a 3-vector.
+    #[test]
+    fn whitening_inverts_the_discretization_covariance() {
+        let delta = DVector::from_vec(vec![0.3, -0.1, 0.2]);
+        let a = 0.05;
+        let w = Whitening::new(delta.clone(), a).unwrap();
+        let t = DMatrix::from_columns(
+            &(0..3)
+                .map(|i| w.apply(&DMatrix::identity(3, 3).column(i).into_owned()))
+                .collect::<Vec<_>>(),
+        );
+        let sigma = DMatrix::identity(3, 3) * a + &delta * delta.transpose();
+        let lhs = t.transpose() * &t;
+        let rhs = sigma.try_inverse().unwrap() * a;
+        assert!((lhs - rhs).amax() < 1e-12);
+    }
+}
