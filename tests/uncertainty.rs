@@ -280,3 +280,59 @@ fn a_fixed_parameter_is_left_out_of_the_fit_and_bad_fixes_are_refused() {
     let e = workflow::fit(&unknown, &Silent).unwrap_err().to_string();
     assert!(e.contains("'kzero'") && e.contains("k0_i, tau_i"), "{e}");
 }
+
+/// The joint fit through the workflow (beam model, fast): the shipped a₀ = 50 record and a
+/// record of the beam model itself at a₀ = 65 (written to a scratch folder): every record
+/// gets its E_f, E_p and checks, `fit.json` lists the second under `joint_records` and the
+/// chart shows both; records of another mode or another law are refused before any run.
+#[test]
+fn joint_fits_report_every_record_and_refuse_mixed_kinds() {
+    let dir = scratch("joint");
+    let mut cfg = czm_fit::io::read_dcb_config(&repo("configs/paper_mode1_a50.toml")).unwrap();
+    cfg.specimen.crack_length_mm = 65.0;
+    cfg.loading.max_opening_mm = 3.3;
+    let a65 = ModeIForward::beam(&cfg).unwrap();
+    let c = a65.simulate(&ParamVector::tau_k0(11.6, 2940.0)).unwrap();
+    let mut csv = String::from("displacement_mm,load_N\n");
+    for i in 1..=150 {
+        let d = 0.02 * i as f64;
+        csv.push_str(&format!("{d},{}\n", c.load_at(d).unwrap()));
+    }
+    let (rec, conf) = (dir.join("a65.csv"), dir.join("a65.toml"));
+    std::fs::write(&rec, csv).unwrap();
+    std::fs::write(&conf, toml::to_string(&cfg).unwrap()).unwrap();
+    let job = FitJob {
+        config: Some(repo("configs/paper_mode1_a50.toml")),
+        joint: vec![workflow::JointRecord {
+            exp: rec.clone(),
+            config: Some(conf.clone()),
+        }],
+        discretization_error: false,
+        ..FitJob::new(repo("experiments/mode1.csv"), ForwardKind::Beam)
+    };
+    let run = workflow::fit(&job, &Silent).unwrap();
+    let r = &run.result;
+    assert_eq!((r.records, r.refined.per_record.len(), run.joint.len()), (2, 2, 1));
+    assert!(run.joint[0].fit_quality.rms_residual_n.is_finite());
+    let checks = czm_fit::report::FitChecks::of_fit(&run);
+    czm_fit::report::write_fit(&dir, &run.exp, &run.exp_label, &checks, r, &run.fitted, &run.inputs).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap();
+    assert_eq!(json["joint_records"][0]["record"], "a65.csv");
+    assert!(json["inputs"]["joint_records"][1]["crack_length_mm"] == 65.0);
+    assert!(dir.join("record2_curves.csv").exists());
+    // another mode: the mixed-mode config of R = −2
+    let mixed = FitJob {
+        joint: vec![workflow::JointRecord {
+            exp: rec.clone(),
+            config: Some(repo("configs/mixed_R-2_a80.toml")),
+        }],
+        skip_plausibility: true,
+        ..job.clone()
+    };
+    let e = workflow::fit(&mixed, &Silent).unwrap_err().to_string();
+    assert!(e.contains("joint records of one mode"), "{e}");
+    // a sweep of a joint fit is refused
+    let e = workflow::sweep(&job, &[0.0, 1.0], &Silent).unwrap_err().to_string();
+    assert!(e.contains("one record for this command"), "{e}");
+}

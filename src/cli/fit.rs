@@ -13,7 +13,9 @@ use czm_fit::doe::{CcdKind, Core, Refinement, Scale};
 use czm_fit::report::{
     uncertainty_lines, write_failed_fit, write_fit, write_sweep, write_table4, FitChecks, OutputFolder,
 };
-use czm_fit::workflow::{self, FactorSpec, FitJob, FixedParameter, ForwardKind, ParamRange, PriorSpec, WorkflowError};
+use czm_fit::workflow::{
+    self, FactorSpec, FitJob, FixedParameter, ForwardKind, JointRecord, ParamRange, PriorSpec, WorkflowError,
+};
 
 // The variants carry no doc comments: clap would list them one per line in `--help`.
 
@@ -79,9 +81,11 @@ pub enum RefineArg {
 #[derive(Args, Debug, Clone)]
 pub struct FitArgs {
     /// Experimental curve (displacement_mm, load_N, or as --columns maps it), e.g.
-    /// experiments/mode1.csv.
+    /// experiments/mode1.csv. Repeated: a joint fit of one parameter set to every record
+    /// (replicates, other a₀ or widths: the mean of the records' Y of Eq. 5.2), each with
+    /// the --config of the same position, or the only --config.
     #[arg(long)]
-    pub exp: Option<PathBuf>,
+    pub exp: Vec<PathBuf>,
     #[command(flatten)]
     pub record: RecordArgs,
     #[command(flatten)]
@@ -91,9 +95,10 @@ pub struct FitArgs {
     /// Weight λ of E_f in Eq. 5.2 (0 ≤ λ ≤ 1).
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub lambda: f64,
-    /// DCB case (default: the paper's §5.1 specimen, embedded).
+    /// DCB case (default: the paper's §5.1 specimen, embedded); for a joint fit one per
+    /// --exp, in the same order, or one for all.
     #[arg(long)]
-    pub config: Option<PathBuf>,
+    pub config: Vec<PathBuf>,
     /// Forward model: the SSPH/MLPG DCB, or the fast Timoshenko beam on the cohesive foundation.
     #[arg(long, value_enum, default_value_t = ModelArg::Ssph)]
     pub model: ModelArg,
@@ -174,16 +179,29 @@ pub struct FitArgs {
 impl FitArgs {
     /// The job of these arguments.
     fn job(&self) -> Result<FitJob> {
-        let exp = self
+        let (exp, others) = self
             .exp
-            .clone()
+            .split_first()
             .context("--exp FILE is required (e.g. --exp experiments/mode1.csv)")?;
+        anyhow::ensure!(
+            self.config.len() <= 1 || self.config.len() == self.exp.len(),
+            "--config: one for every record, or one for all (got {} configs for {} records)",
+            self.config.len(),
+            self.exp.len()
+        );
+        let config_of = |k: usize| self.config.get(k).or(self.config.first()).cloned();
         Ok(FitJob {
-            exp,
+            exp: exp.clone(),
+            joint: (others.iter().enumerate())
+                .map(|(k, e)| JointRecord {
+                    exp: e.clone(),
+                    config: config_of(k + 1),
+                })
+                .collect(),
             format: self.record.format(),
             cleaning: self.record.cleaning(),
             lambda: self.lambda,
-            config: self.config.clone(),
+            config: config_of(0),
             model: self.model.into(),
             tau_range: self.tau_range,
             k0_range: self.k0_range,
@@ -221,11 +239,16 @@ impl FitArgs {
     }
 }
 
-/// The files a fit or sweep reads: the record, the config, the `--gic-from` summary.
+/// The files a fit or sweep reads: the records, the configs, the `--gic-from` summary.
 fn inputs(job: &FitJob) -> Vec<&Path> {
     [Some(job.exp.as_path()), job.config.as_deref(), job.gic_from.as_deref()]
         .into_iter()
         .flatten()
+        .chain(
+            job.joint
+                .iter()
+                .flat_map(|r| std::iter::once(r.exp.as_path()).chain(r.config.as_deref())),
+        )
         .collect()
 }
 
@@ -319,6 +342,18 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
         r.e_f,
         r.e_p
     );
+    let labels = std::iter::once(&run.exp_label).chain(run.joint.iter().map(|j| &j.exp_label));
+    for (label, parts) in labels.zip(&r.per_record) {
+        println!(
+            "  record {label}: E_f {:.5}, E_p {:.5}, computed peak {:.2} N",
+            parts.e_f, parts.e_p, parts.p_num
+        );
+    }
+    for j in &run.joint {
+        for w in &j.warnings {
+            println!("warning: {}: {w}", j.exp_label);
+        }
+    }
     for line in uncertainty_lines(result) {
         println!("  {line}");
     }

@@ -159,7 +159,7 @@ mod tests {
             );
         }
         let fit = parse(&["-q", "--exp", "m.csv"]).unwrap();
-        assert!(fit.quiet && fit.command.is_none() && fit.fit.exp.is_some());
+        assert!(fit.quiet && fit.command.is_none() && fit.fit.exp.len() == 1);
         // a fit argument before a subcommand is still refused
         assert!(parse(&["--exp", "m.csv", "verify", "patch"]).is_err());
     }

@@ -9,7 +9,8 @@ use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::reduction::CleaningReceipt;
 use crate::solver::Curve;
 use crate::workflow::{
-    DiscretizationCheck, DistributionFit, DistributionsRun, FitRun, Mode2Run, PartialFit, RecordCheck, SweepRun,
+    DiscretizationCheck, DistributionFit, DistributionsRun, FitRun, Mode2Run, PartialFit, RecordCheck, RecordRun,
+    SweepRun,
 };
 /// What a fit's JSON says about its record and its quality beside the result: the
 /// cleaning's receipt (`record_cleaning`), the plausibility check (`plausibility`), the
@@ -26,6 +27,10 @@ pub struct FitChecks<'a> {
     pub warnings: &'a [String],
     /// The a-posteriori discretization check at the optimum (mode I fits).
     pub discretization_check: Option<&'a DiscretizationCheck>,
+    /// The other records of a joint fit (`joint_records` of `fit.json`, with their E_f and
+    /// E_p; empty for one record).
+    #[serde(skip)]
+    pub joint: &'a [RecordRun],
 }
 
 impl<'a> FitChecks<'a> {
@@ -37,6 +42,7 @@ impl<'a> FitChecks<'a> {
             fit_quality: &run.fit_quality,
             warnings: &run.warnings,
             discretization_check: Some(&run.discretization_check),
+            joint: &run.joint,
         }
     }
 
@@ -48,6 +54,7 @@ impl<'a> FitChecks<'a> {
             fit_quality: &run.fit_quality[k],
             warnings: &run.warnings[k],
             discretization_check: Some(&run.discretization_checks[k]),
+            joint: &[],
         }
     }
 
@@ -59,6 +66,7 @@ impl<'a> FitChecks<'a> {
             fit_quality: &run.fit_quality,
             warnings: &run.warnings,
             discretization_check: None,
+            joint: &[],
         }
     }
 }
@@ -207,6 +215,37 @@ pub fn uncertainty_lines(r: &FitResult) -> Vec<String> {
     lines
 }
 
+/// `curves.csv`: the record's samples and the fitted curve's load at each.
+fn curves_csv(exp: &TargetCurve, fitted: &Curve) -> String {
+    let mut curves = String::from("displacement_mm,load_exp_N,load_fit_N\n");
+    for &(d, f) in &exp.points {
+        curves.push_str(&format!("{d:e},{f:e},{:e}\n", fitted.load_at(d).unwrap_or(f64::NAN)));
+    }
+    curves
+}
+
+/// `joint_records` of `fit.json`: the other records of a joint fit, each with its E_f and
+/// E_p at the joint optimum (`result.refined.per_record`, whose first entry is the first
+/// record's) and its checks.
+fn joint_records(joint: &[RecordRun], result: &FitResult) -> Vec<serde_json::Value> {
+    (joint.iter().enumerate())
+        .map(|(k, rr)| {
+            let parts = result.refined.per_record.get(k + 1);
+            serde_json::json!({
+                "record": rr.exp_label,
+                "e_f": parts.map(|p| p.e_f),
+                "e_p": parts.map(|p| p.e_p),
+                "record_cleaning": rr.record_cleaning,
+                "plausibility": rr.plausibility,
+                "fit_quality": rr.fit_quality,
+                "warnings": rr.warnings,
+                "discretization_check": rr.discretization_check,
+                "calibration": rr.calibration,
+            })
+        })
+        .collect()
+}
+
 /// `design.csv`: every design point with its objective values, or the forward run's error;
 /// columns `stage,x1…xk,<factor names>,e_f,e_p,y,error` (for the paper's fit
 /// `stage,x1,x2,tau_i,k0_i,…`).
@@ -273,20 +312,29 @@ pub fn write_fit(
         "fit_quality": checks.fit_quality,
         "warnings": checks.warnings,
         "discretization_check": checks.discretization_check,
+        "joint_records": joint_records(checks.joint, result),
         "result": result,
     }))
     .map_err(|source| ReportError::Json { what: "fit", source })?;
     let design = design_csv(&result.design);
-    let mut curves = String::from("displacement_mm,load_exp_N,load_fit_N\n");
-    for &(d, f) in &exp.points {
-        curves.push_str(&format!("{d:e},{f:e},{:e}\n", fitted.load_at(d).unwrap_or(f64::NAN)));
-    }
+    let curves = curves_csv(exp, fitted);
     let label = format!("fit: {} (λ = {})", result.refined.params.describe(), result.lambda);
-    let chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp, exp_label).with(Series::new(
-        label,
-        within(fitted, exp),
-        Style::Line,
-    ));
+    let mut chart = experiment_chart("Figs. 8–9 analogue: experiment and fitted curve", exp, exp_label)
+        .with(Series::new(label, within(fitted, exp), Style::Line));
+    for (k, rr) in checks.joint.iter().enumerate() {
+        chart = chart
+            .with(Series::new(rr.exp_label.clone(), rr.exp.points.clone(), Style::Markers))
+            .with(Series::new(
+                format!("joint fit on {}", rr.exp_label),
+                within(&rr.fitted, &rr.exp),
+                Style::Line,
+            ));
+        write_file(
+            dir,
+            &format!("record{}_curves.csv", k + 2),
+            &curves_csv(&rr.exp, &rr.fitted),
+        )?;
+    }
     write_file(dir, "fit.json", &json)?;
     write_file(dir, "design.csv", &design)?;
     write_file(dir, "curves.csv", &curves)?;

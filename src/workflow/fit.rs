@@ -9,16 +9,16 @@
 //!        ─► ModeIForward (SSPH or beam), FitOptions (region, design)
 //!        ─► doe::fit / doe::sweep with one RunCache ─► FitRun, SweepRun, DistributionFit
 //! ```
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::calibrate::{calibrate_config, forward_model};
 use super::discretization::{check_discretization, DiscretizationCheck};
 use super::fixed::{apply_fixed, FixedParameter};
 use super::plausibility::RecordCheck;
-use super::record::checked_record;
+use super::record::{checked_record, CheckedRecord};
 use super::{Progress, WorkflowError};
-use crate::analysis::{Calibration, CalibrationTarget, CALIBRATION_WINDOW};
+use crate::analysis::{Calibration, CalibrationTarget, InitialLine, CALIBRATION_WINDOW};
 use crate::doe::config_law;
 use crate::doe::{
     check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, DesignFailure, Factor, FitError,
@@ -160,6 +160,9 @@ pub enum ForwardKind {
 pub struct FitJob {
     /// Experimental curve (`displacement_mm`, `load_N`, or as `format` maps it).
     pub exp: PathBuf,
+    /// The other records of a joint fit: one parameter set fitted to all (Y the mean of the
+    /// records' Y of Eq. 5.2, each record weighted equally; `doe::fit`). Empty: one record.
+    pub joint: Vec<JointRecord>,
     /// How `exp` is laid out (separator, column map with units); the default reads the
     /// fixed column names.
     pub format: RecordFormat,
@@ -228,6 +231,7 @@ impl FitJob {
     pub fn new(exp: PathBuf, model: ForwardKind) -> Self {
         Self {
             exp,
+            joint: Vec::new(),
             format: RecordFormat::default(),
             cleaning: CleaningOptions::default(),
             lambda: 0.5,
@@ -255,6 +259,25 @@ impl FitJob {
     }
 }
 
+/// A record of a joint fit beyond the first (`--exp` given again), with its config.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointRecord {
+    /// The record.
+    pub exp: PathBuf,
+    /// Its DCB case; None: the first record's.
+    pub config: Option<PathBuf>,
+}
+
+/// The requirement that `job` fits one record, for `what` (joint fits are single fits).
+fn refuse_joint(job: &FitJob, what: &str) -> Result<(), InputError> {
+    InputError::require(
+        job.joint.is_empty(),
+        "--exp",
+        "one record for this command (a joint fit of several records is `czm-fit --exp A --exp B …`)",
+        format!("{} records for {what}", 1 + job.joint.len()),
+    )
+}
+
 /// One fit and what its files need.
 #[derive(Clone, Debug)]
 pub struct FitRun {
@@ -280,6 +303,9 @@ pub struct FitRun {
     pub calibration: Option<Calibration>,
     /// The a-posteriori discretization check at the optimum.
     pub discretization_check: DiscretizationCheck,
+    /// The other records of a joint fit (`job.joint`), in order; the fields above are the
+    /// first record's.
+    pub joint: Vec<RecordRun>,
 }
 
 /// A λ sweep and what its files need.
@@ -361,28 +387,40 @@ pub struct PartialFit {
     pub distribution: Option<usize>,
 }
 
-/// A fit ready to run.
-struct Prepared {
+/// One record of a fit ready to run: its config, the record, its forward model.
+struct PreparedRecord {
+    /// The record's file.
+    path: PathBuf,
     cfg: DcbConfig,
     exp: TargetCurve,
     record_cleaning: CleaningReceipt,
     plausibility: RecordCheck,
     exp_label: String,
     model: ModeIForward,
-    opts: FitOptions,
-    inputs: serde_json::Value,
-    calibration: Option<Calibration>,
-    /// K₀ of the calibration's elastic runs.
-    calibration_k0: Option<f64>,
+    /// `--calibrate`'s line, calibration and the K₀ of its elastic runs.
+    calibration: Option<(InitialLine, Calibration, f64)>,
 }
 
-/// The config, record, model and options of `job`, with the spacings of `distribution`.
-fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Result<Prepared, WorkflowError> {
-    let Pass {
-        calibration_k0,
-        spacing_tau,
-    } = pass;
-    let mut cfg = match &job.config {
+/// A fit ready to run: its records (the first, then the others of a joint fit), the options
+/// and what `fit.json` records as its inputs.
+struct Prepared {
+    records: Vec<PreparedRecord>,
+    opts: FitOptions,
+    inputs: serde_json::Value,
+}
+
+/// The config of record `config` (the embedded §5.1 specimen when None), the record at
+/// `exp_path` checked against it and its target curve, the config covering the record
+/// with the job's G_Ic source, the `distribution`'s spacings and the tolerance's spacings
+/// at `spacing_tau` applied.
+fn load_record(
+    job: &FitJob,
+    exp_path: &Path,
+    config: Option<&Path>,
+    distribution: Option<Distribution>,
+    spacing_tau: Option<f64>,
+) -> Result<(DcbConfig, CheckedRecord, TargetCurve), WorkflowError> {
+    let mut cfg = match config {
         Some(p) => read_dcb_config(p)?,
         None => toml::from_str::<DcbConfig>(DEFAULT_SPECIMEN).map_err(|e| IoError::Invalid {
             file: "embedded paper_mode1_a50".into(),
@@ -398,7 +436,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         cfg.discretization.cohesive = d.cohesive;
     }
     let mut record = checked_record(
-        &job.exp,
+        exp_path,
         &job.format,
         &job.cleaning,
         &cfg,
@@ -409,7 +447,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         record.check.answered_by_calibration();
     }
     let exp = TargetCurve::new(record.load_curve()).map_err(|error| WorkflowError::Experiment {
-        file: job.exp.display().to_string(),
+        file: exp_path.display().to_string(),
         error,
     })?;
     let mut cfg = cfg.covering(exp.range()[1]);
@@ -419,9 +457,64 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         at.cohesive.tau_mpa = spacing_tau.unwrap_or(job.tau_range.bounds()[1]);
         cfg.discretization = at.with_tolerance_spacing(t).discretization;
     }
-    let law_names: Vec<&str> = config_law(&cfg)?.0.parameter_names().to_vec();
-    let fixed = apply_fixed(&mut cfg, &job.fixed, |n| resolve_name(n, &law_names, "--fix"))?;
-    cfg.validate()?;
+    Ok((cfg, record, exp))
+}
+
+/// The (record, config) pairs of `job`: the first record with `job.config`, then those of
+/// `job.joint`, each with its own config or the first's.
+fn record_sources(job: &FitJob) -> Vec<(&Path, Option<&Path>)> {
+    std::iter::once((job.exp.as_path(), job.config.as_deref()))
+        .chain((job.joint.iter()).map(|r| (r.exp.as_path(), r.config.as_deref().or(job.config.as_deref()))))
+        .collect()
+}
+
+/// The requirement that every record of a joint fit is of the first record's kind: the
+/// same mode mixity R and the same law family.
+fn check_joint(first: &DcbConfig, other: &DcbConfig, path: &Path) -> Result<(), InputError> {
+    InputError::require(
+        other.specimen.ratio_r == first.specimen.ratio_r,
+        "--exp",
+        "joint records of one mode (the same mode ratio R in every config)",
+        format!(
+            "{}: R = {} against the first record's R = {}",
+            path.display(),
+            other.specimen.ratio_r,
+            first.specimen.ratio_r
+        ),
+    )?;
+    InputError::require(
+        other.cohesive.law == first.cohesive.law,
+        "--exp",
+        "joint records of one law family (the same [cohesive] law in every config)",
+        format!(
+            "{}: {:?} against {:?}",
+            path.display(),
+            other.cohesive.law,
+            first.cohesive.law
+        ),
+    )
+}
+
+/// The configs, records, models and options of `job`, with the spacings of `distribution`.
+fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Result<Prepared, WorkflowError> {
+    let Pass {
+        calibration_k0,
+        spacing_tau,
+    } = pass;
+    let sources = record_sources(job);
+    let mut loaded = sources
+        .iter()
+        .map(|&(exp, config)| load_record(job, exp, config, distribution, spacing_tau))
+        .collect::<Result<Vec<_>, _>>()?;
+    let law_names: Vec<&str> = config_law(&loaded[0].0)?.0.parameter_names().to_vec();
+    let mut fixed = Vec::new();
+    for (cfg, _, _) in &mut loaded {
+        fixed = apply_fixed(cfg, &job.fixed, |n| resolve_name(n, &law_names, "--fix"))?;
+        cfg.validate()?;
+    }
+    for ((cfg, _, _), (path, _)) in loaded.iter().zip(&sources).skip(1) {
+        check_joint(&loaded[0].0, cfg, path)?;
+    }
     let region = fit_region(job, &law_names, &fixed)?;
     let priors = (job.priors.iter())
         .map(|p| {
@@ -431,20 +524,6 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
             })
         })
         .collect::<Result<Vec<_>, InputError>>()?;
-    let calibration = match job.calibrate {
-        None => None,
-        Some(target) => {
-            // K₀ at the geometric mean of its factor's range, the config's when not fitted
-            let centre = (region.factors.iter())
-                .find(|f| f.name == K0_I)
-                .map(|f| (f.range[0] * f.range[1]).sqrt());
-            let k0 = calibration_k0.or(centre).unwrap_or(cfg.cohesive.k0_n_per_mm3);
-            let (calibrated, line, calibration) =
-                calibrate_config(&cfg, job.model, &exp.points, CALIBRATION_WINDOW, target, k0)?;
-            cfg = calibrated;
-            Some((line, calibration, k0))
-        }
-    };
     let defaults = FitOptions::new(region);
     let opts = FitOptions {
         kind: job.design,
@@ -458,48 +537,80 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         par: Par::default(),
         ..defaults
     };
-    let mut model = forward_model(&cfg, job.model)?;
-    if job.discretization_error {
-        let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
-        model = model.with_coarser(forward_model(&cfg.coarser_level(), job.model)?, factor);
+    let records = (loaded.into_iter().zip(&sources))
+        .map(|((mut cfg, record, exp), (path, _))| {
+            let calibration = match job.calibrate {
+                None => None,
+                Some(target) => {
+                    // K₀ at the geometric mean of its factor's range, the config's when not fitted
+                    let centre = (opts.region.factors.iter())
+                        .find(|f| f.name == K0_I)
+                        .map(|f| (f.range[0] * f.range[1]).sqrt());
+                    let k0 = calibration_k0.or(centre).unwrap_or(cfg.cohesive.k0_n_per_mm3);
+                    let (calibrated, line, calibration) =
+                        calibrate_config(&cfg, job.model, &exp.points, CALIBRATION_WINDOW, target, k0)?;
+                    cfg = calibrated;
+                    Some((line, calibration, k0))
+                }
+            };
+            let mut model = forward_model(&cfg, job.model)?;
+            if job.discretization_error {
+                let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
+                model = model.with_coarser(forward_model(&cfg.coarser_level(), job.model)?, factor);
+            }
+            Ok(PreparedRecord {
+                path: path.to_path_buf(),
+                exp_label: record_label(path)?,
+                cfg,
+                exp,
+                record_cleaning: record.receipt,
+                plausibility: record.check,
+                model,
+                calibration,
+            })
+        })
+        .collect::<Result<Vec<_>, WorkflowError>>()?;
+    let describe = |r: &PreparedRecord, config: Option<&Path>| {
+        serde_json::json!({
+            "experiment": r.path.display().to_string(),
+            "config": config.map_or("embedded paper_mode1_a50".to_string(), |c| c.display().to_string()),
+            "g_ic_n_per_mm": r.cfg.cohesive.g_ic_n_per_mm,
+            "adherend_modulus_mpa": r.cfg.adherend.axial_modulus(),
+            "discretization": r.cfg.discretization,
+            "crack_length_mm": r.cfg.specimen.crack_length_mm,
+            "calibration": r.calibration.as_ref().map(|(line, c, k0)| serde_json::json!({
+                "initial_line": line, "calibration": c, "k0_n_per_mm3": k0
+            })),
+            "model": r.model.describe(),
+        })
+    };
+    let mut inputs = describe(&records[0], sources[0].1);
+    inputs["options"] = serde_json::json!(opts);
+    inputs["fixed"] = serde_json::json!((fixed.iter().zip(&job.fixed))
+        .map(|(n, f)| (n.clone(), f.value))
+        .collect::<std::collections::BTreeMap<_, _>>());
+    if records.len() > 1 {
+        inputs["joint_records"] = serde_json::json!((records.iter().zip(&sources))
+            .map(|(r, (_, c))| describe(r, *c))
+            .collect::<Vec<_>>());
     }
-    let inputs = serde_json::json!({
-        "experiment": job.exp.display().to_string(),
-        "config": job.config.as_ref().map_or("embedded paper_mode1_a50".to_string(), |c| c.display().to_string()),
-        "g_ic_n_per_mm": cfg.cohesive.g_ic_n_per_mm,
-        "adherend_modulus_mpa": cfg.adherend.axial_modulus(),
-        "discretization": cfg.discretization,
-        "crack_length_mm": cfg.specimen.crack_length_mm,
-        "calibration": calibration.as_ref().map(|(line, c, k0)| serde_json::json!({
-            "initial_line": line, "calibration": c, "k0_n_per_mm3": k0
-        })),
-        "options": opts,
-        "fixed": (fixed.iter().zip(&job.fixed))
-            .map(|(n, f)| (n.clone(), f.value))
-            .collect::<std::collections::BTreeMap<_, _>>(),
-        "model": model.describe(),
-    });
-    Ok(Prepared {
-        cfg,
-        exp,
-        record_cleaning: record.receipt,
-        plausibility: record.check,
-        exp_label: record_label(&job.exp)?,
-        model,
-        opts,
-        inputs,
-        calibration_k0: calibration.as_ref().map(|(_, _, k0)| *k0),
-        calibration: calibration.map(|(_, c, _)| c),
-    })
+    Ok(Prepared { records, opts, inputs })
 }
 
 impl Prepared {
     /// The records of the fit, with their forward models.
     fn targets(&self) -> Vec<Target<'_>> {
-        vec![Target {
-            model: &self.model,
-            exp: &self.exp,
-        }]
+        (self.records.iter())
+            .map(|r| Target {
+                model: &r.model,
+                exp: &r.exp,
+            })
+            .collect()
+    }
+
+    /// The first record (the only one but for a joint fit).
+    fn first(&self) -> &PreparedRecord {
+        &self.records[0]
     }
 
     /// The workflow error of a failed fit: a design failure keeps its runs, with the record's
@@ -508,7 +619,7 @@ impl Prepared {
         match e {
             FitError::Design(failure) => WorkflowError::Design(Box::new(PartialFit {
                 failure: *failure,
-                record_cleaning: self.record_cleaning.clone(),
+                record_cleaning: self.first().record_cleaning.clone(),
                 inputs: self.inputs.clone(),
                 distribution,
             })),
@@ -517,9 +628,10 @@ impl Prepared {
     }
 }
 
-/// The curve at a fit's refined optimum: the fit ran it already, so it comes from the cache.
-fn optimum_curve(p: &Prepared, cache: &RunCache, r: &FitResult) -> Result<Curve, WorkflowError> {
-    let run = cache.curve(&p.model, &r.refined.params);
+/// The curve of `record` at a fit's refined optimum: the fit ran it already, so it comes
+/// from the cache.
+fn optimum_curve(record: &PreparedRecord, cache: &RunCache, r: &FitResult) -> Result<Curve, WorkflowError> {
+    let run = cache.curve(&record.model, &r.refined.params);
     run.map(|c| (*c).clone()).map_err(WorkflowError::Optimum)
 }
 
@@ -530,20 +642,21 @@ struct Assessment {
     discretization: DiscretizationCheck,
 }
 
-/// The quality of the fit `r` that gave `curve` ([`fit_quality`]), its a-posteriori
-/// discretization check (the optimum on the coarser level) and the warnings of the fit:
-/// the plausibility check's, the quality's, the large-opening bias of the linear arm at the
-/// fitted curve's δ/a ([`crate::analysis::LargeOpening`]), then the discretization's.
-fn assess(p: &Prepared, job: &FitJob, r: &FitResult, curve: &Curve) -> Result<Assessment, WorkflowError> {
+/// The quality of the fit `r` on `record`, whose curve is `curve` ([`fit_quality`]), its
+/// a-posteriori discretization check (the optimum on the coarser level) and the warnings of
+/// the fit: the plausibility check's, the quality's, the large-opening bias of the linear
+/// arm at the fitted curve's δ/a ([`crate::analysis::LargeOpening`]), then the
+/// discretization's.
+fn assess(record: &PreparedRecord, job: &FitJob, r: &FitResult, curve: &Curve) -> Result<Assessment, WorkflowError> {
     let fitted: Vec<(f64, f64)> = curve.points.iter().map(|q| (q.opening_mm, q.load_n)).collect();
-    let quality = fit_quality(&p.exp.points, &fitted, true).map_err(|error| WorkflowError::Experiment {
-        file: job.exp.display().to_string(),
+    let quality = fit_quality(&record.exp.points, &fitted, true).map_err(|error| WorkflowError::Experiment {
+        file: record.path.display().to_string(),
         error,
     })?;
-    let discretization = check_discretization(&p.cfg, curve, |coarse| {
+    let discretization = check_discretization(&record.cfg, curve, |coarse| {
         Ok(forward_model(coarse, job.model)?.simulate(&r.refined.params)?)
     });
-    let mut warnings = p.plausibility.warnings.clone();
+    let mut warnings = record.plausibility.warnings.clone();
     warnings.extend(quality.warning.clone());
     warnings.extend(crate::analysis::LargeOpening::of(curve).warning);
     warnings.extend(discretization.warning.clone());
@@ -552,6 +665,29 @@ fn assess(p: &Prepared, job: &FitJob, r: &FitResult, curve: &Curve) -> Result<As
         warnings,
         discretization,
     })
+}
+
+/// The run of one record of a joint fit beyond the first, with what its files need.
+#[derive(Clone, Debug)]
+pub struct RecordRun {
+    /// The record fitted (cleaned).
+    pub exp: TargetCurve,
+    /// Its name in figures.
+    pub exp_label: String,
+    /// What the cleaning of the record removed and changed.
+    pub record_cleaning: CleaningReceipt,
+    /// The record against its specimen.
+    pub plausibility: RecordCheck,
+    /// The curve of its specimen at the joint optimum.
+    pub fitted: Curve,
+    /// The fitted curve against the record's noise.
+    pub fit_quality: FitQuality,
+    /// What the plausibility check and the fit quality warn about.
+    pub warnings: Vec<String>,
+    /// The a-posteriori discretization check at the optimum.
+    pub discretization_check: DiscretizationCheck,
+    /// The calibration of `--calibrate`, if asked for.
+    pub calibration: Option<Calibration>,
 }
 
 /// What a fit pass changes in [`prepare`]: the K₀ of `--calibrate`'s elastic runs, and the
@@ -566,18 +702,26 @@ struct Pass {
 /// calibration's K₀ by more than 10 %, or the process zone beyond what spacings chosen
 /// from the tolerance resolve. None when neither moved.
 fn next_pass(p: &Prepared, r: &FitResult) -> Option<Pass> {
-    let mut at_optimum = p.cfg.clone();
+    let first = p.first();
+    let mut at_optimum = first.cfg.clone();
     for (name, value) in r.refined.params.pairs() {
         at_optimum.cohesive.set(name, value);
     }
     let (tau, k0) = (at_optimum.cohesive.tau_mpa, at_optimum.cohesive.k0_n_per_mm3);
     // K₀ not fitted: the calibration's is the config's, nothing moves
-    let calibration_moved = p
-        .calibration_k0
-        .is_some_and(|assumed| (k0 / assumed - 1.0).abs() > CALIBRATION_K0_TOLERANCE);
-    let spacing_moved = p.cfg.discretization.tolerance.is_some() && at_optimum.needs_finer_spacing();
+    let calibration_k0 = first.calibration.as_ref().map(|c| c.2);
+    let calibration_moved = calibration_k0.is_some_and(|assumed| (k0 / assumed - 1.0).abs() > CALIBRATION_K0_TOLERANCE);
+    let spacing_moved = (p.records.iter()).any(|rec| {
+        rec.cfg.discretization.tolerance.is_some() && {
+            let mut c = rec.cfg.clone();
+            r.refined.params.pairs().for_each(|(n, v)| {
+                c.cohesive.set(n, v);
+            });
+            c.needs_finer_spacing()
+        }
+    });
     (calibration_moved || spacing_moved).then_some(Pass {
-        calibration_k0: p.calibration_k0.map(|_| k0),
+        calibration_k0: calibration_k0.map(|_| k0),
         spacing_tau: spacing_moved.then_some(tau),
     })
 }
@@ -611,24 +755,51 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
                 _ => break (p, result, cache),
             }
         };
-        let fitted = optimum_curve(&p, &cache, &result)?;
-        let Assessment {
-            quality: fit_quality,
-            warnings,
-            discretization: discretization_check,
-        } = assess(&p, job, &result, &fitted)?;
+        let mut runs = (p.records.iter())
+            .map(|rec| {
+                let fitted = optimum_curve(rec, &cache, &result)?;
+                let a = assess(rec, job, &result, &fitted)?;
+                Ok((fitted, a))
+            })
+            .collect::<Result<Vec<_>, WorkflowError>>()?
+            .into_iter();
+        let (fitted, first) = runs.next().ok_or_else(|| InputError::Requirement {
+            field: "--exp",
+            requirement: "at least one record",
+            value: "none".into(),
+        })?;
+        let mut records = p.records.into_iter();
+        let main = records.next().ok_or_else(|| InputError::Requirement {
+            field: "--exp",
+            requirement: "at least one record",
+            value: "none".into(),
+        })?;
+        let joint = (records.zip(runs))
+            .map(|(rec, (fitted, a))| RecordRun {
+                exp: rec.exp,
+                exp_label: rec.exp_label,
+                record_cleaning: rec.record_cleaning,
+                plausibility: rec.plausibility,
+                fitted,
+                fit_quality: a.quality,
+                warnings: a.warnings,
+                discretization_check: a.discretization,
+                calibration: rec.calibration.map(|c| c.1),
+            })
+            .collect();
         Ok(FitRun {
-            exp_label: p.exp_label,
-            exp: p.exp,
-            record_cleaning: p.record_cleaning,
-            plausibility: p.plausibility,
+            exp_label: main.exp_label,
+            exp: main.exp,
+            record_cleaning: main.record_cleaning,
+            plausibility: main.plausibility,
             result,
             fitted,
-            fit_quality,
-            warnings,
+            fit_quality: first.quality,
+            warnings: first.warnings,
             inputs: p.inputs,
-            calibration: p.calibration,
-            discretization_check,
+            calibration: main.calibration.map(|c| c.1),
+            discretization_check: first.discretization,
+            joint,
         })
     })
 }
@@ -642,6 +813,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
 pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<SweepRun, WorkflowError> {
     lambdas.iter().try_for_each(|&l| check_lambda(l))?;
     let store = job.cache.open()?;
+    refuse_joint(job, "a λ sweep")?;
     with_identification_threads(Par::default(), || {
         let p = prepare(job, None, Pass::default())?;
         let cache = RunCache::with_store(store);
@@ -652,10 +824,10 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
         let seconds = t0.elapsed().as_secs_f64();
         let curves = results
             .iter()
-            .map(|r| optimum_curve(&p, &cache, r))
+            .map(|r| optimum_curve(p.first(), &cache, r))
             .collect::<Result<Vec<_>, _>>()?;
         let assessments = (results.iter().zip(&curves))
-            .map(|(r, c)| assess(&p, job, r, c))
+            .map(|(r, c)| assess(p.first(), job, r, c))
             .collect::<Result<Vec<_>, _>>()?;
         let (mut fit_quality, mut warnings, mut discretization_checks) = (Vec::new(), Vec::new(), Vec::new());
         for a in assessments {
@@ -663,18 +835,23 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
             warnings.push(a.warnings);
             discretization_checks.push(a.discretization);
         }
+        let first = p.records.into_iter().next().ok_or_else(|| InputError::Requirement {
+            field: "--exp",
+            requirement: "a record",
+            value: "none".into(),
+        })?;
         Ok(SweepRun {
-            exp_label: p.exp_label,
-            exp: p.exp,
-            record_cleaning: p.record_cleaning,
-            plausibility: p.plausibility,
+            exp_label: first.exp_label,
+            exp: first.exp,
+            record_cleaning: first.record_cleaning,
+            plausibility: first.plausibility,
             results,
             curves,
             fit_quality,
             warnings,
             discretization_checks,
             inputs: p.inputs,
-            calibration: p.calibration,
+            calibration: first.calibration.map(|c| c.1),
             forward_runs: cache.forward_runs(),
             cache_hits: cache.hits(),
             cache_disk_hits: cache.disk_hits(),
@@ -734,6 +911,7 @@ pub fn fit_distributions(
                 })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    refuse_joint(job, "a fit per Table 2 distribution")?;
     let store = job.cache.open()?;
     with_identification_threads(Par::default(), || {
         let mut run: Option<DistributionsRun> = None;
@@ -753,7 +931,7 @@ pub fn fit_distributions(
                 result,
             };
             run.get_or_insert_with(|| DistributionsRun {
-                record_cleaning: p.record_cleaning,
+                record_cleaning: p.first().record_cleaning.clone(),
                 inputs: p.inputs,
                 fits: Vec::new(),
             })
