@@ -10,8 +10,8 @@ use serde::Serialize;
 
 use super::design::quadratic_terms;
 use super::refine::{
-    gauss_newton, log_priors, nelder_mead, objective, residuals_of, GaussNewtonReport, Linearization, Prior, Problem,
-    Refinement, Target,
+    gauss_newton, log_priors, nelder_mead, objective, residuals_of, search_box, GaussNewtonReport, Linearization,
+    Prior, Problem, Refinement, Target,
 };
 use super::uncertainty::{analyse, Uncertainty};
 use super::{
@@ -827,10 +827,12 @@ pub fn fit(
     };
     let surface_optimum = to_opt(&start);
     let priors = log_priors(&names, &opts.priors);
+    let bounds = search_box(&opts.region, &box_region);
     let problem = Problem {
         targets,
         names: &names,
         priors: &priors,
+        bounds: &bounds,
         n: opts.n_points,
         cache,
     };
@@ -974,10 +976,15 @@ pub fn sweep(
     let last = results.iter().max_by(|a, b| a.lambda.total_cmp(&b.lambda));
     if let (true, Some(last)) = (opts.uncertainty, last) {
         let priors = log_priors(&names, &opts.priors);
+        let bounds = search_box(
+            &opts.region,
+            &last.stages.last().map_or(opts.region.clone(), |s| s.region.clone()),
+        );
         let problem = Problem {
             targets,
             names: &names,
             priors: &priors,
+            bounds: &bounds,
             n: opts.n_points,
             cache,
         };

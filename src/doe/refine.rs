@@ -10,7 +10,7 @@
 //! Y(u) = (1/M) Σ_m λ ‖r_m(u)‖ + (1 − λ) |e_m(u)|                                (5.2, M records)
 //!        + ½ w Σ_j ((u_j − μ_j)/s_j)²                                            (Gaussian priors)
 //! step: δ = argmin of the same with r_m + J_m δ, e_m + g_mᵀδ, u + δ, plus ½ μ ‖δ‖²
-//! accept when the true Y falls by ≥ 10 % of the model's fall; μ ← μ/3 or × 4
+//! accept when the true Y falls by ≥ 10 % of the model's fall; μ ← μ/3 or × 4; ‖δ‖∞ ≤ ln 2 (MAX_STEP_LOG)
 //! ```
 //! **Why not plain Gauss–Newton on a sum of squares.** Y is a norm plus an absolute value,
 //! not a sum of squares, and the optimum of the paper's objective usually sits on the kink
@@ -64,6 +64,10 @@ pub const MAX_LINEARIZATIONS: usize = 25;
 
 /// Converged when an accepted step moves every ln θ by less than this (0.01 %).
 pub const STEP_TOLERANCE: f64 = 1e-4;
+
+/// Largest trial step in any ln θ (a factor 2): the linearization is a local model, and a
+/// far step can land where a forward run is very long (a brittle law on a fine loading).
+pub const MAX_STEP_LOG: f64 = std::f64::consts::LN_2;
 
 /// Converged when the linearized model promises a decrease of Y below this fraction of Y:
 /// along K₀'s flat valley Y changes by parts in 10⁴ over ±10 %, far inside the parameter's
@@ -130,13 +134,33 @@ pub(super) fn log_priors(names: &[String], priors: &[Prior]) -> Vec<Option<(f64,
         .collect()
 }
 
+/// Factor by which the search box of the refinement and the profiles extends the fit's
+/// ranges (and the last design's box) on each side: far outside them a forward run can take
+/// minutes (a brittle law on a fine loading) and says nothing the ranges were meant to.
+pub const SEARCH_MARGIN: f64 = 2.0;
+
+/// The search box of a fit: per parameter, [lo, hi] of `given` and `last` (the last
+/// design's box) together, widened by [`SEARCH_MARGIN`] on each side.
+pub(super) fn search_box(given: &Region, last: &Region) -> Vec<[f64; 2]> {
+    (given.factors.iter().zip(&last.factors))
+        .map(|(g, l)| {
+            [
+                g.range[0].min(l.range[0]) / SEARCH_MARGIN,
+                g.range[1].max(l.range[1]) * SEARCH_MARGIN,
+            ]
+        })
+        .collect()
+}
+
 /// What a refinement compares: forward models (through the run cache) against records at
-/// the n openings of Eq. 5.2, with the fitted parameters' names and priors.
+/// the n openings of Eq. 5.2, with the fitted parameters' names, priors and search box.
 #[derive(Clone, Copy)]
 pub(super) struct Problem<'a> {
     pub targets: &'a [Target<'a>],
     pub names: &'a [String],
     pub priors: &'a [Option<(f64, f64)>],
+    /// [lo, hi] per parameter: trial points outside are not run ([`search_box`]).
+    pub bounds: &'a [[f64; 2]],
     pub n: usize,
     pub cache: &'a RunCache,
 }
@@ -157,9 +181,17 @@ impl Problem<'_> {
             .collect()
     }
 
-    /// The residuals of an admissible `p`, None where a record's law does not exist or a
-    /// run fails.
+    /// Whether `p` lies in the search box.
+    pub(super) fn inside(&self, p: &[f64]) -> bool {
+        (p.iter().zip(self.bounds)).all(|(v, b)| (b[0]..=b[1]).contains(v))
+    }
+
+    /// The residuals of an admissible `p` inside the search box, None outside it, where a
+    /// record's law does not exist or a run fails.
     pub(super) fn trial(&self, p: &[f64]) -> Option<Vec<Residuals>> {
+        if !self.inside(p) {
+            return None;
+        }
         let point = self.point(p);
         self.targets.iter().try_for_each(|t| t.model.admissible(&point)).ok()?;
         self.residuals(p).ok()
@@ -484,7 +516,11 @@ pub(super) fn gauss_newton(
     'outer: loop {
         let m = StepModel::of(&lin, lambda, problem.priors, prior_weight);
         for _ in 0..30 {
-            let d = m.step(mu);
+            let mut d = m.step(mu);
+            // a step beyond the trust box is shortened along its direction
+            if d.amax() > MAX_STEP_LOG {
+                d *= MAX_STEP_LOG / d.amax();
+            }
             let predicted = m.value(&DVector::zeros(d.len())) - m.value(&d);
             if predicted.is_nan() || predicted <= PREDICTED_TOLERANCE * y {
                 report.converged = true;
@@ -760,6 +796,7 @@ mod tests {
                 targets: &targets,
                 names: &names,
                 priors: &[None, None],
+                bounds: &[[1.0, 100.0], [10.0, 1e5]],
                 n: 100,
                 cache: &cache,
             };

@@ -45,7 +45,9 @@
 //! inner Jacobian, so one run per record and profile point). Once S_p − S_min passes the
 //! threshold the crossing is refined by [`SECANT_STEPS`] secant step on √(S_p − S_min) and
 //! a last interpolation. A side that has not crossed within a factor [`PROFILE_REACH`] of
-//! the estimate is unbounded (`null`): the records do not bound the parameter on that side.
+//! the estimate, or before it leaves the search box (`refine::search_box`: the ranges and
+//! the last design widened by 2), is unbounded (`null`): the records do not bound the
+//! parameter on that side there.
 //! A side whose runs fail (the law does not exist there) ends there, also `null`, with the
 //! reason in the verdict.
 use std::collections::BTreeMap;
@@ -144,7 +146,7 @@ pub struct Uncertainty {
 enum Bound {
     /// Crossed at this ln θ.
     At(f64),
-    /// Not crossed within [`PROFILE_REACH`].
+    /// Not crossed within [`PROFILE_REACH`] of the estimate or the search box.
     Unbounded,
     /// Runs failed beyond this ln θ before a crossing.
     RunsFail(f64),
@@ -268,16 +270,28 @@ struct Profile<'a> {
 impl Profile<'_> {
     /// S_p − S_min at offset `t` of parameter `j` from the centre, with the others at their
     /// regression on it plus `offset`; the others' new offset; None when a run fails.
-    fn excess(&self, j: usize, t: f64, offset: &DVector<f64>) -> Option<(f64, DVector<f64>)> {
-        let k = self.centre.len();
+    /// The log-point at offset `t` of parameter `j`, the others at their regression plus
+    /// `offset`.
+    fn log_point(&self, j: usize, t: f64, offset: &DVector<f64>) -> DVector<f64> {
         let mut u = self.centre.clone();
-        for c in 0..k {
+        for c in 0..u.len() {
             u[c] += if c == j {
                 t
             } else {
                 self.cov[(c, j)] / self.cov[(j, j)] * t + offset[c]
             };
         }
+        u
+    }
+
+    /// [`Self::log_point`] in natural values.
+    fn point(&self, j: usize, t: f64, offset: &DVector<f64>) -> Vec<f64> {
+        self.log_point(j, t, offset).iter().map(|x| x.exp()).collect()
+    }
+
+    fn excess(&self, j: usize, t: f64, offset: &DVector<f64>) -> Option<(f64, DVector<f64>)> {
+        let k = self.centre.len();
+        let u = self.log_point(j, t, offset);
         let point: Vec<f64> = u.iter().map(|x| x.exp()).collect();
         let rs = self.problem.trial(&point)?;
         let rho = self.likelihood.residual(&rs, u.as_slice());
@@ -301,6 +315,9 @@ impl Profile<'_> {
         let mut runs = 0;
         loop {
             let t = sign * step.min(reach);
+            if !self.problem.inside(&self.point(j, t, &offset)) {
+                return (Bound::Unbounded, runs);
+            }
             runs += 1;
             let Some((q, next)) = self.excess(j, t, &offset) else {
                 return (Bound::RunsFail(self.centre[j] + prev_t), runs);
@@ -349,7 +366,7 @@ fn verdict(name: &str, estimate: f64, lo: Bound, hi: Bound) -> String {
         _ => String::new(),
     };
     let why = format!("{}{}", failed(lo), failed(hi));
-    let reach = format!("within a factor {PROFILE_REACH} of the estimate");
+    let reach = format!("within a factor {PROFILE_REACH} of the estimate and the searched range");
     match (lo, hi) {
         (Bound::At(a), Bound::At(b)) => {
             let (a, b) = (a.exp(), b.exp());
