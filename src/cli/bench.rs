@@ -393,3 +393,68 @@ mod tests {
         assert!(Cli::try_parse_from(["czm-fit", "bench", "sweep", "--lambdas", "-0.5,1"]).is_ok());
     }
 }
+
+/// Arguments of `czm-fit bench uncertainty`.
+#[derive(Args, Debug)]
+pub struct BenchUncertaintyArgs {
+    /// The specimen: its law is the truth, its discretization the fitted model's (the records
+    /// come from spacings / 2).
+    #[arg(long, default_value = "configs/paper_mode1_a50.toml")]
+    config: PathBuf,
+    /// Forward model of the records and the fits.
+    #[arg(long, value_enum, default_value_t = super::fit::ModelArg::Ssph)]
+    model: super::fit::ModelArg,
+    /// Relative noise levels σ on the load.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.005, 0.015])]
+    noise: Vec<f64>,
+    /// Records per noise level.
+    #[arg(long, default_value_t = 100)]
+    records: usize,
+    /// λ of the fits.
+    #[arg(long, default_value_t = 1.0)]
+    lambda: f64,
+    /// τ_cr range low,high [MPa] of the first design.
+    #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
+    tau_range: ParamRange,
+    /// K₀ range low,high [N/mm³] of the first design.
+    #[arg(
+        long,
+        value_name = "LOW,HIGH",
+        default_value = "1500,4500",
+        allow_hyphen_values = true
+    )]
+    k0_range: ParamRange,
+    /// Seed of the first record's noise.
+    #[arg(long, default_value_t = 14)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "results/bench/uncertainty")]
+    out: PathBuf,
+}
+
+/// `czm-fit bench uncertainty`: the coverage of the 95 % intervals on synthetic records of
+/// a finer model (`workflow::bench_coverage`).
+pub fn uncertainty(args: &BenchUncertaintyArgs, quiet: bool) -> Result<()> {
+    let job = workflow::CoverageJob {
+        config: args.config.clone(),
+        model: args.model.into(),
+        noise: args.noise.clone(),
+        records: args.records,
+        lambda: args.lambda,
+        tau_range: args.tau_range.bounds(),
+        k0_range: args.k0_range.bounds(),
+        seed: args.seed,
+    };
+    czm_fit::doe::check_lambda(job.lambda)?;
+    let folder = open_out(&args.out, "bench uncertainty", &[&args.config])?;
+    let run = with_progress(quiet, |p| workflow::bench_coverage(&job, p))?;
+    let table = czm_fit::report::write_coverage(folder.path(), &run)?;
+    folder.commit()?;
+    println!(
+        "coverage of the 95 % profile intervals: {} records per noise level, fitted with {} on records of {}",
+        job.records, run.models[0], run.models[1]
+    );
+    print!("{table}");
+    println!("{:.1} s; wrote {}", run.seconds, args.out.display());
+    Ok(())
+}

@@ -80,6 +80,8 @@ enum Bench {
     Fit(bench::BenchFitArgs),
     /// The λ sweep (Table 3) on every level of the ladders: time against parameter error.
     Sweep(bench::BenchFitArgs),
+    /// Coverage of the fit's 95 % intervals on synthetic records of a finer model.
+    Uncertainty(bench::BenchUncertaintyArgs),
 }
 
 impl Cli {
@@ -128,6 +130,7 @@ pub fn run(cli: &Cli) -> Result<()> {
         Command::Bench(Bench::Stress(a)) => bench::stress(a, quiet),
         Command::Bench(Bench::Fit(a)) => bench::identification(a, false, quiet),
         Command::Bench(Bench::Sweep(a)) => bench::identification(a, true, quiet),
+        Command::Bench(Bench::Uncertainty(a)) => bench::uncertainty(a, quiet),
         Command::Reduce(a) => reduce::run(a),
         Command::Calibrate(a) => calibrate::run(a),
         Command::Simulate(a) => simulate::simulate(a),

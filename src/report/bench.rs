@@ -6,6 +6,7 @@ use crate::bench::identification::IdentificationRun;
 use crate::bench::stress::StressOutcome;
 use crate::bench::LadderRun;
 use crate::plot::{save_panels, Chart, Scale, Series, Style};
+use crate::workflow::{CoverageFit, CoverageRun};
 
 /// Writes `<name>.csv` (one row per case and level) and `<name>.png`: log time of a curve
 /// from scratch against log |peak error| vs the case's finest level (the finest itself,
@@ -186,4 +187,89 @@ pub fn write_identification(
     write_file(dir, &format!("{name}.csv"), &csv)?;
     save_panels(&[both, tau], &dir.join(format!("{name}.png")), (900, 1100))?;
     Ok(())
+}
+
+/// Writes the coverage study (`czm-fit bench uncertainty`): `coverage.csv` and `coverage.md`
+/// (per noise level and parameter: coverage, its standard error, the median half-width),
+/// `coverage.json` (every fit) and `coverage.png` (per parameter, each record's 95 %
+/// interval relative to the truth, records sorted by their estimate); returns the table.
+pub fn write_coverage(dir: &Path, run: &CoverageRun) -> Result<String, ReportError> {
+    let mut csv =
+        String::from("noise,parameter,truth,covered,fits,coverage,standard_error,median_half_width,one_sided\n");
+    let mut md = String::from(
+        "| σ | parameter | truth | coverage of the 95 % intervals | ± (binomial) | median half-width | one-sided |\n|---|---|---|---|---|---|---|\n",
+    );
+    for r in &run.rows {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{:.4},{:.4},{:.4},{}\n",
+            r.noise,
+            r.parameter,
+            r.truth,
+            r.covered,
+            r.fits,
+            r.coverage,
+            r.standard_error,
+            r.median_half_width,
+            r.one_sided
+        ));
+        md.push_str(&format!(
+            "| {} | {} | {} | {}/{} = {:.1} % | {:.1} % | {:.1} % | {} |\n",
+            r.noise,
+            r.parameter,
+            r.truth,
+            r.covered,
+            r.fits,
+            100.0 * r.coverage,
+            100.0 * r.standard_error,
+            100.0 * r.median_half_width,
+            r.one_sided
+        ));
+    }
+    let json = serde_json::to_string_pretty(run).map_err(|source| ReportError::Json {
+        what: "coverage",
+        source,
+    })?;
+    let mut names: Vec<&String> = Vec::new();
+    for r in &run.rows {
+        if !names.contains(&&r.parameter) {
+            names.push(&r.parameter);
+        }
+    }
+    let mut panels = Vec::new();
+    for (j, name) in names.iter().enumerate() {
+        let truth = run.rows.iter().find(|r| &r.parameter == *name).map_or(1.0, |r| r.truth);
+        let mut chart = Chart::new(
+            format!("95 % intervals of {name} per record, relative to the truth"),
+            "record (sorted by the estimate within its noise level)",
+            format!("{name} / truth"),
+        );
+        let mut x = 0.0;
+        for &noise in &run.job.noise {
+            let mut level: Vec<&CoverageFit> = run.fits.iter().filter(|f| f.noise == noise).collect();
+            level.sort_by(|a, b| a.estimate.values[j].total_cmp(&b.estimate.values[j]));
+            let (mut lo, mut hi, mut est) = (Vec::new(), Vec::new(), Vec::new());
+            for f in level {
+                x += 1.0;
+                let [a, b] = f.intervals[j];
+                lo.extend(a.map(|a| (x, a / truth)));
+                hi.extend(b.map(|b| (x, b / truth)));
+                est.push((x, f.estimate.values[j] / truth));
+            }
+            chart = chart
+                .with(Series::new(format!("σ = {noise}: estimate"), est, Style::Markers))
+                .with(Series::new(format!("σ = {noise}: 95 % lower end"), lo, Style::Line))
+                .with(Series::new(format!("σ = {noise}: 95 % upper end"), hi, Style::Line));
+        }
+        chart = chart.with(Series::new("truth", vec![(0.0, 1.0), (x + 1.0, 1.0)], Style::Dashed));
+        panels.push(chart);
+    }
+    write_file(dir, "coverage.csv", &csv)?;
+    write_file(dir, "coverage.md", &md)?;
+    write_file(dir, "coverage.json", &json)?;
+    save_panels(
+        &panels,
+        &dir.join("coverage.png"),
+        (900, 500 * panels.len().max(1) as u32),
+    )?;
+    Ok(md)
 }

@@ -13,7 +13,7 @@ mod output_folder;
 mod record;
 mod reduce;
 
-pub use bench::{write_identification, write_ladders, write_stress};
+pub use bench::{write_coverage, write_identification, write_ladders, write_stress};
 pub use calibrate::write_calibration;
 pub use fit::{uncertainty_lines, write_failed_fit, write_fit, write_sweep, write_table4, FitChecks};
 pub use forward::{

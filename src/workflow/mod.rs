@@ -24,6 +24,7 @@
 //! Every identification job follows one thread policy, [`with_identification_threads`].
 mod bench;
 mod calibrate;
+mod coverage;
 mod discretization;
 mod error;
 mod fit;
@@ -41,6 +42,7 @@ pub use bench::{
     IdentificationBenchJob, Ladders, Scaling,
 };
 pub use calibrate::{calibrate, CalibrateJob, CalibrationRun, CbtCheck, CBT_MODULUS_MARGIN};
+pub use coverage::{bench_coverage, CoverageFit, CoverageJob, CoverageRow, CoverageRun, FINER_RATIO};
 pub use discretization::DiscretizationCheck;
 pub use error::WorkflowError;
 pub use fit::{
