@@ -290,11 +290,21 @@ fn simulate_with_a_trilinear_fit_writes_the_reference_comparison() {
     assert_eq!(first.summary.law_parameters["tau_bridge"], 2.0);
     assert!(first.summary.cohesive.is_none() && first.summary.reference.is_none());
     let reference = dir.0.join("reference.csv");
-    let mut csv = String::from("displacement_mm,load_N\n");
-    for p in first.curve.points.iter().skip(1) {
-        csv.push_str(&format!("{:.10},{:.10}\n", p.opening_mm, p.load_n));
-    }
-    std::fs::write(&reference, csv).unwrap();
+    // the run's own curve with its crack lengths, in round-trip precision; and the same
+    // record with every load 10 % higher
+    let record = |scale: f64| {
+        let mut csv = String::from("displacement_mm,load_N,crack_length_mm\n");
+        for p in first.curve.points.iter().skip(1) {
+            csv.push_str(&format!(
+                "{:e},{:e},{:e}\n",
+                p.opening_mm,
+                scale * p.load_n,
+                p.crack_length_mm
+            ));
+        }
+        csv
+    };
+    std::fs::write(&reference, record(1.0)).unwrap();
     let out = dir.0.join("out");
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_czm-fit"))
         .arg("simulate")
@@ -320,6 +330,42 @@ fn simulate_with_a_trilinear_fit_writes_the_reference_comparison() {
     println!("own curve as reference: peak {peak:e}, E_f {e_f:e}");
     assert!(peak.abs() < 1e-9 && e_f < 1e-3, "{summary}");
     assert_eq!(summary["law"], "trilinear");
+    // the R-curves: the record's (its crack column) and the simulated one are the same points
+    // reduced by the same rule, so their figures are equal; the overlay is drawn
+    let r_curve = &summary["reference"]["r_curve"];
+    println!("R-curves of the own curve: {r_curve}");
+    assert_eq!(r_curve["record"], r_curve["simulated"], "{summary}");
+    let plateau = r_curve["simulated"]["plateau_g_n_per_mm"].as_f64().unwrap();
+    assert!(plateau > 0.4663, "a bridging law's plateau above G₁: {r_curve}");
+    assert!(out.join("r_curve.png").is_file());
+    // loads 10 % higher: G = 3Fδ/(2B(a + Δ)) 10 % higher at every record, Δ (the ratio of the
+    // C^(1/3) line's intercept and slope) and the plateau's records unchanged
+    let scaled = dir.0.join("scaled.csv");
+    std::fs::write(&scaled, record(1.1)).unwrap();
+    let against_scaled = workflow::simulate(&SimulateJob {
+        config: config.clone(),
+        params: vec![fit.clone()],
+        reference: Some(scaled),
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    let c = against_scaled.summary.reference.unwrap().r_curve.unwrap();
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    assert!(rel(c.record.delta_mm, c.simulated.delta_mm) < 1e-9, "{c:?}");
+    assert!(
+        rel(c.record.initiation_g_n_per_mm, 1.1 * c.simulated.initiation_g_n_per_mm) < 1e-9,
+        "{c:?}"
+    );
+    assert!(
+        rel(c.record.plateau_g_n_per_mm, 1.1 * c.simulated.plateau_g_n_per_mm) < 1e-9,
+        "{c:?}"
+    );
+    assert_eq!(
+        c.record.plateau_start_extension_mm,
+        c.simulated.plateau_start_extension_mm
+    );
+    let overlay = against_scaled.reference_r_curve.unwrap();
+    assert!(overlay.len() > 3 && overlay.iter().all(|&(da, g)| da > 0.0 && g > 0.0));
     // the bilinear law of the config against the same reference
     let bilinear = workflow::simulate(&SimulateJob {
         config,

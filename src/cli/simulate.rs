@@ -86,6 +86,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         locus: &sim.locus,
         width_mm: sim.config.specimen.width_mm,
         law_curve: &sim.law_curve,
+        reference_r_curve: sim.reference_r_curve.as_deref(),
     };
     write_simulation(
         folder.path(),
@@ -186,6 +187,17 @@ fn print_summary(sim: &SimulationRun) {
             100.0 * r.peak_difference,
             r.e_f
         );
+        if let Some(c) = &r.r_curve {
+            println!(
+                "R-curves (reduce's rule): initiation G {:.3} N/mm (record {:.3}), plateau {:.3} N/mm (record {:.3}) from a − a₀ = {:.1} mm (record {:.1} mm)",
+                c.simulated.initiation_g_n_per_mm,
+                c.record.initiation_g_n_per_mm,
+                c.simulated.plateau_g_n_per_mm,
+                c.record.plateau_g_n_per_mm,
+                c.simulated.plateau_start_extension_mm,
+                c.record.plateau_start_extension_mm
+            );
+        }
     }
     let m = &summary.mixity;
     match (&m.note, m.delta_source) {

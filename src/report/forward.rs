@@ -79,6 +79,9 @@ pub struct Simulation<'a> {
     pub width_mm: f64,
     /// The law's opening traction against the opening (pure mode I, monotonic): `law.png`.
     pub law_curve: &'a [(f64, f64)],
+    /// The reference record's R-curve (a − a₀, G_I), drawn over the simulated one in
+    /// `r_curve.png` ([`crate::workflow::RCurveComparison`]).
+    pub reference_r_curve: Option<&'a [(f64, f64)]>,
 }
 
 /// File name of the converged part of a forward run that stopped early.
@@ -150,23 +153,31 @@ pub fn write_simulation(
         }
         if let Some(m) = sim.mixity {
             let a0 = curve.points[0].crack_length_mm;
-            Chart::new(
+            let mut chart = Chart::new(
                 "R-curve of the simulated curve (CBT, Eq. 3.2)",
                 "crack extension a − a₀ [mm]",
                 "G_I [N/mm]",
-            )
-            .with(Series::new(
-                "CBT of the simulated curve",
-                curve
-                    .points
-                    .iter()
-                    .zip(&m.steps)
-                    .filter(|(p, _)| p.crack_length_mm > a0)
-                    .map(|(p, s)| (p.crack_length_mm - a0, s.g_i))
-                    .collect(),
-                Style::Line,
-            ))
-            .save(&dir.join("r_curve.png"), (900, 600))?;
+            );
+            if let Some(r) = sim.reference_r_curve {
+                chart = chart.with(Series::new(
+                    "reference record (CBT of its crack column)",
+                    r.to_vec(),
+                    Style::Markers,
+                ));
+            }
+            chart
+                .with(Series::new(
+                    "CBT of the simulated curve",
+                    curve
+                        .points
+                        .iter()
+                        .zip(&m.steps)
+                        .filter(|(p, _)| p.crack_length_mm > a0)
+                        .map(|(p, s)| (p.crack_length_mm - a0, s.g_i))
+                        .collect(),
+                    Style::Line,
+                ))
+                .save(&dir.join("r_curve.png"), (900, 600))?;
         }
         let mixed = curve.points.iter().any(|p| p.dissipated_by_mode_nmm[1] > 0.0);
         if mixed {

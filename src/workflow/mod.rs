@@ -50,7 +50,9 @@ pub use mode2::{fit_mode2, GiicSource, K0iiSource, Mode2Job, Mode2Run};
 pub use plausibility::{ComplianceCheck, RecordCheck};
 pub use range::{FactorSpec, ParamRange};
 pub use reduce::{reduce, reduce_files, ReduceJob, ReduceRun};
-pub use simulate::{simulate, ReferenceComparison, SimulateJob, SimulationRun, SimulationSummary};
+pub use simulate::{
+    simulate, RCurveComparison, RCurveFigures, ReferenceComparison, SimulateJob, SimulationRun, SimulationSummary,
+};
 pub use verify::{
     verify_cohesive, verify_mms, verify_patch, verify_pirondi, verify_sensitivity, MmsJob, PatchErrors, PirondiJob,
     PirondiRun,

@@ -19,7 +19,10 @@ use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
 use crate::cohesive::CohesiveParams;
 use crate::io::{apply_fitted_params, read_dcb_config, RecordFormat};
 use crate::par::Par;
-use crate::reduction::{CleaningOptions, CleaningReceipt, Locus, ReductionError};
+use crate::reduction::{
+    reduce_specimen, Beam, CleaningOptions, CleaningReceipt, ColumnNames, Locus, ReductionError, ReductionOptions,
+    SpecimenReduction, TestRecords,
+};
 use crate::solver::{relative_load_misfit, run, Curve, CurvePoint, SetupStats};
 use crate::specimen::{check_tolerance, DcbConfig, DcbDiscretization, LawFamily};
 
@@ -123,6 +126,82 @@ pub struct ReferenceComparison {
     /// E_f of Eq. 5.2 over 100 openings of the reference (NaN, written null, when they do not
     /// overlap).
     pub e_f: f64,
+    /// The R-curve of the reference against the simulated one, both reduced alike
+    /// ([`RCurveComparison::of`]); absent when the reference has no crack lengths (or fewer
+    /// than three beyond a₀) or the simulated crack does not grow.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r_curve: Option<RCurveComparison>,
+}
+
+/// What `reduce` reads off one R-curve (the figures of [`RCurveComparison`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RCurveFigures {
+    /// Δ of the curve's own C^(1/3)-against-a line [mm].
+    pub delta_mm: f64,
+    /// G_I at the first growth (VIS) [N/mm].
+    pub initiation_g_n_per_mm: f64,
+    /// Mean G_I over the plateau (±10 % of the median, the longest contiguous run) [N/mm].
+    pub plateau_g_n_per_mm: f64,
+    /// Crack extension a − a₀ where the plateau starts [mm]: how long the R-curve rises.
+    pub plateau_start_extension_mm: f64,
+}
+
+impl RCurveFigures {
+    fn of(r: &SpecimenReduction) -> Self {
+        let a0 = r.points.first().map_or(f64::NAN, |p| p.a);
+        let plateau_start = r.points.iter().find(|p| p.in_plateau).map_or(f64::NAN, |p| p.a);
+        Self {
+            delta_mm: r.delta,
+            initiation_g_n_per_mm: r.initiation.first_growth.g_n_per_mm,
+            plateau_g_n_per_mm: r.plateau_g_i.mean,
+            plateau_start_extension_mm: plateau_start - a0,
+        }
+    }
+}
+
+/// The R-curve of a reference record (from its crack column) against the R-curve of the
+/// simulated curve (from the simulated crack, the visible tip of the law), both reduced with
+/// `reduce`'s rule ([`reduce_specimen`] with [`ReductionOptions::default`]): CBT in the
+/// compliance form G_I = 3Fδ/(2B(a + Δ)) (Eq. 3.2 with C = δ/F, no modulus), Δ from each
+/// curve's own C^(1/3)-against-a line, the first growth and the ±10 % plateau.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RCurveComparison {
+    /// The reference record's figures.
+    pub record: RCurveFigures,
+    /// The simulated curve's figures.
+    pub simulated: RCurveFigures,
+}
+
+impl RCurveComparison {
+    /// Both reductions of `reference` and `simulated` on the specimen beam `beam`, or None when
+    /// either has no R-curve (no crack lengths, fewer than three beyond a₀, no plateau).
+    pub fn of(reference: &TestRecords, simulated: &Curve, beam: &Beam) -> Option<(Self, SpecimenReduction)> {
+        let opts = ReductionOptions::default();
+        let record = reduce_specimen(reference, beam, &opts).ok()?;
+        let sim = reduce_specimen(&curve_records(simulated), beam, &opts).ok()?;
+        let comparison = Self {
+            record: RCurveFigures::of(&record),
+            simulated: RCurveFigures::of(&sim),
+        };
+        Some((comparison, record))
+    }
+}
+
+/// A mode I curve as the records of a test (F₁ = F₂ = the load, δ₁ = δ/2, every step with its
+/// crack length), so that the simulated curve is reduced as a record is.
+fn curve_records(curve: &Curve) -> TestRecords {
+    let pts = &curve.points;
+    TestRecords {
+        specimen: "simulated".into(),
+        source: "simulated curve".into(),
+        lines: (1..=pts.len()).collect(),
+        opening: pts.iter().map(|p| p.opening_mm).collect(),
+        delta1: pts.iter().map(|p| 0.5 * p.opening_mm).collect(),
+        load1: pts.iter().map(|p| p.load_n).collect(),
+        load2: pts.iter().map(|p| p.load_n).collect(),
+        crack_length: pts.iter().map(|p| Some(p.crack_length_mm)).collect(),
+        columns: ColumnNames::mode_i(),
+    }
 }
 
 /// A forward run and everything its files and log need.
@@ -144,6 +223,9 @@ pub struct SimulationRun {
     pub reference: Option<Vec<(f64, f64)>>,
     /// The curve against the reference, if one was given.
     pub against_reference: Option<ReferenceComparison>,
+    /// The reference's R-curve, (a − a₀ [mm], G_I [N/mm]) at its records beyond a₀, if it has
+    /// one ([`RCurveComparison`]).
+    pub reference_r_curve: Option<Vec<(f64, f64)>>,
     /// The law's opening traction against the opening ([`law_curve`]).
     pub law_curve: Vec<(f64, f64)>,
 }
@@ -200,7 +282,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         cfg = cfg.with_tolerance_spacing(t);
     }
     cfg.validate().map_err(WorkflowError::Overrides)?;
-    let (reference, record_cleaning, plausibility) = match &job.reference {
+    let (reference, record_cleaning, plausibility, reference_records) = match &job.reference {
         Some(p) => {
             let r = checked_record(
                 p,
@@ -210,9 +292,9 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
                 "simulate --reference",
                 job.skip_plausibility,
             )?;
-            (Some(r.load_curve()), Some(r.receipt), Some(r.check))
+            (Some(r.load_curve()), Some(r.receipt), Some(r.check), Some(r.records))
         }
-        None => (None, None, None),
+        None => (None, None, None, None),
     };
     let law = cfg.law()?;
     let t0 = Instant::now();
@@ -227,15 +309,29 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             Ok(run(&coarse.build(Par::default())?, law.as_ref(), &coarse.loading)?)
         })
     });
-    let mixity = curve_mixity(&curve, &cfg.cbt_beam()?, cfg.specimen.crack_correction_mm);
+    let beam = cfg.cbt_beam()?;
+    let mixity = curve_mixity(&curve, &beam, cfg.specimen.crack_correction_mm);
     let [g_ic, g_iic] = law.fracture_energy();
     let locus = Locus::new(g_ic, g_iic)?;
     let bilinear = (cfg.cohesive.law == LawFamily::Bilinear).then(|| cfg.cohesive_params());
+    let r_curves = reference_records
+        .as_ref()
+        .and_then(|records| RCurveComparison::of(records, &curve, &beam));
+    let reference_r_curve = r_curves.as_ref().map(|(_, record)| {
+        let a0 = record.points.first().map_or(f64::NAN, |p| p.a);
+        record
+            .points
+            .iter()
+            .filter(|p| p.propagating)
+            .map(|p| (p.a - a0, p.g_i))
+            .collect()
+    });
     let against_reference = reference.as_deref().map(|r| {
         let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
         ReferenceComparison {
             peak_difference: peak.load_n / p_ref - 1.0,
             e_f: relative_load_misfit(r, &curve, 100).unwrap_or(f64::NAN),
+            r_curve: r_curves.as_ref().map(|(c, _)| *c),
         }
     });
     let large_opening = LargeOpening::of(&curve);
@@ -274,6 +370,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         summary,
         reference,
         against_reference,
+        reference_r_curve,
         law_curve: law_curve(law.as_ref()),
     })
 }
