@@ -1,0 +1,77 @@
+#!/bin/sh
+# Per-record trilinear fits of the three shared Hartlen records (../shared/data/real/hartlen_dcb),
+# their check on the product's SSPH model, the predictions of each fit on the other two records
+# from the series configs (only a0 differs), and the series-modulus study of docs/composites.md
+# ("Fits of the trilinear law", "The series config").
+# Usage: sh scripts/hartlen_fits.sh [czm-fit binary]   (writes results/hartlen_fits/)
+# About 45 min on 2 cores with a cold run cache (three beam fits of 10-15 min, 30 SSPH runs of
+# about 10 s); with the persistent run cache warm the fits are read back in seconds.
+set -e
+BIN=${1:-target/release/czm-fit}
+R=../shared/data/real/hartlen_dcb
+C=opening=Disp,load=Force,crack=CrackExt
+OUT=results/hartlen_fits
+[ -d "$R" ] || { echo "skipped: $R is absent"; exit 0; }
+mkdir -p $OUT/configs
+config() { [ "$1" = 06 ] && echo configs/hartlen_dcb06_orthotropic.toml || echo configs/hartlen_dcb$1.toml; }
+rec() { echo $R/DCB-$1_Toughness.csv; }
+log() { echo "$(date -u +%T) $*"; }
+
+for n in 01 06 09; do
+  # G along the crack: initiation (first growth, 5 %/Max) and plateau
+  "$BIN" -q reduce --exp "$(rec $n)" --columns $C --config configs/hartlen_dcb_specimen.toml \
+    --out $OUT/reduce-DCB-$n > $OUT/reduce-DCB-$n.txt
+  # the product's model calibrated to the record's initial slope (E1, E2, G12 scaled together)
+  "$BIN" -q calibrate --exp "$(rec $n)" --columns $C --config "$(config $n)" \
+    --out $OUT/calibrate-DCB-$n > $OUT/calibrate-DCB-$n.txt
+done
+
+# Trilinear fits on the beam model, the modulus calibrated to each record's initial slope
+# (beam), four factors (tau_tip, g_tip, tau_bridge, g_bridge; k0 = 1e4 fixed), lambda 0.5.
+fit() {
+  n=$1; shift
+  log "fit DCB-$n"
+  "$BIN" -q --exp "$(rec $n)" --columns $C --config "$(config $n)" --model beam --calibrate modulus \
+    --skip-plausibility --out $OUT/fit-beam-DCB-$n "$@" > $OUT/fit-beam-DCB-$n.txt 2>&1
+}
+fit 06 --factor tau_tip=20,45,log --factor g_tip=0.28,0.42 --factor tau_bridge=0.4,2,log --factor g_bridge=0.55,0.75
+fit 01 --factor tau_tip=20,42,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.45,1.4,log --factor g_bridge=0.5,0.72
+fit 09 --factor tau_tip=20,42,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.45,1.4,log --factor g_bridge=0.45,0.67
+
+simulate() { # out config params record
+  "$BIN" -q simulate --config "$2" --params "$3" --reference "$(rec $4)" --columns $C --skip-plausibility \
+    --out "$1" > "$1.txt" 2>&1
+}
+for f in 01 06 09; do
+  # each fit on the SSPH model of its own record (calibrated to the record's initial slope)
+  log "SSPH check of fit DCB-$f"
+  simulate $OUT/ssph-fit$f-on-DCB-$f $OUT/calibrate-DCB-$f/calibrated.toml $OUT/fit-beam-DCB-$f/fit.json $f
+  # out of sample: the fit of DCB-f predicts every record from the series configs
+  for n in 01 06 09; do
+    log "prediction of DCB-$n by fit DCB-$f"
+    simulate $OUT/predict-fit$f-on-DCB-$n "$(config $n)" $OUT/fit-beam-DCB-$f/fit.json $n
+  done
+done
+
+# The series modulus: the fit of DCB-06 on the three records at E1 from each record's SSPH
+# calibration, their mean, the C^(1/3)-against-a modulus of the crack growth and the series
+# value of the configs (E2, G12 scaled with E1: the nominal anisotropy).
+for e1 in 28357 35525 38500 40125 43199; do
+  for n in 01 06 09; do
+    cfg=$OUT/configs/dcb$n-e$e1.toml
+    awk -v e1=$e1 -F' = ' '
+      $1 == "e1_mpa" { e = $2 + 0 }
+      { lines[NR] = $0; keys[NR] = $1; vals[NR] = $2 }
+      END {
+        s = e1 / e
+        for (i = 1; i <= NR; i++) {
+          if (keys[i] == "e1_mpa" || keys[i] == "e2_mpa" || keys[i] == "g12_mpa")
+            printf "%s = %.1f\n", keys[i], vals[i] * s
+          else print lines[i]
+        }
+      }' "$(config $n)" > $cfg
+    log "E1 $e1 on DCB-$n"
+    simulate $OUT/modulus-e$e1-DCB-$n $cfg $OUT/fit-beam-DCB-06/fit.json $n
+  done
+done
+python3 scripts/hartlen_fits_table.py $OUT
