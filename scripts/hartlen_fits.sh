@@ -28,15 +28,28 @@ done
 
 # Trilinear fits on the beam model, the modulus calibrated to each record's initial slope
 # (beam), four factors (tau_tip, g_tip, tau_bridge, g_bridge; k0 = 1e4 fixed), lambda 0.5.
+# DCB-01 and DCB-09 run on fit configs: the series config with max_iterations = 8 (a load step
+# that needs more Newton iterations is cut, so that the step grows back: docs/composites.md).
+# DCB-01's beam runs to its full 30.8 mm stall: it is fitted on its first 20 mm (a temporary
+# copy, outside the tree) and checked on the whole record with the SSPH model below.
+for n in 01 09; do
+  sed -e 's/^path_following = true/path_following = true\nmax_iterations = 8/' "$(config $n)" \
+    > $OUT/configs/fit_dcb$n.toml
+done
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+awk -F, 'NR == 1 || $2 + 0 <= 20.0 { print } $2 + 0 > 20.0 { exit }' "$(rec 01)" > $TMP/DCB-01_to20mm.csv
 fit() {
-  n=$1; shift
+  n=$1; exp=$2; cfg=$3; shift 3
   log "fit DCB-$n"
-  "$BIN" -q --exp "$(rec $n)" --columns $C --config "$(config $n)" --model beam --calibrate modulus \
+  "$BIN" -q --exp "$exp" --columns $C --config "$cfg" --model beam --calibrate modulus \
     --skip-plausibility --out $OUT/fit-beam-DCB-$n "$@" > $OUT/fit-beam-DCB-$n.txt 2>&1
 }
-fit 06 --factor tau_tip=20,45,log --factor g_tip=0.28,0.42 --factor tau_bridge=0.4,2,log --factor g_bridge=0.55,0.75
-fit 01 --factor tau_tip=20,42,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.45,1.4,log --factor g_bridge=0.5,0.72
-fit 09 --factor tau_tip=20,42,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.45,1.4,log --factor g_bridge=0.45,0.67
+CORE="--factor tau_tip=22,38,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.45,1.4,log"
+fit 06 "$(rec 06)" "$(config 06)" --factor tau_tip=20,45,log --factor g_tip=0.28,0.42 \
+  --factor tau_bridge=0.4,2,log --factor g_bridge=0.55,0.75
+fit 09 "$(rec 09)" $OUT/configs/fit_dcb09.toml --design face-centred $CORE --factor g_bridge=0.45,0.67
+fit 01 $TMP/DCB-01_to20mm.csv $OUT/configs/fit_dcb01.toml --design face-centred $CORE --factor g_bridge=0.5,0.72
 
 simulate() { # out config params record
   "$BIN" -q simulate --config "$2" --params "$3" --reference "$(rec $4)" --columns $C --skip-plausibility \
@@ -56,7 +69,7 @@ done
 # The series modulus: the fit of DCB-06 on the three records at E1 from each record's SSPH
 # calibration, their mean, the C^(1/3)-against-a modulus of the crack growth and the series
 # value of the configs (E2, G12 scaled with E1: the nominal anisotropy).
-for e1 in 28357 35525 38500 40125 43199; do
+for e1 in 28357 35018 40125 43199; do
   for n in 01 06 09; do
     cfg=$OUT/configs/dcb$n-e$e1.toml
     awk -v e1=$e1 -F' = ' '
