@@ -4,7 +4,7 @@
 # from the series configs (only a0 differs), and the series-modulus study of docs/composites.md
 # ("Fits of the trilinear law", "The series config").
 # Usage: sh scripts/hartlen_fits.sh [czm-fit binary]   (writes results/hartlen_fits/)
-# About 45 min on 2 cores with a cold run cache (three beam fits of 10-15 min, 30 SSPH runs of
+# About 60 min on 2 cores with a cold run cache (beam fits of 13, 8, 26 and 2 min, 25 SSPH runs of
 # about 10 s); with the persistent run cache warm the fits are read back in seconds.
 set -e
 BIN=${1:-target/release/czm-fit}
@@ -49,16 +49,28 @@ CORE="--factor tau_tip=22,38,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.
 fit 06 "$(rec 06)" "$(config 06)" --factor tau_tip=20,45,log --factor g_tip=0.28,0.42 \
   --factor tau_bridge=0.4,2,log --factor g_bridge=0.55,0.75
 fit 09 "$(rec 09)" $OUT/configs/fit_dcb09.toml --design face-centred $CORE --factor g_bridge=0.45,0.67
-fit 01 $TMP/DCB-01_to20mm.csv $OUT/configs/fit_dcb01.toml --design face-centred $CORE --factor g_bridge=0.5,0.72
+# this one stops at its third design (11 of 25 runs stall at 19.2 mm): design.csv keeps the runs
+fit 01 $TMP/DCB-01_to20mm.csv $OUT/configs/fit_dcb01.toml --design face-centred $CORE --factor g_bridge=0.5,0.72 ||
+  log "fit DCB-01 stopped at its design: $OUT/fit-beam-DCB-01/design.csv"
+# DCB-09 with both G's read off the record (G1 = 5 %/Max initiation 0.395, G1 + G2 = plateau
+# 0.906), tau_tip and tau_bridge fitted
+sed -e 's/^g_ic_n_per_mm = .*/g_ic_n_per_mm = 0.395/' -e 's/^g_bridge_n_per_mm = .*/g_bridge_n_per_mm = 0.511/' \
+  $OUT/configs/fit_dcb09.toml > $OUT/configs/fit_dcb09_fixedG.toml
+fit 09-fixedG "$(rec 09)" $OUT/configs/fit_dcb09_fixedG.toml --factor tau_tip=20,45,log --factor tau_bridge=0.3,1.5,log
 
 simulate() { # out config params record
   "$BIN" -q simulate --config "$2" --params "$3" --reference "$(rec $4)" --columns $C --skip-plausibility \
     --out "$1" > "$1.txt" 2>&1
 }
-for f in 01 06 09; do
+for f in 06 09; do
   # each fit on the SSPH model of its own record (calibrated to the record's initial slope)
   log "SSPH check of fit DCB-$f"
   simulate $OUT/ssph-fit$f-on-DCB-$f $OUT/calibrate-DCB-$f/calibrated.toml $OUT/fit-beam-DCB-$f/fit.json $f
+  if [ $f = 09 ]; then # fit.json lists only the fitted factors: the fixed G's come from the config
+    sed -e 's/^g_ic_n_per_mm = .*/g_ic_n_per_mm = 0.395/' -e 's/^g_bridge_n_per_mm = .*/g_bridge_n_per_mm = 0.511/' \
+      $OUT/calibrate-DCB-09/calibrated.toml > $OUT/configs/ssph_dcb09_fixedG.toml
+    simulate $OUT/ssph-fit09-fixedG-on-DCB-09 $OUT/configs/ssph_dcb09_fixedG.toml $OUT/fit-beam-DCB-09-fixedG/fit.json 09
+  fi
   # out of sample: the fit of DCB-f predicts every record from the series configs
   for n in 01 06 09; do
     log "prediction of DCB-$n by fit DCB-$f"
