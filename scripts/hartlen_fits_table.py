@@ -54,17 +54,21 @@ def fmt(v):
 
 def main(out):
     fits = []
-    for n in RECORDS:
-        path = os.path.join(out, f"fit-beam-DCB-{n}", "fit.json")
+    for n, tag in [(n, n) for n in RECORDS] + [("09", "09-fixedG")]:
+        path = os.path.join(out, f"fit-beam-DCB-{tag}", "fit.json")
         if not os.path.exists(path):
             continue
         d = load(path)
+        if "result" not in d:  # a fit that stopped at its design (design.csv keeps its runs)
+            continue
         res = d["result"]
-        p = res["refined"]["parameters"]
-        own = os.path.join(out, f"ssph-fit{n}-on-DCB-{n}", "summary.json")
+        # the fixed G's of the fixed-G fit (its config's; fit.json lists the fitted factors only)
+        own_law = {"g_tip": 0.395, "g_bridge": 0.511} if tag.endswith("fixedG") else {}
+        p = {**own_law, **res["refined"]["parameters"]}
+        own = os.path.join(out, f"ssph-fit{tag}-on-DCB-{n}", "summary.json")
         ssph = reference(own) if os.path.exists(own) else {}
         fits.append([
-            f"DCB-{n}", d["inputs"]["adherend_modulus_mpa"], p["tau_tip"], p["g_tip"], p["tau_bridge"],
+            f"DCB-{tag}", d["inputs"]["adherend_modulus_mpa"], p["tau_tip"], p["g_tip"], p["tau_bridge"],
             p["g_bridge"], p["g_tip"] + p["g_bridge"], res["refined"]["e_f"], res["refined"]["e_p"],
             res["forward_runs"], res["seconds"], res["extrapolated"], ssph.get("e_f"),
             ssph.get("peak_rel_error"),
