@@ -148,7 +148,9 @@ pub(crate) fn read_json(path: &std::path::Path) -> Result<serde_json::Value, IoE
 }
 
 /// Cohesive parameters from a fit's JSON, applied to a config (`simulate --params`):
-/// `fit.json` of `czm-fit --exp` (mode I: a fit of any law family states it,
+/// `fit.json` of `czm-fit --exp` (mode I: `fitted_law`, the whole law at the optimum — the
+/// fitted parameters and the fit config's others — replaces the config's law; in a file
+/// without it, a fit of any law family states it,
 /// `result.refined.law` (`"bilinear"` or `"trilinear"`) with `result.refined.parameters`, an
 /// object keyed by the law's parameter names ([`crate::cohesive::CohesiveLaw::parameter_names`]:
 /// bilinear `k0_i`, `tau_i`, `g_ic`; trilinear `k0`, `tau_tip`, `g_tip`, `tau_bridge`,
@@ -179,7 +181,12 @@ pub fn apply_fitted_params(
             }),
         }
     };
-    if let Some(family) = v.pointer("/result/refined/law") {
+    // the whole law of a fit (`fitted_law`), else the law a file states with its parameters
+    let law_at = ["/fitted_law", "/result/refined"]
+        .into_iter()
+        .find(|p| v.pointer(&format!("{p}/law")).is_some());
+    if let Some(prefix) = law_at {
+        let family = v.pointer(&format!("{prefix}/law")).unwrap_or(&serde_json::Value::Null);
         let (names, family): (&[&str], _) = match family.as_str() {
             Some("bilinear") => (&["k0_i", "tau_i", "g_ic"], crate::specimen::LawFamily::Bilinear),
             Some("trilinear") => (
@@ -189,13 +196,16 @@ pub fn apply_fitted_params(
             _ => {
                 return Err(IoError::Invalid {
                     file: path.display().to_string(),
-                    message: format!("result.refined.law = {family}: \"bilinear\" or \"trilinear\" expected"),
+                    message: format!(
+                        "{}.law = {family}: \"bilinear\" or \"trilinear\" expected",
+                        prefix[1..].replace('/', ".")
+                    ),
                 })
             }
         };
         let values = names
             .iter()
-            .map(|n| get(&format!("/result/refined/parameters/{n}")))
+            .map(|n| get(&format!("{prefix}/parameters/{n}")))
             .collect::<Result<Vec<_>, _>>()?;
         (
             cohesive.law,
@@ -480,5 +490,30 @@ mod tests {
             Some(40.2),
             "a failed file changes nothing it did not validate"
         );
+    }
+    /// `fitted_law` (the whole law at a fit's optimum) wins over `result.refined`, whose
+    /// parameters are the fitted ones only.
+    #[test]
+    fn the_whole_fitted_law_is_applied() {
+        let dir = std::env::temp_dir().join(format!("czm-fit-fitted-law-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("fit.json");
+        std::fs::write(
+            &path,
+            r#"{"fitted_law": {"law": "trilinear", "parameters": {"k0": 9000.0, "tau_tip": 30.0, "g_tip": 0.4,
+                "tau_bridge": 0.8, "g_bridge": 0.55}},
+               "result": {"refined": {"parameters": {"tau_tip": 30.0, "tau_bridge": 0.8}}}}"#,
+        )
+        .unwrap();
+        let mut cfg: crate::specimen::DcbConfig =
+            toml::from_str(include_str!("../../configs/paper_mode1_a50.toml")).unwrap();
+        apply_fitted_params(&path, &mut cfg.cohesive).unwrap();
+        let c = &cfg.cohesive;
+        assert_eq!(c.law, crate::specimen::LawFamily::Trilinear);
+        assert_eq!(
+            (c.k0_n_per_mm3, c.g_ic_n_per_mm, c.g_bridge_n_per_mm),
+            (9000.0, 0.4, Some(0.55))
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -9,8 +9,8 @@ use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::reduction::CleaningReceipt;
 use crate::solver::Curve;
 use crate::workflow::{
-    DiscretizationCheck, DistributionFit, DistributionsRun, FitRun, Mode2Run, PartialFit, RecordCheck, RecordRun,
-    SweepRun,
+    DiscretizationCheck, DistributionFit, DistributionsRun, FitRun, FittedLaw, Mode2Run, PartialFit, RecordCheck,
+    RecordRun, SweepRun,
 };
 /// What a fit's JSON says about its record and its quality beside the result: the
 /// cleaning's receipt (`record_cleaning`), the plausibility check (`plausibility`), the
@@ -31,6 +31,9 @@ pub struct FitChecks<'a> {
     /// E_p; empty for one record).
     #[serde(skip)]
     pub joint: &'a [RecordRun],
+    /// The whole law at the optimum (`fitted_law` of `fit.json`; mode I fits).
+    #[serde(skip)]
+    pub fitted_law: Option<&'a FittedLaw>,
 }
 
 impl<'a> FitChecks<'a> {
@@ -43,6 +46,7 @@ impl<'a> FitChecks<'a> {
             warnings: &run.warnings,
             discretization_check: Some(&run.discretization_check),
             joint: &run.joint,
+            fitted_law: Some(&run.fitted_law),
         }
     }
 
@@ -55,6 +59,7 @@ impl<'a> FitChecks<'a> {
             warnings: &run.warnings[k],
             discretization_check: Some(&run.discretization_checks[k]),
             joint: &[],
+            fitted_law: None,
         }
     }
 
@@ -67,6 +72,7 @@ impl<'a> FitChecks<'a> {
             warnings: &run.warnings,
             discretization_check: None,
             joint: &[],
+            fitted_law: None,
         }
     }
 }
@@ -313,6 +319,7 @@ pub fn write_fit(
         "warnings": checks.warnings,
         "discretization_check": checks.discretization_check,
         "joint_records": joint_records(checks.joint, result),
+        "fitted_law": checks.fitted_law,
         "result": result,
     }))
     .map_err(|source| ReportError::Json { what: "fit", source })?;

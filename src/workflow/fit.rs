@@ -306,6 +306,8 @@ pub struct FitRun {
     /// The other records of a joint fit (`job.joint`), in order; the fields above are the
     /// first record's.
     pub joint: Vec<RecordRun>,
+    /// The whole law at the optimum.
+    pub fitted_law: FittedLaw,
 }
 
 /// A λ sweep and what its files need.
@@ -667,6 +669,33 @@ fn assess(record: &PreparedRecord, job: &FitJob, r: &FitResult, curve: &Curve) -
     })
 }
 
+/// The whole law at a fit's optimum (`fitted_law` of `fit.json`): the fitted parameters
+/// and every other one from the first record's config, so that `simulate --params` applies
+/// the law that was fitted whatever config it runs.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FittedLaw {
+    /// The law family (`bilinear`, `trilinear`).
+    pub law: String,
+    /// Every parameter of the law by name.
+    pub parameters: crate::doe::ParamVector,
+}
+
+impl FittedLaw {
+    /// The law of `cfg` with the parameters of `r`'s refined optimum.
+    fn of(cfg: &DcbConfig, r: &FitResult) -> Result<Self, InputError> {
+        let mut at = cfg.clone();
+        for (name, value) in r.refined.params.pairs() {
+            at.cohesive.set(name, value);
+        }
+        let (law, values) = config_law(&at)?;
+        let names: Vec<String> = law.parameter_names().iter().map(|n| n.to_string()).collect();
+        Ok(Self {
+            law: law.name().to_string(),
+            parameters: crate::doe::ParamVector::new(&names, &values),
+        })
+    }
+}
+
 /// The run of one record of a joint fit beyond the first, with what its files need.
 #[derive(Clone, Debug)]
 pub struct RecordRun {
@@ -768,6 +797,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             requirement: "at least one record",
             value: "none".into(),
         })?;
+        let fitted_law = FittedLaw::of(&p.first().cfg, &result)?;
         let mut records = p.records.into_iter();
         let main = records.next().ok_or_else(|| InputError::Requirement {
             field: "--exp",
@@ -800,6 +830,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             calibration: main.calibration.map(|c| c.1),
             discretization_check: first.discretization,
             joint,
+            fitted_law,
         })
     })
 }

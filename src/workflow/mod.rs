@@ -47,7 +47,7 @@ pub use discretization::DiscretizationCheck;
 pub use error::WorkflowError;
 pub use fit::{
     fit, fit_distributions, fit_region, sweep, with_identification_threads, Distribution, DistributionFit,
-    DistributionsRun, FitJob, FitRun, ForwardKind, JointRecord, PartialFit, RecordRun, SweepRun, TABLE2,
+    DistributionsRun, FitJob, FitRun, FittedLaw, ForwardKind, JointRecord, PartialFit, RecordRun, SweepRun, TABLE2,
 };
 pub use fixed::{FixedParameter, PriorSpec};
 pub use mode2::{fit_mode2, GiicSource, K0iiSource, Mode2Job, Mode2Run};
