@@ -943,6 +943,54 @@ fn beam_model_follows_lefm_and_the_ssph_peak() {
     assert!((pb / ps - 1.0).abs() < 0.03);
 }
 
+/// Path following of the beam model (separation control of the tip, the step bounded by the
+/// load step): on the laminate DCB with a trilinear law it reproduces the opening-controlled
+/// curve where that one runs (τ₁ = 22 MPa: E_f between them below 2e-3, the size of the
+/// linear interpolation between 0.05 mm steps on the propagation sawtooth), and it passes the
+/// node-by-node snap-backs of a strong, brittle tip part (τ₁ = 66 MPa), where opening control
+/// cuts the step to round-off and stalls at its budget (measured: 31 000 steps, 80 s, at
+/// 2.9 mm), in about as many steps as opening control takes, with the energy balance closed.
+#[test]
+fn beam_path_following_passes_the_snap_backs_of_a_brittle_tip() {
+    use czm_fit::specimen::LawFamily;
+    let mut cfg = config("configs/hartlen_dcb01.toml");
+    assert_eq!(cfg.cohesive.law, LawFamily::Trilinear);
+    assert!(cfg.loading.path_following);
+    (cfg.cohesive.g_ic_n_per_mm, cfg.cohesive.k0_n_per_mm3) = (0.38, 10_000.0);
+    (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45), Some(0.5));
+    let beam = cfg.build_beam().unwrap();
+    let run_with = |tau_tip: f64, path_following: bool| {
+        let mut c = cfg.clone();
+        c.cohesive.tau_mpa = tau_tip;
+        c.loading.path_following = path_following;
+        c.validate().unwrap();
+        beam.run(c.law().unwrap().as_ref(), &c.loading).unwrap()
+    };
+    let (controlled, opening) = (run_with(22.0, true), run_with(22.0, false));
+    let reference: Vec<(f64, f64)> = opening.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
+    let e_f = relative_load_misfit(&reference, &controlled, 400).unwrap();
+    println!(
+        "tau_tip 22: E_f {e_f:.2e} between path following ({} steps) and opening control ({} steps)",
+        controlled.stats.steps, opening.stats.steps
+    );
+    assert!(e_f < 2e-3, "E_f {e_f}");
+    assert!(controlled.points.iter().any(|p| p.path_controlled));
+    let brittle = run_with(66.0, true);
+    println!(
+        "tau_tip 66: {} steps, {} cuts, energy error {:.2e}",
+        brittle.stats.steps,
+        brittle.stats.cutbacks,
+        brittle.energy_balance_error()
+    );
+    assert!(brittle.points.last().unwrap().opening_mm >= cfg.loading.max_opening_mm - 1e-9);
+    assert!(
+        brittle.stats.steps < 2 * cfg.loading.steps,
+        "{} steps",
+        brittle.stats.steps
+    );
+    assert!(brittle.energy_balance_error() < 0.005);
+}
+
 /// The trilinear (bridging) law makes an R-curve: on the laminate DCB (beam model, a₀ =
 /// 41.25 mm, orthotropic arm) the energy release rate of the simulated curve, reduced as a
 /// record would be with the compliance-based crack length (G = P² a_eff²/(B E′I),

@@ -6,9 +6,20 @@
 //!      bending ∫EI θ′², shear ∫κGA (w′ − θ)² with one-point (reduced) integration
 //! foundation: nodal springs on [a₀, L] with tributary lengths t_i: f_i = t_i τ(2 w_i)
 //! load line (x = 0): w = λ prescribed; far end: w = θ = 0; opening δ = 2λ
+//! path following (`loading.path_following`): once a node softens, each step prescribes the
+//!   separation increment Δs of the most separated softening node c instead of λ:
+//!   K Δu + k_λ Δλ = −R,  2 Δw_c = Δs − g  (bordered; two solves with one factorization)
 //! ```
+//!
+//! Path following matters for laws whose tip part is brittle against the arm (a trilinear law
+//! with a strong, short tip part, e.g. τ₁ ≥ 50 MPa on the Hartlen laminate): as a tip node
+//! fails, the load–opening path turns back by a sliver (a snap-back of one node), under
+//! opening control no neighbouring equilibrium exists, the step is cut to round-off and the
+//! run stalls at its step budget. Separation control of the tip passes the turning point; its
+//! step is bounded by the load step ([`SeparationLimit::LoadStep`]), so that a run takes
+//! about as many steps as under opening control.
 
-use super::controller::{run_steps, Increment, NotConverged, Schedule, Stepper};
+use super::controller::{run_steps, Increment, NotConverged, Schedule, SeparationLimit, Stepper};
 use super::model::hash_floats;
 use super::{Curve, CurvePoint, ProcessZone, RunError, SteppingParams};
 use crate::cohesive::{CohesiveLaw, LawState};
@@ -156,8 +167,9 @@ impl BeamModel {
         };
         let schedule = Schedule {
             lambda_max: 0.5 * stepping.max_opening_mm,
-            // no separation control: the arm has no snap-back at the DCB's proportions
-            separation_step: None,
+            // separation control: a tenth of the mode I softening range, as the SSPH model's
+            separation_step: Some(stepping.control_step_mm.unwrap_or(0.1 * law.softening_range())),
+            separation_limit: SeparationLimit::LoadStep,
             a0: self.a0,
             node_spacing_mm: self.node_spacing_mm(),
         };
@@ -170,6 +182,8 @@ struct BeamWorkspace {
     fint: Vec<f64>,
     triplets: Vec<(usize, usize, f64)>,
     residual: Vec<f64>,
+    /// ∂R/∂λ over the free dofs (the stiffness column of w₀), then its solve K⁻¹(−∂R/∂λ).
+    load_column: Vec<f64>,
     band: Banded,
 }
 
@@ -179,6 +193,7 @@ impl BeamWorkspace {
             fint: vec![0.0; 2 * n_nodes],
             triplets: Vec::with_capacity(16 * n_nodes),
             residual: vec![0.0; n_free],
+            load_column: vec![0.0; n_free],
             band: Banded::zeros(n_free, 3),
         }
     }
@@ -203,9 +218,11 @@ struct BeamState<'a> {
 }
 
 impl BeamState<'_> {
-    /// Newton on the free dofs with w₀ = u[0] fixed; banded elimination of the tangent per
-    /// iteration (half-bandwidth 3). Allocates nothing.
-    fn newton(&mut self) -> Result<usize, f64> {
+    /// Newton on the free dofs: with w₀ = u[0] = λ fixed (`control` None), or with λ an
+    /// unknown and the deflection of node `c` prescribed (`control` Some((c, w_c)), the
+    /// bordered system of the module doc). Banded LU of the tangent per iteration
+    /// (half-bandwidth 3). Allocates nothing.
+    fn newton(&mut self, control: Option<(usize, f64)>) -> Result<usize, f64> {
         let m = self.model;
         let n = m.x.len();
         let scale = self.law.initial_stiffness()[0] * self.law.onset_opening()[0];
@@ -215,10 +232,14 @@ impl BeamState<'_> {
             ws.triplets.clear();
             m.element_forces(u, &mut ws.fint, Some(&mut ws.triplets));
             ws.residual.iter_mut().for_each(|r| *r = 0.0);
+            ws.load_column.iter_mut().for_each(|r| *r = 0.0);
             ws.band.clear();
             for &(r, c, v) in &ws.triplets {
-                if let (Some(fr), Some(fc)) = (m.dof(r / 2, r % 2), m.dof(c / 2, c % 2)) {
-                    ws.band.add(fr, fc, v);
+                match (m.dof(r / 2, r % 2), m.dof(c / 2, c % 2)) {
+                    (Some(fr), Some(fc)) => ws.band.add(fr, fc, v),
+                    // column of w₀ = λ (global dof 0)
+                    (Some(fr), None) if c == 0 => ws.load_column[fr] += v,
+                    _ => {}
                 }
             }
             for (k, f) in ws.fint.iter().enumerate() {
@@ -239,14 +260,32 @@ impl BeamState<'_> {
             if !norm.is_finite() {
                 return Err(f64::NAN);
             }
-            if norm <= self.tolerance * scale * m.x[n - 1] {
+            // the constraint is linear: it holds to round-off after the first correction
+            let constraint = control.map_or(0.0, |(c, target)| (u[2 * c] - target).abs() / target.abs().max(1e-300));
+            if norm <= self.tolerance * scale * m.x[n - 1] && constraint <= 1e-12 {
                 return Ok(it);
             }
             if it == self.max_iterations {
                 return Err(norm);
             }
             ws.residual.iter_mut().for_each(|r| *r = -*r);
-            ws.band.solve_in_place(&mut ws.residual).ok_or(f64::NAN)?;
+            ws.band.factor_in_place().ok_or(f64::NAN)?;
+            ws.band.solve_factored(&mut ws.residual);
+            if let Some((c, target)) = control {
+                // Δu = a + Δλ b with K a = −R, K b = −∂R/∂λ; Δλ from 2 Δw_c = 2 (target − w_c)
+                ws.load_column.iter_mut().for_each(|r| *r = -*r);
+                ws.band.solve_factored(&mut ws.load_column);
+                let fc = m.dof(c, 0).ok_or(f64::NAN)?;
+                let b = ws.load_column[fc];
+                if b.abs() < f64::MIN_POSITIVE {
+                    return Err(f64::NAN);
+                }
+                let d_lambda = (target - u[2 * c] - ws.residual[fc]) / b;
+                for (a, b) in ws.residual.iter_mut().zip(&ws.load_column) {
+                    *a += d_lambda * b;
+                }
+                u[0] += d_lambda;
+            }
             for node in 0..n {
                 for c in 0..2 {
                     if let Some(f) = m.dof(node, c) {
@@ -259,9 +298,28 @@ impl BeamState<'_> {
     }
 }
 
+impl BeamState<'_> {
+    /// The most separated damaged node ahead of the crack tip (d > 0, not
+    /// [`CohesiveLaw::is_cracked`]): the local opening control of path following. For a
+    /// bilinear law it is the SSPH model's choice (the most separated softening point); for a
+    /// bridging law it is the tip part's, where the snap-back happens (a node of the bridging
+    /// zone behind the tip would not pass it).
+    fn control_node(&self) -> Option<usize> {
+        let m = self.model;
+        (0..m.x.len())
+            .filter(|&i| m.trib[i] > 0.0 && m.dof(i, 0).is_some())
+            .filter(|&i| self.law.damage(self.state[i]) > 0.0 && !self.law.is_cracked(self.state[i]))
+            .max_by(|&a, &b| self.u[2 * a].total_cmp(&self.u[2 * b]))
+    }
+}
+
 impl Stepper for BeamState<'_> {
     fn lambda(&self) -> f64 {
         self.lambda
+    }
+
+    fn trial_lambda(&self) -> f64 {
+        self.trial_lambda
     }
 
     fn opening_at(&self, lambda: f64) -> f64 {
@@ -269,22 +327,30 @@ impl Stepper for BeamState<'_> {
     }
 
     fn can_control_separation(&self) -> bool {
-        false
+        self.control_node().is_some()
     }
 
     fn solve(&mut self, increment: Increment) -> Result<usize, NotConverged> {
-        let Increment::Load(target) = increment else {
-            return Err(NotConverged {
-                residual: f64::NAN,
-                lambda: self.lambda,
-            });
-        };
         self.trial.copy_from_slice(&self.u);
-        self.trial[0] = target;
-        self.trial_lambda = target;
-        self.newton().map_err(|residual| NotConverged {
+        let control = match increment {
+            Increment::Load(target) => {
+                self.trial[0] = target;
+                None
+            }
+            Increment::Separation(step) => {
+                let c = self.control_node().ok_or(NotConverged {
+                    residual: f64::NAN,
+                    lambda: self.lambda,
+                })?;
+                // the separation is 2w
+                Some((c, self.u[2 * c] + 0.5 * step))
+            }
+        };
+        let result = self.newton(control);
+        self.trial_lambda = self.trial[0];
+        result.map_err(|residual| NotConverged {
             residual,
-            lambda: target,
+            lambda: self.trial_lambda,
         })
     }
 
@@ -388,7 +454,9 @@ impl Banded {
         self.a[k] += v;
     }
 
-    fn solve_in_place(&mut self, x: &mut [f64]) -> Option<()> {
+    /// LU in place: U on and above the diagonal, L's multipliers below it. None for a
+    /// vanishing or non-finite pivot.
+    fn factor_in_place(&mut self) -> Option<()> {
         let (n, b) = (self.n, self.b);
         for k in 0..n {
             let p = self.a[self.idx(k, k)];
@@ -396,16 +464,28 @@ impl Banded {
                 return None;
             }
             for r in k + 1..(k + b + 1).min(n) {
-                let f = self.a[self.idx(r, k)] / p;
+                let kr = self.idx(r, k);
+                let f = self.a[kr] / p;
+                self.a[kr] = f;
                 if f == 0.0 {
                     continue;
                 }
-                for c in k..(k + b + 1).min(n) {
+                for c in k + 1..(k + b + 1).min(n) {
                     let v = self.a[self.idx(k, c)];
                     let t = self.idx(r, c);
                     self.a[t] -= f * v;
                 }
-                x[r] -= f * x[k];
+            }
+        }
+        Some(())
+    }
+
+    /// Solves with the factors of [`Self::factor_in_place`], `x` the right-hand side.
+    fn solve_factored(&self, x: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        for k in 0..n {
+            for r in k + 1..(k + b + 1).min(n) {
+                x[r] -= self.a[self.idx(r, k)] * x[k];
             }
         }
         for k in (0..n).rev() {
@@ -415,6 +495,5 @@ impl Banded {
             }
             x[k] = s / self.a[self.idx(k, k)];
         }
-        Some(())
     }
 }

@@ -4,6 +4,8 @@
 //! ```text
 //! nominal step Δλ = λ_max / steps;  separation step Δs (path following)
 //! converged in ≤ 6 iterations → Δλ, Δs ← min(1.5 ×, nominal)
+//!   (Δs under `SeparationLimit::LoadStep`: ← Δs · min(1.5, Δλ_nominal / |Δλ|) after every
+//!    accepted step, so that a step moves λ by about the nominal step at most)
 //! not converged               → Δλ, Δs ← ½ ×; more than max_cutbacks cuts in a row → error
 //! more than 50 × steps steps  → error (a path that never completes)
 //! ```
@@ -37,6 +39,8 @@ pub(crate) struct NotConverged {
 pub(crate) trait Stepper {
     /// λ of the last accepted state.
     fn lambda(&self) -> f64;
+    /// λ of the last solved trial state.
+    fn trial_lambda(&self) -> f64;
     /// Load-line opening δ₁ + δ₂ at `lambda` [mm].
     fn opening_at(&self, lambda: f64) -> f64;
     /// Whether a separation can be controlled now (some point is damaged but not failed).
@@ -61,10 +65,38 @@ pub(crate) struct Schedule {
     pub(crate) lambda_max: f64,
     /// Nominal separation increment under path following [mm] (None: displacement control only).
     pub(crate) separation_step: Option<f64>,
+    /// What bounds the separation increment.
+    pub(crate) separation_limit: SeparationLimit,
     /// Initial crack length [mm].
     pub(crate) a0: f64,
     /// Finest separation-node spacing on the crack path [mm] (process-zone check).
     pub(crate) node_spacing_mm: f64,
+}
+
+/// Under [`SeparationLimit::LoadStep`], the largest separation step in nominal ones: ten
+/// tenths, one softening range, so that a controlled point passes its softening in one step
+/// at most (larger steps skip the load drop of a snap-back and break the energy balance).
+const LOAD_STEP_SEPARATION_CAP: f64 = 10.0;
+
+/// Whether a solved `increment` moved λ by `d_lambda`, more than twice the `nominal` step
+/// that [`SeparationLimit::LoadStep`] allows.
+fn too_far(limit: SeparationLimit, increment: Increment, d_lambda: f64, nominal: f64) -> bool {
+    limit == SeparationLimit::LoadStep
+        && matches!(increment, Increment::Separation(_))
+        && d_lambda.abs() > 2.0 * nominal
+}
+
+/// What bounds the separation increment Δs of path following.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum SeparationLimit {
+    /// Δs ≤ the nominal separation step (a tenth of the softening range by default): every
+    /// softening point is resolved in time (the SSPH model).
+    Nominal,
+    /// Δs grows while the load parameter moves less than its nominal step per step, and
+    /// shrinks when it moves more: the resolution of the load path the config asks for,
+    /// with separation control only to pass snap-backs (the beam model, whose nodes fail
+    /// by the hundred during propagation).
+    LoadStep,
 }
 
 /// Steps `stepper` from the unloaded state to `schedule.lambda_max` under `params`.
@@ -96,7 +128,22 @@ pub(crate) fn run_steps(
         } else {
             Increment::Load((stepper.lambda() + step).min(schedule.lambda_max))
         };
+        let lambda_before = stepper.lambda();
         match stepper.solve(increment) {
+            Ok(_)
+                if too_far(
+                    schedule.separation_limit,
+                    increment,
+                    stepper.trial_lambda() - lambda_before,
+                    nominal,
+                ) =>
+            {
+                // a separation step that moved λ by more than twice the nominal step: not
+                // accepted, retried with the separation step that would move it by one
+                curve.stats.cutbacks += 1;
+                cuts_in_row += 1;
+                separation_step *= nominal / (stepper.trial_lambda() - lambda_before).abs();
+            }
             Ok(iterations) => {
                 let previous = *curve.points.last().expect("starts with the unloaded state");
                 let mut point = stepper.accept(iterations, &previous)?;
@@ -108,12 +155,25 @@ pub(crate) fn run_steps(
                 if point.crack_length_mm > schedule.a0 {
                     stats.process_zone = stats.process_zone.longer(stepper.softening_zone());
                 }
+                let d_lambda = (stepper.lambda() - lambda_before).abs();
                 curve.points.push(point);
                 cuts_in_row = 0;
+                let grow = if iterations <= 6 { 1.5 } else { 1.0 };
                 if iterations <= 6 {
                     step = (step * 1.5).min(nominal);
-                    separation_step = (separation_step * 1.5).min(separation_nominal.unwrap_or(0.0));
                 }
+                separation_step = match schedule.separation_limit {
+                    SeparationLimit::Nominal => (separation_step * grow).min(separation_nominal.unwrap_or(0.0)),
+                    SeparationLimit::LoadStep => {
+                        let load_limit = if point.path_controlled && d_lambda > 0.0 {
+                            nominal / d_lambda
+                        } else {
+                            grow
+                        };
+                        (separation_step * grow.min(load_limit))
+                            .min(LOAD_STEP_SEPARATION_CAP * separation_nominal.unwrap_or(0.0))
+                    }
+                };
             }
             Err(failure) => {
                 curve.stats.cutbacks += 1;

@@ -471,6 +471,10 @@ impl Stepper for InterfaceSystem<'_> {
         self.lambda
     }
 
+    fn trial_lambda(&self) -> f64 {
+        self.trial_lambda
+    }
+
     fn opening_at(&self, lambda: f64) -> f64 {
         lambda * self.model.opening_per_lambda
     }

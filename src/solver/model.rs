@@ -7,7 +7,7 @@
 //! ```
 use std::hash::{DefaultHasher, Hash};
 
-use super::controller::{run_steps, Schedule};
+use super::controller::{run_steps, Schedule, SeparationLimit};
 use super::interface::InterfaceSystem;
 use super::{BeamModel, CondensedModel, Curve, RunError, SetupStats, SteppingParams};
 use crate::cohesive::CohesiveLaw;
@@ -112,6 +112,7 @@ pub fn run(model: &CondensedModel, law: &dyn CohesiveLaw, params: &SteppingParam
     let schedule = Schedule {
         lambda_max,
         separation_step: Some(params.control_step_mm.unwrap_or(0.1 * law.softening_range())),
+        separation_limit: SeparationLimit::Nominal,
         a0: model.line.nodes[0],
         node_spacing_mm: model.node_spacing_mm(),
     };
