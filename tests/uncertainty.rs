@@ -119,6 +119,12 @@ fn the_intervals_of_a_noisy_record_contain_the_truth() {
     let rms = 0.015 * (exp.points.iter().map(|p| p.1 * p.1).sum::<f64>() / exp.points.len() as f64).sqrt();
     let sigma = u.basis.records[0].sigma_n;
     assert!((sigma / rms - 1.0).abs() < 0.2, "σ {sigma} against {rms}");
+    // the record's noise is multiplicative: the variance function finds its relative part
+    let (abs, rel) = (u.basis.records[0].noise_absolute_n, u.basis.records[0].noise_relative);
+    assert!(
+        (rel / 0.015 - 1.0).abs() < 0.2 && abs < 0.2 * rms,
+        "absolute {abs} N, relative {rel}"
+    );
     let c = u.basis.correlation[0][1];
     assert!(c.abs() <= 1.0 && (u.basis.correlation[0][0] - 1.0).abs() < 1e-9);
     assert!(u.parameters.values().all(|p| !p.verdict.is_empty()));

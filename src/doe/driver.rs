@@ -511,6 +511,43 @@ fn stage_design(targets: &[Target], region: &Region, coded: &[Vec<f64>], stage: 
 /// left out; runs that ended before the record's last opening form one group, reported with
 /// the largest shortfall and what to raise.
 fn too_few_runs(failures: &[&PointError], total: usize, stage: usize, k: usize) -> InputError {
+    InputError::Requirement {
+        field: "design",
+        requirement: "at least (k+1)(k+2)/2 design runs with values for the quadratic surface (Eq. 5.1)",
+        value: format!(
+            "{} of {total} runs of design {stage} failed{}; {} needed for k = {k}",
+            failures.len(),
+            most_common_failure(failures),
+            quadratic_terms(k)
+        ),
+    }
+}
+
+/// The design error when the runs that succeeded are enough in number but leave the
+/// quadratic undetermined (`surface_error`: the surface fit's own), e.g. a face of the
+/// design whose runs all failed.
+fn undetermined_surface(failures: &[&PointError], total: usize, stage: usize, surface_error: InputError) -> InputError {
+    InputError::Requirement {
+        field: "design",
+        requirement: "design runs whose values determine every term of the quadratic surface (Eq. 5.1)",
+        value: format!(
+            "{} of {total} runs of design {stage} failed{}, and the others do not determine it ({surface_error})",
+            failures.len(),
+            most_common_failure(failures)
+        ),
+    }
+}
+
+/// The coded point of the lowest Y among the runs of design `stage` (its centre if none).
+fn best_point(design: &[DesignPoint], stage: usize, k: usize) -> Vec<f64> {
+    (design.iter())
+        .filter(|d| d.stage == stage && d.y.is_finite())
+        .min_by(|a, b| a.y.total_cmp(&b.y))
+        .map_or_else(|| vec![0.0; k], |d| d.coded.clone())
+}
+
+/// "; most common (n runs): reason" of failed design runs (empty for none).
+fn most_common_failure(failures: &[&PointError]) -> String {
     let shape = |e: &PointError| match e {
         PointError::EndsEarly { .. } => "ends early".to_string(),
         e => e
@@ -527,7 +564,7 @@ fn too_few_runs(failures: &[&PointError], total: usize, stage: usize, k: usize) 
             None => groups.push((s, vec![e])),
         }
     }
-    let common = groups.iter().max_by_key(|g| g.1.len()).map_or(String::new(), |(_, g)| {
+    groups.iter().max_by_key(|g| g.1.len()).map_or(String::new(), |(_, g)| {
         let short = g
             .iter()
             .filter_map(|e| match e {
@@ -543,16 +580,7 @@ fn too_few_runs(failures: &[&PointError], total: usize, stage: usize, k: usize) 
             ),
             None => format!("; most common ({} runs): {}", g.len(), g[0]),
         }
-    });
-    InputError::Requirement {
-        field: "design",
-        requirement: "at least (k+1)(k+2)/2 design runs with values for the quadratic surface (Eq. 5.1)",
-        value: format!(
-            "{} of {total} runs of design {stage} failed{common}; {} needed for k = {k}",
-            failures.len(),
-            quadratic_terms(k)
-        ),
-    }
+    })
 }
 
 /// Objective parts at the parameters `p`: the mean over the records of E_f and of E_p (Y is
@@ -662,7 +690,7 @@ fn sequential_designs(
     let (k, names) = (opts.region.dim(), opts.region.names());
     let named = |p: &[f64]| ParamVector::new(&names, p);
     let mut region = opts.region.clone();
-    let (mut design, mut stages) = (Vec::new(), Vec::new());
+    let (mut design, mut stages) = (Vec::new(), Vec::<Stage>::new());
     if let Some(g) = ccd.generator() {
         notes.push(format!("design core: 2^({k}−1) half fraction, {g} (resolution V)"));
     }
@@ -683,16 +711,6 @@ fn sequential_designs(
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         let failures: Vec<&PointError> = parts.iter().filter_map(|r| r.as_ref().err()).collect();
-        if parts.len() - failures.len() < quadratic_terms(k) {
-            let error = too_few_runs(&failures, parts.len(), stage, k);
-            design.extend(design_points(stage, &coded, &natural, &parts, lambda));
-            return Err(FitError::Design(Box::new(DesignFailure {
-                lambda,
-                design,
-                notes: std::mem::take(notes),
-                error,
-            })));
-        }
         for (i, d) in design_points(stage, &coded, &natural, &parts, lambda)
             .into_iter()
             .enumerate()
@@ -703,7 +721,32 @@ fn sequential_designs(
             }
             design.push(d);
         }
-        let surface = QuadraticSurface::fit(&xs, &ys)?;
+        let surface = if xs.len() < quadratic_terms(k) {
+            Err(too_few_runs(&failures, parts.len(), stage, k))
+        } else {
+            QuadraticSurface::fit(&xs, &ys).map_err(|e| undetermined_surface(&failures, parts.len(), stage, e))
+        };
+        let surface = match (surface, stages.last()) {
+            (Ok(surface), _) => surface,
+            // a later design that failed (its region reaches where runs fail): the previous
+            // design's best point starts the refinement, as when the budget is spent
+            (Err(error), Some(previous)) => {
+                notes.push(format!(
+                    "design {stage} stopped: {error}; the best point of design {} starts the refinement",
+                    stage - 1
+                ));
+                region = previous.region.clone();
+                break best_point(&design, stage - 1, k);
+            }
+            (Err(error), None) => {
+                return Err(FitError::Design(Box::new(DesignFailure {
+                    lambda,
+                    design,
+                    notes: std::mem::take(notes),
+                    error,
+                })))
+            }
+        };
         let canonical = surface.canonical();
         let (xs_stat, kind) = (canonical.stationary.clone(), canonical.kind);
         let inside = kind == StationaryKind::Minimum && xs_stat.iter().all(|v| v.abs() <= extent);
@@ -718,12 +761,7 @@ fn sequential_designs(
             break xs_stat;
         }
         // Not a minimum inside: recentre on the best design point, shrink if it is the centre.
-        let best = design
-            .iter()
-            .filter(|d| d.stage == stage && d.y.is_finite())
-            .min_by(|a, b| a.y.total_cmp(&b.y))
-            .map(|d| d.coded.clone())
-            .unwrap_or_else(|| vec![0.0; k]);
+        let best = best_point(&design, stage, k);
         if runs_used + coded_ccd.len() > opts.max_design_runs {
             notes.push(format!("design {stage}: {kind:?} not inside the region and the budget of {} runs is spent; using the best design point", opts.max_design_runs));
             break best;

@@ -85,13 +85,28 @@ fn initial_slope(points: &[(f64, f64)], window: [f64; 2]) -> Option<f64> {
     initial_line(&p, &d, window).0.map(|f| f.slope)
 }
 
+/// What part of the crack growth a fit covers, and what its law can follow of an R-curve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Propagation {
+    /// The record before its peak only (the nearly linear part of a mode II fit).
+    Absent,
+    /// After the peak, with a law of one toughness G_c (bilinear).
+    OneToughness,
+    /// After the peak, with a bridging law (trilinear: G rising from G₁ to G₁ + G₂).
+    Bridging,
+}
+
 /// The quality of a final fit (module doc): `record` the (δ, P) pairs fitted, `fitted` the
-/// computed ones (covering the record's range), `propagation` whether the fit includes
-/// the record after its peak (a mode I fit; not the nearly linear part of a mode II one).
+/// computed ones (covering the record's range), `propagation` what of the record after its
+/// peak the fit includes and what its law follows.
 ///
 /// # Errors
 /// [`InputError`] for a record that is not a target curve ([`TargetCurve::new`]).
-pub fn fit_quality(record: &[(f64, f64)], fitted: &[(f64, f64)], propagation: bool) -> Result<FitQuality, InputError> {
+pub fn fit_quality(
+    record: &[(f64, f64)],
+    fitted: &[(f64, f64)],
+    propagation: Propagation,
+) -> Result<FitQuality, InputError> {
     let exp = TargetCurve::new(record.to_vec())?;
     let noise_n = record_noise(record);
     let residuals: Vec<f64> = (record.iter())
@@ -100,7 +115,11 @@ pub fn fit_quality(record: &[(f64, f64)], fitted: &[(f64, f64)], propagation: bo
     let rms_residual_n = (residuals.iter().sum::<f64>() / residuals.len().max(1) as f64).sqrt();
     let floor_n = noise_n.max(MODEL_ACCURACY * exp.peak_n);
     let ratio = rms_residual_n / floor_n;
-    let g_rise = if propagation { g_rise(record) } else { None };
+    let g_rise = if propagation == Propagation::Absent {
+        None
+    } else {
+        g_rise(record)
+    };
     let window = [0.10 * exp.raw_peak_n, 0.50 * exp.raw_peak_n];
     let compliance_ratio = initial_slope(fitted, window)
         .zip(initial_slope(record, window))
@@ -108,10 +127,15 @@ pub fn fit_quality(record: &[(f64, f64)], fitted: &[(f64, f64)], propagation: bo
     let warning = (ratio > POOR_FACTOR).then(|| {
         let mut reasons = Vec::new();
         if let Some(g) = g_rise.filter(|g| *g > G_RISE) {
+            let remedy = if propagation == Propagation::Bridging {
+                "which the fitted bridging law does not follow (widen the ranges of its bridging part, \
+                 tau_bridge and g_bridge, or fit G₁ and G₂ from `reduce`'s initiation and plateau)"
+            } else {
+                "which a law with one G_c cannot follow (a trilinear bridging law, `law = \"trilinear\"`, \
+                 or `reduce` for G along the crack)"
+            };
             reasons.push(format!(
-                "an R-curve: the record's G rises by {:.0} % from the peak on (CBT: G ∝ (P²δ)^(2/3)), \
-                 which a law with one G_c cannot follow (fit the rising part apart, or use `reduce` for G \
-                 along the crack)",
+                "an R-curve: the record's G rises by {:.0} % from the peak on (CBT: G ∝ (P²δ)^(2/3)), {remedy}",
                 100.0 * g
             ));
         }
@@ -164,7 +188,7 @@ mod tests {
 
     #[test]
     fn a_fit_within_the_noise_is_not_poor() {
-        let q = fit_quality(&dcb(1.0, 0.0), &dcb(0.0, 0.0), true).unwrap();
+        let q = fit_quality(&dcb(1.0, 0.0), &dcb(0.0, 0.0), Propagation::OneToughness).unwrap();
         // alternating ±1 N: dev = ±2 N, so σ = 2·1.4826/√1.5 N; the residual is the noise
         assert!((q.noise_n - 2.0 * 1.4826 / 1.5f64.sqrt()).abs() < 1e-9, "{q:?}");
         assert!((q.rms_residual_n - 1.0).abs() < 1e-9 && q.ratio < 1.0, "{q:?}");
@@ -175,13 +199,23 @@ mod tests {
     #[test]
     fn an_r_curve_and_a_stiffer_model_are_named() {
         // the record's G rises (G ∝ (P²δ)^{2/3} ∝ δ^0.4), the model has one G_c
-        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), true).unwrap();
+        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), Propagation::OneToughness).unwrap();
         let w = q.warning.as_deref().unwrap();
-        assert!(q.g_rise.unwrap() > G_RISE && w.contains("R-curve"), "{q:?}");
+        assert!(
+            q.g_rise.unwrap() > G_RISE && w.contains("R-curve") && w.contains("one G_c"),
+            "{q:?}"
+        );
         assert!(!w.contains("modulus"), "{w}");
+        // a bridging law is not told that it has one G_c
+        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), Propagation::Bridging).unwrap();
+        let w = q.warning.as_deref().unwrap();
+        assert!(
+            w.contains("R-curve") && w.contains("bridging law") && !w.contains("one G_c"),
+            "{w}"
+        );
         // a model 30 % stiffer in the initial part
         let stiff: Vec<(f64, f64)> = dcb(0.0, 0.0).iter().map(|&(d, p)| (d / 1.3, p)).collect();
-        let q = fit_quality(&dcb(0.2, 0.0), &stiff, true).unwrap();
+        let q = fit_quality(&dcb(0.2, 0.0), &stiff, Propagation::OneToughness).unwrap();
         let w = q.warning.as_deref().unwrap();
         assert!(w.contains("modulus") && !w.contains("R-curve"), "{w}");
         // ±0.2 N on the record's 10–50 N window moves its line's slope by about 0.1 %

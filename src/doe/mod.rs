@@ -25,7 +25,7 @@ pub use driver::{
     fit, sweep, CachedRun, DesignFailure, DesignPoint, FitError, FitOptions, FitResult, Optimum, PointError, RunCache,
     PULL_MARGIN,
 };
-pub use fit_quality::{fit_quality, FitQuality};
+pub use fit_quality::{fit_quality, FitQuality, Propagation};
 pub use forward::{config_law, DcbMode2Forward, ForwardModel, ModeIForward};
 pub use mode2::{fit_mode2, nearly_linear_range, LinearRange, Mode2Evaluation, Mode2Fit, Mode2Forward, Mode2Options};
 pub use objective::{check_lambda, record_noise, ObjectiveParts, Residuals, TargetCurve};

@@ -5,10 +5,13 @@
 //! ```text
 //! ρ_m,i(u) = f_exp,i − f_num(δ_i; θ = e^u)      load residuals at record m's N_m samples
 //! J_m = ∂ρ_m/∂u (the refinement's sensitivities)
-//! noise of record m, at the linearized least-squares centre e_m = ρ_m + J_m z₀:
-//!     σ_m² = ‖e_m‖²/(N_m − k),  r₁ = Σ e_i e_{i+1}/Σ e_i² (clipped to [0, 0.95]),
+//! noise of record m, at the linearized weighted least-squares centre e_m = ρ_m + J_m z₀:
+//!     variance function v_i = α_m + β_m f_i² (absolute and relative noise, f_i the model's
+//!     load at sample i; α, β ≥ 0 by least squares of e_i² on (1, f_i²), two passes),
+//!     weights w_i = 1/g_i, g_i = √(max(v_i, 10⁻⁴ max v)/mean v)     (G_m = diag g_i)
+//!     ẽ = G⁻¹e:  σ_m² = ‖ẽ‖²/(N_m − k),  r₁ = Σ ẽ_i ẽ_{i+1}/Σ ẽ_i² (clipped to [0, 0.95]),
 //!     c_m = (1 + r₁)/(1 − r₁),  a_m = c_m σ_m²,  N_eff,m = N_m/c_m   (AR(1))
-//! S(u) = Σ_m ‖T_m ρ_m(u)‖²/a_m + Σ_j ((u_j − μ_j)/s_j)²        (priors; T_m below)
+//! S(u) = Σ_m ‖T_m G_m⁻¹ ρ_m(u)‖²/a_m + Σ_j ((u_j − μ_j)/s_j)²        (priors; T_m below)
 //! covariance C = (J̃ᵀJ̃)⁻¹ of the stacked, scaled J̃;  standard error of θ_j: θ_j √C_jj
 //! profile: S_p(u_j) = min over the others of S;  95 %: S_p − S_min ≤ χ²₁(0.95) = 3.841
 //! ```
@@ -18,6 +21,16 @@
 //! the records' loads (the same for every λ), and the estimate reported beside them is the
 //! fit's at its λ (the verdict says when that estimate lies outside its interval). Each
 //! record has its own noise level a_m: a joint fit adds the records' log-likelihoods.
+//!
+//! **The noise need not be uniform.** A test machine's load has an absolute part (the load
+//! cell's resolution, constant) and often a relative part (growing with the load), and the
+//! synthetic records of `../shared/data` carry multiplicative noise. With one pooled σ the
+//! samples near the peak, which pin τ_cr and carry the largest noise under a relative part,
+//! would be taken as more precise than they are (falsely narrow τ_cr intervals: measured 84 %
+//! coverage at 1.5 % multiplicative noise), and the samples of the initial slope, which pin
+//! K₀, as less precise (too wide). The variance function v = α + βf² covers both limits and
+//! each record estimates its own α, β; the floor 10⁻⁴ max v keeps the first samples at zero
+//! load, where v → 0 under purely relative noise, from taking the whole weight.
 //!
 //! **Neighbouring samples are not independent.** A misfit of the model's shape, or smoothing
 //! in the test machine, leaves residuals of one sign over runs of samples; white noise
@@ -98,6 +111,10 @@ pub struct RecordNoise {
     pub samples: usize,
     /// σ: the RMS load residual at the likelihood's centre [N].
     pub sigma_n: f64,
+    /// √α of the variance function v = α + β f²: the absolute part of the noise [N].
+    pub noise_absolute_n: f64,
+    /// √β: the relative part of the noise (a fraction of the load).
+    pub noise_relative: f64,
     /// Lag-1 autocorrelation r₁ of the residuals (clipped to [0, 0.95]).
     pub lag1_autocorrelation: f64,
     /// N_eff = N (1 − r₁)/(1 + r₁).
@@ -203,10 +220,12 @@ impl Whitening {
 }
 
 /// The likelihood of module doc as a map of residuals to one stacked, scaled vector whose
-/// squared norm is S: per record T_m/√a_m, then one row per prior.
+/// squared norm is S: per record T_m G_m⁻¹/√a_m, then one row per prior.
 struct Likelihood {
     /// 1/√a_m per record.
     scale: Vec<f64>,
+    /// The weights w_i = 1/g_i of each record's samples (G_m⁻¹).
+    weights: Vec<DVector<f64>>,
     /// T_m per record (None: Δ not estimated, T = I).
     whitening: Vec<Option<Whitening>>,
     /// (μ_j, s_j) per parameter.
@@ -215,7 +234,10 @@ struct Likelihood {
 
 impl Likelihood {
     fn record(&self, m: usize, v: &DVector<f64>) -> DVector<f64> {
-        let w = self.whitening[m].as_ref().map_or_else(|| v.clone(), |t| t.apply(v));
+        let weighted = v.component_mul(&self.weights[m]);
+        let w = self.whitening[m]
+            .as_ref()
+            .map_or_else(|| weighted.clone(), |t| t.apply(&weighted));
         w * self.scale[m]
     }
 
@@ -412,6 +434,47 @@ fn covariance(jac: &DMatrix<f64>) -> DMatrix<f64> {
         .unwrap_or_else(|_| DMatrix::zeros(k, k))
 }
 
+/// The variance function v = α + β f² of module doc fitted to the squared residuals `e` at
+/// loads `f` by least squares with α, β ≥ 0: (α, β).
+fn variance_function(e: &[f64], f: &[f64]) -> (f64, f64) {
+    let n = e.len() as f64;
+    let e2: Vec<f64> = e.iter().map(|x| x * x).collect();
+    let f2: Vec<f64> = f.iter().map(|x| x * x).collect();
+    let (sf2, sf4) = (f2.iter().sum::<f64>(), f2.iter().map(|x| x * x).sum::<f64>());
+    let (se2, se2f2) = (
+        e2.iter().sum::<f64>(),
+        e2.iter().zip(&f2).map(|(a, b)| a * b).sum::<f64>(),
+    );
+    let misfit = |(a, b): (f64, f64)| e2.iter().zip(&f2).map(|(x, y)| (x - a - b * y).powi(2)).sum::<f64>();
+    let det = n * sf4 - sf2 * sf2;
+    if det > 1e-12 * n * sf4 {
+        let (alpha, beta) = ((sf4 * se2 - sf2 * se2f2) / det, (n * se2f2 - sf2 * se2) / det);
+        if alpha >= 0.0 && beta >= 0.0 {
+            return (alpha, beta);
+        }
+    }
+    // the constrained minimum lies on an axis: absolute noise alone or relative noise alone
+    let absolute = (se2 / n.max(1.0), 0.0);
+    if sf4 > 0.0 && misfit((0.0, se2f2 / sf4)) < misfit(absolute) {
+        (0.0, se2f2 / sf4)
+    } else {
+        absolute
+    }
+}
+
+/// The weights w_i = 1/g_i of [`variance_function`]'s (α, β) at loads `f` (module doc).
+fn noise_weights((alpha, beta): (f64, f64), f: &[f64]) -> DVector<f64> {
+    let v: Vec<f64> = f.iter().map(|x| alpha + beta * x * x).collect();
+    let (max, mean) = (
+        v.iter().copied().fold(0.0, f64::max),
+        v.iter().sum::<f64>() / v.len().max(1) as f64,
+    );
+    if !(max > 0.0 && mean > 0.0) {
+        return DVector::from_element(f.len(), 1.0);
+    }
+    DVector::from_iterator(f.len(), v.iter().map(|&x| (mean / x.max(1e-4 * max)).sqrt()))
+}
+
 /// The estimated discretization error Δ = F (f − f_coarse) of every record's run at `point`
 /// at its samples [N] (None without a coarser model, or when a coarser run fails).
 fn discretization_error(problem: Problem, point: &[f64], base: &[Residuals]) -> Option<Vec<DVector<f64>>> {
@@ -435,18 +498,40 @@ fn discretization_error(problem: Problem, point: &[f64], base: &[Residuals]) -> 
 pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], par: Par) -> Uncertainty {
     let k = lin.point.len();
     let u_lin = DVector::from_vec(logs(&lin.point));
-    // the noise of each record, from the unweighted least-squares residuals at the centre
-    let plain = Likelihood {
-        scale: vec![1.0; lin.base.len()],
-        whitening: vec![None; lin.base.len()],
-        priors: vec![None; k],
-    };
-    let z0 = least_squares(&plain.jacobian(lin), &plain.residual(&lin.base, u_lin.as_slice()));
-    let noise: Vec<(f64, f64, f64)> = (lin.base.iter().zip(&lin.d))
-        .map(|(r, d)| {
-            let e: Vec<f64> = (0..r.samples.len())
-                .map(|i| r.samples[i] + (0..k).map(|j| d.samples[j][i] * z0[j]).sum::<f64>())
-                .collect();
+    // the model's loads at each record's samples, for the variance function
+    let loads: Vec<Vec<f64>> = (problem.targets.iter().zip(&lin.base))
+        .map(|(t, r)| t.exp.points.iter().zip(&r.samples).map(|(p, rho)| p.1 - rho).collect())
+        .collect();
+    // the noise of each record, from the least-squares residuals at the centre: unweighted,
+    // then weighted by the variance function of the first pass (module doc)
+    let mut weights: Vec<DVector<f64>> = (lin.base.iter())
+        .map(|r| DVector::from_element(r.samples.len(), 1.0))
+        .collect();
+    let mut variance = vec![(0.0, 0.0); lin.base.len()];
+    let mut centre_residuals: Vec<Vec<f64>> = Vec::new();
+    for _pass in 0..2 {
+        let plain = Likelihood {
+            scale: vec![1.0; lin.base.len()],
+            weights: weights.clone(),
+            whitening: vec![None; lin.base.len()],
+            priors: vec![None; k],
+        };
+        let z0 = least_squares(&plain.jacobian(lin), &plain.residual(&lin.base, u_lin.as_slice()));
+        centre_residuals = (lin.base.iter().zip(&lin.d))
+            .map(|(r, d)| {
+                (0..r.samples.len())
+                    .map(|i| r.samples[i] + (0..k).map(|j| d.samples[j][i] * z0[j]).sum::<f64>())
+                    .collect()
+            })
+            .collect();
+        for (m, e) in centre_residuals.iter().enumerate() {
+            variance[m] = variance_function(e, &loads[m]);
+            weights[m] = noise_weights(variance[m], &loads[m]);
+        }
+    }
+    let noise: Vec<(f64, f64, f64)> = (centre_residuals.iter().zip(&weights))
+        .map(|(e, w)| {
+            let e: Vec<f64> = e.iter().zip(w.iter()).map(|(x, w)| x * w).collect();
             let r1 = lag1_autocorrelation(&e);
             let sigma2 = e.iter().map(|x| x * x).sum::<f64>() / (e.len().saturating_sub(k).max(1)) as f64;
             (sigma2, r1, (1.0 + r1) / (1.0 - r1) * sigma2)
@@ -455,6 +540,7 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     let scale: Vec<f64> = noise.iter().map(|n| 1.0 / n.2.sqrt().max(f64::MIN_POSITIVE)).collect();
     let noise_only = Likelihood {
         scale: scale.clone(),
+        weights: weights.clone(),
         whitening: vec![None; lin.base.len()],
         priors: problem.priors.to_vec(),
     };
@@ -465,15 +551,15 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     let delta = discretization_error(problem, &lin.point, &lin.base);
     let shift = delta.as_ref().map(|ds| {
         let stacked: Vec<f64> = (ds.iter().enumerate())
-            .flat_map(|(m, d)| (d * scale[m]).iter().copied().collect::<Vec<_>>())
+            .flat_map(|(m, d)| noise_only.record(m, d).iter().copied().collect::<Vec<_>>())
             .chain(problem.priors.iter().flatten().map(|_| 0.0))
             .collect();
         -least_squares(&jac_noise, &DVector::from_vec(stacked))
     });
     let likelihood = Likelihood {
         whitening: match &delta {
-            Some(ds) => (ds.iter().zip(&noise))
-                .map(|(d, n)| Whitening::new(d.clone(), n.2))
+            Some(ds) => (ds.iter().zip(&noise).zip(&weights))
+                .map(|((d, n), w)| Whitening::new(d.component_mul(w), n.2))
                 .collect(),
             None => vec![None; lin.base.len()],
         },
@@ -531,7 +617,9 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     let records = (lin.base.iter().zip(&noise).enumerate())
         .map(|(m, (r, n))| RecordNoise {
             samples: r.samples.len(),
-            sigma_n: n.0.sqrt(),
+            sigma_n: (centre_residuals[m].iter().map(|x| x * x).sum::<f64>() / r.samples.len().max(1) as f64).sqrt(),
+            noise_absolute_n: variance[m].0.sqrt(),
+            noise_relative: variance[m].1.sqrt(),
             lag1_autocorrelation: n.1,
             effective_samples: r.samples.len() as f64 * (1.0 - n.1) / (1.0 + n.1),
             discretization_rms_n: (delta.as_ref()).map(|d| d[m].norm() / (r.samples.len() as f64).sqrt()),
@@ -614,6 +702,49 @@ impl Uncertainty {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The variance function recovers the noise it is fitted to: relative (multiplicative,
+    /// as the synthetic records), absolute (a load cell) and both. N = 4000 samples on a
+    /// load ramp; the least-squares estimate of a variance from e² has a relative standard
+    /// error of about √(2/N)·(a few, for the regression on f²) ≈ 5 %, so 20 % is 4 of them.
+    #[test]
+    fn variance_function_recovers_relative_and_absolute_noise() {
+        let f: Vec<f64> = (0..4000).map(|i| 1000.0 * i as f64 / 3999.0).collect();
+        let mut rng = crate::geometry::SplitMix64(7);
+        let mut draw = |abs: f64, rel: f64| -> Vec<f64> {
+            f.iter()
+                .map(|x| (abs * abs + rel * rel * x * x).sqrt() * rng.gaussian())
+                .collect()
+        };
+        let close = |got: f64, want: f64| (got / want - 1.0).abs() < 0.2;
+        let (a, b) = variance_function(&draw(0.0, 0.015), &f);
+        assert!(
+            close(b.sqrt(), 0.015) && a.sqrt() < 0.2 * 0.015 * 1000.0,
+            "relative: √α {}, √β {}",
+            a.sqrt(),
+            b.sqrt()
+        );
+        let (a, b) = variance_function(&draw(2.0, 0.0), &f);
+        assert!(
+            close(a.sqrt(), 2.0) && b.sqrt() * 1000.0 < 0.2 * 2.0 * 4.0,
+            "absolute: √α {}, √β {}",
+            a.sqrt(),
+            b.sqrt()
+        );
+        let (a, b) = variance_function(&draw(5.0, 0.01), &f);
+        assert!(
+            close(a.sqrt(), 5.0) && close(b.sqrt(), 0.01),
+            "both: √α {}, √β {}",
+            a.sqrt(),
+            b.sqrt()
+        );
+        // weights: 1/√v relative to the mean variance, the zero-load samples at the floor
+        let w = noise_weights((0.0, 1e-4), &f);
+        let mean: f64 = f.iter().map(|x| 1e-4 * x * x).sum::<f64>() / f.len() as f64;
+        assert!((w[3999] - (mean / (1e-4 * 1e6)).sqrt()).abs() < 1e-12);
+        assert!((w[0] - (mean / 1e-2).sqrt()).abs() < 1e-9 * w[0]);
+        assert_eq!(noise_weights((0.0, 0.0), &f)[10], 1.0);
+    }
 
     #[test]
     fn lag1_autocorrelation_of_known_series() {

@@ -204,9 +204,11 @@ pub fn uncertainty_lines(r: &FitResult) -> Vec<String> {
             String::new()
         };
         lines.push(format!(
-            "{record}noise σ = {:.3} N over {} samples, lag-1 autocorrelation {:.2} (effective samples {:.0}){}",
+            "{record}noise σ = {:.3} N RMS over {} samples (variance function: {:.3} N absolute, {:.2} % of the load relative), lag-1 autocorrelation {:.2} (effective samples {:.0}){}",
             n.sigma_n,
             n.samples,
+            n.noise_absolute_n,
+            100.0 * n.noise_relative,
             n.lag1_autocorrelation,
             n.effective_samples,
             n.discretization_rms_n.map_or(String::new(), |d| format!(

@@ -22,15 +22,15 @@ use crate::analysis::{Calibration, CalibrationTarget, InitialLine, CALIBRATION_W
 use crate::doe::config_law;
 use crate::doe::{
     check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, DesignFailure, Factor, FitError,
-    FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Refinement, Region, RunCache, RunStoreChoice,
-    Scale, Target, TargetCurve, K0_I, TAU_I,
+    FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Propagation, Refinement, Region, RunCache,
+    RunStoreChoice, Scale, Target, TargetCurve, K0_I, TAU_I,
 };
 use crate::error::InputError;
 use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, RecordFormat};
 use crate::par::Par;
 use crate::reduction::{CleaningOptions, CleaningReceipt};
 use crate::solver::Curve;
-use crate::specimen::{check_tolerance, DcbConfig, COARSE_RATIO, SQUARE_PEAK_ORDER};
+use crate::specimen::{check_tolerance, DcbConfig, LawFamily, COARSE_RATIO, SQUARE_PEAK_ORDER};
 use crate::workflow::{FactorSpec, ParamRange};
 
 /// The paper's §5.1 specimen (a₀ = 50, G_Ic = 0.4663, zero thickness), used without a config.
@@ -651,7 +651,11 @@ struct Assessment {
 /// discretization's.
 fn assess(record: &PreparedRecord, job: &FitJob, r: &FitResult, curve: &Curve) -> Result<Assessment, WorkflowError> {
     let fitted: Vec<(f64, f64)> = curve.points.iter().map(|q| (q.opening_mm, q.load_n)).collect();
-    let quality = fit_quality(&record.exp.points, &fitted, true).map_err(|error| WorkflowError::Experiment {
+    let propagation = match record.cfg.cohesive.law {
+        LawFamily::Trilinear => Propagation::Bridging,
+        LawFamily::Bilinear => Propagation::OneToughness,
+    };
+    let quality = fit_quality(&record.exp.points, &fitted, propagation).map_err(|error| WorkflowError::Experiment {
         file: record.path.display().to_string(),
         error,
     })?;

@@ -11,7 +11,9 @@ use std::time::Instant;
 use super::plausibility::RecordCheck;
 use super::record::checked_record;
 use super::{with_identification_threads, ParamRange, Progress, WorkflowError};
-use crate::doe::{fit_mode2 as fit_tau_ii, fit_quality, DcbMode2Forward, FitQuality, Mode2Fit, Mode2Options};
+use crate::doe::{
+    fit_mode2 as fit_tau_ii, fit_quality, DcbMode2Forward, FitQuality, Mode2Fit, Mode2Options, Propagation,
+};
 use crate::error::InputError;
 use crate::io::{giic_from_summary, read_dcb_config, IoError, RecordFormat};
 use crate::par::Par;
@@ -181,10 +183,11 @@ pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, Wo
             .filter(|p| p.0 <= fit.range.end_delta1_mm)
             .collect();
         let arm: Vec<(f64, f64)> = fitted.points.iter().map(|q| (q.delta1_mm, q.load_n)).collect();
-        let fit_quality = fit_quality(&in_range, &arm, false).map_err(|error| WorkflowError::Experiment {
-            file: job.exp.display().to_string(),
-            error,
-        })?;
+        let fit_quality =
+            fit_quality(&in_range, &arm, Propagation::Absent).map_err(|error| WorkflowError::Experiment {
+                file: job.exp.display().to_string(),
+                error,
+            })?;
         let mut warnings = plausibility.warnings.clone();
         warnings.extend(fit_quality.warning.clone());
         progress.tick();

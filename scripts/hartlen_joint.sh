@@ -1,0 +1,45 @@
+#!/bin/sh
+# Joint trilinear fits of the shared Hartlen records (../shared/data/real/hartlen_dcb) at the
+# series modulus of the configs (no per-record calibration: a law belongs to the modulus it is
+# fitted at, docs/composites.md), and the predictions out of sample:
+#   results/hartlen_dcb-joint/         one law fitted to DCB-01, DCB-06 and DCB-09 (shipped,
+#                                      usable as --params with any Hartlen config)
+#   results/hartlen_joint/without-NN/  the law fitted jointly to the two other records
+#   results/hartlen_joint/predict-NN/  that law on DCB-NN's series config (SSPH), against the record
+# Usage: sh scripts/hartlen_joint.sh [czm-fit binary]
+set -e
+BIN=${1:-target/release/czm-fit}
+R=../shared/data/real/hartlen_dcb
+C=opening=Disp,load=Force,crack=CrackExt
+OUT=results/hartlen_joint
+[ -d "$R" ] || { echo "skipped: $R is absent"; exit 0; }
+mkdir -p $OUT
+config() { [ "$1" = 06 ] && echo configs/hartlen_dcb06_orthotropic.toml || echo configs/hartlen_dcb$1.toml; }
+rec() { echo $R/DCB-$1_Toughness.csv; }
+log() { echo "$(date -u +%T) $*"; }
+# four factors: the tip part (tau_tip, g_tip) and the bridging part (tau_bridge, g_bridge) of the
+# trilinear law; K0 = 1e4 N/mm3 of the configs fixed (the modulus sets the initial slope)
+FACTORS="--design face-centred --factor tau_tip=20,60,log --factor g_tip=0.3,0.55 \
+  --factor tau_bridge=0.4,1.6,log --factor g_bridge=0.4,0.75"
+joint() { # out, records...
+  out=$1; shift
+  args=""
+  for n in "$@"; do args="$args --exp $(rec $n) --config $(config $n)"; done
+  log "joint fit of DCB $* -> $out"
+  # shellcheck disable=SC2086
+  "$BIN" -q $args --columns $C --model beam --skip-plausibility --lambda 0.5 $FACTORS --out "$out" \
+    > "$out.txt" 2>&1 || { log "fit $out failed: $out.txt"; return 1; }
+}
+joint results/hartlen_dcb-joint 01 06 09
+for held in 01 06 09; do
+  set -- 01 06 09
+  others=""
+  for n in "$@"; do [ "$n" = "$held" ] || others="$others $n"; done
+  # shellcheck disable=SC2086
+  joint $OUT/without-$held $others
+  log "prediction of DCB-$held"
+  "$BIN" -q simulate --config "$(config $held)" --params $OUT/without-$held/fit.json --reference "$(rec $held)" \
+    --columns $C --skip-plausibility --out $OUT/predict-$held > $OUT/predict-$held.txt 2>&1
+done
+python3 scripts/hartlen_joint_table.py $OUT > $OUT/predictions.md
+cat $OUT/predictions.md

@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""Markdown tables of scripts/hartlen_joint.sh: the joint law of the three Hartlen records with
+its intervals, and each leave-one-out law's prediction of the held-out record.
+Usage: python3 scripts/hartlen_joint_table.py results/hartlen_joint"""
+import json
+import os
+import sys
+
+OUT = sys.argv[1] if len(sys.argv) > 1 else "results/hartlen_joint"
+JOINT = os.path.join(os.path.dirname(OUT.rstrip("/")), "hartlen_dcb-joint", "fit.json")
+NAMES = ["tau_tip", "g_tip", "tau_bridge", "g_bridge"]
+
+
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def interval(fit, name):
+    u = (fit["result"].get("uncertainty") or {}).get(name)
+    if not u:
+        return "—"
+    lo, hi = u["profile_95"]
+    show = lambda v: "∞" if v is None else f"{v:.3g}"
+    return f"[{show(lo)}, {show(hi)}]" if lo is not None or hi is not None else "unbounded"
+
+
+def law_row(label, fit):
+    r = fit["result"]
+    p = r["refined"]["parameters"]
+    cells = [f"{p[n]:.4g} {interval(fit, n)}" if n in p else "fixed" for n in NAMES]
+    per = [f"{x['e_f']:.3f}" for x in r["refined"].get("per_record", [])]
+    return f"| {label} | " + " | ".join(cells) + f" | {r['refined']['e_f']:.4f} ({', '.join(per)}) | {r['forward_runs']}, {r['seconds']:.0f} s |"
+
+
+print("| law fitted on | τ₁ [MPa] (95 %) | G₁ [N/mm] | τ₂ [MPa] | G₂ [N/mm] | mean E_f (per record) | runs, time |")
+print("|---|---|---|---|---|---|---|")
+joint = load(JOINT)
+if joint:
+    print(law_row("DCB-01 + 06 + 09", joint))
+for held in ["01", "06", "09"]:
+    fit = load(os.path.join(OUT, f"without-{held}", "fit.json"))
+    if fit:
+        others = " + ".join(n for n in ["01", "06", "09"] if n != held)
+        print(law_row(f"DCB-{others}", fit))
+print()
+print("| held-out record | law fitted on | E_f | peak error |")
+print("|---|---|---|---|")
+for held in ["01", "06", "09"]:
+    s = load(os.path.join(OUT, f"predict-{held}", "summary.json"))
+    if s and s.get("reference"):
+        others = " + ".join(n for n in ["01", "06", "09"] if n != held)
+        ref = s["reference"]
+        print(f"| DCB-{held} | DCB-{others} | {ref['e_f']:.3f} | {100 * ref['peak_rel_error']:+.1f} % |")
+    else:
+        print(f"| DCB-{held} | — | not run | — |")
