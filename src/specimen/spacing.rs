@@ -130,10 +130,16 @@ impl DcbConfig {
         }
     }
 
-    /// The coarser level of the a-posteriori check: every spacing × [`COARSE_RATIO`] (dy at
-    /// most h/2, the layer's dy at most half its thickness).
+    /// The coarser level of the a-posteriori check: every spacing × [`COARSE_RATIO`]
+    /// ([`Self::spacings_scaled`]).
     pub fn coarser_level(&self) -> Self {
-        let r = COARSE_RATIO;
+        self.spacings_scaled(COARSE_RATIO)
+    }
+
+    /// This config with every spacing (adherend, crack path, cohesive, adhesive layer) × `r`:
+    /// coarser for r > 1 (dy at most h/2, the layer's dy at most half its thickness), finer
+    /// for r < 1.
+    pub fn spacings_scaled(&self, r: f64) -> Self {
         let mut cfg = self.clone();
         let h = cfg.specimen.arm_thickness_mm;
         let d = &mut cfg.discretization;

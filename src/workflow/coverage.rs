@@ -23,7 +23,7 @@ use crate::doe::{fit, with_noise, FitOptions, ForwardModel, ParamVector, Region,
 use crate::error::InputError;
 use crate::io::read_dcb_config;
 use crate::par::{map_indexed, Par};
-use crate::specimen::{DcbConfig, COARSE_RATIO, SQUARE_PEAK_ORDER};
+use crate::specimen::{COARSE_RATIO, SQUARE_PEAK_ORDER};
 
 /// The records' source is the config's discretization with every spacing divided by this.
 pub const FINER_RATIO: f64 = 2.0;
@@ -108,19 +108,6 @@ pub struct CoverageRun {
     pub seconds: f64,
 }
 
-/// `cfg` with every spacing divided by [`FINER_RATIO`].
-fn finer(cfg: &DcbConfig) -> DcbConfig {
-    let r = FINER_RATIO;
-    let mut fine = cfg.clone();
-    let d = &mut fine.discretization;
-    d.adherend = [d.adherend[0] / r, d.adherend[1] / r];
-    d.crack_path_dx = d.crack_path_dx.map(|v| v / r);
-    d.cohesive /= r;
-    d.cohesive_coarse = d.cohesive_coarse.map(|v| v / r);
-    d.cohesive_nodes = d.cohesive_nodes.map(|v| v / r);
-    fine
-}
-
 /// Runs the coverage study of `job` (module doc); the records in parallel, each fit serial.
 ///
 /// # Errors
@@ -139,7 +126,7 @@ pub fn bench_coverage(job: &CoverageJob, progress: &dyn Progress) -> Result<Cove
     let cfg = read_dcb_config(&job.config)?;
     let truth = ParamVector::tau_k0(cfg.cohesive.tau_mpa, cfg.cohesive.k0_n_per_mm3);
     with_identification_threads(Par::default(), || {
-        let fine = forward_model(&finer(&cfg), job.model)?;
+        let fine = forward_model(&cfg.spacings_scaled(1.0 / FINER_RATIO), job.model)?;
         let curve = fine.simulate(&truth)?;
         let end = curve.points.iter().map(|p| p.opening_mm).fold(0.0, f64::max);
         let clean: Vec<(f64, f64)> = (1..=RECORD_POINTS)
