@@ -5,7 +5,8 @@
 #   results/hartlen_dcb-joint/         one law fitted to DCB-01, DCB-06 and DCB-09 (shipped,
 #                                      usable as --params with any Hartlen config)
 #   results/hartlen_joint/without-NN/  the law fitted jointly to the two other records
-#   results/hartlen_joint/predict-NN/  that law on DCB-NN's series config (SSPH), against the record
+#   results/hartlen_joint/predict-NN-beam/, -ssph/  that law on DCB-NN's series config, on the beam
+#                                      model of the fits and on the SSPH model, against the record
 # Usage: sh scripts/hartlen_joint.sh [czm-fit binary]
 set -e
 BIN=${1:-target/release/czm-fit}
@@ -37,9 +38,14 @@ for held in 01 06 09; do
   for n in "$@"; do [ "$n" = "$held" ] || others="$others $n"; done
   # shellcheck disable=SC2086
   joint $OUT/without-$held $others
+  # the prediction on the model the law was fitted with (beam), and on the SSPH model, which
+  # may not converge for the strong, brittle tip parts these fits reach (docs/composites.md)
   log "prediction of DCB-$held"
-  "$BIN" -q simulate --config "$(config $held)" --params $OUT/without-$held/fit.json --reference "$(rec $held)" \
-    --columns $C --skip-plausibility --out $OUT/predict-$held > $OUT/predict-$held.txt 2>&1
+  for model in beam ssph; do
+    "$BIN" -q simulate --model $model --config "$(config $held)" --params $OUT/without-$held/fit.json \
+      --reference "$(rec $held)" --columns $C --skip-plausibility --out $OUT/predict-$held-$model \
+      > $OUT/predict-$held-$model.txt 2>&1 || log "the $model prediction of DCB-$held failed: $OUT/predict-$held-$model.txt"
+  done
 done
 python3 scripts/hartlen_joint_table.py $OUT > $OUT/predictions.md
 cat $OUT/predictions.md

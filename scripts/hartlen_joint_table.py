@@ -47,13 +47,13 @@ for held in ["01", "06", "09"]:
         others = " + ".join(n for n in ["01", "06", "09"] if n != held)
         print(law_row(f"DCB-{others}", fit))
 print()
-print("| held-out record | law fitted on | E_f | peak error |")
+print("| held-out record | law fitted on | beam: E_f, peak error | SSPH: E_f, peak error |")
 print("|---|---|---|---|")
 for held in ["01", "06", "09"]:
-    s = load(os.path.join(OUT, f"predict-{held}", "summary.json"))
-    if s and s.get("reference"):
-        others = " + ".join(n for n in ["01", "06", "09"] if n != held)
-        ref = s["reference"]
-        print(f"| DCB-{held} | DCB-{others} | {ref['e_f']:.3f} | {100 * ref['peak_rel_error']:+.1f} % |")
-    else:
-        print(f"| DCB-{held} | — | not run | — |")
+    others = " + ".join(n for n in ["01", "06", "09"] if n != held)
+    cells = []
+    for model in ["beam", "ssph"]:
+        s = load(os.path.join(OUT, f"predict-{held}-{model}", "summary.json"))
+        ref = s.get("reference") if s else None
+        cells.append(f"{ref['e_f']:.3f}, {100 * ref['peak_rel_error']:+.1f} %" if ref else "did not run to the end")
+    print(f"| DCB-{held} | DCB-{others} | {cells[0]} | {cells[1]} |")

@@ -97,6 +97,37 @@ fn simulate_on_a_coarse_paper_config_returns_the_peak_of_the_solver() {
     assert!(overridden.contains("after the command-line overrides"), "{overridden}");
 }
 
+/// `simulate --model beam` runs the fits' beam model of the same config (its curve, no SSPH
+/// setup statistics), and refuses a specimen that is not pure mode I by name.
+#[test]
+fn simulate_on_the_beam_model_is_the_beam_models_curve_and_refuses_mixed_mode() {
+    let dir = scratch("simulate-beam");
+    let (cfg, path) = coarse_paper_config(&dir.0);
+    let sim = workflow::simulate(&SimulateJob {
+        config: path.clone(),
+        model: ForwardKind::Beam,
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    let law = BilinearLaw::new(cfg.cohesive_params()).unwrap();
+    let curve = cfg.build_beam().unwrap().run(&law, &cfg.loading).unwrap();
+    assert_eq!(sim.curve.points.len(), curve.points.len());
+    assert_eq!(sim.summary.peak_load_n, curve.peak().unwrap().load_n);
+    assert!(sim.summary.model == "beam" && sim.summary.setup.is_none());
+    let mut mixed = cfg.clone();
+    mixed.specimen.ratio_r = -2.0;
+    let mixed_path = dir.0.join("mixed.toml");
+    std::fs::write(&mixed_path, toml::to_string(&mixed).unwrap()).unwrap();
+    let e = workflow::simulate(&SimulateJob {
+        config: mixed_path,
+        model: ForwardKind::Beam,
+        ..SimulateJob::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("--model beam") && e.contains("pure mode I"), "{e}");
+}
+
 #[test]
 fn a_fit_with_three_centre_points_records_them_and_names_its_record() {
     let dir = scratch("centre");

@@ -7,6 +7,7 @@ use clap::Args;
 use super::common::{
     open_out, print_discretization_estimate, print_receipt, print_warnings, PlausibilityArgs, RecordArgs,
 };
+use super::fit::ModelArg;
 use czm_fit::report::OutputFolder;
 use czm_fit::report::{write_partial_curve, write_simulation, Simulation};
 use czm_fit::workflow::{self, SimulateJob, SimulationRun, WorkflowError};
@@ -49,6 +50,10 @@ pub struct SimulateArgs {
     /// `discretization.tolerance`). Allowed: 1e-5 to 0.05.
     #[arg(long)]
     tolerance: Option<f64>,
+    /// Forward model: the SSPH/MLPG DCB, or the beam model of the fits (`--model beam` on a
+    /// fit of `--model beam`: the law on the model it was fitted with; mode I only).
+    #[arg(long, value_enum, default_value = "ssph")]
+    model: ModelArg,
     /// Output folder.
     #[arg(long, default_value = "results/simulate")]
     out: PathBuf,
@@ -69,6 +74,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         t_stress: args.t_stress,
         skip_plausibility: args.plausibility.skip_plausibility,
         tolerance: args.tolerance,
+        model: args.model.into(),
     };
     let inputs: Vec<&Path> = std::iter::once(args.config.as_path())
         .chain(args.params.iter().map(PathBuf::as_path))
@@ -132,27 +138,32 @@ fn print_summary(sim: &SimulationRun) {
         let shown: Vec<String> = summary.law_parameters.iter().map(|(n, v)| format!("{n} {v}")).collect();
         println!("{} law: {}", summary.law, shown.join(", "));
     }
+    let sizes = summary.setup.as_ref().map_or("beam model".to_string(), |s| {
+        format!(
+            "{} particles, {} dofs, {} interface unknowns",
+            s.n_particles, s.n_dofs, s.n_interface
+        )
+    });
     println!(
-        "peak {:.2} N at opening {:.4} mm (δ₁ {:.4} mm); {} particles, {} dofs, {} interface unknowns; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
+        "peak {:.2} N at opening {:.4} mm (δ₁ {:.4} mm); {sizes}; setup {:.2} s, run {:.2} s ({} steps, {} Newton iterations); energy balance {:.2e}",
         peak.load_n,
         peak.opening_mm,
         peak.delta1_mm,
-        summary.setup.n_particles,
-        summary.setup.n_dofs,
-        summary.setup.n_interface,
         summary.seconds_setup,
         summary.seconds_run,
         curve.stats.steps,
         curve.stats.newton_iterations,
         summary.energy_balance_error
     );
-    println!(
-        "conditioning: moment matrices ≤ {:.2e}, global system κ₁ ≈ {:.2e}; process zone {:.2} mm over {} separation nodes",
-        summary.setup.moment_condition_max,
-        summary.setup.system_condition_estimate,
-        curve.stats.process_zone.length_mm,
-        curve.stats.process_zone.nodes
-    );
+    if let Some(setup) = &summary.setup {
+        println!(
+            "conditioning: moment matrices ≤ {:.2e}, global system κ₁ ≈ {:.2e}; process zone {:.2} mm over {} separation nodes",
+            setup.moment_condition_max,
+            setup.system_condition_estimate,
+            curve.stats.process_zone.length_mm,
+            curve.stats.process_zone.nodes
+        );
+    }
     if let Some(w) = &summary.conditioning_warning {
         eprintln!("warning: {w}");
     }

@@ -147,9 +147,10 @@ pub fn with_identification_threads<T>(par: Par, job: impl FnOnce() -> T) -> T {
 }
 
 /// The forward model of a mode I fit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ForwardKind {
     /// The condensed SSPH/MLPG DCB (the paper's model).
+    #[default]
     Ssph,
     /// The Timoshenko beam on the cohesive foundation (fast, approximate).
     Beam,

@@ -13,10 +13,11 @@ use serde::Serialize;
 use super::discretization::{check_discretization, DiscretizationCheck};
 use super::plausibility::RecordCheck;
 use super::record::checked_record;
-use super::WorkflowError;
+use super::{ForwardKind, WorkflowError};
 use crate::analysis::LargeOpening;
 use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
 use crate::cohesive::CohesiveParams;
+use crate::error::InputError;
 use crate::io::{apply_fitted_params, read_dcb_config, RecordFormat};
 use crate::par::Par;
 use crate::reduction::{
@@ -54,9 +55,13 @@ pub struct SimulationSummary {
     pub final_crack_length_mm: f64,
     /// Largest energy-balance error |W − ½Fδ − D|/W.
     pub energy_balance_error: f64,
+    /// The forward model: "ssph" (the SSPH/MLPG DCB) or "beam" (the Timoshenko arm on the
+    /// cohesive foundation, the fits' fast model).
+    pub model: &'static str,
     /// Setup sizes and timings (particles, DOFs, interface unknowns) and the condition
-    /// numbers of the moment matrices and the global systems.
-    pub setup: SetupStats,
+    /// numbers of the moment matrices and the global systems (the SSPH model's; absent for
+    /// the beam model).
+    pub setup: Option<SetupStats>,
     /// Set when a condition number exceeds its threshold ([`SetupStats::conditioning_warning`]).
     pub conditioning_warning: Option<String>,
     /// Solver statistics (steps, Newton iterations, cutbacks, seconds).
@@ -115,6 +120,9 @@ pub struct SimulateJob {
     /// config's spacings; with the config's `discretization.tolerance` or this, the run is
     /// checked on a coarser level.
     pub tolerance: Option<f64>,
+    /// The forward model: the SSPH/MLPG DCB (the default) or the beam model (mode I only),
+    /// e.g. to check a law fitted on the beam model on the model it was fitted with.
+    pub model: ForwardKind,
 }
 
 /// The comparison of a simulated curve with its reference (`reference` of `summary.json`).
@@ -297,18 +305,35 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         None => (None, None, None, None),
     };
     let law = cfg.law()?;
-    let t0 = Instant::now();
-    let model = cfg.build(Par::default())?;
-    let seconds_setup = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let curve = run(&model, law.as_ref(), &cfg.loading)?;
-    let seconds_run = t1.elapsed().as_secs_f64();
-    let peak = curve.peak().ok_or(WorkflowError::EmptyCurve)?;
-    let discretization_check = cfg.discretization.tolerance.map(|_| {
-        check_discretization(&cfg, &curve, |coarse| {
-            Ok(run(&coarse.build(Par::default())?, law.as_ref(), &coarse.loading)?)
+    if job.model == ForwardKind::Beam {
+        InputError::require(
+            cfg.specimen.ratio_r == 1.0,
+            "--model beam",
+            "a pure mode I specimen (ratio_r = 1): the beam model is one arm by symmetry",
+            cfg.specimen.ratio_r,
+        )
+        .map_err(WorkflowError::Overrides)?;
+    }
+    // the run of `c`'s model; the SSPH model's setup statistics and time
+    let forward = |c: &DcbConfig| -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
+        let t0 = Instant::now();
+        Ok(match job.model {
+            ForwardKind::Ssph => {
+                let model = c.build(Par::default())?;
+                let setup = t0.elapsed().as_secs_f64();
+                (run(&model, law.as_ref(), &c.loading)?, Some(model.stats()), setup)
+            }
+            ForwardKind::Beam => (c.build_beam()?.run(law.as_ref(), &c.loading)?, None, 0.0),
         })
-    });
+    };
+    let t0 = Instant::now();
+    let (curve, setup, seconds_setup) = forward(&cfg)?;
+    let seconds_run = t0.elapsed().as_secs_f64() - seconds_setup;
+    let peak = curve.peak().ok_or(WorkflowError::EmptyCurve)?;
+    let discretization_check = cfg
+        .discretization
+        .tolerance
+        .map(|_| check_discretization(&cfg, &curve, |coarse| Ok(forward(coarse)?.0)));
     let beam = cfg.cbt_beam()?;
     let mixity = curve_mixity(&curve, &beam, cfg.specimen.crack_correction_mm);
     let [g_ic, g_iic] = law.fracture_energy();
@@ -348,8 +373,12 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         opening_at_peak_mm: peak.opening_mm,
         final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),
         energy_balance_error: curve.energy_balance_error(),
-        setup: model.stats(),
-        conditioning_warning: model.stats().conditioning_warning(),
+        model: match job.model {
+            ForwardKind::Ssph => "ssph",
+            ForwardKind::Beam => "beam",
+        },
+        conditioning_warning: setup.as_ref().and_then(SetupStats::conditioning_warning),
+        setup,
         run: curve.stats,
         seconds_setup,
         seconds_run,
