@@ -108,7 +108,12 @@ pub fn write_simulation(
         what: "simulation summary",
         source,
     })?;
-    let chart = curve_chart("DCB load–displacement curve", &[("SSPH/MLPG", curve)], reference);
+    let model = if summary.model == "beam" {
+        "beam model"
+    } else {
+        "SSPH/MLPG"
+    };
+    let chart = curve_chart("DCB load–displacement curve", &[(model, curve)], reference);
     write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;
     chart.save(&dir.join("curve.png"), (900, 600))?;
@@ -132,7 +137,7 @@ pub fn write_simulation(
             "load F [N]",
         )
         .with(Series::new(
-            "SSPH/MLPG",
+            model,
             growing.iter().map(|p| (p.crack_length_mm, p.load_n)).collect(),
             Style::Line,
         ))
@@ -148,7 +153,7 @@ pub fn write_simulation(
                 "crack length from the load line [mm]",
                 "σ₁₁ [MPa]",
             )
-            .with(Series::new("SSPH/MLPG", t, Style::Line))
+            .with(Series::new(model, t, Style::Line))
             .save(&dir.join("t_stress.png"), (900, 600))?;
         }
         if let Some(m) = sim.mixity {
