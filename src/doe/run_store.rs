@@ -225,7 +225,14 @@ impl RunStore {
         InputError::require(max_bytes > 0, "cache size", "> 0 bytes", max_bytes)?;
         let dir = root.join(format!("v{STORE_FORMAT}"));
         fs::create_dir_all(&dir).map_err(|e| unwritable(root, &e))?;
-        let probe = dir.join(format!(".probe.{}", std::process::id()));
+        // one probe per open: the tasks of a local campaign open stores concurrently in one
+        // process, and a probe named by the process id alone was removed under another open
+        static PROBES: AtomicUsize = AtomicUsize::new(0);
+        let probe = dir.join(format!(
+            ".probe.{}.{}",
+            std::process::id(),
+            PROBES.fetch_add(1, Ordering::Relaxed)
+        ));
         fs::write(&probe, b"probe")
             .and_then(|()| fs::remove_file(&probe))
             .map_err(|e| unwritable(root, &e))?;

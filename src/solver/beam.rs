@@ -6,8 +6,9 @@
 //!      bending ∫EI θ′², shear ∫κGA (w′ − θ)² with one-point (reduced) integration
 //! foundation: nodal springs on [a₀, L] with tributary lengths t_i: f_i = t_i τ(2 w_i)
 //! load line (x = 0): w = λ prescribed; far end: w = θ = 0; opening δ = 2λ
-//! path following (`loading.path_following`): once a node softens, each step prescribes the
-//!   separation increment Δs of the most separated softening node c instead of λ:
+//! path following (`loading.path_following`): once a node is damaged, each step prescribes the
+//!   separation increment Δs of the most separated damaged node c ahead of the crack tip
+//!   instead of λ:
 //!   K Δu + k_λ Δλ = −R,  2 Δw_c = Δs − g  (bordered; two solves with one factorization)
 //! ```
 //!
@@ -296,9 +297,7 @@ impl BeamState<'_> {
         }
         Err(f64::INFINITY)
     }
-}
 
-impl BeamState<'_> {
     /// The most separated damaged node ahead of the crack tip (d > 0, not
     /// [`CohesiveLaw::is_cracked`]): the local opening control of path following. For a
     /// bilinear law it is the SSPH model's choice (the most separated softening point); for a

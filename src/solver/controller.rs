@@ -5,7 +5,9 @@
 //! nominal step Δλ = λ_max / steps;  separation step Δs (path following)
 //! converged in ≤ 6 iterations → Δλ, Δs ← min(1.5 ×, nominal)
 //!   (Δs under `SeparationLimit::LoadStep`: ← Δs · min(1.5, Δλ_nominal / |Δλ|) after every
-//!    accepted step, so that a step moves λ by about the nominal step at most)
+//!    accepted step, at most one softening range, so that a step moves λ by about the
+//!    nominal step; a separation step with |Δλ| > 2 Δλ_nominal is retried with
+//!    Δs · Δλ_nominal / |Δλ| and counts as a cut)
 //! not converged               → Δλ, Δs ← ½ ×; more than max_cutbacks cuts in a row → error
 //! more than 50 × steps steps  → error (a path that never completes)
 //! ```
@@ -159,9 +161,7 @@ pub(crate) fn run_steps(
                 curve.points.push(point);
                 cuts_in_row = 0;
                 let grow = if iterations <= 6 { 1.5 } else { 1.0 };
-                if iterations <= 6 {
-                    step = (step * 1.5).min(nominal);
-                }
+                step = (step * grow).min(nominal);
                 separation_step = match schedule.separation_limit {
                     SeparationLimit::Nominal => (separation_step * grow).min(separation_nominal.unwrap_or(0.0)),
                     SeparationLimit::LoadStep => {

@@ -311,8 +311,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             "--model beam",
             "a pure mode I specimen (ratio_r = 1): the beam model is one arm by symmetry",
             cfg.specimen.ratio_r,
-        )
-        .map_err(WorkflowError::Overrides)?;
+        )?;
     }
     // the run of `c`'s model; the SSPH model's setup statistics and time
     let forward = |c: &DcbConfig| -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
