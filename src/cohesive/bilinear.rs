@@ -2,7 +2,8 @@
 //! damage update, dissipation.
 use serde::{Deserialize, Serialize};
 
-use super::{CohesiveError, CohesiveLaw, LawResponse, LawState};
+use super::dual::{Dual, Scalar};
+use super::{CohesiveError, CohesiveLaw, LawResponse, LawState, ResponseRate};
 
 /// Parameters per mode: K₀ [N/mm³], τ_cr [MPa], G_c [N/mm].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,67 +104,15 @@ impl BilinearLaw {
         self.p
     }
 
-    /// Onset and failure effective separations (m0, mf) and their derivatives with respect
-    /// to a = cn² (cs² = 1 − a).
-    fn envelope(&self, a: f64) -> (f64, f64, f64, f64) {
-        let (v1, v2) = (self.v0[0], self.v0[1]);
-        let (k1, k2, g1, g2) = (self.p.k0_i, self.p.k0_ii, self.p.g_ic, self.p.g_iic);
-        let b = 1.0 - a;
-        let q = a / (v1 * v1) + b / (v2 * v2);
-        let m0 = q.powf(-0.5);
-        let dm0 = -0.5 * q.powf(-1.5) * (1.0 / (v1 * v1) - 1.0 / (v2 * v2));
-        let e = a * k1 / g1 + b * k2 / g2;
-        let mf = 2.0 / (m0 * e);
-        let dmf = -2.0 / (m0 * m0 * e) * dm0 - 2.0 / (m0 * e * e) * (k1 / g1 - k2 / g2);
-        (m0, mf, dm0, dmf)
-    }
-
     /// Traction, consistent tangent and damage for separation `delta` = (δn, δs) given the
-    /// damage `d_old` of the last converged state. Does not allocate.
-    ///
-    /// # References
-    /// Eqs. A.10–A.14; DESIGN.md (mixed-mode rule).
+    /// damage `d_old` of the last converged state: [`traction_and_damage`] with the tangent
+    /// by dual numbers along δn and δs. Does not allocate.
     fn respond_damage(&self, delta: [f64; 2], d_old: f64) -> ([f64; 2], [[f64; 2]; 2], f64) {
-        let (k1, k2) = (self.p.k0_i, self.p.k0_ii);
-        let [dn, ds] = delta;
-        let p = dn.max(0.0);
-        let m = (p * p + ds * ds).sqrt();
-        let mut d = d_old;
-        let mut grad_d = [0.0; 2];
-        if m > 0.0 {
-            let a = p * p / (m * m);
-            let (m0, mf, dm0, dmf) = self.envelope(a);
-            if m > m0 {
-                let trial = (mf * (m - m0) / (m * (mf - m0))).min(1.0);
-                if trial > d_old {
-                    d = trial;
-                    if trial < 1.0 {
-                        let dd_dm = mf * m0 / (m * m * (mf - m0));
-                        let dd_dm0 = mf * (m - mf) / (m * (mf - m0) * (mf - m0));
-                        let dd_dmf = -m0 * (m - m0) / (m * (mf - m0) * (mf - m0));
-                        let dd_da = dd_dm0 * dm0 + dd_dmf * dmf;
-                        let b = 1.0 - a;
-                        let dm = [p / m, ds / m];
-                        let da = [2.0 * p * b / (m * m), -2.0 * a * ds / (m * m)];
-                        grad_d = [dd_dm * dm[0] + dd_da * da[0], dd_dm * dm[1] + dd_da * da[1]];
-                    }
-                }
-            }
-        }
-        let open = dn > 0.0;
-        let tn = if open { (1.0 - d) * k1 * dn } else { k1 * dn };
-        let ts = (1.0 - d) * k2 * ds;
-        let tangent = [
-            if open {
-                [(1.0 - d) * k1 - k1 * dn * grad_d[0], -k1 * dn * grad_d[1]]
-            } else {
-                [k1, 0.0]
-            },
-            [-k2 * ds * grad_d[0], (1.0 - d) * k2 - k2 * ds * grad_d[1]],
-        ];
-        ([tn, ts], tangent, d)
+        let p = self.p.values().map(Dual::<2>::constant);
+        let delta = [Dual::new(delta[0], [1.0, 0.0]), Dual::new(delta[1], [0.0, 1.0])];
+        let ([tn, ts], d) = traction_and_damage(&p, delta, Dual::constant(d_old));
+        ([tn.v, ts.v], [tn.d, ts.d], d.v)
     }
-
     /// Shares (mode I, mode II) of the energy dissipated under the mode mix of `delta`:
     /// (K0_I cn², K0_II cs²)/K with K = K0_I cn² + K0_II cs². On a proportional path the
     /// mode I work ∫tn dδn = K0_I cn² ∫(1−d) m dm and the mode II one K0_II cs² ∫(1−d) m dm
@@ -192,11 +141,51 @@ impl BilinearLaw {
         let p = delta[0].max(0.0);
         let m = (p * p + delta[1] * delta[1]).sqrt();
         let a = if m > 0.0 { p * p / (m * m) } else { 1.0 };
-        let (m0, mf, _, _) = self.envelope(a);
+        let (m0, mf) = envelope(&self.p.values(), a);
         let k = self.p.k0_i * a + self.p.k0_ii * (1.0 - a);
         let md = m0 * mf / (mf - d * (mf - m0));
         0.5 * k * m0 * m0 + 0.5 * (k * m0 + (1.0 - d) * k * md) * (md - m0) - 0.5 * (1.0 - d) * k * md * md
     }
+}
+
+/// Onset and failure effective separations (m0, mf) of A.13–A.14 at the mix a = cn²
+/// (cs² = 1 − a) for the parameters `p` ([`BILINEAR_NAMES`] order).
+fn envelope<S: Scalar>(p: &[S; 6], a: S) -> (S, S) {
+    let (v1, v2) = (p[1] / p[0], p[4] / p[3]);
+    let b = -a + 1.0;
+    let m0 = (a / (v1 * v1) + b / (v2 * v2)).powf(-0.5);
+    let e = a * p[0] / p[2] + b * p[3] / p[5];
+    (m0, S::constant(2.0) / (m0 * e))
+}
+
+/// Traction and damage of the bilinear law with parameters `p` ([`BILINEAR_NAMES`] order)
+/// at separation `delta` = (δn, δs) from the committed damage `d_old` (module doc of
+/// `cohesive`), written once over [`Scalar`]: with f64 the response, with dual numbers its
+/// exact derivatives along separations, parameters and history (the branch taken).
+///
+/// # References
+/// Eqs. A.10–A.14; DESIGN.md (mixed-mode rule).
+pub(super) fn traction_and_damage<S: Scalar>(p: &[S; 6], delta: [S; 2], d_old: S) -> ([S; 2], S) {
+    let (k1, k2) = (p[0], p[3]);
+    let [dn, ds] = delta;
+    let open = dn.value() > 0.0;
+    let pos = if open { dn } else { S::constant(0.0) };
+    let m2 = pos * pos + ds * ds;
+    let mut d = d_old;
+    if m2.value() > 0.0 {
+        let m = m2.sqrt();
+        let (m0, mf) = envelope(p, pos * pos / (m * m));
+        if m.value() > m0.value() {
+            let trial = mf * (m - m0) / (m * (mf - m0));
+            let trial = if trial.value() < 1.0 { trial } else { S::constant(1.0) };
+            if trial.value() > d_old.value() {
+                d = trial;
+            }
+        }
+    }
+    let intact = -d + 1.0;
+    let tn = if open { intact * k1 * dn } else { k1 * dn };
+    ([tn, intact * k2 * ds], d)
 }
 
 /// The order of [`CohesiveLaw::parameters`] of the bilinear law: the fields of [`CohesiveParams`].
@@ -214,6 +203,27 @@ impl CohesiveLaw for BilinearLaw {
             traction,
             tangent,
             state: LawState([d, 0.0]),
+        }
+    }
+
+    fn response_rate(
+        &self,
+        delta: [f64; 2],
+        committed: LawState,
+        parameter: usize,
+        delta_rate: [f64; 2],
+        committed_rate: [f64; 2],
+    ) -> ResponseRate {
+        let values = self.p.values();
+        let p: [Dual<1>; 6] = std::array::from_fn(|j| Dual::new(values[j], [f64::from(u8::from(j == parameter))]));
+        let delta = [
+            Dual::new(delta[0], [delta_rate[0]]),
+            Dual::new(delta[1], [delta_rate[1]]),
+        ];
+        let (t, d) = traction_and_damage(&p, delta, Dual::new(committed.0[0], [committed_rate[0]]));
+        ResponseRate {
+            traction: [t[0].d[0], t[1].d[0]],
+            state: [d.d[0], 0.0],
         }
     }
 

@@ -84,6 +84,16 @@ pub struct LawResponse {
     pub state: LawState,
 }
 
+/// Rates of the traction and of the history along one direction of (parameter, separation,
+/// committed history): the directional derivative of [`CohesiveLaw::respond`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ResponseRate {
+    /// (ṫn, ṫs) [MPa per unit of the direction].
+    pub traction: [f64; 2],
+    /// Rate of the history after the evaluation (of each damage variable).
+    pub state: [f64; 2],
+}
+
 /// A traction–separation law with damage that never heals.
 ///
 /// Every implementation must pass the checks of this module's tests, run over all of them:
@@ -101,6 +111,22 @@ pub trait CohesiveLaw: Send + Sync + std::fmt::Debug {
     /// Traction, consistent tangent and updated history at separation `delta` = (δn, δs)
     /// [mm] given the history `committed` of the last converged state. Does not allocate.
     fn respond(&self, delta: [f64; 2], committed: LawState) -> LawResponse;
+
+    /// The directional derivative of [`Self::respond`] at (`delta`, `committed`) along a unit
+    /// rate of the parameter `parameter` (index into [`Self::parameters`]; one past them
+    /// varies none), the separation
+    /// rate `delta_rate` and the committed history's rate `committed_rate`: exact (dual
+    /// numbers through the same arithmetic), of the branch the response takes (loading when
+    /// the history grows, else the committed history's rate carried through). The direct
+    /// sensitivities of a forward curve propagate these along the steps. Does not allocate.
+    fn response_rate(
+        &self,
+        delta: [f64; 2],
+        committed: LawState,
+        parameter: usize,
+        delta_rate: [f64; 2],
+        committed_rate: [f64; 2],
+    ) -> ResponseRate;
 
     /// Overall damage of `state` in [0, 1]: 0 intact (elastic with [`Self::initial_stiffness`]),
     /// 1 fully failed (no traction in opening or sliding; contact still carries load).

@@ -20,11 +20,12 @@
 //! bilinear laws superposed on one separation, `trilinear.rs`) its second. The checks every implementation
 //! must pass run over all of them in this module's tests.
 mod bilinear;
+mod dual;
 mod law;
 mod trilinear;
 
 pub use bilinear::{BilinearLaw, CohesiveParams, BILINEAR_NAMES};
-pub use law::{CohesiveError, CohesiveLaw, LawResponse, LawState};
+pub use law::{CohesiveError, CohesiveLaw, LawResponse, LawState, ResponseRate};
 pub use trilinear::{TrilinearLaw, TrilinearParams, TRILINEAR_NAMES};
 
 /// The checks every [`CohesiveLaw`] passes, run over every implementation and several
@@ -134,6 +135,101 @@ mod conformance {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn response_rates_match_central_differences_in_parameters_separation_and_history() {
+        // States on proportional paths (loading) and half-way back (unloading, secant). Along
+        // each parameter θ_j (step 1e-6 θ_j) and along a separation rate with a committed
+        // history rate (step 1e-6 v₀): the O(h²) truncation between kinks is a few 1e-10
+        // relative, so 1e-6 of the traction scale holds; points whose branch changes within
+        // the step (onset, failure, δn = 0) are skipped as in the tangent check.
+        for law in laws() {
+            let theta = law.parameters();
+            let v0 = law.onset_opening()[0].min(law.onset_opening()[1]);
+            let peak = law.initial_stiffness()[0].max(law.initial_stiffness()[1]) * v0;
+            let branch = |l: &dyn CohesiveLaw, delta: [f64; 2], committed: LawState| {
+                let s = l.respond(delta, committed).state;
+                (s.0[0] > committed.0[0], s.0[1] > committed.0[1], l.damage(s) >= 1.0)
+            };
+            let mut states = Vec::new();
+            for angle in [0.0, 0.5, 1.2, -0.4] {
+                for (delta, committed) in path(law.as_ref(), angle, 61) {
+                    states.push((delta, committed));
+                    let after = law.respond(delta, committed).state;
+                    states.push((delta.map(|x| 0.5 * x), after));
+                }
+            }
+            let mut checked = 0;
+            for (delta, committed) in states {
+                if delta[0].abs() <= 1e-5 * v0 {
+                    continue;
+                }
+                let here = branch(law.as_ref(), delta, committed);
+                for j in 0..theta.len() {
+                    let h = 1e-6 * theta[j];
+                    let shifted = |sign: f64| {
+                        let mut t = theta.clone();
+                        t[j] += sign * h;
+                        law.with_parameters(&t).unwrap()
+                    };
+                    let (up, down) = (shifted(1.0), shifted(-1.0));
+                    if branch(up.as_ref(), delta, committed) != here || branch(down.as_ref(), delta, committed) != here
+                    {
+                        continue;
+                    }
+                    let rate = law.response_rate(delta, committed, j, [0.0; 2], [0.0; 2]);
+                    let (ru, rd) = (up.respond(delta, committed), down.respond(delta, committed));
+                    for c in 0..2 {
+                        let fd = (ru.traction[c] - rd.traction[c]) / (2.0 * h);
+                        let tol = 1e-6 * peak / theta[j];
+                        assert!(
+                            (rate.traction[c] - fd).abs() <= tol,
+                            "{} θ_{j} at {delta:?}: ṫ{c} = {} against {fd}",
+                            law.name(),
+                            rate.traction[c]
+                        );
+                        let fd = (ru.state.0[c] - rd.state.0[c]) / (2.0 * h);
+                        assert!(
+                            (rate.state[c] - fd).abs() <= 1e-6 / theta[j],
+                            "{} θ_{j} at {delta:?}: ḋ{c} = {} against {fd}",
+                            law.name(),
+                            rate.state[c]
+                        );
+                    }
+                    checked += 1;
+                }
+                // a separation rate with a history rate (the unloading branch carries it through)
+                let (delta_rate, committed_rate) = ([0.8, -0.6], [0.3 / v0, 0.2 / v0]);
+                let h = 1e-6 * v0;
+                let moved = |sign: f64| {
+                    let d = [delta[0] + sign * h * delta_rate[0], delta[1] + sign * h * delta_rate[1]];
+                    let s = LawState(std::array::from_fn(|c| {
+                        (committed.0[c] + sign * h * committed_rate[c]).min(1.0)
+                    }));
+                    (d, s)
+                };
+                let ((du, su), (dd, sd)) = (moved(1.0), moved(-1.0));
+                if branch(law.as_ref(), du, su) != here
+                    || branch(law.as_ref(), dd, sd) != here
+                    || committed.0.iter().any(|&x| x >= 1.0 - 1e-3)
+                {
+                    continue;
+                }
+                let rate = law.response_rate(delta, committed, theta.len(), delta_rate, committed_rate);
+                let (ru, rd) = (law.respond(du, su), law.respond(dd, sd));
+                for c in 0..2 {
+                    let fd = (ru.traction[c] - rd.traction[c]) / (2.0 * h);
+                    assert!(
+                        (rate.traction[c] - fd).abs() <= 1e-6 * peak / v0,
+                        "{} at {delta:?}: ṫ{c} = {} against {fd}",
+                        law.name(),
+                        rate.traction[c]
+                    );
+                }
+            }
+            assert!(checked > 100, "{}: only {checked} parameter checks", law.name());
         }
     }
 

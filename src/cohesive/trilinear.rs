@@ -25,7 +25,9 @@
 //! laws sharing the opening").
 use serde::{Deserialize, Serialize};
 
-use super::{BilinearLaw, CohesiveError, CohesiveLaw, CohesiveParams, LawResponse, LawState};
+use super::bilinear::traction_and_damage;
+use super::dual::Dual;
+use super::{BilinearLaw, CohesiveError, CohesiveLaw, CohesiveParams, LawResponse, LawState, ResponseRate};
 
 /// Parameters of the trilinear law.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -138,6 +140,40 @@ impl CohesiveLaw for TrilinearLaw {
             ],
             tangent,
             state: LawState([tip.state.0[0], bridge.state.0[0]]),
+        }
+    }
+
+    fn response_rate(
+        &self,
+        delta: [f64; 2],
+        committed: LawState,
+        parameter: usize,
+        delta_rate: [f64; 2],
+        committed_rate: [f64; 2],
+    ) -> ResponseRate {
+        // the parts' parameters as functions of (K₀, τ₁, G₁, τ₂, G₂): K_k = τ_k/v₀, v₀ = (τ₁ + τ₂)/K₀
+        let values = self.parameters();
+        let [k0, tau_tip, g_tip, tau_bridge, g_bridge]: [Dual<1>; 5] =
+            std::array::from_fn(|j| Dual::new(values[j], [f64::from(u8::from(j == parameter))]));
+        let v0 = (tau_tip + tau_bridge) / k0;
+        let part = |tau: Dual<1>, g: Dual<1>| [tau / v0, tau, g, tau / v0, tau, g];
+        let delta = [
+            Dual::new(delta[0], [delta_rate[0]]),
+            Dual::new(delta[1], [delta_rate[1]]),
+        ];
+        let (t1, d1) = traction_and_damage(
+            &part(tau_tip, g_tip),
+            delta,
+            Dual::new(committed.0[0], [committed_rate[0]]),
+        );
+        let (t2, d2) = traction_and_damage(
+            &part(tau_bridge, g_bridge),
+            delta,
+            Dual::new(committed.0[1], [committed_rate[1]]),
+        );
+        ResponseRate {
+            traction: [(t1[0] + t2[0]).d[0], (t1[1] + t2[1]).d[0]],
+            state: [d1.d[0], d2.d[0]],
         }
     }
 

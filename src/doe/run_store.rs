@@ -539,7 +539,11 @@ fn decode_curve(b: &[u8]) -> Option<Curve> {
             },
         });
     }
-    Some(Curve { points, stats })
+    Some(Curve {
+        points,
+        stats,
+        sensitivity: None,
+    })
 }
 
 /// A cursor over little-endian words.
@@ -587,6 +591,7 @@ mod tests {
                 seconds_stepping: 0.25,
                 ..RunStats::default()
             },
+            sensitivity: None,
         }
     }
 

@@ -21,7 +21,8 @@
 //! about as many steps as under opening control.
 
 use super::controller::{run_steps, Increment, NotConverged, Schedule, SeparationLimit, Stepper};
-use super::model::hash_floats;
+use super::model::{check_parameters, hash_floats};
+use super::sensitivity::SensitivityTrack;
 use super::{Curve, CurvePoint, ProcessZone, RunError, SteppingParams};
 use crate::cohesive::{CohesiveLaw, LawState};
 use crate::error::InputError;
@@ -151,9 +152,50 @@ impl BeamModel {
     /// # Errors
     /// [`RunError`] as [`super::run`].
     pub fn run(&self, law: &dyn CohesiveLaw, stepping: &SteppingParams) -> Result<Curve, RunError> {
+        self.run_with_sensitivities(law, stepping, &[])
+    }
+
+    /// [`Self::run`] with the direct sensitivities to the law parameters `parameters`
+    /// ([`super::SpecimenModel::run_with_sensitivities`]).
+    ///
+    /// # Errors
+    /// As [`Self::run`]; an index past the law's parameters.
+    pub fn run_with_sensitivities(
+        &self,
+        law: &dyn CohesiveLaw,
+        stepping: &SteppingParams,
+        parameters: &[usize],
+    ) -> Result<Curve, RunError> {
         stepping.validate()?;
+        check_parameters(law, parameters)?;
+        let lambda_max = 0.5 * stepping.max_opening_mm;
+        let mut arm = self.state(law, stepping, parameters, lambda_max);
+        let schedule = Schedule {
+            lambda_max,
+            // separation control: a tenth of the mode I softening range, as the SSPH model's
+            separation_step: Some(stepping.control_step_mm.unwrap_or(0.1 * law.softening_range())),
+            separation_limit: SeparationLimit::LoadStep,
+            a0: self.a0,
+            node_spacing_mm: self.node_spacing_mm(),
+        };
+        let mut curve = run_steps(&mut arm, stepping, schedule)?;
+        curve.sensitivity = arm.sensitivity.take().map(SensitivityTrack::finish);
+        Ok(curve)
+    }
+}
+
+impl BeamModel {
+    /// The unloaded state of a run of `law` to `lambda_max` that follows the sensitivities
+    /// to `parameters` (none: no track).
+    fn state<'a>(
+        &'a self,
+        law: &'a dyn CohesiveLaw,
+        stepping: &SteppingParams,
+        parameters: &[usize],
+        lambda_max: f64,
+    ) -> BeamState<'a> {
         let n = self.x.len();
-        let mut arm = BeamState {
+        BeamState {
             model: self,
             law,
             tolerance: stepping.tolerance,
@@ -164,17 +206,10 @@ impl BeamModel {
             dissipated: vec![0.0; n],
             lambda: 0.0,
             trial_lambda: 0.0,
+            trial_control: None,
             ws: BeamWorkspace::new(n, self.n_free()),
-        };
-        let schedule = Schedule {
-            lambda_max: 0.5 * stepping.max_opening_mm,
-            // separation control: a tenth of the mode I softening range, as the SSPH model's
-            separation_step: Some(stepping.control_step_mm.unwrap_or(0.1 * law.softening_range())),
-            separation_limit: SeparationLimit::LoadStep,
-            a0: self.a0,
-            node_spacing_mm: self.node_spacing_mm(),
-        };
-        run_steps(&mut arm, stepping, schedule)
+            sensitivity: (!parameters.is_empty()).then(|| SensitivityTrack::new(law, parameters, n, 2 * n, lambda_max)),
+        }
     }
 }
 
@@ -186,6 +221,10 @@ struct BeamWorkspace {
     /// ∂R/∂λ over the free dofs (the stiffness column of w₀), then its solve K⁻¹(−∂R/∂λ).
     load_column: Vec<f64>,
     band: Banded,
+    /// Sensitivities: −∂R/∂θ_j over the free dofs, then its solve; u̇ over all dofs; K u̇.
+    rate_rhs: Vec<f64>,
+    u_rate: Vec<f64>,
+    f_rate: Vec<f64>,
 }
 
 impl BeamWorkspace {
@@ -196,6 +235,9 @@ impl BeamWorkspace {
             residual: vec![0.0; n_free],
             load_column: vec![0.0; n_free],
             band: Banded::zeros(n_free, 3),
+            rate_rhs: vec![0.0; n_free],
+            u_rate: vec![0.0; 2 * n_nodes],
+            f_rate: vec![0.0; 2 * n_nodes],
         }
     }
 }
@@ -215,10 +257,49 @@ struct BeamState<'a> {
     dissipated: Vec<f64>,
     lambda: f64,
     trial_lambda: f64,
+    /// The node whose separation the trial step prescribed (None: λ prescribed).
+    trial_control: Option<usize>,
     ws: BeamWorkspace,
+    /// Direct sensitivities, when the run follows them.
+    sensitivity: Option<SensitivityTrack>,
 }
 
 impl BeamState<'_> {
+    /// The residual R, the tangent K_T (banded, not factorized) and the load column ∂R/∂λ
+    /// over the free dofs at the trial state.
+    fn assemble(&mut self) {
+        let m = self.model;
+        let ws = &mut self.ws;
+        let u = &self.trial;
+        ws.triplets.clear();
+        m.element_forces(u, &mut ws.fint, Some(&mut ws.triplets));
+        ws.residual.iter_mut().for_each(|r| *r = 0.0);
+        ws.load_column.iter_mut().for_each(|r| *r = 0.0);
+        ws.band.clear();
+        for &(r, c, v) in &ws.triplets {
+            match (m.dof(r / 2, r % 2), m.dof(c / 2, c % 2)) {
+                (Some(fr), Some(fc)) => ws.band.add(fr, fc, v),
+                // column of w₀ = λ (global dof 0)
+                (Some(fr), None) if c == 0 => ws.load_column[fr] += v,
+                _ => {}
+            }
+        }
+        for (k, f) in ws.fint.iter().enumerate() {
+            if let Some(fk) = m.dof(k / 2, k % 2) {
+                ws.residual[fk] += f;
+            }
+        }
+        for i in 0..m.x.len() {
+            if m.trib[i] > 0.0 {
+                if let Some(fw) = m.dof(i, 0) {
+                    let r = self.law.respond([2.0 * u[2 * i], 0.0], self.state[i]);
+                    ws.residual[fw] += m.trib[i] * r.traction[0];
+                    ws.band.add(fw, fw, m.trib[i] * 2.0 * r.tangent[0][0]);
+                }
+            }
+        }
+    }
+
     /// Newton on the free dofs: with w₀ = u[0] = λ fixed (`control` None), or with λ an
     /// unknown and the deflection of node `c` prescribed (`control` Some((c, w_c)), the
     /// bordered system of the module doc). Banded LU of the tangent per iteration
@@ -227,36 +308,10 @@ impl BeamState<'_> {
         let m = self.model;
         let n = m.x.len();
         let scale = self.law.initial_stiffness()[0] * self.law.onset_opening()[0];
-        let ws = &mut self.ws;
-        let u = &mut self.trial;
         for it in 0..=self.max_iterations {
-            ws.triplets.clear();
-            m.element_forces(u, &mut ws.fint, Some(&mut ws.triplets));
-            ws.residual.iter_mut().for_each(|r| *r = 0.0);
-            ws.load_column.iter_mut().for_each(|r| *r = 0.0);
-            ws.band.clear();
-            for &(r, c, v) in &ws.triplets {
-                match (m.dof(r / 2, r % 2), m.dof(c / 2, c % 2)) {
-                    (Some(fr), Some(fc)) => ws.band.add(fr, fc, v),
-                    // column of w₀ = λ (global dof 0)
-                    (Some(fr), None) if c == 0 => ws.load_column[fr] += v,
-                    _ => {}
-                }
-            }
-            for (k, f) in ws.fint.iter().enumerate() {
-                if let Some(fk) = m.dof(k / 2, k % 2) {
-                    ws.residual[fk] += f;
-                }
-            }
-            for i in 0..n {
-                if m.trib[i] > 0.0 {
-                    if let Some(fw) = m.dof(i, 0) {
-                        let r = self.law.respond([2.0 * u[2 * i], 0.0], self.state[i]);
-                        ws.residual[fw] += m.trib[i] * r.traction[0];
-                        ws.band.add(fw, fw, m.trib[i] * 2.0 * r.tangent[0][0]);
-                    }
-                }
-            }
+            self.assemble();
+            let ws = &mut self.ws;
+            let u = &mut self.trial;
             let norm = ws.residual.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if !norm.is_finite() {
                 return Err(f64::NAN);
@@ -296,6 +351,85 @@ impl BeamState<'_> {
             }
         }
         Err(f64::INFINITY)
+    }
+
+    /// Propagates the sensitivities to the accepted, not yet committed, state
+    /// (`solver::sensitivity`): K_T u̇ = −∂R/∂θ_j − k_λ λ̇ with λ̇ = 0 under opening control,
+    /// from ẇ_c = 0 under separation control (the bordered solve of Newton); records
+    /// Ṗ = B (K u̇)₀ and δ̇ = 2λ̇, and replaces the history rates. Nothing without a track.
+    ///
+    /// # Errors
+    /// [`RunError::Singular`] for a singular tangent.
+    fn propagate_sensitivity(&mut self) -> Result<(), RunError> {
+        let Some(mut track) = self.sensitivity.take() else {
+            return Ok(());
+        };
+        let m = self.model;
+        let k = track.parameters.len();
+        let singular = || RunError::Singular { x_mm: m.a0 };
+        self.assemble();
+        let ws = &mut self.ws;
+        ws.band.factor_in_place().ok_or_else(singular)?;
+        // b = K⁻¹(−∂R/∂λ): u̇ = a + λ̇ b with K a = −∂R/∂θ_j
+        ws.load_column.iter_mut().for_each(|r| *r = -*r);
+        ws.band.solve_factored(&mut ws.load_column);
+        let control = match self.trial_control {
+            Some(c) => Some(m.dof(c, 0).ok_or_else(singular)?),
+            None => None,
+        };
+        let (mut opening, mut load) = (Vec::with_capacity(k), Vec::with_capacity(k));
+        for j in 0..k {
+            let param = track.parameters[j];
+            ws.rate_rhs.iter_mut().for_each(|r| *r = 0.0);
+            for i in 0..m.x.len() {
+                if let (true, Some(fw)) = (m.trib[i] > 0.0, m.dof(i, 0)) {
+                    let delta = [2.0 * self.u[2 * i], 0.0];
+                    let rate =
+                        self.law
+                            .response_rate(delta, self.state[i], param, [0.0; 2], track.state_rate[i * k + j]);
+                    ws.rate_rhs[fw] = -m.trib[i] * rate.traction[0];
+                }
+            }
+            ws.band.solve_factored(&mut ws.rate_rhs);
+            // opening control: λ prescribed (its rate carried by a fixed Δλ); separation
+            // control: w_c is its accepted value plus a fixed Δs, ẇ_c = ρ = a_c + λ̇ b_c
+            let lambda_rate = match (control, self.trial_control) {
+                (Some(fc), Some(c)) if ws.load_column[fc].abs() >= f64::MIN_POSITIVE => {
+                    (track.prescribed_unknown_rate(2 * c, j) - ws.rate_rhs[fc]) / ws.load_column[fc]
+                }
+                (Some(_), _) => return Err(singular()),
+                (None, _) => track.prescribed_lambda_rate(self.lambda, j),
+            };
+            let u_rate = track.unknown_rates_mut(j);
+            for node in 0..m.x.len() {
+                for c in 0..2 {
+                    u_rate[2 * node + c] = match m.dof(node, c) {
+                        Some(f) => ws.rate_rhs[f] + lambda_rate * ws.load_column[f],
+                        // w₀ = λ; the clamp is fixed
+                        None if node == 0 && c == 0 => lambda_rate,
+                        None => 0.0,
+                    };
+                }
+            }
+            ws.u_rate.copy_from_slice(u_rate);
+            track.lambda_rate[j] = lambda_rate;
+            m.element_forces(&ws.u_rate, &mut ws.f_rate, None);
+            for i in 0..m.x.len() {
+                if m.trib[i] > 0.0 {
+                    let delta = [2.0 * self.u[2 * i], 0.0];
+                    let s = &mut track.state_rate[i * k + j];
+                    *s = self
+                        .law
+                        .response_rate(delta, self.state[i], param, [2.0 * ws.u_rate[2 * i], 0.0], *s)
+                        .state;
+                }
+            }
+            opening.push(2.0 * lambda_rate);
+            load.push(m.width * ws.f_rate[0]);
+        }
+        track.push(opening, load);
+        self.sensitivity = Some(track);
+        Ok(())
     }
 
     /// The most separated damaged node ahead of the crack tip (d > 0, not
@@ -345,6 +479,7 @@ impl Stepper for BeamState<'_> {
                 Some((c, self.u[2 * c] + 0.5 * step))
             }
         };
+        self.trial_control = control.map(|(c, _)| c);
         let result = self.newton(control);
         self.trial_lambda = self.trial[0];
         result.map_err(|residual| NotConverged {
@@ -357,6 +492,7 @@ impl Stepper for BeamState<'_> {
         let m = self.model;
         self.u.copy_from_slice(&self.trial);
         self.lambda = self.trial_lambda;
+        self.propagate_sensitivity()?;
         let (mut crack, mut zone, mut diss) = (m.a0, m.a0, 0.0);
         let mut tip = [f64::NAN; 2];
         for i in 0..m.x.len() {
@@ -494,5 +630,132 @@ impl Banded {
             }
             x[k] = s / self.a[self.idx(k, k)];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::CurveSensitivity;
+
+    /// Drives `beam` through a fixed sequence of steps: opening control in steps of 0.05 mm
+    /// until a node is damaged, then `separation_steps` separation-controlled steps of `ds`
+    /// (the same sequence for neighbouring laws). Returns the points and, for `parameters`,
+    /// the sensitivities.
+    fn drive(
+        beam: &BeamModel,
+        law: &dyn CohesiveLaw,
+        stepping: &SteppingParams,
+        parameters: &[usize],
+        (separation_steps, ds): (usize, f64),
+    ) -> (Vec<CurvePoint>, Option<CurveSensitivity>) {
+        let mut arm = beam.state(law, stepping, parameters, 1e3);
+        let mut points = vec![CurvePoint::unloaded(beam.a0)];
+        let mut separations = 0;
+        while separations < separation_steps {
+            let increment = if arm.can_control_separation() {
+                separations += 1;
+                Increment::Separation(ds)
+            } else {
+                Increment::Load(arm.lambda() + 0.025)
+            };
+            let iterations = arm.solve(increment).unwrap_or_else(|e| panic!("{increment:?}: {e:?}"));
+            let previous = *points.last().unwrap();
+            points.push(arm.accept(iterations, &previous).unwrap());
+        }
+        (points, arm.sensitivity.map(SensitivityTrack::finish))
+    }
+
+    #[test]
+    fn sensitivities_through_snap_backs_match_central_differences_of_the_same_steps() {
+        // The Hartlen laminate with a strong, brittle tip (τ₁ = 80 MPa): opening control to
+        // the onset, then 600 separation steps of one tip softening range; the crack advances in
+        // snap-backs (the opening falls back). Every parameter of the trilinear law, against
+        // central differences of the same steps.
+        let mut cfg = crate::io::read_dcb_config(std::path::Path::new("configs/hartlen_dcb01.toml")).unwrap();
+        (
+            cfg.cohesive.tau_mpa,
+            cfg.cohesive.g_ic_n_per_mm,
+            cfg.cohesive.k0_n_per_mm3,
+        ) = (80.0, 0.38, 10_000.0);
+        (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45), Some(0.5));
+        cfg.loading.tolerance = 1e-13;
+        let beam = cfg.build_beam().unwrap();
+        let law = cfg.law().unwrap();
+        let sequence = (600, law.softening_range());
+        let theta = law.parameters();
+        let parameters: Vec<usize> = (0..theta.len()).collect();
+        let (points, rates) = drive(&beam, law.as_ref(), &cfg.loading, &parameters, sequence);
+        let rates = rates.unwrap();
+        let snaps: Vec<usize> = (1..points.len())
+            .filter(|&i| points[i].opening_mm < points[i - 1].opening_mm)
+            .collect();
+        assert!(snaps.len() >= 3, "{} snap-backs", snaps.len());
+        // h = 1e-4: the differences' noise (Newton tolerance / h) is ~1e-6 of the largest
+        // rate and the O(h²) truncation below it. Where the neighbouring laws cross a kink (a
+        // node reaching its failure opening within ±h) the curve has no derivative and the
+        // differences do not converge: a point that misses is compared again with h/10, and
+        // left out if the two differences disagree by more than their noise (at most 5 % of
+        // the points)
+        let fd = |j: usize, h: f64| {
+            let shifted = |sign: f64| {
+                let mut t = theta.clone();
+                t[j] = theta[j] * (1.0 + sign * h);
+                drive(
+                    &beam,
+                    law.with_parameters(&t).unwrap().as_ref(),
+                    &cfg.loading,
+                    &[],
+                    sequence,
+                )
+                .0
+            };
+            let (up, down) = (shifted(1.0), shifted(-1.0));
+            let step = 2.0 * h * theta[j];
+            (up.iter().zip(&down))
+                .map(|(u, d)| ((u.opening_mm - d.opening_mm) / step, (u.load_n - d.load_n) / step))
+                .collect::<Vec<_>>()
+        };
+        // relative to the largest rate over the curve: 1e-5 up to the first snap-back. After
+        // it the curve is a sawtooth of node failures whose teeth move with the parameters
+        // (G₁ above all): it is differentiable only between kinks a parameter change of 1e-4
+        // already crosses, and the differences there are references to 1e-3 at best
+        let tolerance = |k: usize| if k < snaps[0] { 1e-5 } else { 1e-3 };
+        let mut skipped = 0;
+        for j in 0..theta.len() {
+            let scale = (0..points.len()).fold([0.0f64; 2], |m, k| {
+                let (o, l) = rates.rate(k, j);
+                [m[0].max(o.abs()), m[1].max(l.abs())]
+            });
+            let error = |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).abs() / scale[0]).max((a.1 - b.1).abs() / scale[1]);
+            let (coarse, mut fine) = (fd(j, 1e-4), None);
+            let (mut worst_after_snap, mut skipped_here) = (0.0f64, 0);
+            for k in 1..points.len() {
+                let (direct, reference) = (rates.rate(k, j), coarse[k]);
+                assert!(
+                    direct.0.is_finite() && direct.1.is_finite(),
+                    "θ_{j} step {k}: {direct:?}"
+                );
+                let e = error(direct, reference);
+                if e > tolerance(k) {
+                    let fine = fine.get_or_insert_with(|| fd(j, 1e-5));
+                    // h/10 has ten times the noise, ~1e-5: a kink moves the difference by more
+                    if error(reference, fine[k]) > 1e-4 {
+                        skipped_here += 1;
+                        continue;
+                    }
+                    panic!("θ_{j} step {k}: rates {direct:?} against {reference:?}");
+                }
+                if k > snaps[0] {
+                    worst_after_snap = worst_after_snap.max(e);
+                }
+            }
+            println!(
+                "θ_{j}: largest error after the first snap-back {worst_after_snap:.1e}, {skipped_here} points at kinks"
+            );
+            skipped += skipped_here;
+        }
+        println!("{skipped} of {} points skipped at kinks", theta.len() * points.len());
+        assert!(skipped * 4 <= theta.len() * points.len(), "{skipped} points at kinks");
     }
 }

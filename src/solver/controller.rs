@@ -4,10 +4,11 @@
 //! ```text
 //! nominal step Δλ = λ_max / steps;  separation step Δs (path following)
 //! converged in ≤ 6 iterations → Δλ, Δs ← min(1.5 ×, nominal)
-//!   (Δs under `SeparationLimit::LoadStep`: ← Δs · min(1.5, Δλ_nominal / |Δλ|) after every
-//!    accepted step, at most one softening range, so that a step moves λ by about the
-//!    nominal step; a separation step with |Δλ| > 2 Δλ_nominal is retried with
-//!    Δs · Δλ_nominal / |Δλ| and counts as a cut)
+//!   (Δs under `SeparationLimit::LoadStep`: ← Δs · min(1.5, q(Δλ_nominal / |Δλ|))
+//!    after every accepted step, at most one softening range, so that a step moves λ by
+//!    about the nominal step; a separation step with |Δλ| > 2 Δλ_nominal is retried with
+//!    Δs · q(Δλ_nominal / |Δλ|) and counts as a cut; q(x) = 2^(⌊4 log₂ x⌋/4) keeps the
+//!    step sequence fixed under small changes of the law, see `power_of_two_below`)
 //! not converged               → Δλ, Δs ← ½ ×; more than max_cutbacks cuts in a row → error
 //! more than 50 × steps steps  → error (a path that never completes)
 //! ```
@@ -80,6 +81,16 @@ pub(crate) struct Schedule {
 /// at most (larger steps skip the load drop of a snap-back and break the energy balance).
 const LOAD_STEP_SEPARATION_CAP: f64 = 10.0;
 
+/// The largest power of 2^¼ ≤ `x` (x > 0): the factors by which [`SeparationLimit::LoadStep`]
+/// scales the separation step. Scaling by the ratio itself would make the step sizes, and so
+/// the curve's sampling, continuous functions of the law parameters, which the direct
+/// sensitivities (`solver::sensitivity`, exact for a fixed sequence of steps) would miss;
+/// quantized factors keep the sequence fixed under small parameter changes, and quarter
+/// powers keep each step within 19 % of the ratio's.
+fn power_of_two_below(x: f64) -> f64 {
+    2f64.powf((4.0 * x.log2()).floor() / 4.0)
+}
+
 /// Whether a solved `increment` moved λ by `d_lambda`, more than twice the `nominal` step
 /// that [`SeparationLimit::LoadStep`] allows.
 fn too_far(limit: SeparationLimit, increment: Increment, d_lambda: f64, nominal: f64) -> bool {
@@ -144,7 +155,7 @@ pub(crate) fn run_steps(
                 // accepted, retried with the separation step that would move it by one
                 curve.stats.cutbacks += 1;
                 cuts_in_row += 1;
-                separation_step *= nominal / (stepper.trial_lambda() - lambda_before).abs();
+                separation_step *= power_of_two_below(nominal / (stepper.trial_lambda() - lambda_before).abs());
             }
             Ok(iterations) => {
                 let previous = *curve.points.last().expect("starts with the unloaded state");
@@ -166,7 +177,7 @@ pub(crate) fn run_steps(
                     SeparationLimit::Nominal => (separation_step * grow).min(separation_nominal.unwrap_or(0.0)),
                     SeparationLimit::LoadStep => {
                         let load_limit = if point.path_controlled && d_lambda > 0.0 {
-                            nominal / d_lambda
+                            power_of_two_below(nominal / d_lambda)
                         } else {
                             grow
                         };

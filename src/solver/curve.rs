@@ -153,6 +153,28 @@ pub struct RunStats {
     pub seconds_stepping: f64,
 }
 
+/// Direct sensitivities of a curve (`solver::sensitivity`): per curve point and law
+/// parameter θ_j, the rates of the opening and of the load at the point's own control (the
+/// prescribed λ of an opening-controlled step, the prescribed separation of a path-following
+/// one), so that the curve as a function of θ is the polyline through (δ + δ̇ dθ, P + Ṗ dθ).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct CurveSensitivity {
+    /// The parameters: indices into the law's parameter vector.
+    pub parameters: Vec<usize>,
+    /// ∂δ/∂θ_j per point, row-major (point, parameter) [mm per unit of θ_j].
+    pub opening: Vec<f64>,
+    /// ∂P/∂θ_j per point, row-major (point, parameter) [N per unit of θ_j].
+    pub load: Vec<f64>,
+}
+
+impl CurveSensitivity {
+    /// (∂δ/∂θ_j, ∂P/∂θ_j) of point `k` for the parameter in position `j`.
+    pub fn rate(&self, k: usize, j: usize) -> (f64, f64) {
+        let i = k * self.parameters.len() + j;
+        (self.opening[i], self.load[i])
+    }
+}
+
 /// A load–displacement curve with crack length, energies and statistics.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Curve {
@@ -160,6 +182,8 @@ pub struct Curve {
     pub points: Vec<CurvePoint>,
     /// Statistics.
     pub stats: RunStats,
+    /// Direct sensitivities, when the run was asked for them.
+    pub sensitivity: Option<CurveSensitivity>,
 }
 
 impl Curve {

@@ -11,12 +11,14 @@ use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{Conj, MatMut, Par};
 
-/// Buffers of [`DenseLu::solve_in_place`] for systems up to `capacity` unknowns.
+/// Buffers of [`DenseLu::solve_in_place`] for systems up to `capacity` unknowns and
+/// `rhs_capacity` right-hand sides.
 pub(crate) struct DenseLu {
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     scratch: MemBuffer,
     capacity: usize,
+    rhs_capacity: usize,
 }
 
 impl std::fmt::Debug for DenseLu {
@@ -32,6 +34,7 @@ impl Default for DenseLu {
             perm_inv: Vec::new(),
             scratch: MemBuffer::new(StackReq::EMPTY),
             capacity: 0,
+            rhs_capacity: 0,
         }
     }
 }
@@ -43,14 +46,21 @@ impl DenseLu {
     ///
     /// Returns `None` if a pivot is zero or not finite (a singular or non-finite system).
     pub(crate) fn solve_in_place(&mut self, a: &mut [f64], n: usize, b: &mut [f64]) -> Option<()> {
-        if n > self.capacity {
-            self.perm.resize(n, 0);
-            self.perm_inv.resize(n, 0);
+        self.solve_many_in_place(a, n, b, 1)
+    }
+
+    /// [`Self::solve_in_place`] for `nrhs` right-hand sides, the columns of `b` (n × nrhs,
+    /// column-major in its first n·nrhs entries): one factorization, one solve of all.
+    pub(crate) fn solve_many_in_place(&mut self, a: &mut [f64], n: usize, b: &mut [f64], nrhs: usize) -> Option<()> {
+        if n > self.capacity || nrhs > self.rhs_capacity {
+            let (n_max, rhs_max) = (n.max(self.capacity), nrhs.max(self.rhs_capacity));
+            self.perm.resize(n_max, 0);
+            self.perm_inv.resize(n_max, 0);
             self.scratch = MemBuffer::new(StackReq::any_of(&[
-                factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default()),
-                solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
+                factor::lu_in_place_scratch::<usize, f64>(n_max, n_max, Par::Seq, Default::default()),
+                solve::solve_in_place_scratch::<usize, f64>(n_max, rhs_max, Par::Seq),
             ]));
-            self.capacity = n;
+            (self.capacity, self.rhs_capacity) = (n_max, rhs_max);
         }
         let mut lu = MatMut::from_column_major_slice_mut(&mut a[..n * n], n, n);
         let (_, perm) = factor::lu_in_place(
@@ -67,7 +77,7 @@ impl DenseLu {
         }) {
             return None;
         }
-        let rhs = MatMut::from_column_major_slice_mut(&mut b[..n], n, 1);
+        let rhs = MatMut::from_column_major_slice_mut(&mut b[..n * nrhs], n, nrhs);
         // the packed factors serve as both L (strict lower part, unit diagonal) and U
         solve::solve_in_place_with_conj(
             lu.as_ref(),
@@ -112,9 +122,24 @@ mod tests {
             let mut a: Vec<f64> = (0..n * n).map(|k| entry(k % n, k / n)).collect();
             let x_true: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
             let mut b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| entry(i, j) * x_true[j]).sum()).collect();
+            // the same system with three right-hand sides: x, 2x, −x
+            let mut a3 = a.clone();
+            let mut b3: Vec<f64> = [1.0, 2.0, -1.0]
+                .iter()
+                .flat_map(|s| b.iter().map(move |v| s * v))
+                .collect();
             lu.solve_in_place(&mut a, n, &mut b).unwrap();
             for (x, t) in b.iter().zip(&x_true) {
                 assert!((x - t).abs() <= 1e-12 * t.abs() * n as f64, "n {n}: {x} vs {t}");
+            }
+            lu.solve_many_in_place(&mut a3, n, &mut b3, 3).unwrap();
+            for (k, x) in b3.iter().enumerate() {
+                let t = [1.0, 2.0, -1.0][k / n] * x_true[k % n];
+                assert!(
+                    (x - t).abs() <= 1e-12 * t.abs() * n as f64,
+                    "n {n} rhs {}: {x} vs {t}",
+                    k / n
+                );
             }
         }
     }

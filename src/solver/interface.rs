@@ -15,6 +15,7 @@ use faer::{Accum, Mat};
 
 use super::controller::{Increment, NotConverged, Stepper};
 use super::dense::DenseLu;
+use super::sensitivity::{SensitivityTrack, SensitivityWorkspace};
 use super::{CondensedModel, CurvePoint, ProcessZone, RunError};
 use crate::cohesive::{CohesiveLaw, LawState};
 
@@ -22,18 +23,18 @@ use crate::cohesive::{CohesiveLaw, LawState};
 #[derive(Debug, Default)]
 pub(super) struct NewtonWorkspace {
     /// Node unknowns iterated on (ascending).
-    du: Vec<usize>,
+    pub(super) du: Vec<usize>,
     /// Position of each node unknown in `du` (valid for the entries of `du`).
-    pos: Vec<usize>,
+    pub(super) pos: Vec<usize>,
     /// Sub-point unknowns of the active set, their r = τ − k v, the tangents per sub-point.
     qu: Vec<usize>,
     r: Vec<f64>,
-    tangents: Vec<[[f64; 2]; 2]>,
+    pub(super) tangents: Vec<[[f64; 2]; 2]>,
     /// Residual, then the Newton correction.
     f: Vec<f64>,
     /// Jacobian, column-major, then its LU factors.
-    jac: Vec<f64>,
-    lu: DenseLu,
+    pub(super) jac: Vec<f64>,
+    pub(super) lu: DenseLu,
 }
 
 /// M = A⁻¹ S and h = A⁻¹ g₁ with A = I + S diag(k) Ψ for the stiffnesses `k` per sub-point
@@ -94,7 +95,7 @@ pub(crate) struct InterfaceSystem<'a> {
     pub(super) folded: Vec<bool>,
     /// Sub-points iterated on, and membership.
     pub(super) active: Vec<usize>,
-    in_active: Vec<bool>,
+    pub(super) in_active: Vec<bool>,
     /// Node unknowns and λ at the last accepted step, and of the trial step.
     pub(super) v: Vec<f64>,
     pub(super) lambda: f64,
@@ -105,7 +106,12 @@ pub(crate) struct InterfaceSystem<'a> {
     max_iterations: usize,
     /// Reconstruct the bulk for the T-stress at every accepted step.
     pub(super) t_stress: bool,
-    ws: NewtonWorkspace,
+    pub(super) ws: NewtonWorkspace,
+    /// The unknown whose separation the trial step prescribed (None: λ prescribed).
+    pub(super) trial_control: Option<usize>,
+    /// Direct sensitivities, when the run follows them, and their buffers.
+    pub(super) sensitivity: Option<SensitivityTrack>,
+    pub(super) sensitivity_ws: SensitivityWorkspace,
     /// Sub-point tractions of the accepted state (recording buffer).
     pub(super) tau: Vec<f64>,
 }
@@ -152,6 +158,9 @@ impl<'a> InterfaceSystem<'a> {
                 pos: vec![usize::MAX; ni],
                 ..NewtonWorkspace::default()
             },
+            trial_control: None,
+            sensitivity: None,
+            sensitivity_ws: SensitivityWorkspace::default(),
             tau: vec![0.0; n_sub * nc],
         })
     }
@@ -168,7 +177,7 @@ impl<'a> InterfaceSystem<'a> {
     }
 
     /// Fills `ws.du` with the node unknowns touched by the active sub-points, ascending.
-    fn node_unknowns(&self, ws: &mut NewtonWorkspace) {
+    pub(super) fn node_unknowns(&self, ws: &mut NewtonWorkspace) {
         let nc = self.nc;
         ws.du.clear();
         for &q in &self.active {
@@ -181,7 +190,7 @@ impl<'a> InterfaceSystem<'a> {
 
     /// Fills `ws.qu`, `ws.r` (r = τ − k v) and `ws.tangents` for the active sub-points at
     /// node values `v`.
-    fn linearize(&self, v: &[f64], ws: &mut NewtonWorkspace) {
+    pub(super) fn linearize(&self, v: &[f64], ws: &mut NewtonWorkspace) {
         let nc = self.nc;
         ws.qu.clear();
         ws.r.clear();
@@ -216,7 +225,7 @@ impl<'a> InterfaceSystem<'a> {
 
     /// Fills `ws.jac` (column-major, |du|²) with J = I + M_{D,Q} R′, R′ = (T − k) ψ, and the
     /// column −h_D in place of the controlled unknown `slot` (after [`Self::linearize`]).
-    fn jacobian(&self, slot: Option<usize>, ws: &mut NewtonWorkspace) {
+    pub(super) fn jacobian(&self, slot: Option<usize>, ws: &mut NewtonWorkspace) {
         let (n, nc) = (ws.du.len(), self.nc);
         ws.jac.clear();
         ws.jac.resize(n * n, 0.0);
@@ -498,6 +507,7 @@ impl Stepper for InterfaceSystem<'_> {
         for ((t, vi), hi) in v.iter_mut().zip(&self.v).zip(&self.h) {
             *t = vi + (lambda - self.lambda) * hi;
         }
+        self.trial_control = control.map(|(i, _)| i);
         let mut ws = std::mem::take(&mut self.ws);
         let result = self.solve_step(&mut lambda, &mut v, control, &mut ws);
         self.ws = ws;
@@ -509,6 +519,7 @@ impl Stepper for InterfaceSystem<'_> {
     fn accept(&mut self, iterations: usize, previous: &CurvePoint) -> Result<CurvePoint, RunError> {
         self.v.copy_from_slice(&self.trial_v);
         self.lambda = self.trial_lambda;
+        self.propagate_sensitivity()?;
         self.commit()?;
         self.record(iterations, previous)
     }

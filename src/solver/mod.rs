@@ -32,11 +32,12 @@ mod line;
 mod model;
 mod params;
 mod record;
+mod sensitivity;
 
 pub use beam::BeamModel;
 pub use condensed::{CondensedModel, LoadArm, LoadOutput, SetupStats};
-pub use curve::{relative_load_misfit, Curve, CurvePoint, GrowthWindow, ProcessZone, RunStats};
+pub use curve::{relative_load_misfit, Curve, CurvePoint, CurveSensitivity, GrowthWindow, ProcessZone, RunStats};
 pub use error::RunError;
 pub use line::{CohesiveLine, Coupling};
-pub use model::{run, SpecimenModel};
+pub use model::{run, run_with_sensitivities, SpecimenModel};
 pub use params::{SteppingParams, ENERGY_TOLERANCE, PROCESS_ZONE_NODES};

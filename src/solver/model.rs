@@ -9,6 +9,7 @@ use std::hash::{DefaultHasher, Hash};
 
 use super::controller::{run_steps, Schedule, SeparationLimit};
 use super::interface::InterfaceSystem;
+use super::sensitivity::SensitivityTrack;
 use super::{BeamModel, CondensedModel, Curve, RunError, SetupStats, SteppingParams};
 use crate::cohesive::CohesiveLaw;
 use crate::error::InputError;
@@ -21,7 +22,23 @@ pub trait SpecimenModel: Send + Sync {
     ///
     /// # Errors
     /// [`RunError`]; Newton failures carry the converged part of the curve.
-    fn run(&self, law: &dyn CohesiveLaw, stepping: &SteppingParams) -> Result<Curve, RunError>;
+    fn run(&self, law: &dyn CohesiveLaw, stepping: &SteppingParams) -> Result<Curve, RunError> {
+        self.run_with_sensitivities(law, stepping, &[])
+    }
+
+    /// [`Self::run`] with the direct sensitivities of the curve to the law parameters
+    /// `parameters` (indices into [`CohesiveLaw::parameters`]) in [`Curve::sensitivity`]
+    /// (`solver::sensitivity`); none asked for, none computed. The curve itself is the
+    /// same as [`Self::run`]'s.
+    ///
+    /// # Errors
+    /// As [`Self::run`]; an index past the law's parameters is an input error.
+    fn run_with_sensitivities(
+        &self,
+        law: &dyn CohesiveLaw,
+        stepping: &SteppingParams,
+        parameters: &[usize],
+    ) -> Result<Curve, RunError>;
 
     /// Sizes and timings of the setup.
     fn setup_stats(&self) -> SetupStats;
@@ -85,7 +102,22 @@ pub(crate) fn hash_floats(hasher: &mut DefaultHasher, values: impl IntoIterator<
 /// Eqs. A.29 and A.32 (cohesive term), A.10–A.15 (law); the condensation is described in
 /// the module doc of `solver`.
 pub fn run(model: &CondensedModel, law: &dyn CohesiveLaw, params: &SteppingParams) -> Result<Curve, RunError> {
+    run_with_sensitivities(model, law, params, &[])
+}
+
+/// [`run`] with the direct sensitivities to the law parameters `parameters`
+/// ([`SpecimenModel::run_with_sensitivities`]).
+///
+/// # Errors
+/// As [`run`]; an index past the law's parameters.
+pub fn run_with_sensitivities(
+    model: &CondensedModel,
+    law: &dyn CohesiveLaw,
+    params: &SteppingParams,
+    parameters: &[usize],
+) -> Result<Curve, RunError> {
     params.validate()?;
+    check_parameters(law, parameters)?;
     let t0 = std::time::Instant::now();
     let mut system = InterfaceSystem::new(model, law, params.tolerance, params.max_iterations, params.t_stress)?;
     let seconds_parameter_setup = t0.elapsed().as_secs_f64();
@@ -116,14 +148,44 @@ pub fn run(model: &CondensedModel, law: &dyn CohesiveLaw, params: &SteppingParam
         a0: model.line.nodes[0],
         node_spacing_mm: model.node_spacing_mm(),
     };
+    if !parameters.is_empty() {
+        let unknowns = model.g1.len();
+        system.sensitivity = Some(SensitivityTrack::new(
+            law,
+            parameters,
+            model.ops.sub.len(),
+            unknowns,
+            lambda_max,
+        ));
+    }
     let mut curve = run_steps(&mut system, params, schedule)?;
     curve.stats.seconds_parameter_setup = seconds_parameter_setup;
+    curve.sensitivity = system.sensitivity.take().map(SensitivityTrack::finish);
     Ok(curve)
 }
 
+/// Whether every index of `parameters` names a parameter of `law`.
+///
+/// # Errors
+/// [`InputError::Requirement`] naming the law's parameters.
+pub(super) fn check_parameters(law: &dyn CohesiveLaw, parameters: &[usize]) -> Result<(), InputError> {
+    let names = law.parameter_names();
+    InputError::require(
+        parameters.iter().all(|&j| j < names.len()),
+        "sensitivity parameters",
+        "indices of the law's parameters",
+        format!("{parameters:?} of {}", names.join(", ")),
+    )
+}
+
 impl SpecimenModel for CondensedModel {
-    fn run(&self, law: &dyn CohesiveLaw, stepping: &SteppingParams) -> Result<Curve, RunError> {
-        run(self, law, stepping)
+    fn run_with_sensitivities(
+        &self,
+        law: &dyn CohesiveLaw,
+        stepping: &SteppingParams,
+        parameters: &[usize],
+    ) -> Result<Curve, RunError> {
+        run_with_sensitivities(self, law, stepping, parameters)
     }
 
     fn setup_stats(&self) -> SetupStats {
@@ -140,8 +202,13 @@ impl SpecimenModel for CondensedModel {
 }
 
 impl SpecimenModel for BeamModel {
-    fn run(&self, law: &dyn CohesiveLaw, stepping: &SteppingParams) -> Result<Curve, RunError> {
-        BeamModel::run(self, law, stepping)
+    fn run_with_sensitivities(
+        &self,
+        law: &dyn CohesiveLaw,
+        stepping: &SteppingParams,
+        parameters: &[usize],
+    ) -> Result<Curve, RunError> {
+        BeamModel::run_with_sensitivities(self, law, stepping, parameters)
     }
 
     fn setup_stats(&self) -> SetupStats {
