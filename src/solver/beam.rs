@@ -213,6 +213,30 @@ impl BeamModel {
     }
 }
 
+/// How a node responds to parameter changes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum NodeKind {
+    /// Intact on the elastic branch (δ ≤ v₀, or in contact): linearly, K̇₀ δ.
+    Elastic,
+    /// Failed and open: not at all.
+    Failed,
+    /// Through the law.
+    Damaged,
+}
+
+impl NodeKind {
+    /// The kind of a node of `law` with committed history `state` at opening `delta`.
+    fn of(law: &dyn CohesiveLaw, state: LawState, delta: f64) -> Self {
+        if state == LawState::INTACT && delta <= law.onset_opening()[0] {
+            Self::Elastic
+        } else if delta > 0.0 && law.damage(state) >= 1.0 {
+            Self::Failed
+        } else {
+            Self::Damaged
+        }
+    }
+}
+
 /// Buffers of the beam's Newton, allocated once per run.
 struct BeamWorkspace {
     fint: Vec<f64>,
@@ -384,10 +408,15 @@ impl BeamState<'_> {
             for i in 0..m.x.len() {
                 if let (true, Some(fw)) = (m.trib[i] > 0.0, m.dof(i, 0)) {
                     let delta = [2.0 * self.u[2 * i], 0.0];
-                    let rate =
-                        self.law
-                            .response_rate(delta, self.state[i], param, [0.0; 2], track.state_rate[i * k + j]);
-                    ws.rate_rhs[fw] = -m.trib[i] * rate.traction[0];
+                    let rate = match NodeKind::of(self.law, self.state[i], delta[0]) {
+                        NodeKind::Elastic => track.stiffness_rate[j][0] * delta[0],
+                        NodeKind::Failed => 0.0,
+                        NodeKind::Damaged => {
+                            let s = track.state_rate[i * k + j];
+                            self.law.response_rate(delta, self.state[i], param, [0.0; 2], s).traction[0]
+                        }
+                    };
+                    ws.rate_rhs[fw] = -m.trib[i] * rate;
                 }
             }
             ws.band.solve_factored(&mut ws.rate_rhs);
@@ -415,8 +444,9 @@ impl BeamState<'_> {
             track.lambda_rate[j] = lambda_rate;
             m.element_forces(&ws.u_rate, &mut ws.f_rate, None);
             for i in 0..m.x.len() {
-                if m.trib[i] > 0.0 {
-                    let delta = [2.0 * self.u[2 * i], 0.0];
+                let delta = [2.0 * self.u[2 * i], 0.0];
+                // the history of an elastic or failed node does not move
+                if m.trib[i] > 0.0 && NodeKind::of(self.law, self.state[i], delta[0]) == NodeKind::Damaged {
                     let s = &mut track.state_rate[i * k + j];
                     *s = self
                         .law
