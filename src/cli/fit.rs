@@ -9,7 +9,7 @@ use super::common::{
     PlausibilityArgs, RecordArgs,
 };
 use czm_fit::analysis::{Calibration, CalibrationTarget};
-use czm_fit::doe::{CcdKind, Core, Refinement, Scale};
+use czm_fit::doe::{CcdKind, Core, Derivatives, Refinement, Scale};
 use czm_fit::report::{
     uncertainty_lines, write_failed_fit, write_fit, write_sweep, write_table4, FitChecks, OutputFolder,
 };
@@ -75,6 +75,15 @@ pub enum RefineArg {
     GaussNewton,
     // Refinement::NelderMead
     NelderMead,
+}
+
+/// How the refinement differentiates, as named on the command line ([`Derivatives`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DerivativesArg {
+    // Derivatives::Direct
+    Direct,
+    // Derivatives::FiniteDifferences
+    FiniteDifferences,
 }
 
 /// Options shared by a fit and a sweep.
@@ -146,6 +155,11 @@ pub struct FitArgs {
     /// log-parameters, with the uncertainty) or nelder-mead (the simplex, no uncertainty).
     #[arg(long, value_enum, default_value_t = RefineArg::GaussNewton)]
     pub refine: RefineArg,
+    /// Derivatives of the Gauss–Newton refinement: direct (the sensitivities of the forward
+    /// runs, one run per record and linearization) or finite-differences (of whole runs,
+    /// k + 1 per record while iterating, 2k + 1 for the uncertainty).
+    #[arg(long, value_enum, default_value_t = DerivativesArg::Direct)]
+    pub derivatives: DerivativesArg,
     /// Fix a law parameter instead of fitting it or taking it from the config, e.g.
     /// --fix k0_i=3846 (G_a/t of the adhesive); any parameter of the law (tau_cr, k0, gc
     /// for the bilinear mode I); repeatable. A fixed default factor leaves the fit.
@@ -226,6 +240,10 @@ impl FitArgs {
             refinement: match self.refine {
                 RefineArg::GaussNewton => Refinement::GaussNewton,
                 RefineArg::NelderMead => Refinement::NelderMead,
+            },
+            derivatives: match self.derivatives {
+                DerivativesArg::Direct => Derivatives::Direct,
+                DerivativesArg::FiniteDifferences => Derivatives::FiniteDifferences,
             },
             fixed: self.fix.clone(),
             priors: self.prior.iter().map(|p| p.0.clone()).collect(),

@@ -10,8 +10,8 @@ use serde::Serialize;
 
 use super::design::quadratic_terms;
 use super::refine::{
-    gauss_newton, log_priors, nelder_mead, objective, residuals_of, search_box, GaussNewtonReport, Linearization,
-    Prior, Problem, Refinement, Target,
+    gauss_newton, log_priors, nelder_mead, objective, residuals_of, search_box, Derivatives, GaussNewtonReport,
+    Linearization, Prior, Problem, Refinement, Target,
 };
 use super::uncertainty::{analyse, Uncertainty};
 use super::{
@@ -43,6 +43,8 @@ pub struct FitOptions {
     pub max_design_runs: usize,
     /// How the surface optimum is refined.
     pub refinement: Refinement,
+    /// How the Gauss–Newton refinement differentiates.
+    pub derivatives: Derivatives,
     /// Nelder–Mead iterations of the refinement.
     pub refine_iterations: u64,
     /// Estimate the uncertainty of the refined optimum (module doc of `uncertainty`).
@@ -70,6 +72,7 @@ impl FitOptions {
             n_points: 100,
             max_design_runs: 3 * runs,
             refinement: Refinement::GaussNewton,
+            derivatives: Derivatives::Direct,
             refine_iterations: 60 * k.saturating_sub(1).max(1) as u64,
             uncertainty: true,
             priors: Vec::new(),
@@ -260,23 +263,46 @@ impl RunCache {
     /// The curve of `model` for the parameters `p`: from memory, else from the persistent
     /// store, else computed once and stored (failures in memory only).
     pub fn curve(&self, model: &dyn ForwardModel, p: &ParamVector) -> CachedRun {
+        self.fetch(model, p, false)
+    }
+
+    /// The curve of `model` for `p` with its direct sensitivities to `p`'s parameters
+    /// ([`ForwardModel::simulate_with_sensitivities`]): from memory when a run with them is
+    /// cached, else computed and cached in place of the plain one (the same curve; the
+    /// persistent store keeps curves without sensitivities). None when the model has none.
+    pub fn curve_with_sensitivities(&self, model: &dyn ForwardModel, p: &ParamVector) -> Option<CachedRun> {
+        model.has_sensitivities().then(|| self.fetch(model, p, true))
+    }
+
+    fn fetch(&self, model: &dyn ForwardModel, p: &ParamVector, sensitivities: bool) -> CachedRun {
         let key = (
             model.identity(),
             p.names.clone(),
             p.values.iter().map(|v| v.to_bits()).collect(),
         );
-        if let Some(c) = self.runs.lock().map(|m| m.get(&key).cloned()).ok().flatten() {
+        let cached = self.runs.lock().map(|m| m.get(&key).cloned()).ok().flatten();
+        // a failed run fails with or without sensitivities
+        if let Some(c) = cached.filter(|c| !sensitivities || c.as_ref().map_or(true, |c| c.sensitivity.is_some())) {
             self.hits.fetch_add(1, Ordering::Relaxed);
             return c;
         }
-        let stored = self.disk.as_ref().and_then(|d| d.get(model, p));
+        let stored = if sensitivities {
+            None
+        } else {
+            self.disk.as_ref().and_then(|d| d.get(model, p))
+        };
         if stored.is_some() {
             self.disk_hits.fetch_add(1, Ordering::Relaxed);
         }
         let c = match stored {
             Some(curve) => Ok(Arc::new(curve)),
             None => {
-                let c = model.simulate(p).map(Arc::new).map_err(Arc::new);
+                let run = if sensitivities {
+                    model.simulate_with_sensitivities(p)
+                } else {
+                    model.simulate(p)
+                };
+                let c = run.map(Arc::new).map_err(Arc::new);
                 self.computed.fetch_add(1, Ordering::Relaxed);
                 if let (Some(d), Ok(curve)) = (&self.disk, &c) {
                     d.put(model, p, curve);
@@ -873,6 +899,7 @@ pub fn fit(
         bounds: &bounds,
         n: opts.n_points,
         cache,
+        derivatives: opts.derivatives,
     };
     let (mut gauss_newton_report, mut last_linearization) = (None, None);
     let refined_point = match opts.refinement {
@@ -1025,6 +1052,7 @@ pub fn sweep(
             bounds: &bounds,
             n: opts.n_points,
             cache,
+            derivatives: opts.derivatives,
         };
         match uncertainty_at(problem, None, &last.refined.params.values.clone(), opts.par) {
             Ok(u) => {

@@ -29,6 +29,21 @@ pub trait ForwardModel: Sync {
     /// # Errors
     /// [`RunError`], an invalid law or an unknown parameter name included.
     fn simulate(&self, p: &ParamVector) -> Result<Curve, RunError>;
+    /// Whether [`Self::simulate_with_sensitivities`] gives the curve's direct sensitivities
+    /// (false, the default: the refinement differentiates by finite differences of whole
+    /// runs).
+    fn has_sensitivities(&self) -> bool {
+        false
+    }
+    /// [`Self::simulate`] with the direct sensitivities of the curve to the parameters of
+    /// `p`, in `p`'s order ([`Curve::sensitivity`]), where [`Self::has_sensitivities`]; the
+    /// plain curve otherwise (the default).
+    ///
+    /// # Errors
+    /// As [`Self::simulate`].
+    fn simulate_with_sensitivities(&self, p: &ParamVector) -> Result<Curve, RunError> {
+        self.simulate(p)
+    }
     /// Whether the law at `p` exists, by the law's own validation (for the bilinear law:
     /// every value finite and > 0, and the failure opening v_f = 2G_Ic/τ_cr beyond the onset
     /// v₀ = τ_cr/K₀, i.e. τ_cr² < 2 G_Ic K₀); the error says why not. The driver keeps its
@@ -232,6 +247,26 @@ impl ForwardModel for ModeIForward {
 
     fn simulate(&self, p: &ParamVector) -> Result<Curve, RunError> {
         self.model.run(self.law(p)?.as_ref(), &self.stepping)
+    }
+
+    fn has_sensitivities(&self) -> bool {
+        true
+    }
+
+    fn simulate_with_sensitivities(&self, p: &ParamVector) -> Result<Curve, RunError> {
+        let names = self.family.parameter_names();
+        let indices = p
+            .names
+            .iter()
+            .map(|n| names.iter().position(|m| m == n))
+            .collect::<Option<Vec<usize>>>()
+            .ok_or_else(|| InputError::Requirement {
+                field: "fitted parameters",
+                requirement: "parameters of the law",
+                value: format!("{:?} of {}", p.names, names.join(", ")),
+            })?;
+        self.model
+            .run_with_sensitivities(self.law(p)?.as_ref(), &self.stepping, &indices)
     }
 
     fn admissible(&self, p: &ParamVector) -> Result<(), RunError> {

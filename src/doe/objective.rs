@@ -108,23 +108,55 @@ pub fn record_noise(points: &[(f64, f64)]) -> f64 {
 /// window can be fitted. P_exp of a noisy record, and the smooth peak of a computed curve
 /// whose sensitivity the Gauss–Newton refinement uses (module doc of `refine`).
 pub(super) fn smoothed_peak(points: &[(f64, f64)]) -> f64 {
-    let half = 0.03 * (points[points.len() - 1].0 - points[0].0);
-    let mut peak_n = f64::NEG_INFINITY;
-    for (k, &(d, _)) in points.iter().enumerate() {
-        let mut window: Vec<(f64, f64)> = points
-            .iter()
-            .map(|p| (p.0 - d, p.1))
-            .filter(|p| p.0.abs() <= half)
-            .collect();
-        if window.len() < 7 {
-            let (lo, hi) = (k.saturating_sub(3), (k + 4).min(points.len()));
-            window = points[lo..hi].iter().map(|p| (p.0 - d, p.1)).collect();
-        }
-        if let Some(v) = local_quadratic_at_zero(&window) {
-            peak_n = peak_n.max(v);
+    smoothed_peak_window(points).map_or(f64::NEG_INFINITY, |(_, v)| v)
+}
+
+/// The sample whose smoothing window gives [`smoothed_peak`], and that value.
+fn smoothed_peak_window(points: &[(f64, f64)]) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    for k in 0..points.len() {
+        if let Some(v) = smoothed_at(points, k, |i| points[i].1) {
+            if best.is_none_or(|b| v > b.1) {
+                best = Some((k, v));
+            }
         }
     }
-    peak_n
+    best
+}
+
+/// The local quadratic regression of `value(point)` over the smoothing window of sample `k`
+/// of `points` ([`smoothed_peak`]), at its opening: linear in the values, so that with the
+/// values' rates it gives the rate of the smoothed value.
+fn smoothed_at(points: &[(f64, f64)], k: usize, value: impl Fn(usize) -> f64) -> Option<f64> {
+    let half = 0.03 * (points[points.len() - 1].0 - points[0].0);
+    let d = points[k].0;
+    let mut window: Vec<(f64, f64)> = (0..points.len())
+        .filter(|&i| (points[i].0 - d).abs() <= half)
+        .map(|i| (points[i].0 - d, value(i)))
+        .collect();
+    if window.len() < 7 {
+        let (lo, hi) = (k.saturating_sub(3), (k + 4).min(points.len()));
+        window = (lo..hi).map(|i| (points[i].0 - d, value(i))).collect();
+    }
+    local_quadratic_at_zero(&window)
+}
+
+/// The rate of the load at `d` on the first segment of the computed points `num` that
+/// contains it ([`interp`]), from the rates `rates` (δ̇, Ṗ) of its points: the derivative of
+/// the linear interpolant through points that move with the parameter,
+/// (1 − t) Ṗ_a + t Ṗ_b − s ((1 − t) δ̇_a + t δ̇_b), s the segment's slope. 0 outside.
+pub(super) fn interp_rate(num: &[(f64, f64)], rates: &[(f64, f64)], d: f64) -> f64 {
+    let Some(k) = num.windows(2).position(|w| w[0].0 <= d && d <= w[1].0) else {
+        return 0.0;
+    };
+    let (a, b) = (num[k], num[k + 1]);
+    if b.0 <= a.0 {
+        return rates[k].1;
+    }
+    let t = (d - a.0) / (b.0 - a.0);
+    let slope = (b.1 - a.1) / (b.0 - a.0);
+    let (ra, rb) = (rates[k], rates[k + 1]);
+    (1.0 - t) * ra.1 + t * rb.1 - slope * ((1.0 - t) * ra.0 + t * rb.0)
 }
 
 impl TargetCurve {
@@ -245,6 +277,52 @@ impl TargetCurve {
             samples: self.points.iter().zip(&sampled).map(|(e, c)| e.1 - c.1).collect(),
         })
     }
+}
+
+impl TargetCurve {
+    /// The rates of [`Self::residuals`] along one parameter, from the rates (δ̇, Ṗ) of the
+    /// computed points `num` ([`crate::solver::CurveSensitivity`]): the same openings, the
+    /// same interpolation ([`interp_rate`]), the smoothed peak's rate from the window that
+    /// gives its value.
+    pub fn residual_rates(&self, num: &[(f64, f64)], rates: &[(f64, f64)], n: usize) -> ResidualRates {
+        let [lo, hi] = self.range();
+        let end = num.iter().map(|p| p.0).fold(0.0, f64::max);
+        let mut f2 = 0.0;
+        let mut fit = Vec::with_capacity(n);
+        for i in 0..n {
+            let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
+            let fe = interp(&self.points, d).unwrap_or(0.0);
+            f2 += fe * fe;
+            fit.push(-interp_rate(num, rates, d.min(end)));
+        }
+        let norm = f2.sqrt();
+        fit.iter_mut().for_each(|r| *r /= norm);
+        let samples: Vec<f64> = self.points.iter().map(|p| -interp_rate(num, rates, p.0)).collect();
+        let sampled: Vec<(f64, f64)> = self
+            .points
+            .iter()
+            .map(|p| (p.0, interp(num, p.0).unwrap_or(0.0)))
+            .collect();
+        let smooth_peak = smoothed_peak_window(&sampled)
+            .and_then(|(k, _)| smoothed_at(&sampled, k, |i| -samples[i]))
+            .map_or(0.0, |rate| -rate / self.peak_n);
+        ResidualRates {
+            fit,
+            smooth_peak,
+            samples,
+        }
+    }
+}
+
+/// The rates of the residuals of [`Residuals`] along one parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResidualRates {
+    /// Of `fit`.
+    pub fit: Vec<f64>,
+    /// Of `smooth_peak`.
+    pub smooth_peak: f64,
+    /// Of `samples` [N per unit].
+    pub samples: Vec<f64>,
 }
 
 /// The residuals of one computed curve against a record ([`TargetCurve::residuals`]).

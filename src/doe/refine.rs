@@ -85,6 +85,19 @@ pub enum Refinement {
     NelderMead,
 }
 
+/// How the Gauss–Newton refinement differentiates the residuals (module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Derivatives {
+    /// The direct sensitivities of the forward curves, one run per record, where every
+    /// record's model has them ([`ForwardModel::has_sensitivities`]); finite differences for
+    /// the others.
+    #[default]
+    Direct,
+    /// Finite differences of whole runs in ln θ (k + 1 or 2k + 1 runs per record).
+    FiniteDifferences,
+}
+
 /// A Gaussian prior on the logarithm of a fitted parameter (module doc).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Prior {
@@ -163,6 +176,7 @@ pub(super) struct Problem<'a> {
     pub bounds: &'a [[f64; 2]],
     pub n: usize,
     pub cache: &'a RunCache,
+    pub derivatives: Derivatives,
 }
 
 impl Problem<'_> {
@@ -212,7 +226,60 @@ impl Problem<'_> {
     /// # Errors
     /// The first failed run's [`PointError`].
     pub(super) fn linearize(&self, p: &[f64], central: bool, par: Par) -> Result<Linearization, PointError> {
+        let direct =
+            self.derivatives == Derivatives::Direct && self.targets.iter().all(|t| t.model.has_sensitivities());
+        if direct {
+            return self.linearize_direct(p, par);
+        }
         self.linearize_with_step(p, central, FD_STEP, par)
+    }
+
+    /// The residuals at `p` and their derivatives in ln θ from the direct sensitivities of
+    /// the forward curves ([`TargetCurve::residual_rates`]): one run per record, in parallel
+    /// under `par`, as accurate as the central differences (marked central).
+    ///
+    /// # Errors
+    /// The first failed run's [`PointError`].
+    fn linearize_direct(&self, p: &[f64], par: Par) -> Result<Linearization, PointError> {
+        let point = self.point(p);
+        let records = map_indexed(self.targets.len(), par, |m| {
+            let t = &self.targets[m];
+            let curve = match self.cache.curve_with_sensitivities(t.model, &point) {
+                Some(run) => run.map_err(PointError::Run)?,
+                None => self.cache.curve(t.model, &point).map_err(PointError::Run)?,
+            };
+            // the run with sensitivities is the cached curve of `p`
+            let residuals = residuals_of(t.model, t.exp, self.n, self.cache, &point)?;
+            let rates = curve.sensitivity.as_ref().ok_or_else(|| {
+                PointError::from(InputError::Requirement {
+                    field: "forward run",
+                    requirement: "the direct sensitivities of the curve",
+                    value: t.model.describe(),
+                })
+            })?;
+            let num: Vec<(f64, f64)> = curve.points.iter().map(|c| (c.opening_mm, c.load_n)).collect();
+            let mut d = RecordSensitivity::default();
+            for (j, &theta) in p.iter().enumerate() {
+                let rates_j: Vec<(f64, f64)> = (0..num.len()).map(|i| rates.rate(i, j)).collect();
+                let r = t.exp.residual_rates(&num, &rates_j, self.n);
+                // ∂/∂ln θ = θ ∂/∂θ
+                d.fit.push(r.fit.iter().map(|x| theta * x).collect());
+                d.samples.push(r.samples.iter().map(|x| theta * x).collect());
+                d.peak.push(theta * r.smooth_peak);
+            }
+            Ok((residuals, d))
+        });
+        let (base, d) = records
+            .into_iter()
+            .collect::<Result<Vec<_>, PointError>>()?
+            .into_iter()
+            .unzip();
+        Ok(Linearization {
+            point: p.to_vec(),
+            central: true,
+            base,
+            d,
+        })
     }
 
     /// [`Self::linearize`] with the step `step` in ln θ.
@@ -768,7 +835,11 @@ mod tests {
     /// uncertainty can bear: the error moves a standard error by at most that much, against
     /// the 6 % sampling error of a σ from N_eff ≈ 150 samples; the Gauss–Newton steps are
     /// checked on the true Y and need only a descent direction. This is the measured
-    /// accuracy of the finite-difference shortcut, not the 1e-5 of a direct differentiation.
+    /// accuracy of the finite-difference shortcut. The direct linearization (the curves'
+    /// own sensitivities, `solver::sensitivity`, verified to 1e-5 there) must agree with
+    /// D(h/2) within the same bound, in every part, for E_f's residuals and the smoothed
+    /// peak: what checks its wiring (the order of the parameters, the ln θ scaling, the signs
+    /// of the residuals, the interpolation of the rates).
     #[test]
     fn finite_difference_sensitivities_converge_with_the_step() {
         use crate::doe::ModeIForward;
@@ -799,10 +870,30 @@ mod tests {
                 bounds: &[[1.0, 100.0], [10.0, 1e5]],
                 n: 100,
                 cache: &cache,
+                derivatives: Derivatives::FiniteDifferences,
             };
             let at_step = |h: f64| problem.linearize_with_step(&p, true, h, Par::default()).unwrap();
             let (a, b) = (at_step(FD_STEP), at_step(0.5 * FD_STEP));
+            let direct = Problem {
+                derivatives: Derivatives::Direct,
+                ..problem
+            }
+            .linearize(&p, false, Par::default())
+            .unwrap();
+            assert!(direct.central, "a direct linearization is as good as a central one");
             for j in 0..2 {
+                let of_column =
+                    |x: &[f64], y: &[f64]| norm(&x.iter().zip(y).map(|(p, q)| p - q).collect::<Vec<_>>()) / norm(y);
+                let (fit, samples) = (
+                    of_column(&direct.d[0].fit[j], &b.d[0].fit[j]),
+                    of_column(&direct.d[0].samples[j], &b.d[0].samples[j]),
+                );
+                let peak = (direct.d[0].peak[j] - b.d[0].peak[j]).abs() / b.d[0].peak[j].abs().max(1e-3);
+                println!(
+                    "{} θ{j}: direct against D(h/2): fit {fit:.2e}, samples {samples:.2e} of the column, peak {peak:.2e}",
+                    model.describe()
+                );
+                assert!(fit < 5e-2 && samples < 5e-2 && peak < 5e-2, "{} θ{j}", model.describe());
                 for (name, range) in [("elastic", 0.0..0.3), ("peak", 0.45..0.9), ("propagating", 1.5..3.1)] {
                     let part = |d: &[f64]| -> Vec<f64> {
                         (exp.points.iter().zip(d))

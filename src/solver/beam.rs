@@ -413,7 +413,9 @@ impl BeamState<'_> {
                         NodeKind::Failed => 0.0,
                         NodeKind::Damaged => {
                             let s = track.state_rate[i * k + j];
-                            self.law.response_rate(delta, self.state[i], param, [0.0; 2], s).traction[0]
+                            self.law
+                                .response_rate(delta, self.state[i], param, [0.0; 2], s)
+                                .traction[0]
                         }
                     };
                     ws.rate_rhs[fw] = -m.trib[i] * rate;

@@ -21,9 +21,9 @@ use super::{Progress, WorkflowError};
 use crate::analysis::{Calibration, CalibrationTarget, InitialLine, CALIBRATION_WINDOW};
 use crate::doe::config_law;
 use crate::doe::{
-    check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, DesignFailure, Factor, FitError,
-    FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Propagation, Refinement, Region, RunCache,
-    RunStoreChoice, Scale, Target, TargetCurve, K0_I, TAU_I,
+    check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, Derivatives, DesignFailure, Factor,
+    FitError, FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Propagation, Refinement, Region,
+    RunCache, RunStoreChoice, Scale, Target, TargetCurve, K0_I, TAU_I,
 };
 use crate::error::InputError;
 use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, RecordFormat};
@@ -198,6 +198,8 @@ pub struct FitJob {
     pub design: CcdKind,
     /// How the surface optimum is refined.
     pub refinement: Refinement,
+    /// How the Gauss–Newton refinement differentiates (`--derivatives`).
+    pub derivatives: Derivatives,
     /// Law parameters fixed (`--fix`): set on the config's law and not fitted.
     pub fixed: Vec<FixedParameter>,
     /// Gaussian priors on ln θ of fitted parameters (`--prior`).
@@ -248,6 +250,7 @@ impl FitJob {
             centre: 1,
             design: CcdKind::Rotatable,
             refinement: Refinement::GaussNewton,
+            derivatives: Derivatives::Direct,
             fixed: Vec::new(),
             priors: Vec::new(),
             discretization_error: true,
@@ -535,6 +538,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         centre: job.centre,
         max_design_runs: job.max_runs.unwrap_or(defaults.max_design_runs),
         refinement: job.refinement,
+        derivatives: job.derivatives,
         priors,
         // the fan-out that `with_identification_threads(Par::default(), …)` is made for
         par: Par::default(),
