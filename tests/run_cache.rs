@@ -100,7 +100,7 @@ fn key(kind: &str, cfg: &DcbConfig, tau: f64, k0: f64) -> String {
 fn the_key_of_a_fixed_input_is_golden() {
     assert_eq!(
         key("ssph", &config(), 11.6, 2940.0),
-        "b75b14f2f0d1df0ccdf28deeb703693817018f288aa1a791db29725b7e6387a9",
+        "90783bf5556c8b3ced461f35d0c6dd9d3f5a22bed4cc6b394e4f67fc06175350",
         "the key of the same run changed: entries written before are lost (bump STORE_FORMAT if intended)"
     );
 }

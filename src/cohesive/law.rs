@@ -154,7 +154,10 @@ pub trait CohesiveLaw: Send + Sync + std::fmt::Debug {
     /// Critical energy release rates (G_Ic, G_IIc) [N/mm] of the pure modes.
     fn fracture_energy(&self) -> [f64; 2];
 
-    /// Pure-mode separations (mode I, mode II) at which damage starts [mm].
+    /// Pure-mode separations (mode I, mode II) at which damage starts [mm]. Requirement on
+    /// every law: no separation whose effective size √(⟨δn⟩² + δs²) is below the smaller
+    /// of the two damages the point (the solvers skip the law's evaluation there); the
+    /// bilinear family's mixed-mode onset (A.13) lies between them.
     fn onset_opening(&self) -> [f64; 2];
 
     /// Pure-mode separations (mode I, mode II) at which a point is fully failed [mm].

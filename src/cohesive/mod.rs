@@ -252,6 +252,15 @@ mod conformance {
             }
             let intact = law.respond([0.0, 0.0], LawState::INTACT);
             assert_eq!(law.damage(intact.state), 0.0);
+            // no mix is damaged below the smaller pure-mode onset (the solvers rely on it)
+            let limit = law.onset_opening()[0].min(law.onset_opening()[1]);
+            for k in 0..64 {
+                let angle = -1.5 + 3.0 * k as f64 / 63.0;
+                let r = limit * (1.0 - 1e-12);
+                let delta = [r * angle.cos(), r * angle.sin()];
+                let state = law.respond(delta, LawState::INTACT).state;
+                assert_eq!(law.damage(state), 0.0, "{}: damaged at {delta:?}", law.name());
+            }
         }
     }
 

@@ -267,9 +267,9 @@ impl RunCache {
     }
 
     /// The curve of `model` for `p` with its direct sensitivities to `p`'s parameters
-    /// ([`ForwardModel::simulate_with_sensitivities`]): from memory when a run with them is
-    /// cached, else computed and cached in place of the plain one (the same curve; the
-    /// persistent store keeps curves without sensitivities). None when the model has none.
+    /// ([`ForwardModel::simulate_with_sensitivities`]): from memory or the persistent store
+    /// when a run with them is there, else computed and cached in place of the plain one (the
+    /// same curve). None when the model has none.
     pub fn curve_with_sensitivities(&self, model: &dyn ForwardModel, p: &ParamVector) -> Option<CachedRun> {
         model.has_sensitivities().then(|| self.fetch(model, p, true))
     }
@@ -286,11 +286,9 @@ impl RunCache {
             self.hits.fetch_add(1, Ordering::Relaxed);
             return c;
         }
-        let stored = if sensitivities {
-            None
-        } else {
-            self.disk.as_ref().and_then(|d| d.get(model, p))
-        };
+        let stored = (self.disk.as_ref())
+            .and_then(|d| d.get(model, p))
+            .filter(|c| !sensitivities || c.sensitivity.is_some());
         if stored.is_some() {
             self.disk_hits.fetch_add(1, Ordering::Relaxed);
         }

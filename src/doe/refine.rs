@@ -38,13 +38,16 @@
 //! the posterior mode for λ = 1 and the same trade-off for any λ (a choice). The designs'
 //! surfaces are of Eq. 5.2 alone: their optimum is only the start.
 //!
-//! **Derivatives (a documented shortcut).** J and g are finite differences of whole forward
-//! runs in u, step [`FD_STEP`]: forward differences (k runs per record in parallel, rayon)
-//! while iterating, central ones (k more) at the optimum for the uncertainty. Not the direct
-//! differentiation of the converged step equations that issue 14 asks for (see
-//! `docs/identification.md`, "Sensitivities"). The step 0.5 % in θ is large against the
-//! small jumps of a computed curve whose step sequence moves with the parameters and small
-//! enough that the O(h²) truncation error (2.5e-5 relative) is below the noise of any record.
+//! **Derivatives.** By default ([`Derivatives::Direct`]) J and g come from the direct
+//! sensitivities of the forward curves (`solver::sensitivity`): one run per record and
+//! linearization, its curve points' rates (δ̇, Ṗ) turned into the rates of the same residuals
+//! ([`TargetCurve::residual_rates`]), times θ for ln θ. A model without sensitivities
+//! ([`ForwardModel::has_sensitivities`]), or [`Derivatives::FiniteDifferences`], takes finite
+//! differences of whole forward runs in u, step [`FD_STEP`]: forward differences (k runs per
+//! record in parallel, rayon) while iterating, central ones (k more) at the optimum for the
+//! uncertainty. The step 0.5 % in θ is large against the small jumps of a computed curve
+//! whose step sequence moves with the parameters and small enough that the O(h²) truncation
+//! error (2.5e-5 relative) is below the noise of any record.
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use nalgebra::{DMatrix, DVector};

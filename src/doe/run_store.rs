@@ -39,11 +39,11 @@ use sha2::{Digest, Sha256};
 
 use super::{ForwardModel, ParamVector};
 use crate::error::InputError;
-use crate::solver::{Curve, CurvePoint, ProcessZone, RunStats};
+use crate::solver::{Curve, CurvePoint, CurveSensitivity, ProcessZone, RunStats};
 use crate::specimen::DcbConfig;
 
 /// Format of the key and of an entry; part of the key and of the folder name.
-pub const STORE_FORMAT: u32 = 2;
+pub const STORE_FORMAT: u32 = 3;
 
 /// First bytes of an entry.
 const MAGIC: &[u8; 8] = b"CZMRUN01";
@@ -485,6 +485,19 @@ fn encode_curve(c: &Curve) -> Vec<u8> {
         f(f64::from_bits(newton_iterations as u64));
         f(f64::from_bits(u64::from(path_controlled)));
     }
+    // the direct sensitivities: their parameters (none: 0), then the rates per point
+    let CurveSensitivity {
+        parameters,
+        opening,
+        load,
+    } = c.sensitivity.clone().unwrap_or_default();
+    f(f64::from_bits(parameters.len() as u64));
+    for j in parameters {
+        f(f64::from_bits(j as u64));
+    }
+    for v in opening.into_iter().chain(load) {
+        f(v);
+    }
     b
 }
 
@@ -508,7 +521,7 @@ fn decode_curve(b: &[u8]) -> Option<Curve> {
     };
     let n = r.u64()? as usize;
     // each point takes 18 words: refuse a count the bytes cannot hold before allocating
-    if n.checked_mul(18 * 8)? != b.len() - r.at {
+    if n.checked_mul(18 * 8)? > b.len() - r.at {
         return None;
     }
     let mut points = Vec::with_capacity(n);
@@ -539,10 +552,30 @@ fn decode_curve(b: &[u8]) -> Option<Curve> {
             },
         });
     }
+    let k = r.u64()? as usize;
+    // k indices and 2 n k rates remain
+    if k.checked_mul(2 * n + 1)?.checked_mul(8)? != b.len() - r.at {
+        return None;
+    }
+    let sensitivity = if k == 0 {
+        None
+    } else {
+        let parameters = (0..k)
+            .map(|_| r.u64().map(|j| j as usize))
+            .collect::<Option<Vec<_>>>()?;
+        let mut rates = || (0..n * k).map(|_| r.f64()).collect::<Option<Vec<_>>>();
+        let opening = rates()?;
+        let load = rates()?;
+        Some(CurveSensitivity {
+            parameters,
+            opening,
+            load,
+        })
+    };
     Some(Curve {
         points,
         stats,
-        sensitivity: None,
+        sensitivity,
     })
 }
 
@@ -591,7 +624,12 @@ mod tests {
                 seconds_stepping: 0.25,
                 ..RunStats::default()
             },
-            sensitivity: None,
+            // two points, two parameters (the second listed first)
+            sensitivity: Some(CurveSensitivity {
+                parameters: vec![1, 0],
+                opening: vec![0.0, 0.0, 1e-3, -2e-4],
+                load: vec![0.0, 0.0, 12.5, f64::MIN_POSITIVE],
+            }),
         }
     }
 

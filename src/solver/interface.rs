@@ -342,6 +342,14 @@ impl<'a> InterfaceSystem<'a> {
         ws: &mut NewtonWorkspace,
     ) -> Result<usize, f64> {
         let mut iterations = 0;
+        let elastic_limit = {
+            let [v_i, v_ii] = self.law.onset_opening();
+            if self.nc == 1 {
+                v_i
+            } else {
+                v_i.min(v_ii)
+            }
+        };
         for _pass in 0..10_000 {
             iterations += self.newton(lambda, v, control, ws)?;
             self.linearize(v, ws);
@@ -358,7 +366,10 @@ impl<'a> InterfaceSystem<'a> {
                 let enters = if self.folded[q] {
                     d[0] < 0.0
                 } else {
-                    self.law.damage(self.law.respond(d, LawState::INTACT).state) > 0.0
+                    // below the smaller pure-mode onset no mix is damaged ([`CohesiveLaw::onset_opening`])
+                    let open = d[0].max(0.0);
+                    open * open + d[1] * d[1] > elastic_limit * elastic_limit
+                        && self.law.damage(self.law.respond(d, LawState::INTACT).state) > 0.0
                 };
                 if enters {
                     self.in_active[q] = true;
