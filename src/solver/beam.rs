@@ -391,7 +391,8 @@ impl BeamState<'_> {
         let m = self.model;
         let k = track.parameters.len();
         let singular = || RunError::Singular { x_mm: m.a0 };
-        self.assemble();
+        // Newton returns right after assembling at the state it accepts: the tangent and the
+        // load column of the accepted state are still in the workspace, not factorized
         let ws = &mut self.ws;
         ws.band.factor_in_place().ok_or_else(singular)?;
         // b = K⁻¹(−∂R/∂λ): u̇ = a + λ̇ b with K a = −∂R/∂θ_j
