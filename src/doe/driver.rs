@@ -410,6 +410,9 @@ pub struct FitResult {
     pub surface_optimum: Optimum,
     /// The refinement's optimum on the true objective (Gauss–Newton or Nelder–Mead).
     pub refined: Optimum,
+    /// [lo, hi] per factor that the refinement and the profiles searched (`refine::search_box`:
+    /// the given ranges and the last design's box, widened by 2 on each side).
+    pub search_box: Vec<[f64; 2]>,
     /// What the Gauss–Newton refinement did (None for Nelder–Mead).
     pub gauss_newton: Option<GaussNewtonReport>,
     /// Standard errors, 95 % profile intervals and verdicts (`uncertainty`, per parameter)
@@ -969,6 +972,7 @@ pub fn fit(
         stages,
         surface_optimum,
         refined,
+        search_box: bounds.clone(),
         gauss_newton: gauss_newton_report,
         uncertainty,
         priors: opts.priors.clone(),
@@ -1039,10 +1043,8 @@ pub fn sweep(
     let last = results.iter().max_by(|a, b| a.lambda.total_cmp(&b.lambda));
     if let (true, Some(last)) = (opts.uncertainty, last) {
         let priors = log_priors(&names, &opts.priors);
-        let bounds = search_box(
-            &opts.region,
-            &last.stages.last().map_or(opts.region.clone(), |s| s.region.clone()),
-        );
+        // the box of the fit whose estimate the uncertainty is computed at
+        let bounds = last.search_box.clone();
         let problem = Problem {
             targets,
             names: &names,
