@@ -402,7 +402,6 @@ impl BeamState<'_> {
             Some(c) => Some(m.dof(c, 0).ok_or_else(singular)?),
             None => None,
         };
-        let (mut opening, mut load) = (Vec::with_capacity(k), Vec::with_capacity(k));
         for j in 0..k {
             let param = track.parameters[j];
             ws.rate_rhs.iter_mut().for_each(|r| *r = 0.0);
@@ -457,10 +456,8 @@ impl BeamState<'_> {
                         .state;
                 }
             }
-            opening.push(2.0 * lambda_rate);
-            load.push(m.width * ws.f_rate[0]);
+            track.push(2.0 * lambda_rate, m.width * ws.f_rate[0]);
         }
-        track.push(opening, load);
         self.sensitivity = Some(track);
         Ok(())
     }

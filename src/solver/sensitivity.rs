@@ -105,10 +105,11 @@ impl SensitivityTrack {
         &mut self.unknown_rate[j * self.unknowns..(j + 1) * self.unknowns]
     }
 
-    /// Records the rates of an accepted point (one per parameter).
-    pub(super) fn push(&mut self, opening: impl IntoIterator<Item = f64>, load: impl IntoIterator<Item = f64>) {
-        self.curve.opening.extend(opening);
-        self.curve.load.extend(load);
+    /// Records the rates (δ̇, Ṗ) of an accepted point for its next parameter (called once per
+    /// parameter and point, in order).
+    pub(super) fn push(&mut self, opening: f64, load: f64) {
+        self.curve.opening.push(opening);
+        self.curve.load.push(load);
     }
 
     /// The curve's sensitivities.
@@ -220,16 +221,13 @@ impl InterfaceSystem<'_> {
         }
         // the controlled unknown's rate ρ_j (its accepted value plus a fixed Δs) moves to the
         // right-hand side with its Jacobian column; λ̇ takes the column's place
-        let rhos: Vec<f64> = (0..k)
-            .map(|j| self.trial_control.map_or(0.0, |c| track.prescribed_unknown_rate(c, j)))
-            .collect();
         if n > 0 {
             self.linearize(&self.v, ws);
             self.jacobian(None, ws);
         }
         sw.x.clear();
         for j in 0..k {
-            let rho = rhos[j];
+            let rho = self.trial_control.map_or(0.0, |c| track.prescribed_unknown_rate(c, j));
             sw.x.extend(ws.du.iter().enumerate().map(|(a, &i)| {
                 let column = slot.map_or(0.0, |c| ws.jac[c * n + a]);
                 -sw.b[j * ni + i] - column * rho
@@ -246,12 +244,12 @@ impl InterfaceSystem<'_> {
                 .ok_or(RunError::SingularInterface)?;
         }
         let model = self.model;
-        let (mut opening, mut load) = (Vec::with_capacity(k), Vec::with_capacity(k));
         sw.v_rate.resize(ni, 0.0);
         for j in 0..k {
             let b = &sw.b[j * ni..(j + 1) * ni];
             let x = &sw.x[j * n..(j + 1) * n];
-            let rho = rhos[j];
+            // read before this parameter's rates are replaced below
+            let rho = self.trial_control.map_or(0.0, |c| track.prescribed_unknown_rate(c, j));
             let lambda_rate = match (self.trial_control, slot) {
                 (None, _) => track.prescribed_lambda_rate(self.lambda, j),
                 (Some(_), Some(s)) => x[s],
@@ -304,12 +302,10 @@ impl InterfaceSystem<'_> {
                     load_rate -= model.s_f[0][q * nc + c] * rate[c];
                 }
             }
-            opening.push(lambda_rate * model.opening_per_lambda);
-            load.push(model.width * load_rate);
+            track.push(lambda_rate * model.opening_per_lambda, model.width * load_rate);
             track.lambda_rate[j] = lambda_rate;
             track.unknown_rates_mut(j).copy_from_slice(v_rate);
         }
-        track.push(opening, load);
         Ok(())
     }
 }
