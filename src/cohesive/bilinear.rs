@@ -214,13 +214,9 @@ impl CohesiveLaw for BilinearLaw {
         delta_rate: [f64; 2],
         committed_rate: [f64; 2],
     ) -> ResponseRate {
-        let values = self.p.values();
-        let p: [Dual<1>; 6] = std::array::from_fn(|j| Dual::new(values[j], [f64::from(u8::from(j == parameter))]));
-        let delta = [
-            Dual::new(delta[0], [delta_rate[0]]),
-            Dual::new(delta[1], [delta_rate[1]]),
-        ];
-        let (t, d) = traction_and_damage(&p, delta, Dual::new(committed.0[0], [committed_rate[0]]));
+        let p = Dual::seeded(self.p.values(), parameter);
+        let [d_old, _] = Dual::moving(committed.0, committed_rate);
+        let (t, d) = traction_and_damage(&p, Dual::moving(delta, delta_rate), d_old);
         ResponseRate {
             traction: [t[0].d[0], t[1].d[0]],
             state: [d.d[0], 0.0],

@@ -68,6 +68,19 @@ impl<const N: usize> Dual<N> {
     }
 }
 
+impl Dual<1> {
+    /// `values` as duals along the direction of the one in position `seed` (none when
+    /// `seed` is past them): the parameters of a law along one parameter.
+    pub(crate) fn seeded<const M: usize>(values: [f64; M], seed: usize) -> [Self; M] {
+        std::array::from_fn(|j| Self::new(values[j], [f64::from(u8::from(j == seed))]))
+    }
+
+    /// `x` moving at the rates `rate`: a separation (δn, δs) or a history along the direction.
+    pub(crate) fn moving(x: [f64; 2], rate: [f64; 2]) -> [Self; 2] {
+        [Self::new(x[0], [rate[0]]), Self::new(x[1], [rate[1]])]
+    }
+}
+
 impl<const N: usize> Add for Dual<N> {
     type Output = Self;
     fn add(self, o: Self) -> Self {

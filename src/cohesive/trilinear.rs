@@ -152,25 +152,15 @@ impl CohesiveLaw for TrilinearLaw {
         committed_rate: [f64; 2],
     ) -> ResponseRate {
         // the parts' parameters as functions of (K₀, τ₁, G₁, τ₂, G₂): K_k = τ_k/v₀, v₀ = (τ₁ + τ₂)/K₀
-        let values = self.parameters();
-        let [k0, tau_tip, g_tip, tau_bridge, g_bridge]: [Dual<1>; 5] =
-            std::array::from_fn(|j| Dual::new(values[j], [f64::from(u8::from(j == parameter))]));
+        let p = self.p;
+        let [k0, tau_tip, g_tip, tau_bridge, g_bridge] =
+            Dual::seeded([p.k0, p.tau_tip, p.g_tip, p.tau_bridge, p.g_bridge], parameter);
         let v0 = (tau_tip + tau_bridge) / k0;
         let part = |tau: Dual<1>, g: Dual<1>| [tau / v0, tau, g, tau / v0, tau, g];
-        let delta = [
-            Dual::new(delta[0], [delta_rate[0]]),
-            Dual::new(delta[1], [delta_rate[1]]),
-        ];
-        let (t1, d1) = traction_and_damage(
-            &part(tau_tip, g_tip),
-            delta,
-            Dual::new(committed.0[0], [committed_rate[0]]),
-        );
-        let (t2, d2) = traction_and_damage(
-            &part(tau_bridge, g_bridge),
-            delta,
-            Dual::new(committed.0[1], [committed_rate[1]]),
-        );
+        let delta = Dual::moving(delta, delta_rate);
+        let [d_tip, d_bridge] = Dual::moving(committed.0, committed_rate);
+        let (t1, d1) = traction_and_damage(&part(tau_tip, g_tip), delta, d_tip);
+        let (t2, d2) = traction_and_damage(&part(tau_bridge, g_bridge), delta, d_bridge);
         ResponseRate {
             traction: [(t1[0] + t2[0]).d[0], (t1[1] + t2[1]).d[0]],
             state: [d1.d[0], d2.d[0]],

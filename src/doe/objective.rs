@@ -61,10 +61,16 @@ impl ObjectiveParts {
 
 /// The load at `d` on the first segment of `pts` that contains it (the first branch).
 pub(super) fn interp(pts: &[(f64, f64)], d: f64) -> Option<f64> {
+    let (k, t) = segment(pts, d)?;
+    Some(pts[k].1 + t * (pts[k + 1].1 - pts[k].1))
+}
+
+/// The first segment k of `pts` that contains `d` and the position t ∈ [0, 1] of `d` on it
+/// (0 on a segment of zero length).
+fn segment(pts: &[(f64, f64)], d: f64) -> Option<(usize, f64)> {
     let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
     let (a, b) = (pts[k], pts[k + 1]);
-    let t = if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 };
-    Some(a.1 + t * (b.1 - a.1))
+    Some((k, if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 }))
 }
 
 /// Value at u = 0 of the least-squares quadratic through `pts` (u, y).
@@ -146,15 +152,11 @@ fn smoothed_at(points: &[(f64, f64)], k: usize, value: impl Fn(usize) -> f64) ->
 /// the linear interpolant through points that move with the parameter,
 /// (1 − t) Ṗ_a + t Ṗ_b − s ((1 − t) δ̇_a + t δ̇_b), s the segment's slope. 0 outside.
 pub(super) fn interp_rate(num: &[(f64, f64)], rates: &[(f64, f64)], d: f64) -> f64 {
-    let Some(k) = num.windows(2).position(|w| w[0].0 <= d && d <= w[1].0) else {
+    let Some((k, t)) = segment(num, d) else {
         return 0.0;
     };
     let (a, b) = (num[k], num[k + 1]);
-    if b.0 <= a.0 {
-        return rates[k].1;
-    }
-    let t = (d - a.0) / (b.0 - a.0);
-    let slope = (b.1 - a.1) / (b.0 - a.0);
+    let slope = if b.0 > a.0 { (b.1 - a.1) / (b.0 - a.0) } else { 0.0 };
     let (ra, rb) = (rates[k], rates[k + 1]);
     (1.0 - t) * ra.1 + t * rb.1 - slope * ((1.0 - t) * ra.0 + t * rb.0)
 }
@@ -241,7 +243,7 @@ impl TargetCurve {
     /// As [`Self::compare_points`].
     pub fn residuals(&self, num: &[(f64, f64)], n: usize) -> Result<Residuals, InputError> {
         InputError::require(n >= 2, "n_points", "≥ 2", n)?;
-        let [lo, hi] = self.range();
+        let hi = self.range()[1];
         let end = num.iter().map(|p| p.0).fold(0.0, f64::max);
         InputError::require(
             end >= hi * (1.0 - 1e-9),
@@ -251,9 +253,8 @@ impl TargetCurve {
         )?;
         let mut fit = Vec::with_capacity(n);
         let mut f2 = 0.0;
-        for i in 0..n {
-            // clamped: lo + (hi − lo)·1 can round past hi, and a run may end within 1e-9 of it
-            let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
+        for d in self.openings(n) {
+            // a run may end within 1e-9 of the last opening
             let fe = interp(&self.points, d).unwrap_or(0.0);
             fit.push(fe - interp(num, d.min(end)).unwrap_or(0.0));
             f2 += fe * fe;
@@ -277,20 +278,23 @@ impl TargetCurve {
             samples: self.points.iter().zip(&sampled).map(|(e, c)| e.1 - c.1).collect(),
         })
     }
-}
 
-impl TargetCurve {
+    /// The n equally spaced openings of Eq. 5.2 over the record's range, the last clamped to
+    /// it (lo + (hi − lo)·1 can round past hi).
+    fn openings(&self, n: usize) -> impl Iterator<Item = f64> {
+        let [lo, hi] = self.range();
+        (0..n).map(move |i| (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi))
+    }
+
     /// The rates of [`Self::residuals`] along one parameter, from the rates (δ̇, Ṗ) of the
     /// computed points `num` ([`crate::solver::CurveSensitivity`]): the same openings, the
     /// same interpolation ([`interp_rate`]), the smoothed peak's rate from the window that
     /// gives its value.
     pub fn residual_rates(&self, num: &[(f64, f64)], rates: &[(f64, f64)], n: usize) -> ResidualRates {
-        let [lo, hi] = self.range();
         let end = num.iter().map(|p| p.0).fold(0.0, f64::max);
         let mut f2 = 0.0;
         let mut fit = Vec::with_capacity(n);
-        for i in 0..n {
-            let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
+        for d in self.openings(n) {
             let fe = interp(&self.points, d).unwrap_or(0.0);
             f2 += fe * fe;
             fit.push(-interp_rate(num, rates, d.min(end)));

@@ -247,19 +247,20 @@ impl Problem<'_> {
         let point = self.point(p);
         let records = map_indexed(self.targets.len(), par, |m| {
             let t = &self.targets[m];
-            let curve = match self.cache.curve_with_sensitivities(t.model, &point) {
-                Some(run) => run.map_err(PointError::Run)?,
-                None => self.cache.curve(t.model, &point).map_err(PointError::Run)?,
-            };
-            // the run with sensitivities is the cached curve of `p`
-            let residuals = residuals_of(t.model, t.exp, self.n, self.cache, &point)?;
-            let rates = curve.sensitivity.as_ref().ok_or_else(|| {
+            // `direct` holds: every model has sensitivities
+            let missing = || {
                 PointError::from(InputError::Requirement {
                     field: "forward run",
                     requirement: "the direct sensitivities of the curve",
                     value: t.model.describe(),
                 })
-            })?;
+            };
+            let curve = (self.cache.curve_with_sensitivities(t.model, &point))
+                .ok_or_else(missing)?
+                .map_err(PointError::Run)?;
+            let rates = curve.sensitivity.as_ref().ok_or_else(missing)?;
+            // the run with sensitivities is the cached curve of `p`
+            let residuals = residuals_of(t.model, t.exp, self.n, self.cache, &point)?;
             let num: Vec<(f64, f64)> = curve.points.iter().map(|c| (c.opening_mm, c.load_n)).collect();
             let mut d = RecordSensitivity::default();
             for (j, &theta) in p.iter().enumerate() {

@@ -182,9 +182,7 @@ impl BeamModel {
         curve.sensitivity = arm.sensitivity.take().map(SensitivityTrack::finish);
         Ok(curve)
     }
-}
 
-impl BeamModel {
     /// The unloaded state of a run of `law` to `lambda_max` that follows the sensitivities
     /// to `parameters` (none: no track).
     fn state<'a>(
@@ -245,9 +243,8 @@ struct BeamWorkspace {
     /// ∂R/∂λ over the free dofs (the stiffness column of w₀), then its solve K⁻¹(−∂R/∂λ).
     load_column: Vec<f64>,
     band: Banded,
-    /// Sensitivities: −∂R/∂θ_j over the free dofs, then its solve; u̇ over all dofs; K u̇.
+    /// Sensitivities: −∂R/∂θ_j over the free dofs, then its solve; K u̇ over all dofs.
     rate_rhs: Vec<f64>,
-    u_rate: Vec<f64>,
     f_rate: Vec<f64>,
 }
 
@@ -260,7 +257,6 @@ impl BeamWorkspace {
             load_column: vec![0.0; n_free],
             band: Banded::zeros(n_free, 3),
             rate_rhs: vec![0.0; n_free],
-            u_rate: vec![0.0; 2 * n_nodes],
             f_rate: vec![0.0; 2 * n_nodes],
         }
     }
@@ -398,8 +394,9 @@ impl BeamState<'_> {
         // b = K⁻¹(−∂R/∂λ): u̇ = a + λ̇ b with K a = −∂R/∂θ_j
         ws.load_column.iter_mut().for_each(|r| *r = -*r);
         ws.band.solve_factored(&mut ws.load_column);
+        // the controlled node and its free dof
         let control = match self.trial_control {
-            Some(c) => Some(m.dof(c, 0).ok_or_else(singular)?),
+            Some(c) => Some((c, m.dof(c, 0).ok_or_else(singular)?)),
             None => None,
         };
         for j in 0..k {
@@ -424,12 +421,12 @@ impl BeamState<'_> {
             ws.band.solve_factored(&mut ws.rate_rhs);
             // opening control: λ prescribed (its rate carried by a fixed Δλ); separation
             // control: w_c is its accepted value plus a fixed Δs, ẇ_c = ρ = a_c + λ̇ b_c
-            let lambda_rate = match (control, self.trial_control) {
-                (Some(fc), Some(c)) if ws.load_column[fc].abs() >= f64::MIN_POSITIVE => {
-                    (track.prescribed_unknown_rate(2 * c, j) - ws.rate_rhs[fc]) / ws.load_column[fc]
+            let lambda_rate = match control {
+                Some((c, fc)) if ws.load_column[fc].abs() >= f64::MIN_POSITIVE => {
+                    (track.rate_of_unknown(2 * c, j) - ws.rate_rhs[fc]) / ws.load_column[fc]
                 }
-                (Some(_), _) => return Err(singular()),
-                (None, _) => track.prescribed_lambda_rate(self.lambda, j),
+                Some(_) => return Err(singular()),
+                None => track.prescribed_lambda_rate(self.lambda, j),
             };
             let u_rate = track.unknown_rates_mut(j);
             for node in 0..m.x.len() {
@@ -442,17 +439,17 @@ impl BeamState<'_> {
                     };
                 }
             }
-            ws.u_rate.copy_from_slice(u_rate);
+            m.element_forces(u_rate, &mut ws.f_rate, None);
             track.lambda_rate[j] = lambda_rate;
-            m.element_forces(&ws.u_rate, &mut ws.f_rate, None);
             for i in 0..m.x.len() {
                 let delta = [2.0 * self.u[2 * i], 0.0];
                 // the history of an elastic or failed node does not move
                 if m.trib[i] > 0.0 && NodeKind::of(self.law, self.state[i], delta[0]) == NodeKind::Damaged {
+                    let opening_rate = 2.0 * track.rate_of_unknown(2 * i, j);
                     let s = &mut track.state_rate[i * k + j];
                     *s = self
                         .law
-                        .response_rate(delta, self.state[i], param, [2.0 * ws.u_rate[2 * i], 0.0], *s)
+                        .response_rate(delta, self.state[i], param, [opening_rate, 0.0], *s)
                         .state;
                 }
             }

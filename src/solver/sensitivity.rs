@@ -38,8 +38,7 @@ pub(super) struct SensitivityTrack {
     /// Per parameter, λ̇ of the accepted state.
     pub(super) lambda_rate: Vec<f64>,
     /// Rates of the accepted state's unknowns, column-major (unknown, parameter).
-    pub(super) unknown_rate: Vec<f64>,
-    unknowns: usize,
+    unknown_rate: Vec<f64>,
     curve: CurveSensitivity,
 }
 
@@ -73,7 +72,6 @@ impl SensitivityTrack {
             lambda_max,
             lambda_rate: vec![0.0; k],
             unknown_rate: vec![0.0; unknowns * k],
-            unknowns,
             curve: CurveSensitivity {
                 parameters: parameters.to_vec(),
                 opening: vec![0.0; k],
@@ -93,16 +91,23 @@ impl SensitivityTrack {
         }
     }
 
-    /// The rate of unknown `i` of the accepted state for the parameter in position `j`: a
-    /// separation-controlled step prescribes that unknown's accepted value plus a fixed Δs.
-    pub(super) fn prescribed_unknown_rate(&self, i: usize, j: usize) -> f64 {
-        self.unknown_rate[j * self.unknowns + i]
+    /// The rate of unknown `i` of the accepted state for the parameter in position `j` (a
+    /// separation-controlled step prescribes an unknown's accepted value plus a fixed Δs:
+    /// its rate carries over).
+    pub(super) fn rate_of_unknown(&self, i: usize, j: usize) -> f64 {
+        self.unknown_rate[j * self.unknowns() + i]
     }
 
     /// The rates of the unknowns of the parameter in position `j`, to be overwritten with
     /// those of the new accepted state.
     pub(super) fn unknown_rates_mut(&mut self, j: usize) -> &mut [f64] {
-        &mut self.unknown_rate[j * self.unknowns..(j + 1) * self.unknowns]
+        let n = self.unknowns();
+        &mut self.unknown_rate[j * n..(j + 1) * n]
+    }
+
+    /// Unknowns per parameter.
+    fn unknowns(&self) -> usize {
+        self.unknown_rate.len() / self.parameters.len()
     }
 
     /// Records the rates (δ̇, Ṗ) of an accepted point for its next parameter (called once per
@@ -227,7 +232,7 @@ impl InterfaceSystem<'_> {
         }
         sw.x.clear();
         for j in 0..k {
-            let rho = self.trial_control.map_or(0.0, |c| track.prescribed_unknown_rate(c, j));
+            let rho = self.trial_control.map_or(0.0, |c| track.rate_of_unknown(c, j));
             sw.x.extend(ws.du.iter().enumerate().map(|(a, &i)| {
                 let column = slot.map_or(0.0, |c| ws.jac[c * n + a]);
                 -sw.b[j * ni + i] - column * rho
@@ -249,7 +254,7 @@ impl InterfaceSystem<'_> {
             let b = &sw.b[j * ni..(j + 1) * ni];
             let x = &sw.x[j * n..(j + 1) * n];
             // read before this parameter's rates are replaced below
-            let rho = self.trial_control.map_or(0.0, |c| track.prescribed_unknown_rate(c, j));
+            let rho = self.trial_control.map_or(0.0, |c| track.rate_of_unknown(c, j));
             let lambda_rate = match (self.trial_control, slot) {
                 (None, _) => track.prescribed_lambda_rate(self.lambda, j),
                 (Some(_), Some(s)) => x[s],
