@@ -55,3 +55,19 @@ where
         }
     }
 }
+
+/// Runs `a` and `b`, side by side on the rayon pool under `Rayon` (either may steal the
+/// other's nested work), one after the other under `Seq`.
+pub fn join<A, B, FA, FB>(par: Par, a: FA, b: FB) -> (A, B)
+where
+    A: Send,
+    B: Send,
+    FA: FnOnce() -> A + Send,
+    FB: FnOnce() -> B + Send,
+{
+    match par {
+        Par::Seq => (a(), b()),
+        #[cfg(feature = "rayon")]
+        Par::Rayon => rayon::join(a, b),
+    }
+}

@@ -153,7 +153,7 @@ impl BilinearLaw {
 fn envelope<S: Scalar>(p: &[S; 6], a: S) -> (S, S) {
     let (v1, v2) = (p[1] / p[0], p[4] / p[3]);
     let b = -a + 1.0;
-    let m0 = (a / (v1 * v1) + b / (v2 * v2)).powf(-0.5);
+    let m0 = S::constant(1.0) / (a / (v1 * v1) + b / (v2 * v2)).sqrt();
     let e = a * p[0] / p[2] + b * p[3] / p[5];
     (m0, S::constant(2.0) / (m0 * e))
 }

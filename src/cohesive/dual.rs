@@ -28,8 +28,6 @@ pub(crate) trait Scalar:
     fn value(self) -> f64;
     /// √x.
     fn sqrt(self) -> Self;
-    /// xᵉ for a constant exponent.
-    fn powf(self, e: f64) -> Self;
 }
 
 impl Scalar for f64 {
@@ -41,9 +39,6 @@ impl Scalar for f64 {
     }
     fn sqrt(self) -> Self {
         f64::sqrt(self)
-    }
-    fn powf(self, e: f64) -> Self {
-        f64::powf(self, e)
     }
 }
 
@@ -157,10 +152,6 @@ impl<const N: usize> Scalar for Dual<N> {
         let r = self.v.sqrt();
         self.map(r, 0.5 / r)
     }
-    fn powf(self, e: f64) -> Self {
-        let p = self.v.powf(e);
-        self.map(p, e * p / self.v)
-    }
 }
 
 #[cfg(test)]
@@ -169,7 +160,7 @@ mod tests {
 
     /// f(x, y) = √(x y) / (x − y)^1.5 + 3x + (1 − y) y: every operation of [`Scalar`].
     fn f<S: Scalar>(x: S, y: S) -> S {
-        (x * y).sqrt() / (x - y).powf(1.5) + x * 3.0 + (-y + 1.0) * y
+        (x * y).sqrt() / ((x - y) * (x - y).sqrt()) + x * 3.0 + (-y + 1.0) * y
     }
 
     #[test]

@@ -19,7 +19,7 @@ use super::{
     StationaryKind,
 };
 use crate::error::InputError;
-use crate::par::{map_indexed, Par};
+use crate::par::{join, map_indexed, Par};
 use crate::solver::{Curve, RunError};
 
 /// Most openings n of Eq. 5.2 (a record has fewer samples than this in any real test; the
@@ -837,6 +837,24 @@ pub fn fit(
     cache: &RunCache,
     progress: &(dyn Fn() + Sync),
 ) -> Result<FitResult, FitError> {
+    fit_from(targets, lambda, opts, cache, progress, None)
+}
+
+/// A fit at another λ of the same records (a sweep's): its refined optimum (natural
+/// values) and its λ.
+type WarmStart<'a> = (&'a [f64], f64);
+
+/// [`fit`], whose refinement starts at `warm`, the optimum of a fit at another λ whose
+/// runs are cached, where that has a lower Y at `lambda` than the surface optimum (without
+/// priors; the surface optimum is reported all the same).
+fn fit_from(
+    targets: &[Target],
+    lambda: f64,
+    opts: &FitOptions,
+    cache: &RunCache,
+    progress: &(dyn Fn() + Sync),
+    warm: Option<WarmStart>,
+) -> Result<FitResult, FitError> {
     super::check_lambda(lambda)?;
     check_inputs(targets, opts)?;
     let t0 = Instant::now();
@@ -890,7 +908,6 @@ pub fn fit(
             },
         }
     };
-    let surface_optimum = to_opt(&start);
     let priors = log_priors(&names, &opts.priors);
     let bounds = search_box(&opts.region, &box_region);
     let problem = Problem {
@@ -902,35 +919,59 @@ pub fn fit(
         cache,
         derivatives: opts.derivatives,
     };
+    let surface_start = start.clone();
+    let prior_free = priors.iter().all(Option::is_none);
+    let start = match warm {
+        Some((w, other)) if prior_free && problem.inside(w) && to_opt(w).y < to_opt(&start).y => {
+            notes.push(format!(
+                "the refinement starts at the optimum of λ = {other} (a lower Y than the surface optimum's)"
+            ));
+            w.to_vec()
+        }
+        _ => start,
+    };
     let (mut gauss_newton_report, mut last_linearization) = (None, None);
-    let refined_point = match opts.refinement {
-        Refinement::GaussNewton => match gauss_newton(problem, lambda, &start, opts.par) {
-            Ok(outcome) => {
-                gauss_newton_report = Some(outcome.report);
-                last_linearization = Some(outcome.linearization);
-                Some(outcome.point)
-            }
-            Err(e) => {
-                notes.push(format!(
-                    "Gauss–Newton refinement failed at its start ({e}); reporting the surface optimum"
-                ));
-                None
+    // the refinement's runs are sequential: the coarser levels of the uncertainty's
+    // discretization term are built beside it
+    let (refined_point, ()) = join(
+        opts.par,
+        || match opts.refinement {
+            Refinement::GaussNewton => match gauss_newton(problem, lambda, &start, opts.par) {
+                Ok(outcome) => {
+                    gauss_newton_report = Some(outcome.report);
+                    last_linearization = Some(outcome.linearization);
+                    Some(outcome.point)
+                }
+                Err(e) => {
+                    notes.push(format!(
+                        "Gauss–Newton refinement failed at its start ({e}); reporting the surface optimum"
+                    ));
+                    None
+                }
+            },
+            Refinement::NelderMead => {
+                // inside the last design's extent (a parameter may reach ≤ 0 for a wide linear
+                // range: the objective's barrier keeps the simplex off such points, with those
+                // where the law is not admissible)
+                let p = nelder_mead(problem, lambda, box_region, &start, opts.refine_iterations);
+                if p.is_none() {
+                    notes.push("refinement failed; reporting the surface optimum".into());
+                }
+                p
             }
         },
-        Refinement::NelderMead => {
-            // inside the last design's extent (a parameter may reach ≤ 0 for a wide linear
-            // range: the objective's barrier keeps the simplex off such points, with those
-            // where the law is not admissible)
-            let p = nelder_mead(problem, lambda, box_region, &start, opts.refine_iterations);
-            if p.is_none() {
-                notes.push("refinement failed; reporting the surface optimum".into());
+        || {
+            if opts.uncertainty {
+                for t in targets {
+                    t.model.coarser();
+                }
             }
-            p
-        }
-    };
+        },
+    );
+    // after the refinement, whose linearization at the start ran it with its sensitivities
+    let surface_optimum = to_opt(&surface_start);
     // the priors pull the Gauss–Newton optimum off Eq. 5.2's: it stands even when its Y is
     // larger than the start's
-    let prior_free = priors.iter().all(Option::is_none);
     let refined = match refined_point.map(|p| to_opt(&p)) {
         Some(o) if o.y.is_finite() && (!prior_free || o.y <= surface_optimum.y || !surface_optimum.y.is_finite()) => o,
         _ => surface_optimum.clone(),
@@ -1007,7 +1048,8 @@ fn uncertainty_at(
 /// are computed once, in parallel, then the fits (whose refinements are sequential by
 /// nature) run in parallel over λ, each with serial design stages. The uncertainty (the
 /// likelihood of the records' loads, the same for every λ) is computed once, at the
-/// estimate of the largest λ, and given to every fit with its own estimate.
+/// estimate of the largest λ as soon as that fit is done (beside the other fits), and
+/// given to every fit with its own estimate.
 pub fn sweep(
     targets: &[Target],
     lambdas: &[f64],
@@ -1017,56 +1059,105 @@ pub fn sweep(
 ) -> Result<Vec<FitResult>, FitError> {
     check_inputs(targets, opts)?;
     let names = opts.region.names();
-    if opts.region.dim() > 1 {
+    let first: Vec<ParamVector> = if opts.region.dim() > 1 {
         let (coded, _) = stage_design(targets, &opts.region, &opts.design()?.points(), 0);
-        let first: Vec<ParamVector> = coded
-            .iter()
+        (coded.iter())
             .map(|x| ParamVector::new(&names, &opts.region.natural(x)))
-            .collect();
-        let _warm = map_indexed(first.len() * targets.len(), opts.par, |i| {
-            let (p, t) = (i / targets.len(), i % targets.len());
-            let c = cache.curve(targets[t].model, &first[p]);
-            progress();
-            c
-        });
-    }
+            .collect()
+    } else {
+        Vec::new()
+    };
+    // the first design's runs, and beside them the coarser levels of the uncertainty's
+    // discretization term (the runs rarely fill both cores to the end)
+    join(
+        opts.par,
+        || {
+            map_indexed(first.len() * targets.len(), opts.par, |i| {
+                let (p, t) = (i / targets.len(), i % targets.len());
+                let c = cache.curve(targets[t].model, &first[p]);
+                progress();
+                c
+            })
+        },
+        || {
+            if opts.uncertainty {
+                for t in targets {
+                    t.model.coarser();
+                }
+            }
+        },
+    );
     let inner = FitOptions {
         par: Par::Seq,
         uncertainty: false,
         ..opts.clone()
     };
-    let mut results = map_indexed(lambdas.len(), opts.par, |k| {
-        fit(targets, lambdas[k], &inner, cache, progress)
-    })
-    .into_iter()
-    .collect::<Result<Vec<_>, _>>()?;
-    let last = results.iter().max_by(|a, b| a.lambda.total_cmp(&b.lambda));
-    if let (true, Some(last)) = (opts.uncertainty, last) {
-        let priors = log_priors(&names, &opts.priors);
-        // the box of the fit whose estimate the uncertainty is computed at
-        let bounds = last.search_box.clone();
-        let problem = Problem {
-            targets,
-            names: &names,
-            priors: &priors,
-            bounds: &bounds,
-            n: opts.n_points,
-            cache,
-            derivatives: opts.derivatives,
-        };
-        match uncertainty_at(problem, None, &last.refined.params.values.clone(), opts.par) {
-            Ok(u) => {
-                for r in &mut results {
-                    r.uncertainty = Some(u.with_estimate(&r.refined.params.values));
+    // the uncertainty is computed at the largest λ's estimate, as soon as that fit is done,
+    // beside the fits at the other λ (each fit's refinement is sequential: the two cores are
+    // kept busy)
+    let Some(last) = (0..lambdas.len()).max_by(|&a, &b| lambdas[a].total_cmp(&lambdas[b])) else {
+        return Ok(Vec::new());
+    };
+    let mut others: Vec<usize> = (0..lambdas.len()).filter(|&i| i != last).collect();
+    others.sort_by(|&a, &b| lambdas[b].total_cmp(&lambdas[a]));
+    let priors = log_priors(&names, &opts.priors);
+    let ((last_fit, uncertainty), other_fits) = join(
+        opts.par,
+        || {
+            let r = fit(targets, lambdas[last], &inner, cache, progress);
+            let u = match (&r, opts.uncertainty) {
+                (Ok(r), true) => {
+                    let problem = Problem {
+                        targets,
+                        names: &names,
+                        priors: &priors,
+                        // the box of the fit whose estimate the uncertainty is computed at
+                        bounds: &r.search_box,
+                        n: opts.n_points,
+                        cache,
+                        derivatives: opts.derivatives,
+                    };
+                    Some(uncertainty_at(problem, None, &r.refined.params.values, opts.par))
                 }
+                _ => None,
+            };
+            (r, u)
+        },
+        || {
+            // one after the other, each refinement from the last optimum when that is better
+            // than its surface's (the optima of neighbouring λ lie close: a refinement of a
+            // few cached runs), the largest λ first
+            let mut fits = Vec::with_capacity(others.len());
+            let mut last_optimum: Option<(Vec<f64>, f64)> = None;
+            for &i in &others {
+                let warm = last_optimum.as_ref().map(|(p, l)| (p.as_slice(), *l));
+                let r = fit_from(targets, lambdas[i], &inner, cache, progress, warm);
+                if let Ok(r) = &r {
+                    last_optimum = Some((r.refined.params.values.clone(), lambdas[i]));
+                }
+                fits.push(r);
             }
-            Err(e) => {
-                for r in &mut results {
-                    r.notes
-                        .push(format!("no uncertainty: the sensitivities at the optimum failed ({e})"));
-                }
+            fits
+        },
+    );
+    let mut by_index: Vec<(usize, Result<FitResult, FitError>)> = std::iter::once((last, last_fit))
+        .chain(others.into_iter().zip(other_fits))
+        .collect();
+    by_index.sort_by_key(|(i, _)| *i);
+    let mut results = by_index.into_iter().map(|(_, r)| r).collect::<Result<Vec<_>, _>>()?;
+    match uncertainty {
+        Some(Ok(u)) => {
+            for r in &mut results {
+                r.uncertainty = Some(u.with_estimate(&r.refined.params.values));
             }
         }
+        Some(Err(e)) => {
+            for r in &mut results {
+                r.notes
+                    .push(format!("no uncertainty: the sensitivities at the optimum failed ({e})"));
+            }
+        }
+        None => {}
     }
     Ok(results)
 }

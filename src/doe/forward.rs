@@ -6,6 +6,7 @@
 //! τ_II              ──► base law with tau_ii replaced                ──► SpecimenModel::run (to just past δ₁)
 //! ```
 use std::hash::{DefaultHasher, Hash, Hasher};
+use std::sync::OnceLock;
 
 use super::mode2::Mode2Forward;
 use super::run_store::canonical_model;
@@ -126,8 +127,22 @@ pub struct ModeIForward {
     description: String,
     /// [`ForwardModel::canonical_identity`]: set by the constructors from a config.
     canonical: Option<Vec<u8>>,
-    /// [`ForwardModel::coarser`]: the coarser level and its Richardson factor.
-    coarser: Option<(Box<ModeIForward>, f64)>,
+    /// [`ForwardModel::coarser`]: the coarser level, built on first use, and its Richardson
+    /// factor.
+    coarser: Option<CoarserLevel>,
+}
+
+/// How a coarser level is built, once (a failed build leaves no coarser level: its caller's
+/// own check reports why).
+type CoarserBuild = Box<dyn Fn() -> Result<ModeIForward, String> + Send + Sync>;
+
+/// The coarser level of a [`ModeIForward`]: built on the first [`ForwardModel::coarser`],
+/// so that a fit can build it beside its sequential refinement instead of before its
+/// design (`driver::fit`).
+struct CoarserLevel {
+    build: CoarserBuild,
+    model: OnceLock<Option<Box<ModeIForward>>>,
+    factor: f64,
 }
 
 impl ModeIForward {
@@ -161,12 +176,21 @@ impl ModeIForward {
         })
     }
 
-    /// This model with `coarser`, the same specimen and law on a coarser discretization,
-    /// and the Richardson factor `factor` as its [`ForwardModel::coarser`] (the identity,
-    /// and so the run cache, stays this model's).
-    pub fn with_coarser(self, coarser: ModeIForward, factor: f64) -> Self {
+    /// This model with the coarser level that `build` makes (the same specimen and law on a
+    /// coarser discretization) and the Richardson factor `factor` as its
+    /// [`ForwardModel::coarser`], built on the first call of that (the identity, and so the
+    /// run cache, stays this model's).
+    pub fn with_coarser(
+        self,
+        build: impl Fn() -> Result<ModeIForward, String> + Send + Sync + 'static,
+        factor: f64,
+    ) -> Self {
         Self {
-            coarser: Some((Box::new(coarser), factor)),
+            coarser: Some(CoarserLevel {
+                build: Box::new(build),
+                model: OnceLock::new(),
+                factor,
+            }),
             ..self
         }
     }
@@ -286,7 +310,12 @@ impl ForwardModel for ModeIForward {
     }
 
     fn coarser(&self) -> Option<(&dyn ForwardModel, f64)> {
-        (self.coarser.as_ref()).map(|(m, f)| (m.as_ref() as &dyn ForwardModel, *f))
+        let level = self.coarser.as_ref()?;
+        let model = level
+            .model
+            .get_or_init(|| (level.build)().ok().map(Box::new))
+            .as_deref()?;
+        Some((model as &dyn ForwardModel, level.factor))
     }
 }
 

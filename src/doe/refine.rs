@@ -214,6 +214,28 @@ impl Problem<'_> {
         self.residuals(p).ok()
     }
 
+    /// Whether the linearizations take the direct sensitivities ([`Derivatives::Direct`] and
+    /// every record's model has them).
+    fn direct(&self) -> bool {
+        self.derivatives == Derivatives::Direct && self.targets.iter().all(|t| t.model.has_sensitivities())
+    }
+
+    /// [`Self::trial`] for a Gauss–Newton step: with direct derivatives the trial's runs carry
+    /// the sensitivities, so that the linearization at an accepted step is the cached run
+    /// (one run of about 1.35 × a plain one per record instead of 2.35 ×; a rejected step
+    /// costs the 0.35 × more).
+    pub(super) fn step_trial(&self, p: &[f64]) -> Option<Vec<Residuals>> {
+        if self.direct() && self.inside(p) {
+            let point = self.point(p);
+            self.targets.iter().try_for_each(|t| t.model.admissible(&point)).ok()?;
+            for t in self.targets {
+                // the residuals below read the cached run, or its failure
+                let _ = self.cache.curve_with_sensitivities(t.model, &point);
+            }
+        }
+        self.trial(p)
+    }
+
     /// ½ Σ z_j² of the priors at the log-point `u` (0 without priors).
     pub(super) fn prior_penalty(&self, u: &[f64]) -> f64 {
         (self.priors.iter().zip(u))
@@ -229,9 +251,7 @@ impl Problem<'_> {
     /// # Errors
     /// The first failed run's [`PointError`].
     pub(super) fn linearize(&self, p: &[f64], central: bool, par: Par) -> Result<Linearization, PointError> {
-        let direct =
-            self.derivatives == Derivatives::Direct && self.targets.iter().all(|t| t.model.has_sensitivities());
-        if direct {
+        if self.direct() {
             return self.linearize_direct(p, par);
         }
         self.linearize_with_step(p, central, FD_STEP, par)
@@ -599,7 +619,7 @@ pub(super) fn gauss_newton(
             }
             report.trial_steps += 1;
             let trial: Vec<f64> = point.iter().zip(d.iter()).map(|(p, s)| p * s.exp()).collect();
-            let Some(trial_r) = problem.trial(&trial) else {
+            let Some(trial_r) = problem.step_trial(&trial) else {
                 mu *= 4.0;
                 continue;
             };

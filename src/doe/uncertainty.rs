@@ -51,13 +51,28 @@
 //! alone, and the verdict compares the shift with 1.96 standard errors to say which
 //! dominates. Without a coarser model, Δ = 0 and T = I.
 //!
-//! **The profile** walks out from the centre along each parameter in steps that double from
-//! its standard error, the others at their linear regression on it (C_oj/C_jj) plus the
-//! corrections found so far; at each point one forward run per record and the inner minimum
-//! over the others of the linearized residual ‖ρ̃ + J̃_o z‖ (J̃_o from the refinement: a frozen
-//! inner Jacobian, so one run per record and profile point). Once S_p − S_min passes the
-//! threshold the crossing is refined by [`SECANT_STEPS`] secant step on √(S_p − S_min) and
-//! a last interpolation. A side that has not crossed within a factor [`PROFILE_REACH`] of
+//! **The centre.** The fit's estimate minimizes Eq. 5.2, not S: with λ < 1 the peak term
+//! pulls it off the likelihood's minimum, for K₀ by several standard errors, and a profile
+//! walked on the frozen Jacobian of a point so far away is far from quadratic (measured on
+//! `experiments/mode1.csv`: S_p − S_min of −0.6 to 2.9 at ±1.96 standard errors, 16 profile
+//! runs). The noise, Jacobian and centre are therefore computed again at the linearized
+//! centre u₀ + J̃⁺ρ̃ when it lies more than [`RECENTRE_TOLERANCE`] standard errors from the
+//! linearization point (at most [`MAX_RECENTRING`] times, one run with sensitivities per
+//! record each; the Richardson Δ stays the one at the estimate: it changes little over the
+//! intervals). There S_p − S_min is 3.7–4.1 at ±1.96 standard errors and the profiles take
+//! 6 runs.
+//!
+//! **The profile** walks out from the centre along each parameter, the others at their
+//! linear regression on it (C_oj/C_jj) plus the corrections found so far; at each point one
+//! forward run per record and the inner minimum over the others of the linearized residual
+//! ‖ρ̃ + J̃_o z‖ (J̃_o from the refinement: a frozen inner Jacobian, so one run per record and
+//! profile point). √q = √(S_p − S_min) is about linear in the offset t (exactly, for a
+//! quadratic S): the first point is at the quadratic prediction t = 1.96 standard errors,
+//! each next one where the line through the origin's side of the last points reaches
+//! √χ²₁(0.95) (10 % beyond it, the step grown 1.25–4 ×). A point within
+//! [`PROFILE_TOLERANCE`] of the threshold in √q ends the side by interpolation (one run per
+//! side for a nearly quadratic profile); a point past it is refined by [`SECANT_STEPS`]
+//! secant step on √q and a last interpolation. A side that has not crossed within a factor [`PROFILE_REACH`] of
 //! the estimate, or before it leaves the search box (`refine::search_box`: the ranges and
 //! the last design widened by 2), is unbounded (`null`): the records do not bound the
 //! parameter on that side there.
@@ -82,6 +97,20 @@ pub const PROFILE_REACH: f64 = 10.0;
 /// Secant steps on √(S_p − S_min) after the bracket (each one run per record); the last
 /// interpolation is reported without a run.
 pub const SECANT_STEPS: usize = 1;
+
+/// A profile point whose √(S_p − S_min) lies within this fraction of √χ²₁(0.95) ends its
+/// side by interpolation, without a secant step: the bound then moves by about this
+/// fraction of the distance to the previous point times the curvature of √q, far below
+/// the interval's own sampling error.
+pub const PROFILE_TOLERANCE: f64 = 0.02;
+
+/// The likelihood is linearized again at its centre when that lies more than this many
+/// standard errors from the linearization point in some parameter (module doc).
+pub const RECENTRE_TOLERANCE: f64 = 0.5;
+
+/// Linearizations at the likelihood's centre at most (each one run per record with
+/// sensitivities).
+pub const MAX_RECENTRING: usize = 2;
 
 /// Largest lag-1 autocorrelation used (c ≤ 39).
 pub const MAX_AUTOCORRELATION: f64 = 0.95;
@@ -145,6 +174,8 @@ pub struct UncertaintyBasis {
     pub priors: BTreeMap<String, (f64, f64)>,
     /// Forward runs of the profiles.
     pub profile_runs: usize,
+    /// Linearizations at the likelihood's centre (module doc), each one run per record.
+    pub centre_linearizations: usize,
 }
 
 /// The uncertainty of a fit: per fitted parameter, and its basis.
@@ -276,6 +307,123 @@ impl Likelihood {
     }
 }
 
+/// The likelihood of module doc linearized at one point: the noise of each record, the
+/// stacked residual and Jacobian, and the linearized centre.
+struct Local {
+    /// (α, β) of each record's variance function.
+    variance: Vec<(f64, f64)>,
+    /// Each record's residuals at the centre of the unweighted noise estimate [N].
+    centre_residuals: Vec<Vec<f64>>,
+    /// (σ², r₁, a) per record.
+    noise: Vec<(f64, f64, f64)>,
+    /// Covariance in ln θ of the noise and priors alone.
+    noise_cov: DMatrix<f64>,
+    /// Standard errors in ln θ of the noise and priors alone.
+    se_noise: Vec<f64>,
+    /// The estimate's shift in ln θ by the discretization error (None: not estimated).
+    shift: Option<DVector<f64>>,
+    likelihood: Likelihood,
+    /// The linearized minimum of S in ln θ, and S there.
+    centre: DVector<f64>,
+    s_min: f64,
+    /// The stacked Jacobian and the covariance in ln θ (noise, priors, discretization).
+    jac: DMatrix<f64>,
+    cov: DMatrix<f64>,
+}
+
+impl Local {
+    /// The likelihood at `lin`, with the discretization errors `delta` of the records.
+    fn at(problem: Problem, lin: &Linearization, delta: Option<&[DVector<f64>]>) -> Self {
+        let k = lin.point.len();
+        let u_lin = DVector::from_vec(logs(&lin.point));
+        // the model's loads at each record's samples, for the variance function
+        let loads: Vec<Vec<f64>> = (problem.targets.iter().zip(&lin.base))
+            .map(|(t, r)| t.exp.points.iter().zip(&r.samples).map(|(p, rho)| p.1 - rho).collect())
+            .collect();
+        // the noise of each record, from the least-squares residuals at the centre: unweighted,
+        // then weighted by the variance function of the first pass (module doc)
+        let mut weights: Vec<DVector<f64>> = (lin.base.iter())
+            .map(|r| DVector::from_element(r.samples.len(), 1.0))
+            .collect();
+        let mut variance = vec![(0.0, 0.0); lin.base.len()];
+        let mut centre_residuals: Vec<Vec<f64>> = Vec::new();
+        for _pass in 0..2 {
+            let plain = Likelihood {
+                scale: vec![1.0; lin.base.len()],
+                weights: weights.clone(),
+                whitening: vec![None; lin.base.len()],
+                priors: vec![None; k],
+            };
+            let z0 = least_squares(&plain.jacobian(lin), &plain.residual(&lin.base, u_lin.as_slice()));
+            centre_residuals = (lin.base.iter().zip(&lin.d))
+                .map(|(r, d)| {
+                    (0..r.samples.len())
+                        .map(|i| r.samples[i] + (0..k).map(|j| d.samples[j][i] * z0[j]).sum::<f64>())
+                        .collect()
+                })
+                .collect();
+            for (m, e) in centre_residuals.iter().enumerate() {
+                variance[m] = variance_function(e, &loads[m]);
+                weights[m] = noise_weights(variance[m], &loads[m]);
+            }
+        }
+        let noise: Vec<(f64, f64, f64)> = (centre_residuals.iter().zip(&weights))
+            .map(|(e, w)| {
+                let e: Vec<f64> = e.iter().zip(w.iter()).map(|(x, w)| x * w).collect();
+                let r1 = lag1_autocorrelation(&e);
+                let sigma2 = e.iter().map(|x| x * x).sum::<f64>() / (e.len().saturating_sub(k).max(1)) as f64;
+                (sigma2, r1, (1.0 + r1) / (1.0 - r1) * sigma2)
+            })
+            .collect();
+        let scale: Vec<f64> = noise.iter().map(|n| 1.0 / n.2.sqrt().max(f64::MIN_POSITIVE)).collect();
+        let noise_only = Likelihood {
+            scale: scale.clone(),
+            weights: weights.clone(),
+            whitening: vec![None; lin.base.len()],
+            priors: problem.priors.to_vec(),
+        };
+        let jac_noise = noise_only.jacobian(lin);
+        let noise_cov = covariance(&jac_noise);
+        let se_noise: Vec<f64> = (0..k).map(|c| noise_cov[(c, c)].max(0.0).sqrt()).collect();
+        // the discretization error: its parameter shift, and the likelihood that includes it
+        let shift = delta.map(|ds| {
+            let stacked: Vec<f64> = (ds.iter().enumerate())
+                .flat_map(|(m, d)| noise_only.record(m, d).iter().copied().collect::<Vec<_>>())
+                .chain(problem.priors.iter().flatten().map(|_| 0.0))
+                .collect();
+            -least_squares(&jac_noise, &DVector::from_vec(stacked))
+        });
+        let likelihood = Likelihood {
+            whitening: match delta {
+                Some(ds) => (ds.iter().zip(&noise).zip(&weights))
+                    .map(|((d, n), w)| Whitening::new(d.component_mul(w), n.2))
+                    .collect(),
+                None => vec![None; lin.base.len()],
+            },
+            ..noise_only
+        };
+        let rho = likelihood.residual(&lin.base, u_lin.as_slice());
+        let jac = likelihood.jacobian(lin);
+        let step = least_squares(&jac, &rho);
+        let centre = &u_lin + &step;
+        let s_min = (&rho + &jac * &step).norm_squared();
+        let cov = covariance(&jac);
+        Self {
+            variance,
+            centre_residuals,
+            noise,
+            noise_cov,
+            se_noise,
+            shift,
+            likelihood,
+            centre,
+            s_min,
+            jac,
+            cov,
+        }
+    }
+}
+
 /// The walk of one profile side (module doc).
 struct Profile<'a> {
     problem: Problem<'a>,
@@ -328,15 +476,25 @@ impl Profile<'_> {
         Some((s - self.s_min, next))
     }
 
-    /// The bound of parameter `j` on side `sign` and the runs it took.
+    /// The bound of parameter `j` on side `sign` and the runs it took (module doc): the
+    /// first point at the quadratic prediction 1.96 standard errors, the next ones where √q,
+    /// about linear in t, extrapolates to the threshold (overshooting by 10 %, between 1.25
+    /// and 4 times the last step); a point within [`PROFILE_TOLERANCE`] of the threshold in
+    /// √q, or one secant step inside the bracket, ends the side by interpolation.
     fn side(&self, j: usize, sign: f64, se: f64) -> (Bound, usize) {
         let reach = PROFILE_REACH.ln();
-        let mut step = se.clamp(1e-4, reach / 4.0);
+        let root = CHI2_1_95.sqrt();
+        let mut step = (root * se).clamp(1e-4, reach);
         let k = self.centre.len();
         let (mut prev_t, mut prev_q, mut offset) = (0.0f64, 0.0f64, DVector::zeros(k));
         let mut runs = 0;
+        // t where the line through (a, √qa), (b, √qb) reaches the threshold
+        let crossing = |a: f64, qa: f64, b: f64, qb: f64| {
+            let (ra, rb) = (qa.max(0.0).sqrt(), qb.max(0.0).sqrt());
+            a + (root - ra) * (b - a) / (rb - ra)
+        };
         loop {
-            let t = sign * step.min(reach);
+            let t = sign * step;
             if !self.problem.inside(&self.point(j, t, &offset)) {
                 return (Bound::Unbounded, runs);
             }
@@ -344,13 +502,14 @@ impl Profile<'_> {
             let Some((q, next)) = self.excess(j, t, &offset) else {
                 return (Bound::RunsFail(self.centre[j] + prev_t), runs);
             };
+            let ratio = q.max(0.0).sqrt() / root;
+            if (ratio - 1.0).abs() <= PROFILE_TOLERANCE && q > prev_q {
+                return (Bound::At(self.centre[j] + crossing(prev_t, prev_q, t, q)), runs);
+            }
             if q > CHI2_1_95 {
-                // secant on √q, which is about linear in t near a quadratic minimum
-                let (mut a, mut qa, mut b, mut qb) = (prev_t, prev_q.max(0.0), t, q);
-                let root = CHI2_1_95.sqrt();
+                let (mut a, mut qa, mut b, mut qb) = (prev_t, prev_q, t, q);
                 for _ in 0..SECANT_STEPS {
-                    let (ra, rb) = (qa.sqrt(), qb.sqrt());
-                    let m = a + (root - ra) * (b - a) / (rb - ra);
+                    let m = crossing(a, qa, b, qb);
                     runs += 1;
                     let Some((qm, _)) = self.excess(j, m, &offset) else {
                         break;
@@ -358,18 +517,21 @@ impl Profile<'_> {
                     if qm > CHI2_1_95 {
                         (b, qb) = (m, qm);
                     } else {
-                        (a, qa) = (m, qm.max(0.0));
+                        (a, qa) = (m, qm);
                     }
                 }
-                let (ra, rb) = (qa.sqrt(), qb.sqrt());
-                let m = a + (root - ra) * (b - a) / (rb - ra);
-                return (Bound::At(self.centre[j] + m), runs);
+                return (Bound::At(self.centre[j] + crossing(a, qa, b, qb)), runs);
             }
             if step >= reach {
                 return (Bound::Unbounded, runs);
             }
+            let growth = if ratio > 0.0 {
+                (1.1 / ratio).clamp(1.25, 4.0)
+            } else {
+                4.0
+            };
             (prev_t, prev_q, offset) = (t, q, next);
-            step *= 2.0;
+            step = (step * growth).min(reach);
         }
     }
 }
@@ -497,80 +659,47 @@ fn discretization_error(problem: Problem, point: &[f64], base: &[Residuals]) -> 
 /// parallel under `par`.
 pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], par: Par) -> Uncertainty {
     let k = lin.point.len();
-    let u_lin = DVector::from_vec(logs(&lin.point));
-    // the model's loads at each record's samples, for the variance function
-    let loads: Vec<Vec<f64>> = (problem.targets.iter().zip(&lin.base))
-        .map(|(t, r)| t.exp.points.iter().zip(&r.samples).map(|(p, rho)| p.1 - rho).collect())
-        .collect();
-    // the noise of each record, from the least-squares residuals at the centre: unweighted,
-    // then weighted by the variance function of the first pass (module doc)
-    let mut weights: Vec<DVector<f64>> = (lin.base.iter())
-        .map(|r| DVector::from_element(r.samples.len(), 1.0))
-        .collect();
-    let mut variance = vec![(0.0, 0.0); lin.base.len()];
-    let mut centre_residuals: Vec<Vec<f64>> = Vec::new();
-    for _pass in 0..2 {
-        let plain = Likelihood {
-            scale: vec![1.0; lin.base.len()],
-            weights: weights.clone(),
-            whitening: vec![None; lin.base.len()],
-            priors: vec![None; k],
-        };
-        let z0 = least_squares(&plain.jacobian(lin), &plain.residual(&lin.base, u_lin.as_slice()));
-        centre_residuals = (lin.base.iter().zip(&lin.d))
-            .map(|(r, d)| {
-                (0..r.samples.len())
-                    .map(|i| r.samples[i] + (0..k).map(|j| d.samples[j][i] * z0[j]).sum::<f64>())
-                    .collect()
-            })
-            .collect();
-        for (m, e) in centre_residuals.iter().enumerate() {
-            variance[m] = variance_function(e, &loads[m]);
-            weights[m] = noise_weights(variance[m], &loads[m]);
-        }
-    }
-    let noise: Vec<(f64, f64, f64)> = (centre_residuals.iter().zip(&weights))
-        .map(|(e, w)| {
-            let e: Vec<f64> = e.iter().zip(w.iter()).map(|(x, w)| x * w).collect();
-            let r1 = lag1_autocorrelation(&e);
-            let sigma2 = e.iter().map(|x| x * x).sum::<f64>() / (e.len().saturating_sub(k).max(1)) as f64;
-            (sigma2, r1, (1.0 + r1) / (1.0 - r1) * sigma2)
-        })
-        .collect();
-    let scale: Vec<f64> = noise.iter().map(|n| 1.0 / n.2.sqrt().max(f64::MIN_POSITIVE)).collect();
-    let noise_only = Likelihood {
-        scale: scale.clone(),
-        weights: weights.clone(),
-        whitening: vec![None; lin.base.len()],
-        priors: problem.priors.to_vec(),
-    };
-    let jac_noise = noise_only.jacobian(lin);
-    let noise_cov = covariance(&jac_noise);
-    let se_noise: Vec<f64> = (0..k).map(|c| noise_cov[(c, c)].max(0.0).sqrt()).collect();
-    // the discretization error: its parameter shift, and the likelihood that includes it
+    // the discretization error at the estimate: it changes little over the intervals, and
+    // one coarser run per record serves every linearization below
     let delta = discretization_error(problem, &lin.point, &lin.base);
-    let shift = delta.as_ref().map(|ds| {
-        let stacked: Vec<f64> = (ds.iter().enumerate())
-            .flat_map(|(m, d)| noise_only.record(m, d).iter().copied().collect::<Vec<_>>())
-            .chain(problem.priors.iter().flatten().map(|_| 0.0))
-            .collect();
-        -least_squares(&jac_noise, &DVector::from_vec(stacked))
-    });
-    let likelihood = Likelihood {
-        whitening: match &delta {
-            Some(ds) => (ds.iter().zip(&noise).zip(&weights))
-                .map(|((d, n), w)| Whitening::new(d.component_mul(w), n.2))
-                .collect(),
-            None => vec![None; lin.base.len()],
-        },
-        ..noise_only
-    };
-    let rho = likelihood.residual(&lin.base, u_lin.as_slice());
-    let jac = likelihood.jacobian(lin);
-    let step = least_squares(&jac, &rho);
-    let centre = &u_lin + &step;
-    let s_min = (&rho + &jac * &step).norm_squared();
-    let cov = covariance(&jac);
+    let mut local = Local::at(problem, lin, delta.as_deref());
+    // the likelihood's centre is a Gauss–Newton step from the fit's estimate (a λ < 1 pulls
+    // the estimate off it, by several standard errors for K₀): linearized again there, the
+    // profiles start from the likelihood's own minimum, where they are nearly quadratic
+    let mut recentred: Option<Linearization> = None;
+    let mut centre_runs = 0;
+    while centre_runs < MAX_RECENTRING {
+        let at = recentred.as_ref().unwrap_or(lin);
+        let off = (0..k)
+            .map(|c| (local.centre[c] - at.point[c].ln()).abs() / local.cov[(c, c)].max(0.0).sqrt())
+            .fold(0.0, f64::max);
+        let point: Vec<f64> = local.centre.iter().map(|u| u.exp()).collect();
+        // (a zero variance gives NaN: not far)
+        let far = off > RECENTRE_TOLERANCE;
+        if !far || !problem.inside(&point) {
+            break;
+        }
+        let Ok(next) = problem.linearize(&point, true, par) else {
+            break;
+        };
+        centre_runs += 1;
+        local = Local::at(problem, &next, delta.as_deref());
+        recentred = Some(next);
+    }
+    let lin = recentred.as_ref().unwrap_or(lin);
+    let Local {
+        variance,
+        centre_residuals,
+        noise,
+        noise_cov,
+        se_noise,
+        shift,
+        likelihood,
+        centre,
+        s_min,
+        jac,
+        cov,
+    } = local;
     let profile = Profile {
         problem,
         likelihood: &likelihood,
@@ -644,6 +773,7 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
                 .filter_map(|(n, p)| p.map(|(mu, s)| (n.clone(), (mu.exp(), s))))
                 .collect(),
             profile_runs: sides.iter().map(|s| s.1).sum(),
+            centre_linearizations: centre_runs,
         },
     }
 }

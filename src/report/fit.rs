@@ -219,7 +219,10 @@ pub fn uncertainty_lines(r: &FitResult) -> Vec<String> {
     for (name, (median, s)) in &b.priors {
         lines.push(format!("prior: ln {name} ~ N(ln {median}, {s}²)"));
     }
-    lines.push(format!("{} profile runs", b.profile_runs));
+    lines.push(format!(
+        "{} profile runs, {} linearization(s) at the likelihood's centre",
+        b.profile_runs, b.centre_linearizations
+    ));
     lines
 }
 

@@ -134,8 +134,9 @@ pub fn bench_coverage(job: &CoverageJob, progress: &dyn Progress) -> Result<Cove
             .filter_map(|d| curve.load_at(d).map(|f| (d, f)))
             .collect();
         let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
-        let model =
-            forward_model(&cfg, job.model)?.with_coarser(forward_model(&cfg.coarser_level(), job.model)?, factor);
+        let (coarse, kind) = (cfg.coarser_level(), job.model);
+        let model = forward_model(&cfg, job.model)?
+            .with_coarser(move || forward_model(&coarse, kind).map_err(|e| e.to_string()), factor);
         let region = Region::new(job.tau_range, job.k0_range)?;
         let opts = FitOptions {
             par: Par::Seq,

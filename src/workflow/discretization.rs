@@ -1,9 +1,11 @@
 //! The a-posteriori discretization check of a forward run (`simulate`, and a fit at its
 //! optimum): the same run on the config's coarser level ([`DcbConfig::coarser_level`],
 //! every spacing × 1.5) and the Richardson estimate of [`discretization_error`].
+use std::borrow::Borrow;
+use std::fmt::Display;
+
 use serde::Serialize;
 
-use super::WorkflowError;
 use crate::analysis::{discretization_error, DiscretizationError};
 use crate::solver::Curve;
 use crate::specimen::{DcbConfig, COARSE_RATIO, SQUARE_PEAK_ORDER};
@@ -19,14 +21,14 @@ pub struct DiscretizationCheck {
 
 /// Checks `fine`, the curve of `cfg`, against `coarse_run` of the same law on
 /// `cfg.coarser_level()`, at the tolerance of `cfg`'s discretization.
-pub(crate) fn check_discretization(
+pub(crate) fn check_discretization<C: Borrow<Curve>, E: Display>(
     cfg: &DcbConfig,
     fine: &Curve,
-    coarse_run: impl FnOnce(&DcbConfig) -> Result<Curve, WorkflowError>,
+    coarse_run: impl FnOnce(&DcbConfig) -> Result<C, E>,
 ) -> DiscretizationCheck {
     let tolerance = cfg.discretization.tolerance;
     match coarse_run(&cfg.coarser_level()) {
-        Ok(coarse) => match discretization_error(fine, &coarse, COARSE_RATIO, SQUARE_PEAK_ORDER, tolerance) {
+        Ok(coarse) => match discretization_error(fine, coarse.borrow(), COARSE_RATIO, SQUARE_PEAK_ORDER, tolerance) {
             Some(estimate) => DiscretizationCheck {
                 warning: estimate.warning(),
                 estimate: Some(estimate),

@@ -10,6 +10,7 @@
 //!        ─► doe::fit / doe::sweep with one RunCache ─► FitRun, SweepRun, DistributionFit
 //! ```
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use super::calibrate::{calibrate_config, forward_model};
@@ -27,7 +28,7 @@ use crate::doe::{
 };
 use crate::error::InputError;
 use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, RecordFormat};
-use crate::par::Par;
+use crate::par::{map_indexed, Par};
 use crate::reduction::{CleaningOptions, CleaningReceipt};
 use crate::solver::Curve;
 use crate::specimen::{check_tolerance, DcbConfig, LawFamily, COARSE_RATIO, SQUARE_PEAK_ORDER};
@@ -563,7 +564,8 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
             let mut model = forward_model(&cfg, job.model)?;
             if job.discretization_error {
                 let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
-                model = model.with_coarser(forward_model(&cfg.coarser_level(), job.model)?, factor);
+                let (coarse, kind) = (cfg.coarser_level(), job.model);
+                model = model.with_coarser(move || forward_model(&coarse, kind).map_err(|e| e.to_string()), factor);
             }
             Ok(PreparedRecord {
                 path: path.to_path_buf(),
@@ -654,7 +656,13 @@ struct Assessment {
 /// the fit: the plausibility check's, the quality's, the large-opening bias of the linear
 /// arm at the fitted curve's δ/a ([`crate::analysis::LargeOpening`]), then the
 /// discretization's.
-fn assess(record: &PreparedRecord, job: &FitJob, r: &FitResult, curve: &Curve) -> Result<Assessment, WorkflowError> {
+fn assess(
+    record: &PreparedRecord,
+    job: &FitJob,
+    cache: &RunCache,
+    r: &FitResult,
+    curve: &Curve,
+) -> Result<Assessment, WorkflowError> {
     let fitted: Vec<(f64, f64)> = curve.points.iter().map(|q| (q.opening_mm, q.load_n)).collect();
     let propagation = match record.cfg.cohesive.law {
         LawFamily::Trilinear => Propagation::Bridging,
@@ -664,8 +672,13 @@ fn assess(record: &PreparedRecord, job: &FitJob, r: &FitResult, curve: &Curve) -
         file: record.path.display().to_string(),
         error,
     })?;
-    let discretization = check_discretization(&record.cfg, curve, |coarse| {
-        Ok(forward_model(coarse, job.model)?.simulate(&r.refined.params)?)
+    // the model's coarser level is that of the check: the uncertainty's Richardson term ran
+    // it at the optimum already (cached)
+    let discretization = check_discretization(&record.cfg, curve, |coarse| match record.model.coarser() {
+        Some((model, _)) => cache.curve(model, &r.refined.params).map_err(|e| e.to_string()),
+        None => (forward_model(coarse, job.model).map_err(|e| e.to_string()))
+            .and_then(|m| m.simulate(&r.refined.params).map_err(|e| e.to_string()))
+            .map(Arc::new),
     });
     let mut warnings = record.plausibility.warnings.clone();
     warnings.extend(quality.warning.clone());
@@ -796,7 +809,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
         let mut runs = (p.records.iter())
             .map(|rec| {
                 let fitted = optimum_curve(rec, &cache, &result)?;
-                let a = assess(rec, job, &result, &fitted)?;
+                let a = assess(rec, job, &cache, &result, &fitted)?;
                 Ok((fitted, a))
             })
             .collect::<Result<Vec<_>, WorkflowError>>()?
@@ -866,9 +879,12 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
             .iter()
             .map(|r| optimum_curve(p.first(), &cache, r))
             .collect::<Result<Vec<_>, _>>()?;
-        let assessments = (results.iter().zip(&curves))
-            .map(|(r, c)| assess(p.first(), job, r, c))
-            .collect::<Result<Vec<_>, _>>()?;
+        // each check's coarser run (cached only at the uncertainty's estimate) in parallel
+        let assessments = map_indexed(results.len(), Par::default(), |k| {
+            assess(p.first(), job, &cache, &results[k], &curves[k])
+        })
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
         let (mut fit_quality, mut warnings, mut discretization_checks) = (Vec::new(), Vec::new(), Vec::new());
         for a in assessments {
             fit_quality.push(a.quality);

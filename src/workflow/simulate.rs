@@ -332,7 +332,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     let discretization_check = cfg
         .discretization
         .tolerance
-        .map(|_| check_discretization(&cfg, &curve, |coarse| Ok(forward(coarse)?.0)));
+        .map(|_| check_discretization(&cfg, &curve, |coarse| forward(coarse).map(|r| r.0)));
     let beam = cfg.cbt_beam()?;
     let mixity = curve_mixity(&curve, &beam, cfg.specimen.crack_correction_mm);
     let [g_ic, g_iic] = law.fracture_energy();
