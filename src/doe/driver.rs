@@ -910,15 +910,7 @@ fn fit_from(
     };
     let priors = log_priors(&names, &opts.priors);
     let bounds = search_box(&opts.region, &box_region);
-    let problem = Problem {
-        targets,
-        names: &names,
-        priors: &priors,
-        bounds: &bounds,
-        n: opts.n_points,
-        cache,
-        derivatives: opts.derivatives,
-    };
+    let problem = Problem::of_fit(targets, &names, &priors, &bounds, opts, cache);
     let surface_start = start.clone();
     let prior_free = priors.iter().all(Option::is_none);
     let start = match warm {
@@ -1107,16 +1099,8 @@ pub fn sweep(
             let r = fit(targets, lambdas[last], &inner, cache, progress);
             let u = match (&r, opts.uncertainty) {
                 (Ok(r), true) => {
-                    let problem = Problem {
-                        targets,
-                        names: &names,
-                        priors: &priors,
-                        // the box of the fit whose estimate the uncertainty is computed at
-                        bounds: &r.search_box,
-                        n: opts.n_points,
-                        cache,
-                        derivatives: opts.derivatives,
-                    };
+                    // the box of the fit whose estimate the uncertainty is computed at
+                    let problem = Problem::of_fit(targets, &names, &priors, &r.search_box, opts, cache);
                     Some(uncertainty_at(problem, None, &r.refined.params.values, opts.par))
                 }
                 _ => None,
@@ -1134,6 +1118,13 @@ pub fn sweep(
                 let r = fit_from(targets, lambdas[i], &inner, cache, progress, warm);
                 if let Ok(r) = &r {
                     last_optimum = Some((r.refined.params.values.clone(), lambdas[i]));
+                    // the coarser run of the a-posteriori check at this optimum (the
+                    // workflow's), cached while the uncertainty runs beside
+                    for t in targets {
+                        if let Some((coarser, _)) = t.model.coarser() {
+                            let _ = cache.curve(coarser, &r.refined.params);
+                        }
+                    }
                 }
                 fits.push(r);
             }

@@ -182,7 +182,27 @@ pub(super) struct Problem<'a> {
     pub derivatives: Derivatives,
 }
 
-impl Problem<'_> {
+impl<'a> Problem<'a> {
+    /// The problem of a fit with options `opts` (its n and derivatives) over `bounds`.
+    pub(super) fn of_fit(
+        targets: &'a [Target<'a>],
+        names: &'a [String],
+        priors: &'a [Option<(f64, f64)>],
+        bounds: &'a [[f64; 2]],
+        opts: &super::FitOptions,
+        cache: &'a RunCache,
+    ) -> Self {
+        Self {
+            targets,
+            names,
+            priors,
+            bounds,
+            n: opts.n_points,
+            cache,
+            derivatives: opts.derivatives,
+        }
+    }
+
     /// The named point of natural values `p`.
     pub(super) fn point(&self, p: &[f64]) -> ParamVector {
         ParamVector::new(self.names, p)

@@ -91,26 +91,32 @@ impl BeamModel {
         1 + 2 * (self.x.len() - 2)
     }
 
+    /// Stiffness of element `e` on (w, θ) of its two nodes: bending on θ, EI/l [[1, −1],
+    /// [−1, 1]]; shear κGA l bᵀb, b = [−1/l, −1/2, 1/l, −1/2].
+    fn element_stiffness(&self, e: usize) -> [[f64; 4]; 4] {
+        let l = self.x[e + 1] - self.x[e];
+        let b = [-1.0 / l, -0.5, 1.0 / l, -0.5];
+        let mut k = [[0.0; 4]; 4];
+        for r in 0..4 {
+            for c in 0..4 {
+                k[r][c] = self.kga * l * b[r] * b[c];
+            }
+        }
+        let kb = self.ei / l;
+        k[1][1] += kb;
+        k[3][3] += kb;
+        k[1][3] -= kb;
+        k[3][1] -= kb;
+        k
+    }
+
     /// Internal force of the element stiffness for all dofs (w, θ per node) of `u`.
     fn element_forces(&self, u: &[f64], out: &mut [f64], tri: Option<&mut Vec<(usize, usize, f64)>>) {
         out.iter_mut().for_each(|v| *v = 0.0);
         let mut tri = tri;
         for e in 0..self.x.len() - 1 {
-            let l = self.x[e + 1] - self.x[e];
             let idx = [2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3];
-            // bending on θ: EI/l [[1, −1], [−1, 1]]; shear: κGA l bᵀb, b = [−1/l, −1/2, 1/l, −1/2]
-            let b = [-1.0 / l, -0.5, 1.0 / l, -0.5];
-            let mut k = [[0.0; 4]; 4];
-            for r in 0..4 {
-                for c in 0..4 {
-                    k[r][c] = self.kga * l * b[r] * b[c];
-                }
-            }
-            let kb = self.ei / l;
-            k[1][1] += kb;
-            k[3][3] += kb;
-            k[1][3] -= kb;
-            k[3][1] -= kb;
+            let k = self.element_stiffness(e);
             for r in 0..4 {
                 out[idx[r]] += (0..4).map(|c| k[r][c] * u[idx[c]]).sum::<f64>();
                 if let Some(t) = tri.as_deref_mut() {
@@ -120,6 +126,13 @@ impl BeamModel {
                 }
             }
         }
+    }
+
+    /// The internal force on the deflection of the loaded end (node 0) per unit width: the
+    /// load of the arm, from the first element alone (the only one on that dof).
+    fn end_force(&self, u: &[f64]) -> f64 {
+        let k = self.element_stiffness(0);
+        (0..4).map(|c| k[0][c] * u[c]).sum()
     }
 
     /// Nodes of the arm.
@@ -243,9 +256,12 @@ struct BeamWorkspace {
     /// ∂R/∂λ over the free dofs (the stiffness column of w₀), then its solve K⁻¹(−∂R/∂λ).
     load_column: Vec<f64>,
     band: Banded,
-    /// Sensitivities: −∂R/∂θ_j over the free dofs, then its solve; K u̇ over all dofs.
+    /// Sensitivities: −∂R/∂θ_j over the free dofs, then its solve.
     rate_rhs: Vec<f64>,
-    f_rate: Vec<f64>,
+    /// Sensitivities: each node's [`NodeKind`] at the accepted state, and for a damaged one
+    /// the rate of its history along a unit opening rate (no parameter varied).
+    kinds: Vec<NodeKind>,
+    history_per_opening: Vec<[f64; 2]>,
 }
 
 impl BeamWorkspace {
@@ -257,7 +273,8 @@ impl BeamWorkspace {
             load_column: vec![0.0; n_free],
             band: Banded::zeros(n_free, 3),
             rate_rhs: vec![0.0; n_free],
-            f_rate: vec![0.0; 2 * n_nodes],
+            kinds: vec![NodeKind::Elastic; n_nodes],
+            history_per_opening: vec![[0.0; 2]; n_nodes],
         }
     }
 }
@@ -399,22 +416,33 @@ impl BeamState<'_> {
             Some(c) => Some((c, m.dof(c, 0).ok_or_else(singular)?)),
             None => None,
         };
+        // the history rate is linear in the direction: ṡ_new = (its part at a fixed opening,
+        // from the parameter and ṡ, taken with the traction rate below) + (this) × δ̇
+        let none = self.law.parameters().len();
+        for i in 0..m.x.len() {
+            let delta = [2.0 * self.u[2 * i], 0.0];
+            ws.kinds[i] = NodeKind::of(self.law, self.state[i], delta[0]);
+            if ws.kinds[i] == NodeKind::Damaged {
+                ws.history_per_opening[i] =
+                    (self.law.response_rate(delta, self.state[i], none, [1.0, 0.0], [0.0; 2])).state;
+            }
+        }
         for j in 0..k {
             let param = track.parameters[j];
             ws.rate_rhs.iter_mut().for_each(|r| *r = 0.0);
-            for i in 0..m.x.len() {
-                if let (true, Some(fw)) = (m.trib[i] > 0.0, m.dof(i, 0)) {
-                    let delta = [2.0 * self.u[2 * i], 0.0];
-                    let rate = match NodeKind::of(self.law, self.state[i], delta[0]) {
-                        NodeKind::Elastic => track.stiffness_rate[j][0] * delta[0],
-                        NodeKind::Failed => 0.0,
-                        NodeKind::Damaged => {
-                            let s = track.state_rate[i * k + j];
-                            self.law
-                                .response_rate(delta, self.state[i], param, [0.0; 2], s)
-                                .traction[0]
-                        }
-                    };
+            for i in (0..m.x.len()).filter(|&i| m.trib[i] > 0.0) {
+                let delta = [2.0 * self.u[2 * i], 0.0];
+                let rate = match ws.kinds[i] {
+                    NodeKind::Elastic => track.stiffness_rate[j][0] * delta[0],
+                    NodeKind::Failed => 0.0,
+                    NodeKind::Damaged => {
+                        let s = &mut track.state_rate[i * k + j];
+                        let at_fixed_opening = self.law.response_rate(delta, self.state[i], param, [0.0; 2], *s);
+                        *s = at_fixed_opening.state;
+                        at_fixed_opening.traction[0]
+                    }
+                };
+                if let Some(fw) = m.dof(i, 0) {
                     ws.rate_rhs[fw] = -m.trib[i] * rate;
                 }
             }
@@ -439,21 +467,19 @@ impl BeamState<'_> {
                     };
                 }
             }
-            m.element_forces(u_rate, &mut ws.f_rate, None);
+            let load_rate = m.width * m.end_force(u_rate);
             track.lambda_rate[j] = lambda_rate;
             for i in 0..m.x.len() {
-                let delta = [2.0 * self.u[2 * i], 0.0];
                 // the history of an elastic or failed node does not move
-                if m.trib[i] > 0.0 && NodeKind::of(self.law, self.state[i], delta[0]) == NodeKind::Damaged {
+                if m.trib[i] > 0.0 && ws.kinds[i] == NodeKind::Damaged {
                     let opening_rate = 2.0 * track.rate_of_unknown(2 * i, j);
                     let s = &mut track.state_rate[i * k + j];
-                    *s = self
-                        .law
-                        .response_rate(delta, self.state[i], param, [opening_rate, 0.0], *s)
-                        .state;
+                    for (c, slope) in ws.history_per_opening[i].iter().enumerate() {
+                        s[c] += slope * opening_rate;
+                    }
                 }
             }
-            track.push(2.0 * lambda_rate, m.width * ws.f_rate[0]);
+            track.push(2.0 * lambda_rate, load_rate);
         }
         self.sensitivity = Some(track);
         Ok(())
@@ -541,8 +567,7 @@ impl Stepper for BeamState<'_> {
                 }
             }
         }
-        m.element_forces(&self.u, &mut self.ws.fint, None);
-        let load = m.width * self.ws.fint[0];
+        let load = m.width * m.end_force(&self.u);
         let opening = 2.0 * self.lambda;
         Ok(CurvePoint {
             opening_mm: opening,
