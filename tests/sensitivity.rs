@@ -29,9 +29,11 @@ fn kind(curve: &Curve, k: usize) -> &'static str {
 /// central differences of whole runs (relative step `h`), which must take the same steps.
 /// Returns the largest error per state kind, relative to the largest rate of its parameter
 /// and quantity over the curve, and the fraction of points left out: where a point misses
-/// `tolerance`, the differences are repeated with h/10, and a point whose two differences
-/// disagree by more than 10 × `tolerance` lies within h of a kink (a node failing at a
-/// neighbouring law: no derivative there) and is left out.
+/// `tolerance`, the differences are repeated with h/10, its reference when they agree with
+/// each other to the tolerance (its O(h²) truncation a hundredth of h's) or when the rate
+/// agrees with it; a point whose two differences disagree with each other, and the finer one
+/// with the rate, has no reference (a node failing at a neighbouring law within ±h: no
+/// derivative there) and is left out.
 fn compare(
     model: &dyn SpecimenModel,
     law: &dyn CohesiveLaw,
@@ -87,10 +89,16 @@ fn compare(
                 direct.0.is_finite() && direct.1.is_finite(),
                 "θ_{j} point {k}: {direct:?}"
             );
-            let e = error(direct, reference);
-            if e > tolerance && error(reference, fine.get_or_insert_with(|| fd(j, 0.1 * h))[k]) > 10.0 * tolerance {
-                skipped += 1;
-                continue;
+            let mut e = error(direct, reference);
+            if e > tolerance {
+                let finer = fine.get_or_insert_with(|| fd(j, 0.1 * h))[k];
+                e = error(direct, finer);
+                // the two differences disagree by more than the tolerance, and the finer one
+                // with the rate: no reference at this point (a kink within ±h)
+                if e > tolerance && error(reference, finer) > tolerance {
+                    skipped += 1;
+                    continue;
+                }
             }
             let kind = kind(&base, k);
             match worst.iter_mut().find(|w| w.0 == kind) {
@@ -162,10 +170,10 @@ fn beam_sensitivities_match_central_differences_of_whole_runs() {
     let (worst, skipped) = compare(&beam, law.as_ref(), &cfg.loading, 1e-4, 1e-5);
     println!("beam: {worst:?}, {:.1} % at kinks", 100.0 * skipped);
     assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
-    // propagating: each node of the short tip part fails within a sliver of opening, so the
-    // load at a fixed λ turns sharply with the parameters between kinks and the O(h² f‴)
-    // truncation of the differences reaches parts in 10⁵ (measured 7.6e-5)
-    for (kind, tolerance) in [("elastic", 1e-5), ("softening", 1e-5), ("propagating", 1e-4)] {
+    // propagating: each node of the short tip part fails within a sliver of opening, so kinks
+    // lie close together in the parameters and the differences of h = 1e-4 reach parts in 10⁵
+    // of truncation where they do not cross one (measured 7.6e-5; h/10 is then the reference)
+    for (kind, tolerance) in [("elastic", 1e-5), ("softening", 1e-5), ("propagating", 1e-5)] {
         let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
         assert!(error.is_some(), "no {kind} state on the curve");
         assert!(error.unwrap() <= tolerance, "{kind}: error {error:?}");

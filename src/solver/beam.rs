@@ -768,11 +768,16 @@ mod tests {
                 .map(|(u, d)| ((u.opening_mm - d.opening_mm) / step, (u.load_n - d.load_n) / step))
                 .collect::<Vec<_>>()
         };
-        // relative to the largest rate over the curve: 1e-5 up to the first snap-back. After
-        // it the curve is a sawtooth of node failures whose teeth move with the parameters
-        // (G₁ above all): it is differentiable only between kinks a parameter change of 1e-4
-        // already crosses, and the differences there are references to 1e-3 at best
-        let tolerance = |k: usize| if k < snaps[0] { 1e-5 } else { 1e-3 };
+        // relative to the largest rate over the curve, 1e-5 in every state. After the first
+        // snap-back the curve is a sawtooth of node failures whose teeth move with the
+        // parameters (G₁ above all): near a tooth the O(h²) truncation of h = 1e-4 reaches 2e-4
+        // (measured). A point that misses against h = 1e-4 is compared with h = 1e-5 when that
+        // difference is not across a kink, i.e. agrees to 1e-4 with h = 1e-4 or with h = 1e-6
+        // (its truncation is then ≤ 1e-6 and its noise, Newton tolerance / h, ~1e-7; h = 1e-6
+        // itself is too noisy for a reference, ~1e-5). Where neither agrees a kink lies within
+        // ±h (no derivative there) and the point is left out
+        let tolerance = 1e-5;
+        let steps = [1e-4, 1e-5, 1e-6];
         let mut skipped = 0;
         for j in 0..theta.len() {
             let scale = (0..points.len()).fold([0.0f64; 2], |m, k| {
@@ -780,34 +785,44 @@ mod tests {
                 [m[0].max(o.abs()), m[1].max(l.abs())]
             });
             let error = |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).abs() / scale[0]).max((a.1 - b.1).abs() / scale[1]);
-            let (coarse, mut fine) = (fd(j, 1e-4), None);
-            let (mut worst_after_snap, mut skipped_here) = (0.0f64, 0);
+            let mut differences: Vec<Option<Vec<(f64, f64)>>> = vec![None; steps.len()];
+            let (mut worst_after_snap, mut skipped_here, mut refined) = (0.0f64, 0, 0);
             for k in 1..points.len() {
-                let (direct, reference) = (rates.rate(k, j), coarse[k]);
+                let direct = rates.rate(k, j);
                 assert!(
                     direct.0.is_finite() && direct.1.is_finite(),
                     "θ_{j} step {k}: {direct:?}"
                 );
-                let e = error(direct, reference);
-                if e > tolerance(k) {
-                    let fine = fine.get_or_insert_with(|| fd(j, 1e-5));
-                    // h/10 has ten times the noise, ~1e-5: a kink moves the difference by more
-                    if error(reference, fine[k]) > 1e-4 {
+                let coarse = differences[0].get_or_insert_with(|| fd(j, steps[0]))[k];
+                let mut e = error(direct, coarse);
+                if e > tolerance {
+                    let mid = differences[1].get_or_insert_with(|| fd(j, steps[1]))[k];
+                    let smooth = error(coarse, mid) <= 1e-4
+                        || error(mid, differences[2].get_or_insert_with(|| fd(j, steps[2]))[k]) <= 1e-4;
+                    if !smooth {
                         skipped_here += 1;
                         continue;
                     }
-                    panic!("θ_{j} step {k}: rates {direct:?} against {reference:?}");
+                    let reference = mid;
+                    refined += 1;
+                    e = error(direct, reference);
+                    assert!(
+                        e <= tolerance,
+                        "θ_{j} step {k}: rates {direct:?} against {reference:?} (h = 1e-5) and {coarse:?} (h = 1e-4)"
+                    );
                 }
                 if k > snaps[0] {
                     worst_after_snap = worst_after_snap.max(e);
                 }
             }
             println!(
-                "θ_{j}: largest error after the first snap-back {worst_after_snap:.1e}, {skipped_here} points at kinks"
+                "θ_{j}: largest error after the first snap-back {worst_after_snap:.1e} ({refined} points against \
+                 h = 1e-5), {skipped_here} points at kinks"
             );
             skipped += skipped_here;
         }
         println!("{skipped} of {} points skipped at kinks", theta.len() * points.len());
-        assert!(skipped * 4 <= theta.len() * points.len(), "{skipped} points at kinks");
+        // a point within ±h of a kink for all three steps is rare (measured: 2 of 3270)
+        assert!(skipped * 100 <= theta.len() * points.len(), "{skipped} points at kinks");
     }
 }
