@@ -10,6 +10,7 @@ use super::common::{
 };
 use czm_fit::analysis::{Calibration, CalibrationTarget};
 use czm_fit::doe::{CcdKind, Core, Derivatives, Refinement, Scale};
+use czm_fit::par::{map_indexed, Par};
 use czm_fit::report::{
     uncertainty_lines, write_failed_fit, write_fit, write_sweep, write_table4, FitChecks, OutputFolder,
 };
@@ -419,11 +420,22 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
         true,
     )?;
     let table = write_sweep(folder.path(), &run.exp, &run.exp_label, &run.results, &run.curves)?;
-    for (k, (r, c)) in run.results.iter().zip(&run.curves).enumerate() {
-        let checks = FitChecks::of_sweep(&run, k);
+    // each λ's folder (its plots) on its own thread
+    map_indexed(run.results.len(), Par::default(), |k| {
+        let (r, c) = (&run.results[k], &run.curves[k]);
         let dir = folder.path().join(format!("l{}", r.lambda));
-        write_fit(&dir, &run.exp, &run.exp_label, &checks, r, c, &run.inputs)?;
-    }
+        write_fit(
+            &dir,
+            &run.exp,
+            &run.exp_label,
+            &FitChecks::of_sweep(&run, k),
+            r,
+            c,
+            &run.inputs,
+        )
+    })
+    .into_iter()
+    .collect::<Result<Vec<()>, _>>()?;
     folder.commit()?;
     print_receipt(&run.record_cleaning);
     print_calibration(run.calibration.as_ref());
