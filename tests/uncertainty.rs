@@ -128,6 +128,20 @@ fn the_intervals_of_a_noisy_record_contain_the_truth() {
     let c = u.basis.correlation[0][1];
     assert!(c.abs() <= 1.0 && (u.basis.correlation[0][0] - 1.0).abs() < 1e-9);
     assert!(u.parameters.values().all(|p| !p.verdict.is_empty()));
+    // the likelihood is linearized at its own centre (to RECENTRE_TOLERANCE standard errors,
+    // from the λ = 0.5 estimate E_p pulls off it): τ_cr's nearly quadratic profile is then
+    // symmetric in ln τ_cr about that centre, to the same tolerance
+    let centre = u.basis.centre["tau_i"];
+    let se_log = t.std_error / t.estimate;
+    let offset = ((tl * th).sqrt() / centre).ln().abs() / se_log;
+    println!(
+        "{} linearization(s) at the centre, {} profile runs; interval midpoint {offset:.2} standard errors from it",
+        u.basis.centre_linearizations, u.basis.profile_runs
+    );
+    assert!(
+        offset <= czm_fit::doe::RECENTRE_TOLERANCE,
+        "τ_cr's interval [{tl}, {th}] is centred {offset:.2} standard errors off the likelihood's centre {centre}"
+    );
 }
 
 /// A joint fit of two records of different a₀ (made by the model, 1.5 % noise each): every

@@ -37,5 +37,6 @@ pub use run_store::{
 };
 pub use surface::{has_full_column_rank, model_matrix, quadratic_row, Canonical, QuadraticSurface, StationaryKind};
 pub use uncertainty::{
-    with_noise, ParameterUncertainty, RecordNoise, Uncertainty, UncertaintyBasis, CHI2_1_95, PROFILE_REACH,
+    with_noise, ParameterUncertainty, RecordNoise, Uncertainty, UncertaintyBasis, CHI2_1_95, MAX_RECENTRING,
+    PROFILE_REACH, PROFILE_TOLERANCE, RECENTRE_TOLERANCE,
 };
