@@ -952,13 +952,7 @@ fn fit_from(
                 p
             }
         },
-        || {
-            if opts.uncertainty {
-                for t in targets {
-                    t.model.coarser();
-                }
-            }
-        },
+        || build_coarser_levels(targets, opts.uncertainty),
     );
     // after the refinement, whose linearization at the start ran it with its sensitivities
     let surface_optimum = to_opt(&surface_start);
@@ -1018,6 +1012,17 @@ fn fit_from(
     })
 }
 
+/// Builds every record's coarser level ([`ForwardModel::coarser`], built on first use) when
+/// the uncertainty's discretization term will need it: called beside work that leaves a
+/// core idle.
+fn build_coarser_levels(targets: &[Target], uncertainty: bool) {
+    if uncertainty {
+        for t in targets {
+            t.model.coarser();
+        }
+    }
+}
+
 /// The uncertainty at `estimate` from the central linearization at `lin`'s point when that
 /// lies within 1 % of it (its forward runs cached), else from a new one at `estimate`.
 fn uncertainty_at(
@@ -1037,11 +1042,12 @@ fn uncertainty_at(
 }
 
 /// Fits at every λ with one shared cache. The first design does not depend on λ: its runs
-/// are computed once, in parallel, then the fits (whose refinements are sequential by
-/// nature) run in parallel over λ, each with serial design stages. The uncertainty (the
-/// likelihood of the records' loads, the same for every λ) is computed once, at the
-/// estimate of the largest λ as soon as that fit is done (beside the other fits), and
-/// given to every fit with its own estimate.
+/// are computed once, in parallel. Then the fit at the largest λ and, beside it, the fits at
+/// the others one after the other (their refinements are sequential by nature; each starts
+/// from the last optimum when that has a lower Y), each with serial design stages. The
+/// uncertainty (the likelihood of the records' loads, the same for every λ) is computed
+/// once, at the estimate of the largest λ as soon as that fit is done, and given to every
+/// fit with its own estimate.
 pub fn sweep(
     targets: &[Target],
     lambdas: &[f64],
@@ -1071,13 +1077,7 @@ pub fn sweep(
                 c
             })
         },
-        || {
-            if opts.uncertainty {
-                for t in targets {
-                    t.model.coarser();
-                }
-            }
-        },
+        || build_coarser_levels(targets, opts.uncertainty),
     );
     let inner = FitOptions {
         par: Par::Seq,
@@ -1118,13 +1118,6 @@ pub fn sweep(
                 let r = fit_from(targets, lambdas[i], &inner, cache, progress, warm);
                 if let Ok(r) = &r {
                     last_optimum = Some((r.refined.params.values.clone(), lambdas[i]));
-                    // the coarser run of the a-posteriori check at this optimum (the
-                    // workflow's), cached while the uncertainty runs beside
-                    for t in targets {
-                        if let Some((coarser, _)) = t.model.coarser() {
-                            let _ = cache.curve(coarser, &r.refined.params);
-                        }
-                    }
                 }
                 fits.push(r);
             }

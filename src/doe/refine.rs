@@ -226,11 +226,22 @@ impl<'a> Problem<'a> {
     /// The residuals of an admissible `p` inside the search box, None outside it, where a
     /// record's law does not exist or a run fails.
     pub(super) fn trial(&self, p: &[f64]) -> Option<Vec<Residuals>> {
+        self.trial_runs(p, false)
+    }
+
+    /// [`Self::trial`], whose runs carry the sensitivities when `with_sensitivities`.
+    fn trial_runs(&self, p: &[f64], with_sensitivities: bool) -> Option<Vec<Residuals>> {
         if !self.inside(p) {
             return None;
         }
         let point = self.point(p);
         self.targets.iter().try_for_each(|t| t.model.admissible(&point)).ok()?;
+        if with_sensitivities {
+            for t in self.targets {
+                // the residuals below read the cached run, or its failure
+                let _ = self.cache.curve_with_sensitivities(t.model, &point);
+            }
+        }
         self.residuals(p).ok()
     }
 
@@ -245,15 +256,7 @@ impl<'a> Problem<'a> {
     /// (one run of about 1.35 × a plain one per record instead of 2.35 ×; a rejected step
     /// costs the 0.35 × more).
     pub(super) fn step_trial(&self, p: &[f64]) -> Option<Vec<Residuals>> {
-        if self.direct() && self.inside(p) {
-            let point = self.point(p);
-            self.targets.iter().try_for_each(|t| t.model.admissible(&point)).ok()?;
-            for t in self.targets {
-                // the residuals below read the cached run, or its failure
-                let _ = self.cache.curve_with_sensitivities(t.model, &point);
-            }
-        }
-        self.trial(p)
+        self.trial_runs(p, self.direct())
     }
 
     /// ½ Σ z_j² of the priors at the log-point `u` (0 without priors).

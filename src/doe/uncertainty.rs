@@ -72,8 +72,8 @@
 //! √χ²₁(0.95) (10 % beyond it, the step grown 1.25–4 ×). A point within
 //! [`PROFILE_TOLERANCE`] of the threshold in √q ends the side by interpolation (one run per
 //! side for a nearly quadratic profile); a point past it is refined by [`SECANT_STEPS`]
-//! secant step on √q and a last interpolation. A side that has not crossed within a factor [`PROFILE_REACH`] of
-//! the estimate, or before it leaves the search box (`refine::search_box`: the ranges and
+//! secant step on √q and a last interpolation. A side that has not crossed within a factor
+//! [`PROFILE_REACH`] of the estimate, or before it leaves the search box (`refine::search_box`: the ranges and
 //! the last design widened by 2), is unbounded (`null`): the records do not bound the
 //! parameter on that side there.
 //! A side whose runs fail (the law does not exist there) ends there, also `null`, with the
@@ -427,28 +427,20 @@ impl Local {
 /// The walk of one profile side (module doc).
 struct Profile<'a> {
     problem: Problem<'a>,
-    likelihood: &'a Likelihood,
-    /// Centre in ln θ.
-    centre: DVector<f64>,
-    s_min: f64,
-    /// Frozen stacked Jacobian.
-    jac: DMatrix<f64>,
-    /// Covariance in ln θ.
-    cov: DMatrix<f64>,
+    /// The likelihood at the centre: its centre, S_min, frozen Jacobian and covariance.
+    local: &'a Local,
 }
 
 impl Profile<'_> {
-    /// S_p − S_min at offset `t` of parameter `j` from the centre, with the others at their
-    /// regression on it plus `offset`; the others' new offset; None when a run fails.
     /// The log-point at offset `t` of parameter `j`, the others at their regression plus
     /// `offset`.
     fn log_point(&self, j: usize, t: f64, offset: &DVector<f64>) -> DVector<f64> {
-        let mut u = self.centre.clone();
+        let mut u = self.local.centre.clone();
         for c in 0..u.len() {
             u[c] += if c == j {
                 t
             } else {
-                self.cov[(c, j)] / self.cov[(j, j)] * t + offset[c]
+                self.local.cov[(c, j)] / self.local.cov[(j, j)] * t + offset[c]
             };
         }
         u
@@ -459,21 +451,23 @@ impl Profile<'_> {
         self.log_point(j, t, offset).iter().map(|x| x.exp()).collect()
     }
 
+    /// S_p − S_min at offset `t` of parameter `j` from the centre, with the others at their
+    /// regression on it plus `offset`; the others' new offset; None when a run fails.
     fn excess(&self, j: usize, t: f64, offset: &DVector<f64>) -> Option<(f64, DVector<f64>)> {
-        let k = self.centre.len();
+        let k = self.local.centre.len();
         let u = self.log_point(j, t, offset);
         let point: Vec<f64> = u.iter().map(|x| x.exp()).collect();
         let rs = self.problem.trial(&point)?;
-        let rho = self.likelihood.residual(&rs, u.as_slice());
+        let rho = self.local.likelihood.residual(&rs, u.as_slice());
         let others: Vec<usize> = (0..k).filter(|&c| c != j).collect();
-        let jo = DMatrix::from_fn(rho.len(), others.len(), |i, c| self.jac[(i, others[c])]);
+        let jo = DMatrix::from_fn(rho.len(), others.len(), |i, c| self.local.jac[(i, others[c])]);
         let z = least_squares(&jo, &rho);
         let s = (&rho + &jo * &z).norm_squared();
         let mut next = offset.clone();
         for (c, &o) in others.iter().enumerate() {
             next[o] += z[c];
         }
-        Some((s - self.s_min, next))
+        Some((s - self.local.s_min, next))
     }
 
     /// The bound of parameter `j` on side `sign` and the runs it took (module doc): the
@@ -485,7 +479,7 @@ impl Profile<'_> {
         let reach = PROFILE_REACH.ln();
         let root = CHI2_1_95.sqrt();
         let mut step = (root * se).clamp(1e-4, reach);
-        let k = self.centre.len();
+        let k = self.local.centre.len();
         let (mut prev_t, mut prev_q, mut offset) = (0.0f64, 0.0f64, DVector::zeros(k));
         let mut runs = 0;
         // t where the line through (a, √qa), (b, √qb) reaches the threshold
@@ -500,11 +494,11 @@ impl Profile<'_> {
             }
             runs += 1;
             let Some((q, next)) = self.excess(j, t, &offset) else {
-                return (Bound::RunsFail(self.centre[j] + prev_t), runs);
+                return (Bound::RunsFail(self.local.centre[j] + prev_t), runs);
             };
             let ratio = q.max(0.0).sqrt() / root;
             if (ratio - 1.0).abs() <= PROFILE_TOLERANCE && q > prev_q {
-                return (Bound::At(self.centre[j] + crossing(prev_t, prev_q, t, q)), runs);
+                return (Bound::At(self.local.centre[j] + crossing(prev_t, prev_q, t, q)), runs);
             }
             if q > CHI2_1_95 {
                 let (mut a, mut qa, mut b, mut qb) = (prev_t, prev_q, t, q);
@@ -520,7 +514,7 @@ impl Profile<'_> {
                         (a, qa) = (m, qm);
                     }
                 }
-                return (Bound::At(self.centre[j] + crossing(a, qa, b, qb)), runs);
+                return (Bound::At(self.local.centre[j] + crossing(a, qa, b, qb)), runs);
             }
             if step >= reach {
                 return (Bound::Unbounded, runs);
@@ -687,28 +681,8 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
         recentred = Some(next);
     }
     let lin = recentred.as_ref().unwrap_or(lin);
-    let Local {
-        variance,
-        centre_residuals,
-        noise,
-        noise_cov,
-        se_noise,
-        shift,
-        likelihood,
-        centre,
-        s_min,
-        jac,
-        cov,
-    } = local;
-    let profile = Profile {
-        problem,
-        likelihood: &likelihood,
-        centre: centre.clone(),
-        s_min,
-        jac,
-        cov: cov.clone(),
-    };
-    let se_u: Vec<f64> = (0..k).map(|c| cov[(c, c)].max(0.0).sqrt()).collect();
+    let profile = Profile { problem, local: &local };
+    let se_u: Vec<f64> = (0..k).map(|c| local.cov[(c, c)].max(0.0).sqrt()).collect();
     let sides = map_indexed(2 * k, par, |i| {
         let (c, sign) = (i / 2, if i % 2 == 0 { -1.0 } else { 1.0 });
         profile.side(c, sign, se_u[c])
@@ -720,18 +694,18 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
             Bound::At(u) => Some(u.exp()),
             _ => None,
         };
-        let shift = shift.as_ref().map(|s| estimate[c] * s[c].exp_m1());
+        let shift = local.shift.as_ref().map(|s| estimate[c] * s[c].exp_m1());
         parameters.insert(
             name.clone(),
             ParameterUncertainty {
                 estimate: estimate[c],
-                std_error: estimate[c] * se_noise[c],
+                std_error: estimate[c] * local.se_noise[c],
                 profile_95: [value(lo), value(hi)],
                 discretization_shift: shift,
                 verdict: format!(
                     "{}{}",
                     verdict(name, estimate[c], lo, hi),
-                    budget(name, shift, estimate[c] * se_noise[c])
+                    budget(name, shift, estimate[c] * local.se_noise[c])
                 ),
             },
         );
@@ -739,16 +713,17 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     let correlation = (0..k)
         .map(|a| {
             (0..k)
-                .map(|b| noise_cov[(a, b)] / (se_noise[a] * se_noise[b]))
+                .map(|b| local.noise_cov[(a, b)] / (local.se_noise[a] * local.se_noise[b]))
                 .collect()
         })
         .collect();
-    let records = (lin.base.iter().zip(&noise).enumerate())
+    let records = (lin.base.iter().zip(&local.noise).enumerate())
         .map(|(m, (r, n))| RecordNoise {
             samples: r.samples.len(),
-            sigma_n: (centre_residuals[m].iter().map(|x| x * x).sum::<f64>() / r.samples.len().max(1) as f64).sqrt(),
-            noise_absolute_n: variance[m].0.sqrt(),
-            noise_relative: variance[m].1.sqrt(),
+            sigma_n: (local.centre_residuals[m].iter().map(|x| x * x).sum::<f64>() / r.samples.len().max(1) as f64)
+                .sqrt(),
+            noise_absolute_n: local.variance[m].0.sqrt(),
+            noise_relative: local.variance[m].1.sqrt(),
             lag1_autocorrelation: n.1,
             effective_samples: r.samples.len() as f64 * (1.0 - n.1) / (1.0 + n.1),
             discretization_rms_n: (delta.as_ref()).map(|d| d[m].norm() / (r.samples.len() as f64).sqrt()),
@@ -763,11 +738,11 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
             records,
             coarser_model,
             centre: (problem.names.iter().cloned())
-                .zip(centre.iter().map(|u| u.exp()))
+                .zip(local.centre.iter().map(|u| u.exp()))
                 .collect(),
             threshold: CHI2_1_95,
             correlation,
-            covariance_log: (0..k).map(|a| (0..k).map(|b| cov[(a, b)]).collect()).collect(),
+            covariance_log: (0..k).map(|a| (0..k).map(|b| local.cov[(a, b)]).collect()).collect(),
             parameters: problem.names.to_vec(),
             priors: (problem.names.iter().zip(problem.priors))
                 .filter_map(|(n, p)| p.map(|(mu, s)| (n.clone(), (mu.exp(), s))))

@@ -21,7 +21,7 @@ use crate::error::InputError;
 use crate::io::{read_dcb_config, record_label, RecordFormat};
 use crate::par::Par;
 use crate::reduction::{reduce_specimen, CleaningOptions, CleaningReceipt, ReductionOptions, TestRecords};
-use crate::specimen::DcbConfig;
+use crate::specimen::{DcbConfig, COARSE_RATIO, SQUARE_PEAK_ORDER};
 
 /// Relative difference between the calibrated modulus and the one the record's
 /// C^{1/3}-against-a slope implies beyond which the calibration warns.
@@ -113,6 +113,16 @@ pub(crate) fn forward_model(cfg: &DcbConfig, kind: ForwardKind) -> Result<ModeIF
         ForwardKind::Beam => ModeIForward::beam(cfg)?,
         ForwardKind::Ssph => ModeIForward::ssph(cfg, Par::default())?,
     })
+}
+
+/// `model` (of `cfg`) with `cfg`'s coarser level ([`DcbConfig::coarser_level`]) as its
+/// [`crate::doe::ForwardModel::coarser`], built on first use, with the Richardson factor
+/// 1/(r^p − 1) of that spacing ratio and the peak's order: the discretization term of the
+/// uncertainty.
+pub(crate) fn with_coarser_level(model: ModeIForward, cfg: &DcbConfig, kind: ForwardKind) -> ModeIForward {
+    let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
+    let coarse = cfg.coarser_level();
+    model.with_coarser(move || forward_model(&coarse, kind).map_err(|e| e.to_string()), factor)
 }
 
 /// `cfg` with `target` set to `value`.

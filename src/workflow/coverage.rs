@@ -16,14 +16,13 @@
 //! intervals are of the load likelihood, whatever λ the estimate is fitted at).
 use serde::Serialize;
 
-use super::calibrate::forward_model;
+use super::calibrate::{forward_model, with_coarser_level};
 use super::fit::{with_identification_threads, ForwardKind};
 use super::{Progress, WorkflowError};
 use crate::doe::{fit, with_noise, FitOptions, ForwardModel, ParamVector, Region, RunCache, Target, TargetCurve};
 use crate::error::InputError;
 use crate::io::read_dcb_config;
 use crate::par::{map_indexed, Par};
-use crate::specimen::{COARSE_RATIO, SQUARE_PEAK_ORDER};
 
 /// The records' source is the config's discretization with every spacing divided by this.
 pub const FINER_RATIO: f64 = 2.0;
@@ -133,10 +132,7 @@ pub fn bench_coverage(job: &CoverageJob, progress: &dyn Progress) -> Result<Cove
             .map(|i| end * 0.999 * i as f64 / RECORD_POINTS as f64)
             .filter_map(|d| curve.load_at(d).map(|f| (d, f)))
             .collect();
-        let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
-        let (coarse, kind) = (cfg.coarser_level(), job.model);
-        let model = forward_model(&cfg, job.model)?
-            .with_coarser(move || forward_model(&coarse, kind).map_err(|e| e.to_string()), factor);
+        let model = with_coarser_level(forward_model(&cfg, job.model)?, &cfg, job.model);
         let region = Region::new(job.tau_range, job.k0_range)?;
         let opts = FitOptions {
             par: Par::Seq,

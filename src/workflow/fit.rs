@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::calibrate::{calibrate_config, forward_model};
+use super::calibrate::{calibrate_config, forward_model, with_coarser_level};
 use super::discretization::{check_discretization, DiscretizationCheck};
 use super::fixed::{apply_fixed, FixedParameter};
 use super::plausibility::RecordCheck;
@@ -31,7 +31,7 @@ use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, Record
 use crate::par::{map_indexed, Par};
 use crate::reduction::{CleaningOptions, CleaningReceipt};
 use crate::solver::Curve;
-use crate::specimen::{check_tolerance, DcbConfig, LawFamily, COARSE_RATIO, SQUARE_PEAK_ORDER};
+use crate::specimen::{check_tolerance, DcbConfig, LawFamily};
 use crate::workflow::{FactorSpec, ParamRange};
 
 /// The paper's §5.1 specimen (a₀ = 50, G_Ic = 0.4663, zero thickness), used without a config.
@@ -563,9 +563,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
             };
             let mut model = forward_model(&cfg, job.model)?;
             if job.discretization_error {
-                let factor = 1.0 / (COARSE_RATIO.powf(SQUARE_PEAK_ORDER) - 1.0);
-                let (coarse, kind) = (cfg.coarser_level(), job.model);
-                model = model.with_coarser(move || forward_model(&coarse, kind).map_err(|e| e.to_string()), factor);
+                model = with_coarser_level(model, &cfg, job.model);
             }
             Ok(PreparedRecord {
                 path: path.to_path_buf(),
