@@ -1023,6 +1023,20 @@ fn build_coarser_levels(targets: &[Target], uncertainty: bool) {
     }
 }
 
+/// Runs every record's coarser level at `optimum` into `cache` when the uncertainty built
+/// those levels: the workflow's a-posteriori discretization check of a fit runs the same
+/// (cached) run, and a sweep computes it where a core is free.
+fn prefetch_checks(targets: &[Target], uncertainty: bool, cache: &RunCache, optimum: &ParamVector) {
+    if uncertainty {
+        for t in targets {
+            if let Some((coarser, _)) = t.model.coarser() {
+                // a failed run is cached as such: the check reports it
+                let _ = cache.curve(coarser, optimum);
+            }
+        }
+    }
+}
+
 /// The uncertainty at `estimate` from the central linearization at `lin`'s point when that
 /// lies within 1 % of it (its forward runs cached), else from a new one at `estimate`.
 fn uncertainty_at(
@@ -1042,9 +1056,10 @@ fn uncertainty_at(
 }
 
 /// Fits at every λ with one shared cache. The first design does not depend on λ: its runs
-/// are computed once, in parallel. Then the fit at the largest λ and, beside it, the fits at
-/// the others one after the other (their refinements are sequential by nature; each starts
-/// from the last optimum when that has a lower Y), each with serial design stages. The
+/// are computed once, in parallel. Then the fit at the largest λ and, beside it, the coarser
+/// levels and the fits at the others one after the other (their refinements are sequential
+/// by nature; each starts from the last optimum when that has a lower Y, and its
+/// a-posteriori check's coarser runs follow it), each with serial design stages. The
 /// uncertainty (the likelihood of the records' loads, the same for every λ) is computed
 /// once, at the estimate of the largest λ as soon as that fit is done, and given to every
 /// fit with its own estimate.
@@ -1065,20 +1080,13 @@ pub fn sweep(
     } else {
         Vec::new()
     };
-    // the first design's runs, and beside them the coarser levels of the uncertainty's
-    // discretization term (the runs rarely fill both cores to the end)
-    join(
-        opts.par,
-        || {
-            map_indexed(first.len() * targets.len(), opts.par, |i| {
-                let (p, t) = (i / targets.len(), i % targets.len());
-                let c = cache.curve(targets[t].model, &first[p]);
-                progress();
-                c
-            })
-        },
-        || build_coarser_levels(targets, opts.uncertainty),
-    );
+    // the first design's runs on every core
+    map_indexed(first.len() * targets.len(), opts.par, |i| {
+        let (p, t) = (i / targets.len(), i % targets.len());
+        let c = cache.curve(targets[t].model, &first[p]);
+        progress();
+        c
+    });
     let inner = FitOptions {
         par: Par::Seq,
         uncertainty: false,
@@ -1111,6 +1119,9 @@ pub fn sweep(
             // one after the other, each refinement from the last optimum when that is better
             // than its surface's (the optima of neighbouring λ lie close: a refinement of a
             // few cached runs), the largest λ first
+            // first the coarser levels of the uncertainty's discretization term (the fit
+            // beside reaches them after its refinement)
+            build_coarser_levels(targets, opts.uncertainty);
             let mut fits = Vec::with_capacity(others.len());
             let mut last_optimum: Option<(Vec<f64>, f64)> = None;
             for &i in &others {
@@ -1118,6 +1129,7 @@ pub fn sweep(
                 let r = fit_from(targets, lambdas[i], &inner, cache, progress, warm);
                 if let Ok(r) = &r {
                     last_optimum = Some((r.refined.params.values.clone(), lambdas[i]));
+                    prefetch_checks(targets, opts.uncertainty, cache, &r.refined.params);
                 }
                 fits.push(r);
             }

@@ -77,6 +77,12 @@ pub const MAX_STEP_LOG: f64 = std::f64::consts::LN_2;
 /// statistical uncertainty, and chasing it costs a linearization per 10⁻⁴.
 pub const PREDICTED_TOLERANCE: f64 = 1e-3;
 
+/// Converged, too, when the linearized model promises a decrease of Y below this: E_f and
+/// E_p are relative errors, and 10⁻⁵ is 0.001 % of the load, a hundredth of the peak's
+/// discretization error on the default level. Where Y tends to 0 (λ = 0: E_p alone, which
+/// a curve through the peak zeroes) the relative test above never ends the refinement.
+pub const PREDICTED_FLOOR: f64 = 1e-5;
+
 /// How the response-surface optimum is refined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -636,7 +642,7 @@ pub(super) fn gauss_newton(
                 d *= MAX_STEP_LOG / d.amax();
             }
             let predicted = m.value(&DVector::zeros(d.len())) - m.value(&d);
-            if predicted.is_nan() || predicted <= PREDICTED_TOLERANCE * y {
+            if predicted.is_nan() || predicted <= (PREDICTED_TOLERANCE * y).max(PREDICTED_FLOOR) {
                 report.converged = true;
                 break 'outer;
             }
