@@ -18,9 +18,12 @@ mkdir -p $OUT
 config() { [ "$1" = 06 ] && echo configs/hartlen_dcb06_orthotropic.toml || echo configs/hartlen_dcb$1.toml; }
 rec() { echo $R/DCB-$1_Toughness.csv; }
 log() { echo "$(date -u +%T) $*"; }
-# four factors: the tip part (tau_tip, g_tip) and the bridging part (tau_bridge, g_bridge) of the
-# trilinear law; K0 = 1e4 N/mm3 of the configs fixed (the modulus sets the initial slope)
-FACTORS="--design face-centred --factor tau_tip=20,60,log --factor g_tip=0.3,0.55 \
+# three factors: the tip part's toughness g_tip and the bridging part (tau_bridge, g_bridge) of
+# the trilinear law; K0 = 1e4 N/mm3 of the configs fixed (the modulus sets the initial slope) and
+# tau_tip fixed at 35 MPa: the records do not bound it above (the four-factor joint fits' 95 %
+# intervals were [18-29, inf) MPa, docs/composites.md), the per-record fits put it at 29-39 MPa,
+# and the SSPH model of simulate runs these laws up to about 40 MPa (not 45)
+FACTORS="--design face-centred --fix tau_tip=35 --factor g_tip=0.3,0.55 \
   --factor tau_bridge=0.4,1.6,log --factor g_bridge=0.4,0.75"
 joint() { # out, records...
   out=$1; shift
