@@ -78,9 +78,9 @@ pub enum BasisError {
          increase the support factor or refine the particles"
     )]
     TooFewNeighbours {
-        /// x₁ of the evaluation point [mm].
+        /// x₁ of the evaluation point \[mm\].
         x: f64,
-        /// x₂ of the evaluation point [mm].
+        /// x₂ of the evaluation point \[mm\].
         y: f64,
         /// Particles found with positive weight.
         found: usize,
@@ -94,9 +94,9 @@ pub enum BasisError {
          one line — increase the support factor"
     )]
     IllConditioned {
-        /// x₁ of the evaluation point [mm].
+        /// x₁ of the evaluation point \[mm\].
         x: f64,
-        /// x₂ of the evaluation point [mm].
+        /// x₂ of the evaluation point \[mm\].
         y: f64,
         /// Reciprocal condition estimate of the scaled C.
         rcond: f64,
@@ -108,9 +108,9 @@ pub enum BasisError {
     /// A point outside every body.
     #[error("point ({x:.6}, {y:.6}) lies outside the body")]
     OutsideBody {
-        /// x₁ [mm].
+        /// x₁ \[mm\].
         x: f64,
-        /// x₂ [mm].
+        /// x₂ \[mm\].
         y: f64,
     },
 }

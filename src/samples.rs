@@ -8,7 +8,7 @@ use crate::par::Par;
 use crate::specimen::{manufactured_spec, BimaterialField, ManufacturedCase, MmsBeamField, QuadraticField};
 use crate::weak_form::{ElasticModel, MlpgParams};
 
-/// The beam of §4.1: L = 10, H = 1 [mm], E = 1 MPa, ν = 0.3.
+/// The beam of §4.1: L = 10, H = 1 \[mm\], E = 1 MPa, ν = 0.3.
 pub fn mms_beam_body() -> Body {
     mms_beam_body_of(Elastic { e: 1.0, nu: 0.3 }.into())
 }

@@ -21,7 +21,7 @@ fn cleaning() -> CleaningOptions {
     }
 }
 
-/// (file, data rows, a₀ of row 1 [mm], the author's median G_I for a − a₀ > 5 mm [N/mm]),
+/// (file, data rows, a₀ of row 1 \[mm\], the author's median G_I for a − a₀ > 5 mm \[N/mm\]),
 /// as the README gives them.
 const RECORDS: [(&str, usize, f64, f64); 3] = [
     ("DCB-01_Toughness.csv", 377, 37.64, 0.997),

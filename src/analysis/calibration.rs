@@ -34,9 +34,9 @@ const MAX_EVALUATIONS: usize = 12;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CalibrationTarget {
-    /// The adherend's Young's modulus E [MPa].
+    /// The adherend's Young's modulus E \[MPa\].
     Modulus,
-    /// The initial crack length a₀ from the load line [mm] (an effective value that
+    /// The initial crack length a₀ from the load line \[mm\] (an effective value that
     /// absorbs root rotation and the loading blocks).
     CrackLength,
 }
@@ -108,9 +108,9 @@ pub enum CalibrationError {
     NoInitialLine {
         /// Rows in the window.
         rows: usize,
-        /// Lower load bound [N].
+        /// Lower load bound \[N\].
         lo: f64,
-        /// Upper load bound [N].
+        /// Upper load bound \[N\].
         hi: f64,
     },
     /// The model cannot reach the record's compliance with an admissible value.
@@ -125,9 +125,9 @@ pub enum CalibrationError {
         unit: &'static str,
         /// The last value tried.
         value: f64,
-        /// The model's compliance there [mm/N].
+        /// The model's compliance there \[mm/N\].
         model: f64,
-        /// The record's compliance [mm/N].
+        /// The record's compliance \[mm/N\].
         record: f64,
         /// What went wrong.
         why: String,
@@ -149,21 +149,21 @@ pub enum CalibrationError {
 /// The record's initial linear part: δ ≈ δ₀ + C F over a load window.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct InitialLine {
-    /// Compliance C = dδ/dF [mm/N].
+    /// Compliance C = dδ/dF \[mm/N\].
     pub compliance_mm_per_n: f64,
-    /// Opening at zero load δ₀ [mm] (the toe; 0 for a record with its origin compensated).
+    /// Opening at zero load δ₀ \[mm\] (the toe; 0 for a record with its origin compensated).
     pub intercept_mm: f64,
     /// R² of the line.
     pub r2: f64,
     /// Rows fitted.
     pub rows: usize,
-    /// The load window [N].
+    /// The load window \[N\].
     pub load_window_n: [f64; 2],
-    /// The openings of the rows fitted, first and last [mm].
+    /// The openings of the rows fitted, first and last \[mm\].
     pub opening_window_mm: [f64; 2],
 }
 
-/// The initial linear part of the (opening [mm], load [N]) `points`: the least-squares line
+/// The initial linear part of the (opening \[mm\], load \[N\]) `points`: the least-squares line
 /// of δ against F over the rows with `window[0]`·F_max ≤ F ≤ `window[1]`·F_max before the
 /// load first exceeds `window[1]`·F_max ([`CALIBRATION_WINDOW`] by default).
 ///
@@ -194,9 +194,9 @@ pub fn initial_line(points: &[(f64, f64)], window: [f64; 2]) -> Result<InitialLi
 /// One model evaluation of a calibration.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CalibrationStep {
-    /// The value tried (E [MPa] or a₀ [mm]).
+    /// The value tried (E \[MPa\] or a₀ \[mm\]).
     pub value: f64,
-    /// The model's compliance there [mm/N].
+    /// The model's compliance there \[mm/N\].
     pub compliance_mm_per_n: f64,
 }
 
@@ -209,11 +209,11 @@ pub struct Calibration {
     pub nominal: f64,
     /// The value that matches the record.
     pub calibrated: f64,
-    /// The record's initial compliance [mm/N].
+    /// The record's initial compliance \[mm/N\].
     pub record_compliance_mm_per_n: f64,
-    /// The model's compliance at the nominal value [mm/N].
+    /// The model's compliance at the nominal value \[mm/N\].
     pub nominal_compliance_mm_per_n: f64,
-    /// The model's compliance at the calibrated value [mm/N].
+    /// The model's compliance at the calibrated value \[mm/N\].
     pub calibrated_compliance_mm_per_n: f64,
     /// |C(calibrated)/C_rec − 1|.
     pub relative_mismatch: f64,
@@ -224,7 +224,7 @@ pub struct Calibration {
 /// Solves `compliance(p)` = `record` for the parameter `target`, starting at `nominal`, by the
 /// secant method of the module doc, to [`CALIBRATION_TOLERANCE`].
 ///
-/// `compliance` is the model's undamaged compliance [mm/N] at value `p`, or the run's
+/// `compliance` is the model's undamaged compliance \[mm/N\] at value `p`, or the run's
 /// error message. A secant step that would leave the admissible values (E ≤ 0, a₀ ≤ 0) is
 /// halved towards the last value, at most twice before the record is declared unreachable.
 ///

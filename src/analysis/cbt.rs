@@ -31,18 +31,18 @@ pub enum DeltaSource {
 /// G_I, G_II and Ψ of one step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct StepMixity {
-    /// G_I [N/mm] (compliance form of Eq. 3.2).
+    /// G_I \[N/mm\] (compliance form of Eq. 3.2).
     pub g_i: f64,
-    /// G_II [N/mm] (Eq. 3.3).
+    /// G_II \[N/mm\] (Eq. 3.3).
     pub g_ii: f64,
-    /// Ψ [degrees] (Eq. 3.4).
+    /// Ψ \[degrees\] (Eq. 3.4).
     pub psi_deg: f64,
 }
 
 /// The CBT mode mixity along a simulated curve.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CurveMixity {
-    /// Δ used [mm].
+    /// Δ used \[mm\].
     pub delta_mm: f64,
     /// Where Δ came from.
     pub delta_source: DeltaSource,

@@ -26,9 +26,9 @@ pub struct DiscretizationError {
     pub coarse_ratio: f64,
     /// Order p assumed in the extrapolation.
     pub order: f64,
-    /// Peak load of the run and of the coarser level [N].
+    /// Peak load of the run and of the coarser level \[N\].
     pub peak_n: f64,
-    /// Peak load of the coarser level [N].
+    /// Peak load of the coarser level \[N\].
     pub coarse_peak_n: f64,
     /// Estimated relative error of the run's peak (signed: positive = too high).
     pub peak_rel_error: f64,

@@ -13,7 +13,7 @@ use crate::reduction::{mixity_deg, ReductionError};
 use crate::solver::{Curve, CurvePoint};
 
 /// Local mode mix at the crack tip of `point`: Ψ = atan √(D_II/D_I) of the energy the
-/// furthest failed point dissipated (the cohesive counterpart of Eq. 3.4) [degrees]; NaN
+/// furthest failed point dissipated (the cohesive counterpart of Eq. 3.4) \[degrees\]; NaN
 /// before any point failed.
 pub fn tip_mixity_deg(point: &CurvePoint) -> f64 {
     let [d_i, d_ii] = point.tip_dissipated_n_per_mm;
@@ -27,19 +27,19 @@ pub fn tip_mixity_deg(point: &CurvePoint) -> f64 {
 /// The CBT mode mixity of a simulated curve against the cohesive zone's own (summary.json).
 #[derive(Clone, Debug, Serialize)]
 pub struct MixitySummary {
-    /// Δ used by Eqs. 3.2–3.3 [mm]; NaN with `note` when the curve could not be reduced.
+    /// Δ used by Eqs. 3.2–3.3 \[mm\]; NaN with `note` when the curve could not be reduced.
     pub delta_mm: f64,
     /// `given` or `fitted`.
     pub delta_source: Option<DeltaSource>,
     /// R² of the C^{1/3} line of a fitted Δ.
     pub fit_r2: Option<f64>,
-    /// Range of the CBT Ψ (Eq. 3.4) over the steps where the crack grew [degrees].
+    /// Range of the CBT Ψ (Eq. 3.4) over the steps where the crack grew \[degrees\].
     pub psi_range_deg: [f64; 2],
-    /// Mean and largest |Ψ_CBT − Ψ_rate| over growth windows [degrees], Ψ_rate being the mode
+    /// Mean and largest |Ψ_CBT − Ψ_rate| over growth windows \[degrees\], Ψ_rate being the mode
     /// mix of the energy the cohesive zone releases per unit of crack growth (the local
     /// G_II/G_I) and Ψ_CBT the window's mean.
     pub psi_rate_difference_deg: [f64; 2],
-    /// Mean and largest |Ψ_CBT − Ψ_tip| over the growth steps [degrees], Ψ_tip being the mode
+    /// Mean and largest |Ψ_CBT − Ψ_tip| over the growth steps \[degrees\], Ψ_tip being the mode
     /// mix of the energy the crack-tip point dissipated over its history.
     pub psi_tip_difference_deg: [f64; 2],
     /// Largest |D_I/G_Ic + D_II/G_IIc − 1| of the crack-tip point over the growth steps
@@ -129,7 +129,7 @@ impl MixitySummary {
     }
 }
 
-/// Crack growth over which the cohesive zone's energy per crack area is averaged [mm]
+/// Crack growth over which the cohesive zone's energy per crack area is averaged \[mm\]
 /// (a few traction points at the default 0.25 mm spacing, so that one point failing does
 /// not make the window).
 pub const GROWTH_WINDOW_MM: f64 = 2.0;

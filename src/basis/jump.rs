@@ -91,7 +91,7 @@ impl JumpFunction {
         }
     }
 
-    /// Length scale d_m [mm] (infinite for the ramp).
+    /// Length scale d_m \[mm\] (infinite for the ramp).
     pub fn dm(&self) -> f64 {
         self.d
     }

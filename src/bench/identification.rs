@@ -17,9 +17,9 @@ use crate::specimen::DcbConfig;
 pub struct LevelOptimum {
     /// λ of Eq. 5.2.
     pub lambda: f64,
-    /// τ_cr [MPa].
+    /// τ_cr \[MPa\].
     pub tau_cr_mpa: f64,
-    /// K₀ [N/mm³].
+    /// K₀ \[N/mm³\].
     pub k0_n_per_mm3: f64,
     /// Y at the optimum.
     pub y: f64,
@@ -38,9 +38,9 @@ pub struct IdentificationRun {
     pub level: Level,
     /// Particles (SSPH) or nodes (beam).
     pub size: usize,
-    /// Model setup (assembly, factorization, condensation) [s].
+    /// Model setup (assembly, factorization, condensation) \[s\].
     pub seconds_setup: f64,
-    /// The fits (designs, refinement) [s].
+    /// The fits (designs, refinement) \[s\].
     pub seconds_fit: f64,
     /// Forward runs computed.
     pub forward_runs: usize,
@@ -49,7 +49,7 @@ pub struct IdentificationRun {
 }
 
 impl IdentificationRun {
-    /// Setup plus fits [s].
+    /// Setup plus fits \[s\].
     pub fn seconds_total(&self) -> f64 {
         self.seconds_setup + self.seconds_fit
     }

@@ -28,7 +28,7 @@ pub enum Family {
     Beam,
 }
 
-/// One level of a ladder: the spacings that matter for cost and accuracy [mm].
+/// One level of a ladder: the spacings that matter for cost and accuracy \[mm\].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Level {
     /// The model and layout.
@@ -146,13 +146,13 @@ pub struct LadderRun {
     pub level: Level,
     /// Sizes and setup phases.
     pub setup: SetupStats,
-    /// Setup (assembly, factorization, condensation) [s].
+    /// Setup (assembly, factorization, condensation) \[s\].
     pub seconds_setup: f64,
-    /// First run (parameter setup and stepping) [s].
+    /// First run (parameter setup and stepping) \[s\].
     pub seconds_run: f64,
-    /// A run with the second law on the same setup [s] (NaN without one).
+    /// A run with the second law on the same setup \[s\] (NaN without one).
     pub seconds_second_run: f64,
-    /// Peak load of the top arm [N].
+    /// Peak load of the top arm \[N\].
     pub peak_load_n: f64,
     /// Relative peak error against the finest level (of the ladder, or the one given to
     /// [`relate_to_finest`]).
@@ -175,7 +175,7 @@ pub struct LadderRun {
 }
 
 impl LadderRun {
-    /// Setup plus first run [s]: the cost of one curve from scratch.
+    /// Setup plus first run \[s\]: the cost of one curve from scratch.
     pub fn seconds_total(&self) -> f64 {
         self.seconds_setup + self.seconds_run
     }

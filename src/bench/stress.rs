@@ -248,7 +248,7 @@ pub struct StressOutcome {
     pub what: String,
     /// Its reference.
     pub reference: Reference,
-    /// Peak load [N] (NaN on error).
+    /// Peak load \[N\] (NaN on error).
     pub peak_load_n: f64,
     /// Relative peak difference against the reference run.
     pub peak_difference: f64,

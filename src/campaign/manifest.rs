@@ -59,13 +59,13 @@ pub struct CampaignSettings {
     /// Array elements at once. Requirement: ≥ 1.
     #[serde(default = "default_max_parallel")]
     pub max_parallel: usize,
-    /// τ_cr range [MPa] of the mode I fits.
+    /// τ_cr range \[MPa\] of the mode I fits.
     #[serde(default = "default_tau_range")]
     pub tau_range: [f64; 2],
-    /// K₀ range [N/mm³] of the mode I fits.
+    /// K₀ range \[N/mm³\] of the mode I fits.
     #[serde(default = "default_k0_range")]
     pub k0_range: [f64; 2],
-    /// τ_II search range [MPa] of the mode II fits.
+    /// τ_II search range \[MPa\] of the mode II fits.
     #[serde(default = "default_tau_ii_range")]
     pub tau_ii_range: [f64; 2],
     /// Displacements n of Eq. 5.2.
@@ -134,10 +134,10 @@ pub struct Specimen {
     /// Jobs (default: the campaign's).
     #[serde(default)]
     pub jobs: Option<Vec<Job>>,
-    /// τ_cr range (mode I) or τ_II range (mode II) [MPa] (default: the campaign's).
+    /// τ_cr range (mode I) or τ_II range (mode II) \[MPa\] (default: the campaign's).
     #[serde(default)]
     pub tau_range: Option<[f64; 2]>,
-    /// K₀ range [N/mm³] (default: the campaign's).
+    /// K₀ range \[N/mm³\] (default: the campaign's).
     #[serde(default)]
     pub k0_range: Option<[f64; 2]>,
 }

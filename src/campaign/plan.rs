@@ -55,9 +55,9 @@ pub enum TaskKind {
 pub struct Estimate {
     /// Forward runs (before any cache hit).
     pub forward_runs: f64,
-    /// Wall time on `threads` cores [s], with a safety factor of 3 and one minute of start-up.
+    /// Wall time on `threads` cores \[s\], with a safety factor of 3 and one minute of start-up.
     pub seconds: f64,
-    /// Peak memory [MiB]: the model's setup, one run's dense blocks per thread, 256 MiB base.
+    /// Peak memory \[MiB\]: the model's setup, one run's dense blocks per thread, 256 MiB base.
     pub memory_mib: f64,
 }
 
@@ -83,9 +83,9 @@ pub struct Task {
     pub config: Option<PathBuf>,
     /// Mode I forward model.
     pub model: ModelName,
-    /// τ_cr range of a mode I fit, τ_II range of a mode II fit [MPa].
+    /// τ_cr range of a mode I fit, τ_II range of a mode II fit \[MPa\].
     pub tau_range: [f64; 2],
-    /// K₀ range of a mode I fit [N/mm³].
+    /// K₀ range of a mode I fit \[N/mm³\].
     pub k0_range: [f64; 2],
     /// Displacements n of Eq. 5.2.
     pub n_points: usize,
@@ -141,7 +141,7 @@ fn config_of(config: Option<&Path>, mode: Mode) -> Result<DcbConfig, CampaignErr
     }
 }
 
-/// (setup, one forward run) [s] of `cfg` with `model`, from its planned size (n_i separation
+/// (setup, one forward run) \[s\] of `cfg` with `model`, from its planned size (n_i separation
 /// unknowns, particles, steps): the condensed model's steps each solve the process zone's
 /// dense block, 4e-9 s × n_i² + 3e-4 s per step; its setup 1e-4 s per particle; the beam
 /// model 1.5e-6 s per node and step. Fitted to single-core times of the shipped §5.1 config
@@ -262,7 +262,7 @@ pub fn check_outputs(tasks: &[Task]) -> Result<(), CampaignError> {
 
 /// Plans `manifest` (read from `manifest_path`) into `dir`: writes `tasks.jsonl`,
 /// `plan.json` and `submit.sbatch` (each atomically), creates `logs/`. A task already done
-/// under an earlier plan stays done when its line is unchanged ([`super::status`]).
+/// under an earlier plan stays done when its line is unchanged ([`super::task::state`]).
 ///
 /// # Errors
 /// The tasks' errors ([`tasks_of`]), and [`CampaignError::Io`].

@@ -47,7 +47,7 @@ pub struct TaskCounts {
     pub memory_hits: usize,
     /// Requests answered from the persistent store.
     pub disk_hits: usize,
-    /// Wall time of the task [s].
+    /// Wall time of the task \[s\].
     pub seconds: f64,
 }
 

@@ -298,10 +298,10 @@ pub struct BenchFitArgs {
     /// Ladders: graded, uniform, beam.
     #[arg(long, value_delimiter = ',', default_values = FAMILIES, value_parser = FAMILIES)]
     families: Vec<String>,
-    /// τ_cr range low,high [MPa] of the first design.
+    /// τ_cr range low,high \[MPa\] of the first design.
     #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
     tau_range: ParamRange,
-    /// K₀ range low,high [N/mm³] of the first design.
+    /// K₀ range low,high \[N/mm³\] of the first design.
     #[arg(
         long,
         value_name = "LOW,HIGH",
@@ -413,10 +413,10 @@ pub struct BenchUncertaintyArgs {
     /// λ of the fits.
     #[arg(long, default_value_t = 1.0)]
     lambda: f64,
-    /// τ_cr range low,high [MPa] of the first design.
+    /// τ_cr range low,high \[MPa\] of the first design.
     #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
     tau_range: ParamRange,
-    /// K₀ range low,high [N/mm³] of the first design.
+    /// K₀ range low,high \[N/mm³\] of the first design.
     #[arg(
         long,
         value_name = "LOW,HIGH",

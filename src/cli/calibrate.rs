@@ -26,7 +26,7 @@ pub struct CalibrateArgs {
     /// Forward model of the elastic runs (use the fit's).
     #[arg(long, value_enum, default_value_t = ModelArg::Ssph)]
     model: ModelArg,
-    /// K₀ of the elastic runs [N/mm³] (default: the config's).
+    /// K₀ of the elastic runs \[N/mm³\] (default: the config's).
     #[arg(long, allow_hyphen_values = true)]
     k0: Option<f64>,
     /// Load window of the initial line: fractions LOW,HIGH of the peak load.

@@ -23,10 +23,10 @@ pub struct RecordArgs {
     #[arg(long, value_name = "SEP")]
     pub delimiter: Option<Delimiter>,
     /// Toe compensation: off (default), auto (the initial linear part extrapolated to zero
-    /// load is the origin) or a shift VALUE [mm].
+    /// load is the origin) or a shift VALUE \[mm\].
     #[arg(long, value_name = "off|auto|VALUE", allow_hyphen_values = true)]
     pub toe: Option<ToeMode>,
-    /// Largest decrease of the crack length taken as tracking jitter [mm] (default: from
+    /// Largest decrease of the crack length taken as tracking jitter \[mm\] (default: from
     /// the record's scatter).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub crack_tolerance: Option<f64>,
@@ -73,7 +73,7 @@ pub struct CacheArgs {
     /// Cache forward runs in memory only.
     #[arg(long, conflicts_with = "cache")]
     pub no_cache: bool,
-    /// Budget of the persistent cache [MiB]; least recently used entries go first.
+    /// Budget of the persistent cache \[MiB\]; least recently used entries go first.
     #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_BYTES >> 20)]
     pub cache_max_mib: u64,
 }

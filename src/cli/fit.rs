@@ -112,10 +112,10 @@ pub struct FitArgs {
     /// Forward model: the SSPH/MLPG DCB, or the fast Timoshenko beam on the cohesive foundation.
     #[arg(long, value_enum, default_value_t = ModelArg::Ssph)]
     pub model: ModelArg,
-    /// τ_cr range low,high [MPa] (coded ±1 of the design).
+    /// τ_cr range low,high \[MPa\] (coded ±1 of the design).
     #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
     pub tau_range: ParamRange,
-    /// K₀ range low,high [N/mm³].
+    /// K₀ range low,high \[N/mm³\].
     #[arg(
         long,
         value_name = "LOW,HIGH",

@@ -22,28 +22,28 @@ pub struct FitMode2Args {
     /// DCB case with specimen.ratio_r = −1 (default: configs/mode2_a80.toml, embedded).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// K₀_II [N/mm³] instead of the config's (the paper's 1105 by default).
+    /// K₀_II \[N/mm³\] instead of the config's (the paper's 1105 by default).
     #[arg(long, conflicts_with = "k0_ii_from_shear", allow_hyphen_values = true)]
     k0_ii: Option<f64>,
     /// K₀_II = G_adhesive/t = E/(2(1+ν))/t from --adhesive-e, --adhesive-nu, --adhesive-t.
     #[arg(long)]
     k0_ii_from_shear: bool,
-    /// Adhesive Young's modulus for --k0-ii-from-shear [MPa].
+    /// Adhesive Young's modulus for --k0-ii-from-shear \[MPa\].
     #[arg(long, default_value_t = 3000.0, allow_hyphen_values = true)]
     adhesive_e: f64,
     /// Adhesive Poisson's ratio for --k0-ii-from-shear.
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     adhesive_nu: f64,
-    /// Adhesive thickness for --k0-ii-from-shear [mm].
+    /// Adhesive thickness for --k0-ii-from-shear \[mm\].
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     adhesive_t: f64,
-    /// G_IIc [N/mm] instead of the config's.
+    /// G_IIc \[N/mm\] instead of the config's.
     #[arg(long, conflicts_with = "giic_from", allow_hyphen_values = true)]
     giic: Option<f64>,
     /// G_IIc from a `czm-fit reduce` summary.json (pooled mode II plateau).
     #[arg(long)]
     giic_from: Option<PathBuf>,
-    /// Search interval of τ_II [MPa], as LOW,HIGH.
+    /// Search interval of τ_II \[MPa\], as LOW,HIGH.
     #[arg(long, value_name = "LOW,HIGH", default_value = "10,80", allow_hyphen_values = true)]
     tau_range: ParamRange,
     /// Secant-stiffness drop that ends the nearly linear part (0 < drop < 0.5).

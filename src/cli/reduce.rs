@@ -34,13 +34,13 @@ pub struct ReduceArgs {
     /// Output folder for summary.json, r_curve.csv and the figures.
     #[arg(long)]
     pub out: PathBuf,
-    /// Specimen width B [mm] (overrides the config).
+    /// Specimen width B \[mm\] (overrides the config).
     #[arg(long, required_unless_present = "config", allow_hyphen_values = true)]
     pub width_mm: Option<f64>,
-    /// Arm thickness h [mm] (overrides the config).
+    /// Arm thickness h \[mm\] (overrides the config).
     #[arg(long, required_unless_present = "config", allow_hyphen_values = true)]
     pub arm_thickness_mm: Option<f64>,
-    /// Young's modulus E [MPa] (overrides the config; plane_strain from the config still applies).
+    /// Young's modulus E \[MPa\] (overrides the config; plane_strain from the config still applies).
     #[arg(long, required_unless_present = "config", allow_hyphen_values = true)]
     pub modulus_mpa: Option<f64>,
     /// G_I formula (overrides the config): Eq. 3.2 with the modulus, or the compliance form.

@@ -18,13 +18,13 @@ pub struct SimulateArgs {
     /// DCB case (TOML), e.g. configs/paper_mode1_a50.toml.
     #[arg(long)]
     config: PathBuf,
-    /// Override τ_cr [MPa].
+    /// Override τ_cr \[MPa\].
     #[arg(long, allow_hyphen_values = true)]
     tau: Option<f64>,
-    /// Override K₀ [N/mm³].
+    /// Override K₀ \[N/mm³\].
     #[arg(long, allow_hyphen_values = true)]
     k0: Option<f64>,
-    /// Override G_Ic [N/mm].
+    /// Override G_Ic \[N/mm\].
     #[arg(long, allow_hyphen_values = true)]
     gic: Option<f64>,
     /// Cohesive parameters from a fit: fit.json of `czm-fit --exp` (mode I; a fit that names

@@ -5,21 +5,21 @@ use serde::{Deserialize, Serialize};
 use super::dual::{Dual, Scalar};
 use super::{CohesiveError, CohesiveLaw, LawResponse, LawState, ResponseRate};
 
-/// Parameters per mode: K₀ [N/mm³], τ_cr [MPa], G_c [N/mm].
+/// Parameters per mode: K₀ \[N/mm³\], τ_cr \[MPa\], G_c \[N/mm\].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CohesiveParams {
-    /// Mode I initial stiffness K0_I [N/mm³]. Requirement: > 0.
+    /// Mode I initial stiffness K0_I \[N/mm³\]. Requirement: > 0.
     pub k0_i: f64,
-    /// Mode I critical cohesive stress τ_I [MPa]. Requirement: > 0.
+    /// Mode I critical cohesive stress τ_I \[MPa\]. Requirement: > 0.
     pub tau_i: f64,
-    /// Mode I fracture energy G_Ic [N/mm]. Requirement: > τ_I²/(2 K0_I).
+    /// Mode I fracture energy G_Ic \[N/mm\]. Requirement: > τ_I²/(2 K0_I).
     pub g_ic: f64,
-    /// Mode II initial stiffness K0_II [N/mm³]. Requirement: > 0.
+    /// Mode II initial stiffness K0_II \[N/mm³\]. Requirement: > 0.
     pub k0_ii: f64,
-    /// Mode II critical cohesive stress τ_II [MPa]. Requirement: > 0.
+    /// Mode II critical cohesive stress τ_II \[MPa\]. Requirement: > 0.
     pub tau_ii: f64,
-    /// Mode II fracture energy G_IIc [N/mm]. Requirement: > τ_II²/(2 K0_II).
+    /// Mode II fracture energy G_IIc \[N/mm\]. Requirement: > τ_II²/(2 K0_II).
     pub g_iic: f64,
 }
 
@@ -126,7 +126,7 @@ impl BilinearLaw {
         [ki / (ki + kii), kii / (ki + kii)]
     }
 
-    /// Energy dissipated per unit area [N/mm] to reach damage `d` under the mode mix of
+    /// Energy dissipated per unit area \[N/mm\] to reach damage `d` under the mode mix of
     /// `delta` (exact on proportional paths, the DCB's case):
     ///
     /// ```text

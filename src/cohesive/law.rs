@@ -31,11 +31,11 @@ pub enum CohesiveError {
     EnergyTooSmall {
         /// "I" or "II".
         mode: &'static str,
-        /// v_f [mm].
+        /// v_f \[mm\].
         vf: f64,
-        /// v₀ [mm].
+        /// v₀ \[mm\].
         v0: f64,
-        /// Smallest admissible G_c [N/mm].
+        /// Smallest admissible G_c \[N/mm\].
         gmin: f64,
     },
     /// A parameter name the law does not have.
@@ -76,9 +76,9 @@ impl LawState {
 /// Traction, tangent and updated history at one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LawResponse {
-    /// (tn, ts) [MPa].
+    /// (tn, ts) \[MPa\].
     pub traction: [f64; 2],
-    /// Consistent tangent ∂t/∂δ (rows tn, ts; columns δn, δs) [N/mm³].
+    /// Consistent tangent ∂t/∂δ (rows tn, ts; columns δn, δs) \[N/mm³\].
     pub tangent: [[f64; 2]; 2],
     /// History after this evaluation (≥ the committed one component by component).
     pub state: LawState,
@@ -109,7 +109,7 @@ pub trait CohesiveLaw: Send + Sync + std::fmt::Debug {
     fn name(&self) -> &'static str;
 
     /// Traction, consistent tangent and updated history at separation `delta` = (δn, δs)
-    /// [mm] given the history `committed` of the last converged state. Does not allocate.
+    /// \[mm\] given the history `committed` of the last converged state. Does not allocate.
     fn respond(&self, delta: [f64; 2], committed: LawState) -> LawResponse;
 
     /// The directional derivative of [`Self::respond`] at (`delta`, `committed`) along a unit
@@ -140,7 +140,7 @@ pub trait CohesiveLaw: Send + Sync + std::fmt::Debug {
         self.damage(state) >= 1.0
     }
 
-    /// Energy dissipated per unit area [N/mm] to reach `state` under the mode mix of `delta`
+    /// Energy dissipated per unit area \[N/mm\] to reach `state` under the mode mix of `delta`
     /// (exact on proportional paths).
     fn dissipated(&self, delta: [f64; 2], state: LawState) -> f64;
 
@@ -148,22 +148,22 @@ pub trait CohesiveLaw: Send + Sync + std::fmt::Debug {
     /// of `delta`.
     fn mode_shares(&self, delta: [f64; 2]) -> [f64; 2];
 
-    /// Undamaged stiffness (K₀_I, K₀_II) [N/mm³]: the traction is K₀ δ while intact.
+    /// Undamaged stiffness (K₀_I, K₀_II) \[N/mm³\]: the traction is K₀ δ while intact.
     fn initial_stiffness(&self) -> [f64; 2];
 
-    /// Critical energy release rates (G_Ic, G_IIc) [N/mm] of the pure modes.
+    /// Critical energy release rates (G_Ic, G_IIc) \[N/mm\] of the pure modes.
     fn fracture_energy(&self) -> [f64; 2];
 
-    /// Pure-mode separations (mode I, mode II) at which damage starts [mm]. Requirement on
+    /// Pure-mode separations (mode I, mode II) at which damage starts \[mm\]. Requirement on
     /// every law: no separation whose effective size √(⟨δn⟩² + δs²) is below the smaller
     /// of the two damages the point (the solvers skip the law's evaluation there); the
     /// bilinear family's mixed-mode onset (A.13) lies between them.
     fn onset_opening(&self) -> [f64; 2];
 
-    /// Pure-mode separations (mode I, mode II) at which a point is fully failed [mm].
+    /// Pure-mode separations (mode I, mode II) at which a point is fully failed \[mm\].
     fn failure_opening(&self) -> [f64; 2];
 
-    /// The shortest mode I opening range over which a part of the law softens [mm]: the path
+    /// The shortest mode I opening range over which a part of the law softens \[mm\]: the path
     /// following's separation step resolves it (a tenth of it). By default the whole softening
     /// branch, v_f − v₀; a bridging law's tip part softens over a much shorter range.
     fn softening_range(&self) -> f64 {

@@ -1,5 +1,5 @@
 //! Bilinear mixed-mode cohesive law (Eqs. A.9–A.15) in the scalar-damage form of the
-//! paper's reference [16] (de Moura et al. 2008), as fixed by DESIGN.md:
+//! paper's reference \[16\] (de Moura et al. 2008), as fixed by DESIGN.md:
 //!
 //! ```text
 //! δ = (δn, δs) in the segment's local axes (A.23; the DCB line runs along x₁, so δn = v₂, δs = v₁)

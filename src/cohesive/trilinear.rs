@@ -33,15 +33,15 @@ use super::{BilinearLaw, CohesiveError, CohesiveLaw, CohesiveParams, LawResponse
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrilinearParams {
-    /// Initial stiffness K₀ of the whole law [N/mm³]. Requirement: > 0.
+    /// Initial stiffness K₀ of the whole law \[N/mm³\]. Requirement: > 0.
     pub k0: f64,
-    /// Peak stress τ₁ of the tip part [MPa]. Requirement: > τ₂.
+    /// Peak stress τ₁ of the tip part \[MPa\]. Requirement: > τ₂.
     pub tau_tip: f64,
-    /// Fracture energy G₁ of the tip part (the initiation G) [N/mm]. Requirement: v_f1 = 2G₁/τ₁ > v₀.
+    /// Fracture energy G₁ of the tip part (the initiation G) \[N/mm\]. Requirement: v_f1 = 2G₁/τ₁ > v₀.
     pub g_tip: f64,
-    /// Peak stress τ₂ of the bridging part [MPa]. Requirement: 0 < τ₂ < τ₁.
+    /// Peak stress τ₂ of the bridging part \[MPa\]. Requirement: 0 < τ₂ < τ₁.
     pub tau_bridge: f64,
-    /// Fracture energy G₂ of the bridging part [N/mm]; G₁ + G₂ is the plateau of the
+    /// Fracture energy G₂ of the bridging part \[N/mm\]; G₁ + G₂ is the plateau of the
     /// R-curve. Requirement: > 0 and v_f2 = 2G₂/τ₂ > v_f1.
     pub g_bridge: f64,
 }

@@ -185,9 +185,9 @@ pub enum PointError {
         last_mm - end_mm
     )]
     EndsEarly {
-        /// Largest opening of the run [mm].
+        /// Largest opening of the run \[mm\].
         end_mm: f64,
-        /// Last opening of the record [mm].
+        /// Last opening of the record \[mm\].
         last_mm: f64,
     },
 }
@@ -367,7 +367,7 @@ pub struct Stage {
 /// An optimum with its true objective.
 #[derive(Clone, Debug, Serialize)]
 pub struct Optimum {
-    /// The fitted parameters by name (for the paper's fit `tau_i` [MPa], `k0_i` [N/mm³]).
+    /// The fitted parameters by name (for the paper's fit `tau_i` \[MPa\], `k0_i` \[N/mm³\]).
     #[serde(rename = "parameters")]
     pub params: ParamVector,
     /// Y = λE_f + (1−λ)E_p from a forward run at the point.
@@ -398,9 +398,9 @@ pub struct FitResult {
     pub design_kind: Option<Ccd>,
     /// The generator of a fractional core, e.g. `E = ABCD`.
     pub generator: Option<String>,
-    /// P_exp (smoothed) and the raw largest sample [N].
+    /// P_exp (smoothed) and the raw largest sample \[N\].
     pub p_exp_n: f64,
-    /// Largest sample of the record [N].
+    /// Largest sample of the record \[N\].
     pub p_exp_raw_n: f64,
     /// Every design point, all stages.
     pub design: Vec<DesignPoint>,
@@ -432,7 +432,7 @@ pub struct FitResult {
     pub cache_hits: usize,
     /// Requests answered from the persistent run cache so far.
     pub cache_disk_hits: usize,
-    /// Wall time of this fit [s].
+    /// Wall time of this fit \[s\].
     pub seconds: f64,
 }
 

@@ -48,11 +48,11 @@ const COMPLIANCE_MARGIN: f64 = 0.10;
 /// The fitted model against the record's noise (module doc): `fit_quality` in the JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FitQuality {
-    /// σ: the record's noise of one load sample [N].
+    /// σ: the record's noise of one load sample \[N\].
     pub noise_n: f64,
-    /// r: RMS load residual of the fit at the record's samples [N].
+    /// r: RMS load residual of the fit at the record's samples \[N\].
     pub rms_residual_n: f64,
-    /// max(σ, 1 % of P_exp) [N].
+    /// max(σ, 1 % of P_exp) \[N\].
     pub floor_n: f64,
     /// r / floor.
     pub ratio: f64,
@@ -79,7 +79,7 @@ fn g_rise(record: &[(f64, f64)]) -> Option<f64> {
     Some(median(&after[after.len() - third..]) / after[0] - 1.0)
 }
 
-/// Slope of the initial line of (δ, P) pairs over the load window `window` [N].
+/// Slope of the initial line of (δ, P) pairs over the load window `window` \[N\].
 fn initial_slope(points: &[(f64, f64)], window: [f64; 2]) -> Option<f64> {
     let (d, p): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();
     initial_line(&p, &d, window).0.map(|f| f.slope)

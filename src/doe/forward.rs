@@ -115,7 +115,7 @@ pub fn config_law(cfg: &DcbConfig) -> Result<(Box<dyn CohesiveLaw>, Vec<f64>), I
 /// Mode I identification on any specimen model (the condensed SSPH DCB, the beam model) and
 /// any law family: the model is set up once and reused by every run; each run takes the
 /// base parameter vector, replaces the fitted ones by name, and builds the law through
-/// [`CohesiveLaw::with_changed`] (so a new family needs no change here).
+/// `with_changed` of [`CohesiveLaw`] (so a new family needs no change here).
 pub struct ModeIForward {
     model: Box<dyn SpecimenModel>,
     /// A valid member of the law family (its own values are not used).
@@ -325,7 +325,7 @@ pub struct DcbMode2Forward {
     model: Box<dyn SpecimenModel>,
     base: CohesiveParams,
     stepping: SteppingParams,
-    /// Nominal δ₁ step of the config [mm].
+    /// Nominal δ₁ step of the config \[mm\].
     step_mm: f64,
 }
 

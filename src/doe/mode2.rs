@@ -36,7 +36,7 @@ use crate::solver::{Curve, RunError};
 /// Options of the mode II fit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Mode2Options {
-    /// Search interval of τ_II [MPa] (clipped to the valid law). Requirement: 0 < lo < hi.
+    /// Search interval of τ_II \[MPa\] (clipped to the valid law). Requirement: 0 < lo < hi.
     pub tau_bounds: [f64; 2],
     /// Relative secant-stiffness drop that ends the nearly linear part. Requirement: (0, 0.5).
     pub secant_drop: f64,
@@ -63,9 +63,9 @@ impl Default for Mode2Options {
 /// The nearly linear part of a mode II record.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct LinearRange {
-    /// Initial stiffness k_init [N/mm].
+    /// Initial stiffness k_init \[N/mm\].
     pub k_init_n_per_mm: f64,
-    /// Last δ₁ of the range [mm].
+    /// Last δ₁ of the range \[mm\].
     pub end_delta1_mm: f64,
     /// Records in the range.
     pub records: usize,
@@ -123,7 +123,7 @@ pub fn nearly_linear_range(record: &[(f64, f64)], drop: f64) -> Result<LinearRan
 /// One evaluation of the objective.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Mode2Evaluation {
-    /// τ_II [MPa].
+    /// τ_II \[MPa\].
     pub tau_ii_mpa: f64,
     /// E_f over the fit range (NaN when the run failed).
     pub e_f: f64,
@@ -134,15 +134,15 @@ pub struct Mode2Evaluation {
 /// Result of the mode II fit.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Mode2Fit {
-    /// Fitted τ_II [MPa].
+    /// Fitted τ_II \[MPa\].
     pub tau_ii_mpa: f64,
     /// E_f at the fitted τ_II.
     pub e_f: f64,
     /// The fit range.
     pub range: LinearRange,
-    /// Search interval actually used [MPa].
+    /// Search interval actually used \[MPa\].
     pub tau_bounds: [f64; 2],
-    /// 95 % profile-likelihood interval of τ_II [MPa] (module doc).
+    /// 95 % profile-likelihood interval of τ_II \[MPa\] (module doc).
     pub interval_95_mpa: [f64; 2],
     /// Whether each interval edge sits at a search bound (the data do not close it).
     pub interval_open: [bool; 2],
@@ -150,11 +150,11 @@ pub struct Mode2Fit {
     pub evaluations: Vec<Mode2Evaluation>,
 }
 
-/// A mode II forward model: the curve (with δ₁ and F₁) for a τ_II, up to δ₁ = `end` [mm].
+/// A mode II forward model: the curve (with δ₁ and F₁) for a τ_II, up to δ₁ = `end` \[mm\].
 pub trait Mode2Forward: Sync {
-    /// The curve for `tau_ii` [MPa] up to the top-arm displacement `end_delta1_mm`.
+    /// The curve for `tau_ii` \[MPa\] up to the top-arm displacement `end_delta1_mm`.
     fn simulate(&self, tau_ii: f64, end_delta1_mm: f64) -> Result<Curve, RunError>;
-    /// Largest τ_II of a valid law, √(2 G_IIc K₀_II) [MPa].
+    /// Largest τ_II of a valid law, √(2 G_IIc K₀_II) \[MPa\].
     fn tau_ii_limit(&self) -> f64;
 }
 

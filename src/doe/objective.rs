@@ -21,14 +21,14 @@ use serde::Serialize;
 use crate::error::InputError;
 use crate::solver::Curve;
 
-/// A validated experimental curve (opening δ₁+δ₂ [mm], load [N]).
+/// A validated experimental curve (opening δ₁+δ₂ \[mm\], load \[N\]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TargetCurve {
     /// (opening, load), strictly increasing opening.
     pub points: Vec<(f64, f64)>,
-    /// Smoothed peak load P_exp [N].
+    /// Smoothed peak load P_exp \[N\].
     pub peak_n: f64,
-    /// Largest sample [N].
+    /// Largest sample \[N\].
     pub raw_peak_n: f64,
 }
 
@@ -39,7 +39,7 @@ pub struct ObjectiveParts {
     pub e_f: f64,
     /// E_p of Eq. 5.2.
     pub e_p: f64,
-    /// Computed peak load over the experiment's range [N].
+    /// Computed peak load over the experiment's range \[N\].
     pub p_num: f64,
 }
 
@@ -209,7 +209,7 @@ impl TargetCurve {
         })
     }
 
-    /// Opening range [mm].
+    /// Opening range \[mm\].
     pub fn range(&self) -> [f64; 2] {
         [self.points[0].0, self.points[self.points.len() - 1].0]
     }
@@ -288,7 +288,7 @@ impl TargetCurve {
 
     /// The rates of [`Self::residuals`] along one parameter, from the rates (δ̇, Ṗ) of the
     /// computed points `num` ([`crate::solver::CurveSensitivity`]): the same openings, the
-    /// same interpolation ([`interp_rate`]), the smoothed peak's rate from the window that
+    /// same interpolation (`interp_rate`), the smoothed peak's rate from the window that
     /// gives its value.
     pub fn residual_rates(&self, num: &[(f64, f64)], rates: &[(f64, f64)], n: usize) -> ResidualRates {
         let end = num.iter().map(|p| p.0).fold(0.0, f64::max);
@@ -341,9 +341,9 @@ pub struct Residuals {
     /// record's openings (the smoother of P_exp): a smooth function of the parameters whose
     /// derivative stands for that of `peak`, a maximum over samples.
     pub smooth_peak: f64,
-    /// P_num [N].
+    /// P_num \[N\].
     pub p_num: f64,
-    /// f_exp,i − f_num(δ_i) at the record's samples [N] (the likelihood of the uncertainty).
+    /// f_exp,i − f_num(δ_i) at the record's samples \[N\] (the likelihood of the uncertainty).
     pub samples: Vec<f64>,
 }
 

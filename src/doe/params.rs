@@ -28,7 +28,7 @@ impl ParamVector {
         }
     }
 
-    /// The paper's pair: τ_cr (`tau_i` [MPa]) and K₀ (`k0_i` [N/mm³]) of the bilinear law.
+    /// The paper's pair: τ_cr (`tau_i` \[MPa\]) and K₀ (`k0_i` \[N/mm³\]) of the bilinear law.
     pub fn tau_k0(tau_cr: f64, k0: f64) -> Self {
         Self {
             names: vec![super::TAU_I.to_string(), super::K0_I.to_string()],

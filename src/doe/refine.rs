@@ -436,7 +436,7 @@ pub(super) struct RecordSensitivity {
     pub fit: Vec<Vec<f64>>,
     /// ∂ẽ/∂u_j of the smoothed peak residual.
     pub peak: Vec<f64>,
-    /// ∂(f_exp − f_num)/∂u_j at the record's samples [N].
+    /// ∂(f_exp − f_num)/∂u_j at the record's samples \[N\].
     pub samples: Vec<Vec<f64>>,
 }
 
@@ -575,7 +575,7 @@ pub struct GaussNewtonReport {
     pub linearizations: usize,
     /// Trial steps (accepted or not).
     pub trial_steps: usize,
-    /// Whether the last accepted step was below [`STEP_TOLERANCE`] (or the model predicted no
+    /// Whether the last accepted step was below `STEP_TOLERANCE` (or the model predicted no
     /// decrease): false when the iteration ran out of linearizations.
     pub converged: bool,
     /// The weight w of the priors in Y (module doc; None without priors).

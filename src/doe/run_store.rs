@@ -51,7 +51,7 @@ const MAGIC: &[u8; 8] = b"CZMRUN01";
 /// Writes of one process between two evictions.
 pub const EVICT_EVERY: usize = 64;
 
-/// Default budget of a store [bytes] (about 70 000 curves of 200 steps).
+/// Default budget of a store \[bytes\] (about 70 000 curves of 200 steps).
 pub const DEFAULT_MAX_BYTES: u64 = 2 << 30;
 
 /// Environment variable naming the cache directory (`--cache DIR` overrides it).
@@ -67,7 +67,7 @@ pub enum RunStoreChoice {
     Disk {
         /// The store's root folder.
         dir: PathBuf,
-        /// Budget [bytes].
+        /// Budget \[bytes\].
         max_bytes: u64,
     },
 }

@@ -138,9 +138,9 @@ pub struct ParameterUncertainty {
 pub struct RecordNoise {
     /// Samples N.
     pub samples: usize,
-    /// σ: the RMS load residual at the likelihood's centre [N].
+    /// σ: the RMS load residual at the likelihood's centre \[N\].
     pub sigma_n: f64,
-    /// √α of the variance function v = α + β f²: the absolute part of the noise [N].
+    /// √α of the variance function v = α + β f²: the absolute part of the noise \[N\].
     pub noise_absolute_n: f64,
     /// √β: the relative part of the noise (a fraction of the load).
     pub noise_relative: f64,
@@ -148,7 +148,7 @@ pub struct RecordNoise {
     pub lag1_autocorrelation: f64,
     /// N_eff = N (1 − r₁)/(1 + r₁).
     pub effective_samples: f64,
-    /// RMS of the estimated discretization error Δ at the samples [N] (None: not estimated).
+    /// RMS of the estimated discretization error Δ at the samples \[N\] (None: not estimated).
     pub discretization_rms_n: Option<f64>,
 }
 
@@ -312,7 +312,7 @@ impl Likelihood {
 struct Local {
     /// (α, β) of each record's variance function.
     variance: Vec<(f64, f64)>,
-    /// Each record's residuals at the centre of the unweighted noise estimate [N].
+    /// Each record's residuals at the centre of the unweighted noise estimate \[N\].
     centre_residuals: Vec<Vec<f64>>,
     /// (σ², r₁, a) per record.
     noise: Vec<(f64, f64, f64)>,
@@ -632,7 +632,7 @@ fn noise_weights((alpha, beta): (f64, f64), f: &[f64]) -> DVector<f64> {
 }
 
 /// The estimated discretization error Δ = F (f − f_coarse) of every record's run at `point`
-/// at its samples [N] (None without a coarser model, or when a coarser run fails).
+/// at its samples \[N\] (None without a coarser model, or when a coarser run fails).
 fn discretization_error(problem: Problem, point: &[f64], base: &[Residuals]) -> Option<Vec<DVector<f64>>> {
     let p = problem.point(point);
     (problem.targets.iter().zip(base))

@@ -2,12 +2,12 @@
 use crate::error::InputError;
 use crate::material::Material;
 
-/// One horizontal layer of a body, from `y_bottom` to `y_top` [mm].
+/// One horizontal layer of a body, from `y_bottom` to `y_top` \[mm\].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Layer {
-    /// Lower bound x₂ [mm].
+    /// Lower bound x₂ \[mm\].
     pub y_bottom: f64,
-    /// Upper bound x₂ [mm].
+    /// Upper bound x₂ \[mm\].
     pub y_top: f64,
     /// Material of the layer.
     pub material: Material,
@@ -86,12 +86,12 @@ impl Body {
         Ok(Self { x_range, layers })
     }
 
-    /// [x₀, x₁] [mm].
+    /// [x₀, x₁] \[mm\].
     pub fn x_range(&self) -> [f64; 2] {
         self.x_range
     }
 
-    /// [y₀, y₁] [mm].
+    /// [y₀, y₁] \[mm\].
     pub fn y_range(&self) -> [f64; 2] {
         [self.layers[0].y_bottom, self.layers[self.layers.len() - 1].y_top]
     }
@@ -118,7 +118,7 @@ impl Body {
         x[0] >= self.x_range[0] - tol && x[0] <= self.x_range[1] + tol && x[1] >= y0 - tol && x[1] <= y1 + tol
     }
 
-    /// Largest Young's modulus of the layers [MPa] (of an orthotropic layer, max(E₁, E₂)).
+    /// Largest Young's modulus of the layers \[MPa\] (of an orthotropic layer, max(E₁, E₂)).
     pub fn max_modulus(&self) -> f64 {
         self.layers.iter().map(|l| l.material.max_modulus()).fold(0.0, f64::max)
     }

@@ -43,7 +43,7 @@ impl SupportIndex {
         }
     }
 
-    /// Support half-widths (R₁, R₂) of particle `j` [mm].
+    /// Support half-widths (R₁, R₂) of particle `j` \[mm\].
     pub fn radius(&self, j: usize) -> [f64; 2] {
         self.radii[j]
     }

@@ -9,9 +9,9 @@ use crate::error::InputError;
 /// meaningful on graded and on jittered clouds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParticleSet {
-    /// Positions [mm].
+    /// Positions \[mm\].
     pub positions: Vec<[f64; 2]>,
-    /// Local spacings (h₁, h₂) [mm].
+    /// Local spacings (h₁, h₂) \[mm\].
     pub spacings: Vec<[f64; 2]>,
 }
 

@@ -42,7 +42,7 @@ pub struct SpecimenRecord {
     pub records: TestRecords,
     /// Every column that is not read, row-aligned with the records.
     pub extra: Vec<ExtraColumn>,
-    /// Test time [s] of each record, when a column map gives `time`.
+    /// Test time \[s\] of each record, when a column map gives `time`.
     pub time_s: Option<Vec<f64>>,
 }
 
@@ -116,7 +116,7 @@ pub fn read_curve_records_with(path: &Path, format: &RecordFormat) -> Result<Vec
     read_specimens(path, format, false)
 }
 
-/// Reads a load–displacement curve as (opening δ [mm], load F₁ [N]) pairs of the first
+/// Reads a load–displacement curve as (opening δ \[mm\], load F₁ \[N\]) pairs of the first
 /// specimen of the file.
 ///
 /// # Errors

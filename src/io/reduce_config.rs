@@ -23,11 +23,11 @@ use crate::reduction::{Beam, GiMethod, Locus, ReductionError, ReductionOptions};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReduceConfig {
-    /// Specimen width B [mm]. Requirement: > 0.
+    /// Specimen width B \[mm\]. Requirement: > 0.
     pub width_mm: f64,
-    /// Thickness of one arm h [mm]. Requirement: > 0.
+    /// Thickness of one arm h \[mm\]. Requirement: > 0.
     pub arm_thickness_mm: f64,
-    /// Young's modulus of the adherends E [MPa]. Requirement: > 0.
+    /// Young's modulus of the adherends E \[MPa\]. Requirement: > 0.
     pub modulus_mpa: f64,
     /// Poisson's ratio ν of the adherends. Requirement: 0 ≤ ν < 0.5; needed when
     /// `plane_strain`.
@@ -40,17 +40,17 @@ pub struct ReduceConfig {
     /// "modulus" (Eq. 3.2 with the given E).
     #[serde(default)]
     pub g_i_method: GiMethod,
-    /// A given Δ [mm] instead of the C^{1/3} fit (required for pure mode II records).
+    /// A given Δ \[mm\] instead of the C^{1/3} fit (required for pure mode II records).
     /// Requirement: finite.
     #[serde(default)]
     pub delta_mm: Option<f64>,
     /// Plateau band, relative to the median. Requirement: 0 < band < 1. Default 0.10.
     #[serde(default = "ReduceConfig::default_band")]
     pub plateau_band: f64,
-    /// G_Ic [N/mm] for the Eq. 6.1 curve; default: the pooled mode I result.
+    /// G_Ic \[N/mm\] for the Eq. 6.1 curve; default: the pooled mode I result.
     #[serde(default)]
     pub locus_g_ic_n_per_mm: Option<f64>,
-    /// G_IIc [N/mm] for the Eq. 6.1 curve; default: the pooled mode II result.
+    /// G_IIc \[N/mm\] for the Eq. 6.1 curve; default: the pooled mode II result.
     #[serde(default)]
     pub locus_g_iic_n_per_mm: Option<f64>,
     /// How the record files are laid out (`[record]`: delimiter, columns); default: the
@@ -114,7 +114,7 @@ impl ReduceConfig {
         req(pos(self.locus_g_iic_n_per_mm), "locus_g_iic_n_per_mm > 0")
     }
 
-    /// The modulus used in Eqs. 3.2–3.3: E′ = E/(1−ν²) when `plane_strain`, else E [MPa].
+    /// The modulus used in Eqs. 3.2–3.3: E′ = E/(1−ν²) when `plane_strain`, else E \[MPa\].
     pub fn modulus_used(&self) -> f64 {
         match (self.plane_strain, self.poisson_ratio) {
             (true, Some(nu)) => self.modulus_mpa / (1.0 - nu * nu),

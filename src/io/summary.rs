@@ -16,13 +16,13 @@ G_II (mode II) or G_I+G_II (mixed); plateau = longest contiguous run of propagat
 /// Modulus information: what was given and what was used.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModulusSummary {
-    /// Young's modulus given [MPa].
+    /// Young's modulus given \[MPa\].
     pub given_mpa: f64,
     /// Poisson's ratio given.
     pub poisson_ratio: Option<f64>,
     /// Whether E′ = E/(1−ν²) was used.
     pub plane_strain: bool,
-    /// Modulus used in Eqs. 3.2–3.3 [MPa].
+    /// Modulus used in Eqs. 3.2–3.3 \[MPa\].
     pub used_mpa: f64,
 }
 
@@ -35,7 +35,7 @@ pub struct SpecimenSummary {
     pub file: String,
     /// "mode_i", "mode_ii" or "mixed".
     pub mode: String,
-    /// Δ [mm].
+    /// Δ \[mm\].
     pub delta_mm: f64,
     /// "fit" (C^{1/3} against a) or "given".
     pub delta_source: String,
@@ -43,19 +43,19 @@ pub struct SpecimenSummary {
     pub delta_r2: Option<f64>,
     /// Records in the Δ fit.
     pub delta_fit_points: usize,
-    /// Modulus that makes beam theory match the fitted slope, 2/(3 k³ I) [MPa].
+    /// Modulus that makes beam theory match the fitted slope, 2/(3 k³ I) \[MPa\].
     pub apparent_modulus_mpa: Option<f64>,
-    /// G_Ic: plateau mean of G_I (mode I specimens) [N/mm].
+    /// G_Ic: plateau mean of G_I (mode I specimens) \[N/mm\].
     pub g_ic_n_per_mm: Option<f64>,
-    /// G_IIc: plateau mean of G_II (mode II specimens) [N/mm].
+    /// G_IIc: plateau mean of G_II (mode II specimens) \[N/mm\].
     pub g_iic_n_per_mm: Option<f64>,
-    /// Plateau mean of the plateau quantity (G_I, G_II or G_total) [N/mm].
+    /// Plateau mean of the plateau quantity (G_I, G_II or G_total) \[N/mm\].
     pub g_plateau_n_per_mm: f64,
-    /// Its sample standard deviation [N/mm].
+    /// Its sample standard deviation \[N/mm\].
     pub g_std_n_per_mm: f64,
     /// Its spread max|q − mean|/mean.
     pub g_spread_rel: f64,
-    /// Plateau means of G_I, G_II and G_total [N/mm].
+    /// Plateau means of G_I, G_II and G_total \[N/mm\].
     pub g_i_mean_n_per_mm: f64,
     /// See `g_i_mean_n_per_mm`.
     pub g_ii_mean_n_per_mm: f64,
@@ -63,13 +63,13 @@ pub struct SpecimenSummary {
     pub g_total_mean_n_per_mm: f64,
     /// Number of plateau records.
     pub plateau_points: usize,
-    /// Crack-length range of the plateau [mm].
+    /// Crack-length range of the plateau \[mm\].
     pub plateau_a_mm: [f64; 2],
-    /// Ψ range over the propagation records [deg].
+    /// Ψ range over the propagation records \[deg\].
     pub psi_deg_range: [f64; 2],
-    /// G_I range over the propagation records [N/mm].
+    /// G_I range over the propagation records \[N/mm\].
     pub g_i_range_n_per_mm: [f64; 2],
-    /// G_II range over the propagation records [N/mm].
+    /// G_II range over the propagation records \[N/mm\].
     pub g_ii_range_n_per_mm: [f64; 2],
     /// Records with a crack length.
     pub records_with_crack_length: usize,
@@ -90,21 +90,21 @@ pub struct PooledSummary {
     pub specimens: usize,
     /// Plateau records pooled.
     pub points: usize,
-    /// Δ of one line over all fit records [mm] (when every Δ was fitted).
+    /// Δ of one line over all fit records \[mm\] (when every Δ was fitted).
     pub delta_mm: Option<f64>,
     /// Its R².
     pub delta_r2: Option<f64>,
-    /// Mode I: pooled G_Ic [N/mm].
+    /// Mode I: pooled G_Ic \[N/mm\].
     pub g_ic_n_per_mm: Option<f64>,
-    /// Mode II: pooled G_IIc [N/mm].
+    /// Mode II: pooled G_IIc \[N/mm\].
     pub g_iic_n_per_mm: Option<f64>,
-    /// Mean of the plateau quantity [N/mm].
+    /// Mean of the plateau quantity \[N/mm\].
     pub g_plateau_n_per_mm: f64,
-    /// Its standard deviation [N/mm].
+    /// Its standard deviation \[N/mm\].
     pub g_std_n_per_mm: f64,
     /// Its spread max|q − mean|/mean.
     pub g_spread_rel: f64,
-    /// Ψ range [deg].
+    /// Ψ range \[deg\].
     pub psi_deg_range: [f64; 2],
 }
 
@@ -122,9 +122,9 @@ pub struct PooledSummaries {
 /// The Eq. 6.1 locus and the deviation of the mixed-mode records from it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LocusSummary {
-    /// G_Ic used [N/mm].
+    /// G_Ic used \[N/mm\].
     pub g_ic_n_per_mm: f64,
-    /// G_IIc used [N/mm].
+    /// G_IIc used \[N/mm\].
     pub g_iic_n_per_mm: f64,
     /// Mean relative deviation of G_total from Eq. 6.1 over the non-mode-I propagation records.
     pub deviation_mean_rel: Option<f64>,
@@ -135,9 +135,9 @@ pub struct LocusSummary {
 /// Everything `summary.json` holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// Width B [mm].
+    /// Width B \[mm\].
     pub width_mm: f64,
-    /// Arm thickness h [mm].
+    /// Arm thickness h \[mm\].
     pub arm_thickness_mm: f64,
     /// Modulus given and used.
     pub modulus: ModulusSummary,
@@ -276,7 +276,7 @@ pub fn build_summary(
     }
 }
 
-/// G_Ic [N/mm] from a reduce `summary.json`: the pooled mode I plateau mean
+/// G_Ic \[N/mm\] from a reduce `summary.json`: the pooled mode I plateau mean
 /// (`pooled.mode_i.g_ic_n_per_mm`). For `czm-fit fit --gic-from DIR/summary.json`.
 ///
 /// # Errors
@@ -285,7 +285,7 @@ pub fn gic_from_summary(path: &Path) -> Result<f64, IoError> {
     pooled_from_summary(path, "/pooled/mode_i/g_ic_n_per_mm", "mode I")
 }
 
-/// G_IIc [N/mm] from a reduce `summary.json`: the pooled mode II plateau mean
+/// G_IIc \[N/mm\] from a reduce `summary.json`: the pooled mode II plateau mean
 /// (`pooled.mode_ii.g_iic_n_per_mm`). For `czm-fit fit-mode2 --giic-from DIR/summary.json`.
 ///
 /// # Errors

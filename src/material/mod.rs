@@ -32,7 +32,7 @@ pub enum Plane {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Elastic {
-    /// Young's modulus E [MPa]. Requirement: E > 0.
+    /// Young's modulus E \[MPa\]. Requirement: E > 0.
     pub e: f64,
     /// Poisson's ratio ν [-]. Requirement: 0 ≤ ν < 0.5.
     pub nu: f64,
@@ -130,7 +130,7 @@ impl Material {
         }
     }
 
-    /// Largest Young's modulus [MPa] (E, or max(E₁, E₂)): the scale of the penalty.
+    /// Largest Young's modulus \[MPa\] (E, or max(E₁, E₂)): the scale of the penalty.
     pub fn max_modulus(&self) -> f64 {
         match self {
             Self::Isotropic(m) => m.e,
@@ -138,7 +138,7 @@ impl Material {
         }
     }
 
-    /// Young's modulus along x₁ [MPa] (E, or E₁): what `calibrate --calibrate modulus` changes.
+    /// Young's modulus along x₁ \[MPa\] (E, or E₁): what `calibrate --calibrate modulus` changes.
     pub fn axial_modulus(&self) -> f64 {
         match self {
             Self::Isotropic(m) => m.e,

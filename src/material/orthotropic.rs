@@ -24,11 +24,11 @@ use crate::error::InputError;
 /// (through the thickness).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Orthotropic {
-    /// E₁, along the arm [MPa]. Requirement: > 0.
+    /// E₁, along the arm \[MPa\]. Requirement: > 0.
     pub e1: f64,
-    /// E₂, through the thickness [MPa]. Requirement: > 0.
+    /// E₂, through the thickness \[MPa\]. Requirement: > 0.
     pub e2: f64,
-    /// G₁₂, the through-thickness shear modulus [MPa]. Requirement: > 0.
+    /// G₁₂, the through-thickness shear modulus \[MPa\]. Requirement: > 0.
     pub g12: f64,
     /// ν₁₂ (strain in x₂ per strain in x₁ under σ₁₁). Requirement: 1 − ν₁₂² E₂/E₁ > 0.
     pub nu12: f64,

@@ -72,7 +72,7 @@ impl GaussRule {
             .map(move |(x, w)| (mid + half * x, half * w))
     }
 
-    /// Points and weights of the tensor rule on the rectangle [x0,x1]×[y0,y1].
+    /// Points and weights of the tensor rule on the rectangle \[x0,x1\]×\[y0,y1\].
     pub fn on_rectangle(&self, x: [f64; 2], y: [f64; 2]) -> impl Iterator<Item = ([f64; 2], f64)> + '_ {
         self.on_interval(x[0], x[1])
             .flat_map(move |(px, wx)| self.on_interval(y[0], y[1]).map(move |(py, wy)| ([px, py], wx * wy)))

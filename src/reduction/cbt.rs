@@ -32,7 +32,7 @@ pub enum GiMethod {
     /// process zone near the clamp, as in the Pirondi specimen) it is off by the slope's
     /// error squared and more (+9 % on the Pirondi reference).
     Modulus,
-    /// Compliance form of CBT (ISO 25217, ref. [21]): G_I = 3 F_I δ / (2 B (a + Δ)), with the
+    /// Compliance form of CBT (ISO 25217, ref. \[21\]): G_I = 3 F_I δ / (2 B (a + Δ)), with the
     /// measured opening; needs no modulus. Equal to Eq. 3.2 when C = 2(a + Δ)³/(3EI) holds
     /// exactly, and within 3 % of the true G_c on both independent references. Default.
     #[default]
@@ -42,11 +42,11 @@ pub enum GiMethod {
 /// Beam data of a DCB specimen for the reduction.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Beam {
-    /// Specimen width B [mm]. Requirement: B > 0.
+    /// Specimen width B \[mm\]. Requirement: B > 0.
     pub width: f64,
-    /// Thickness of one arm h [mm]. Requirement: h > 0.
+    /// Thickness of one arm h \[mm\]. Requirement: h > 0.
     pub arm_thickness: f64,
-    /// Modulus used in Eqs. 3.2–3.3 [MPa]: E, or E′ = E/(1−ν²) for plane strain.
+    /// Modulus used in Eqs. 3.2–3.3 \[MPa\]: E, or E′ = E/(1−ν²) for plane strain.
     /// Requirement: E > 0.
     pub modulus: f64,
 }
@@ -80,12 +80,12 @@ impl Beam {
         req(self.modulus.is_finite() && self.modulus > 0.0, "modulus_mpa > 0")
     }
 
-    /// Second moment of area of one arm, I = B h³/12 [mm⁴].
+    /// Second moment of area of one arm, I = B h³/12 \[mm⁴\].
     pub fn inertia(&self) -> f64 {
         self.width * self.arm_thickness.powi(3) / 12.0
     }
 
-    /// Beam-theory opening compliance C = 2 (a + Δ)³ / (3 E I) [mm/N].
+    /// Beam-theory opening compliance C = 2 (a + Δ)³ / (3 E I) \[mm/N\].
     pub fn compliance(&self, a: f64, delta: f64) -> f64 {
         2.0 * (a + delta).powi(3) / (3.0 * self.modulus * self.inertia())
     }
@@ -96,20 +96,20 @@ impl Beam {
     }
 
     /// Modulus that makes beam theory match a measured slope k of C^{1/3} against a:
-    /// E_app = 2 / (3 k³ I) [MPa]. A diagnostic: far from the given modulus, the records
+    /// E_app = 2 / (3 k³ I) \[MPa\]. A diagnostic: far from the given modulus, the records
     /// are not beam-like.
     pub fn apparent_modulus(&self, slope: f64) -> f64 {
         2.0 / (3.0 * slope.powi(3) * self.inertia())
     }
 
-    /// Mode I energy release rate [N/mm].
+    /// Mode I energy release rate \[N/mm\].
     ///
-    /// * `f_i` — mode I load F_I [N]; `opening` — δ₁ + δ₂ [mm] (used by
-    ///   [`GiMethod::Compliance`] only); `a` — crack length from the load line [mm];
-    ///   `delta` — crack-length correction Δ [mm]; a + Δ > 0.
+    /// * `f_i` — mode I load F_I \[N\]; `opening` — δ₁ + δ₂ \[mm\] (used by
+    ///   [`GiMethod::Compliance`] only); `a` — crack length from the load line \[mm\];
+    ///   `delta` — crack-length correction Δ \[mm\]; a + Δ > 0.
     ///
     /// # References
-    /// Eq. 3.2 (Tsai et al. 2014, after Blackman et al. [21]).
+    /// Eq. 3.2 (Tsai et al. 2014, after Blackman et al. \[21\]).
     pub fn g_i(&self, method: GiMethod, f_i: f64, opening: f64, a: f64, delta: f64) -> f64 {
         match method {
             GiMethod::Modulus => f_i * f_i * (a + delta).powi(2) / (self.width * self.modulus * self.inertia()),
@@ -117,17 +117,17 @@ impl Beam {
         }
     }
 
-    /// Mode II energy release rate G_II = 9 F_II² (a + 0.42 Δ)² / (E B² h³) [N/mm].
+    /// Mode II energy release rate G_II = 9 F_II² (a + 0.42 Δ)² / (E B² h³) \[N/mm\].
     ///
     /// # References
-    /// Eq. 3.3 (Tsai et al. 2014, after [22]).
+    /// Eq. 3.3 (Tsai et al. 2014, after \[22\]).
     pub fn g_ii(&self, f_ii: f64, a: f64, delta: f64) -> f64 {
         9.0 * f_ii * f_ii * (a + 0.42 * delta).powi(2)
             / (self.modulus * self.width * self.width * self.arm_thickness.powi(3))
     }
 }
 
-/// Mode partition of the arm loads: returns (F_I, F_II) = ((F₁+F₂)/2, (F₁−F₂)/2) [N].
+/// Mode partition of the arm loads: returns (F_I, F_II) = ((F₁+F₂)/2, (F₁−F₂)/2) \[N\].
 ///
 /// # References
 /// Eq. 3.1.
@@ -135,7 +135,7 @@ pub fn partition(f1: f64, f2: f64) -> (f64, f64) {
     (0.5 * (f1 + f2), 0.5 * (f1 - f2))
 }
 
-/// Mode mixity Ψ = atan √(G_II/G_I) [degrees], in [0°, 90°]; 0 when both are zero.
+/// Mode mixity Ψ = atan √(G_II/G_I) \[degrees\], in [0°, 90°]; 0 when both are zero.
 ///
 /// Written as atan2(√G_II, √G_I) so that pure mode II (G_I = 0) gives 90° exactly.
 ///

@@ -74,8 +74,8 @@ pub fn fit_line(x: &[f64], y: &[f64]) -> Option<LineFit> {
 /// the window. The one window of the toe compensation (cleaning rule 5) and of the initial
 /// compliance a record is checked with against beam theory.
 ///
-/// * `load` — P [N] and `opening` — δ [mm] of each row, in test order (equal lengths);
-///   `window` — [P_lo, P_hi] [N].
+/// * `load` — P \[N\] and `opening` — δ \[mm\] of each row, in test order (equal lengths);
+///   `window` — [P_lo, P_hi] \[N\].
 pub fn initial_line(load: &[f64], opening: &[f64], window: [f64; 2]) -> (Option<LineFit>, usize) {
     let [lo, hi] = window;
     let end = load.iter().position(|&p| p > hi).unwrap_or(load.len());
@@ -90,13 +90,13 @@ pub fn initial_line(load: &[f64], opening: &[f64], window: [f64; 2]) -> (Option<
 /// The crack-length correction from a C^{1/3}-against-a line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CrackCorrection {
-    /// Δ [mm].
+    /// Δ \[mm\].
     pub delta: f64,
-    /// The fitted line of C^{1/3} [N^{-1/3} mm^{1/3}] against a [mm].
+    /// The fitted line of C^{1/3} [N^{-1/3} mm^{1/3}] against a \[mm\].
     pub line: LineFit,
 }
 
-/// Fits Δ from crack lengths `a` [mm] and compliances `c` = δ/F_I [mm/N].
+/// Fits Δ from crack lengths `a` \[mm\] and compliances `c` = δ/F_I \[mm/N\].
 ///
 /// `context` names the data set (file or "pooled") in errors. Requirement: at least three
 /// points, every C > 0 and finite, not all a equal, slope > 0.

@@ -36,13 +36,13 @@ with the last measured crack length";
 pub struct InitiationPoint {
     /// Line in the source file.
     pub line: usize,
-    /// Crack length used [mm].
+    /// Crack length used \[mm\].
     pub crack_length_mm: f64,
-    /// Opening δ₁ + δ₂ [mm].
+    /// Opening δ₁ + δ₂ \[mm\].
     pub opening_mm: f64,
-    /// F_I [N].
+    /// F_I \[N\].
     pub load_n: f64,
-    /// G at the point [N/mm].
+    /// G at the point \[N/mm\].
     pub g_n_per_mm: f64,
 }
 
@@ -63,7 +63,7 @@ pub struct OffsetInitiation {
     pub point: InitiationPoint,
     /// Offset or maximum load.
     pub which: OffsetPoint,
-    /// Initial compliance C₀ [mm/N].
+    /// Initial compliance C₀ \[mm/N\].
     pub initial_compliance_mm_per_n: f64,
 }
 

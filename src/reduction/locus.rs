@@ -11,9 +11,9 @@ use super::ReductionError;
 /// The critical energies of the locus.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Locus {
-    /// G_Ic [N/mm]. Requirement: > 0.
+    /// G_Ic \[N/mm\]. Requirement: > 0.
     pub g_ic: f64,
-    /// G_IIc [N/mm]. Requirement: > 0.
+    /// G_IIc \[N/mm\]. Requirement: > 0.
     pub g_iic: f64,
 }
 
@@ -33,7 +33,7 @@ impl Locus {
         Ok(Self { g_ic, g_iic })
     }
 
-    /// G_total at mixity Ψ [degrees] [N/mm].
+    /// G_total at mixity Ψ \[degrees\] \[N/mm\].
     ///
     /// # References
     /// Eq. 6.1 (Tsai et al. 2014), from A.14.

@@ -105,9 +105,9 @@ impl LoadingMode {
     }
 }
 
-/// Williams' crack-length correction of isotropic arms, Δ = χ h (module doc) [mm].
+/// Williams' crack-length correction of isotropic arms, Δ = χ h (module doc) \[mm\].
 ///
-/// * `h` — arm thickness [mm] (> 0); `nu` — Poisson's ratio (0 ≤ ν < 0.5).
+/// * `h` — arm thickness \[mm\] (> 0); `nu` — Poisson's ratio (0 ≤ ν < 0.5).
 ///
 /// # References
 /// Williams (1989), as in ISO 25217 / ASTM D5528 for the corrected beam theory.
@@ -117,7 +117,7 @@ pub fn williams_delta(h: f64, nu: f64) -> f64 {
     h * (e_over_g / 11.0).sqrt() * (3.0 - 2.0 * (gamma / (1.0 + gamma)).powi(2))
 }
 
-/// Williams' crack-length correction of orthotropic arms [mm]:
+/// Williams' crack-length correction of orthotropic arms \[mm\]:
 ///
 /// ```text
 /// Δ = χ h,  χ = √( E₁₁/(11 G₁₃) · (3 − 2 (Γ/(1+Γ))²) ),  Γ = 1.18 √(E₁₁ E₂₂) / G₁₃
@@ -130,7 +130,7 @@ pub fn williams_delta(h: f64, nu: f64) -> f64 {
 /// = 1.37 for this laminate) is 7 % off. [`williams_delta`] keeps that other form (0.91 h) for
 /// the isotropic plausibility check, whose window absorbs it (docs/composites.md).
 ///
-/// * `h` — arm thickness [mm]; `e11`, `e22`, `g13` [MPa], all > 0.
+/// * `h` — arm thickness \[mm\]; `e11`, `e22`, `g13` \[MPa\], all > 0.
 ///
 /// # References
 /// Williams (1989), the χ of ISO 15024 and Hashemi, Kinloch & Williams (1990) for
@@ -140,17 +140,17 @@ pub fn williams_delta_orthotropic(h: f64, e11: f64, e22: f64, g13: f64) -> f64 {
     h * (e11 / (11.0 * g13) * (3.0 - 2.0 * (gamma / (1.0 + gamma)).powi(2))).sqrt()
 }
 
-/// Beam-theory compliance δ₁/F₁ of a DCB in pure mode II (module doc) [mm/N].
+/// Beam-theory compliance δ₁/F₁ of a DCB in pure mode II (module doc) \[mm/N\].
 ///
-/// * `beam` — B, h and E′; `a` — crack length from the load line [mm]; `delta` — Δ [mm];
-///   `free_length` — L, load line to the clamp [mm] (L > a).
+/// * `beam` — B, h and E′; `a` — crack length from the load line \[mm\]; `delta` — Δ \[mm\];
+///   `free_length` — L, load line to the clamp \[mm\] (L > a).
 pub fn mode_ii_compliance(beam: &Beam, a: f64, delta: f64, free_length: f64) -> f64 {
     let a_eff = a + 0.42 * delta;
     (3.0 * a_eff.powi(3) + free_length.powi(3)) / (beam.modulus * beam.width * beam.arm_thickness.powi(3))
 }
 
 /// The initial line of a record as a specimen of `mode` loads it (module doc): returns the
-/// fitted compliance C_rec [mm/N], its R² and the rows used, or `None` without a line.
+/// fitted compliance C_rec \[mm/N\], its R² and the rows used, or `None` without a line.
 pub fn record_initial_compliance(rec: &TestRecords, mode: LoadingMode) -> Option<(f64, f64, usize)> {
     let (load, travel): (Vec<f64>, &[f64]) = match mode {
         LoadingMode::ModeII => (rec.load1.clone(), &rec.delta1),

@@ -39,7 +39,7 @@ pub enum Mode {
 pub struct ReductionOptions {
     /// Formula for G_I.
     pub method: GiMethod,
-    /// A given Δ [mm] instead of the fit (needed for mode II records).
+    /// A given Δ \[mm\] instead of the fit (needed for mode II records).
     pub given_delta: Option<f64>,
     /// Half-width of the plateau band relative to the median. Requirement: 0 < band < 1.
     pub plateau_band: f64,
@@ -62,19 +62,19 @@ pub struct ReducedPoint {
     pub record: usize,
     /// Line in the source file.
     pub line: usize,
-    /// Crack length a [mm].
+    /// Crack length a \[mm\].
     pub a: f64,
-    /// Opening δ₁ + δ₂ [mm].
+    /// Opening δ₁ + δ₂ \[mm\].
     pub opening: f64,
-    /// F_I [N] (Eq. 3.1).
+    /// F_I \[N\] (Eq. 3.1).
     pub f_i: f64,
-    /// F_II [N] (Eq. 3.1).
+    /// F_II \[N\] (Eq. 3.1).
     pub f_ii: f64,
-    /// G_I [N/mm] (Eq. 3.2).
+    /// G_I \[N/mm\] (Eq. 3.2).
     pub g_i: f64,
-    /// G_II [N/mm] (Eq. 3.3).
+    /// G_II \[N/mm\] (Eq. 3.3).
     pub g_ii: f64,
-    /// Ψ [degrees] (Eq. 3.4).
+    /// Ψ \[degrees\] (Eq. 3.4).
     pub psi_deg: f64,
     /// a > a₀.
     pub propagating: bool,
@@ -83,7 +83,7 @@ pub struct ReducedPoint {
 }
 
 impl ReducedPoint {
-    /// G_I + G_II [N/mm].
+    /// G_I + G_II \[N/mm\].
     pub fn g_total(&self) -> f64 {
         self.g_i + self.g_ii
     }
@@ -98,7 +98,7 @@ pub struct SpecimenReduction {
     pub source: String,
     /// Loading mode.
     pub mode: Mode,
-    /// Δ used [mm].
+    /// Δ used \[mm\].
     pub delta: f64,
     /// The fit that gave Δ (`None` when Δ was given).
     pub fit: Option<CrackCorrection>,

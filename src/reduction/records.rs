@@ -53,15 +53,15 @@ pub struct TestRecords {
     pub source: String,
     /// Line of each record in its file (1-based, counting the header and comments).
     pub lines: Vec<usize>,
-    /// Load-line opening δ₁ + δ₂ [mm].
+    /// Load-line opening δ₁ + δ₂ \[mm\].
     pub opening: Vec<f64>,
-    /// Load-line displacement of the top arm δ₁ [mm] (δ/2 for mode I records).
+    /// Load-line displacement of the top arm δ₁ \[mm\] (δ/2 for mode I records).
     pub delta1: Vec<f64>,
-    /// Top-arm load F₁ [N].
+    /// Top-arm load F₁ \[N\].
     pub load1: Vec<f64>,
-    /// Bottom-arm load F₂ [N].
+    /// Bottom-arm load F₂ \[N\].
     pub load2: Vec<f64>,
-    /// Crack length from the load line [mm]; `None` where it was not measured.
+    /// Crack length from the load line \[mm\]; `None` where it was not measured.
     pub crack_length: Vec<Option<f64>>,
     /// Column names behind the fields.
     pub columns: ColumnNames,

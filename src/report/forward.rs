@@ -75,7 +75,7 @@ pub struct Simulation<'a> {
     pub mixity: Option<&'a CurveMixity>,
     /// Eq. 6.1 of the law's G_Ic, G_IIc.
     pub locus: &'a Locus,
-    /// Specimen width B [mm].
+    /// Specimen width B \[mm\].
     pub width_mm: f64,
     /// The law's opening traction against the opening (pure mode I, monotonic): `law.png`.
     pub law_curve: &'a [(f64, f64)],

@@ -140,7 +140,7 @@ impl BeamModel {
         self.x.len()
     }
 
-    /// Finest node spacing on the bonded part [mm].
+    /// Finest node spacing on the bonded part \[mm\].
     pub fn node_spacing_mm(&self) -> f64 {
         self.x
             .windows(2)
@@ -290,7 +290,7 @@ struct BeamState<'a> {
     trial: Vec<f64>,
     /// Committed history per node.
     state: Vec<LawState>,
-    /// Energy per unit area dissipated per node so far (mode I) [N/mm].
+    /// Energy per unit area dissipated per node so far (mode I) \[N/mm\].
     dissipated: Vec<f64>,
     lambda: f64,
     trial_lambda: f64,

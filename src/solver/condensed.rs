@@ -21,7 +21,7 @@ pub struct LoadOutput {
     pub component: usize,
     /// Edge.
     pub edge: Edge,
-    /// Range along the edge [mm].
+    /// Range along the edge \[mm\].
     pub range: [f64; 2],
 }
 
@@ -38,7 +38,7 @@ pub struct LoadArm {
     pub displacement_per_lambda: f64,
 }
 
-/// Sizes and timings of a setup [s].
+/// Sizes and timings of a setup \[s\].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct SetupStats {
     /// Particles over all bodies.
@@ -63,7 +63,7 @@ pub struct SetupStats {
     /// Largest estimated 1-norm condition number κ₁(K) of the bodies' global systems
     /// (Hager–Higham on the LU factors).
     pub system_condition_estimate: f64,
-    /// The condition estimate [s].
+    /// The condition estimate \[s\].
     pub seconds_condition_estimate: f64,
 }
 
@@ -120,7 +120,7 @@ pub struct CondensedModel {
     pub(crate) s_f: Vec<Vec<f64>>,
     /// The loaded arms (one for the mirror model: its image carries the same load).
     pub(crate) arms: Vec<LoadArm>,
-    /// Specimen width B [mm] (loads are reported per specimen).
+    /// Specimen width B \[mm\] (loads are reported per specimen).
     pub(crate) width: f64,
     /// Load-line opening per unit load parameter (2 for the mirror model).
     pub(crate) opening_per_lambda: f64,
@@ -133,7 +133,7 @@ impl CondensedModel {
     /// Factorizes the bodies (assembled with unit load data), builds the line operators and
     /// condenses with adjoint solves: Y = K⁻ᵀ Φᵀ (one solve per node unknown), then
     /// S = Yᵀ C and g₁ = Yᵀ f₁; the load row s_F = (K⁻ᵀ ℓ)ᵀ C needs one more. The solves run
-    /// in blocks of [`RHS_BLOCK`] right-hand sides, in parallel under `par` (the blocks do not
+    /// in blocks of `RHS_BLOCK` right-hand sides, in parallel under `par` (the blocks do not
     /// depend on `par`, so neither does the result).
     pub fn new(
         bodies: Vec<ElasticModel>,
@@ -331,7 +331,7 @@ impl CondensedModel {
         })
     }
 
-    /// Finest separation-node spacing on the cohesive line [mm].
+    /// Finest separation-node spacing on the cohesive line \[mm\].
     pub fn node_spacing_mm(&self) -> f64 {
         self.line
             .nodes

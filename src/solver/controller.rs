@@ -25,7 +25,7 @@ pub(crate) enum Increment {
     /// The load parameter λ to reach.
     Load(f64),
     /// Separation control: the increment of the largest separation component of the most
-    /// separated unfailed point [mm]; λ is an unknown.
+    /// separated unfailed point \[mm\]; λ is an unknown.
     Separation(f64),
 }
 
@@ -44,7 +44,7 @@ pub(crate) trait Stepper {
     fn lambda(&self) -> f64;
     /// λ of the last solved trial state.
     fn trial_lambda(&self) -> f64;
-    /// Load-line opening δ₁ + δ₂ at `lambda` [mm].
+    /// Load-line opening δ₁ + δ₂ at `lambda` \[mm\].
     fn opening_at(&self, lambda: f64) -> f64;
     /// Whether a separation can be controlled now (some point is damaged but not failed).
     fn can_control_separation(&self) -> bool;
@@ -66,13 +66,13 @@ pub(crate) trait Stepper {
 pub(crate) struct Schedule {
     /// λ at the end of the run.
     pub(crate) lambda_max: f64,
-    /// Nominal separation increment under path following [mm] (None: displacement control only).
+    /// Nominal separation increment under path following \[mm\] (None: displacement control only).
     pub(crate) separation_step: Option<f64>,
     /// What bounds the separation increment.
     pub(crate) separation_limit: SeparationLimit,
-    /// Initial crack length [mm].
+    /// Initial crack length \[mm\].
     pub(crate) a0: f64,
-    /// Finest separation-node spacing on the crack path [mm] (process-zone check).
+    /// Finest separation-node spacing on the crack path \[mm\] (process-zone check).
     pub(crate) node_spacing_mm: f64,
 }
 

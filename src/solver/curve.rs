@@ -6,33 +6,33 @@ use super::RunError;
 /// One converged load step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct CurvePoint {
-    /// Load-line opening δ = δ₁ + δ₂ [mm].
+    /// Load-line opening δ = δ₁ + δ₂ \[mm\].
     pub opening_mm: f64,
-    /// Load of the upper arm for the specimen width [N] (= `load1_n`).
+    /// Load of the upper arm for the specimen width \[N\] (= `load1_n`).
     pub load_n: f64,
-    /// Load-line displacement of the top arm δ₁ (upward) [mm].
+    /// Load-line displacement of the top arm δ₁ (upward) \[mm\].
     pub delta1_mm: f64,
-    /// Load-line displacement of the bottom arm δ₂ (downward) [mm].
+    /// Load-line displacement of the bottom arm δ₂ (downward) \[mm\].
     pub delta2_mm: f64,
-    /// Load of the bottom arm F₂ (downward) for the specimen width [N].
+    /// Load of the bottom arm F₂ (downward) for the specimen width \[N\].
     pub load2_n: f64,
-    /// Furthest fully failed point, from the load line [mm] (a₀ before any failure).
+    /// Furthest fully failed point, from the load line \[mm\] (a₀ before any failure).
     pub crack_length_mm: f64,
-    /// Furthest damaged point, from the load line [mm].
+    /// Furthest damaged point, from the load line \[mm\].
     pub process_zone_mm: f64,
-    /// σ₁₁ at 0.01 mm ahead of the crack tip on the line [MPa] (NaN unless requested).
+    /// σ₁₁ at 0.01 mm ahead of the crack tip on the line \[MPa\] (NaN unless requested).
     pub t_stress_mpa: f64,
-    /// Energy dissipated in the cohesive zone, for the specimen width [N·mm].
+    /// Energy dissipated in the cohesive zone, for the specimen width \[N·mm\].
     pub dissipated_nmm: f64,
-    /// Its mode I and mode II parts (split by the law's mode shares) [N·mm].
+    /// Its mode I and mode II parts (split by the law's mode shares) \[N·mm\].
     pub dissipated_by_mode_nmm: [f64; 2],
     /// Energy per unit area (D_I, D_II) that the furthest failed point dissipated over its
-    /// history [N/mm]; NaN before any point failed. A.14 makes D_I/G_Ic + D_II/G_IIc = 1 on
+    /// history \[N/mm\]; NaN before any point failed. A.14 makes D_I/G_Ic + D_II/G_IIc = 1 on
     /// proportional paths.
     pub tip_dissipated_n_per_mm: [f64; 2],
-    /// External work ∫ (F₁ dδ₁ + F₂ dδ₂) for the specimen width [N·mm].
+    /// External work ∫ (F₁ dδ₁ + F₂ dδ₂) for the specimen width \[N·mm\].
     pub external_work_nmm: f64,
-    /// Length-weighted mean separation (δn, δs) over the cohesive line [mm].
+    /// Length-weighted mean separation (δn, δs) over the cohesive line \[mm\].
     pub mean_separation_mm: [f64; 2],
     /// Newton iterations of the step.
     pub newton_iterations: usize,
@@ -41,7 +41,7 @@ pub struct CurvePoint {
 }
 
 impl CurvePoint {
-    /// The unloaded state of a specimen with initial crack `a0` [mm].
+    /// The unloaded state of a specimen with initial crack `a0` \[mm\].
     pub fn unloaded(a0: f64) -> Self {
         Self {
             opening_mm: 0.0,
@@ -68,18 +68,18 @@ impl CurvePoint {
 pub struct GrowthWindow {
     /// Curve steps at its start and end.
     pub steps: [usize; 2],
-    /// Crack length at the middle of the window [mm].
+    /// Crack length at the middle of the window \[mm\].
     pub crack_mm: f64,
-    /// Mode I part [N/mm].
+    /// Mode I part \[N/mm\].
     pub g_i: f64,
-    /// Mode II part [N/mm].
+    /// Mode II part \[N/mm\].
     pub g_ii: f64,
 }
 
 /// Extent of the softening zone (points with 0 < d < 1) of one state.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct ProcessZone {
-    /// From the first to the last softening point [mm].
+    /// From the first to the last softening point \[mm\].
     pub length_mm: f64,
     /// Separation nodes that carry it (of the segments that hold softening points).
     pub nodes: usize,
@@ -147,9 +147,9 @@ pub struct RunStats {
     /// The developed process zone: the longest softening zone (0 < d < 1) seen once the
     /// crack had started to grow (zero length and no nodes if it never grew).
     pub process_zone: ProcessZone,
-    /// Per-parameter setup: dense LU of A = I + S diag(k) and M = A⁻¹S [s].
+    /// Per-parameter setup: dense LU of A = I + S diag(k) and M = A⁻¹S \[s\].
     pub seconds_parameter_setup: f64,
-    /// Load stepping [s].
+    /// Load stepping \[s\].
     pub seconds_stepping: f64,
 }
 

@@ -21,7 +21,7 @@ pub enum RunError {
     NoConvergence {
         /// Step index.
         step: usize,
-        /// Opening of the failed attempt [mm].
+        /// Opening of the failed attempt \[mm\].
         opening_mm: f64,
         /// Cuts made.
         cutbacks: usize,
@@ -40,7 +40,7 @@ pub enum RunError {
     PathNotCompleted {
         /// Steps taken.
         steps: usize,
-        /// Opening reached [mm].
+        /// Opening reached \[mm\].
         opening_mm: f64,
         /// The converged steps up to the stop.
         partial: Box<Curve>,
@@ -54,15 +54,15 @@ pub enum RunError {
         crack_path_dx = 4.0 * suggested_mm
     )]
     UnresolvedProcessZone {
-        /// Length of the softening zone [mm].
+        /// Length of the softening zone \[mm\].
         length_mm: f64,
         /// Nodes it spans.
         nodes: usize,
         /// Nodes required.
         required: usize,
-        /// The current node spacing on the crack path [mm].
+        /// The current node spacing on the crack path \[mm\].
         spacing_mm: f64,
-        /// A spacing that would give `required` nodes [mm].
+        /// A spacing that would give `required` nodes \[mm\].
         suggested_mm: f64,
     },
     /// The curve does not conserve energy within the tolerance.
@@ -85,7 +85,7 @@ pub enum RunError {
     /// Removing the stiffness of failed points left the interface system singular.
     #[error("removing the stiffness of the failed point at x₁ = {x_mm:.4} mm makes the system singular (nothing holds the body)")]
     Singular {
-        /// Position of the point [mm].
+        /// Position of the point \[mm\].
         x_mm: f64,
     },
 }

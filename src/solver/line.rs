@@ -59,9 +59,9 @@ impl Coupling {
 /// the accuracy of the traction integral by the sub-segment length dxc.
 #[derive(Clone, Debug)]
 pub struct CohesiveLine {
-    /// x₂ of the line [mm].
+    /// x₂ of the line \[mm\].
     pub y: f64,
-    /// Node positions along x₁ [mm], increasing; the bonded part is [first, last].
+    /// Node positions along x₁ \[mm\], increasing; the bonded part is [first, last].
     pub nodes: Vec<f64>,
     /// Pieces per node segment for the traction integral (node spacing / dxc).
     /// Requirement: 1 ≤ n ≤ 1000.

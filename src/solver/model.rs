@@ -43,7 +43,7 @@ pub trait SpecimenModel: Send + Sync {
     /// Sizes and timings of the setup.
     fn setup_stats(&self) -> SetupStats;
 
-    /// Finest separation-node spacing on the crack path [mm].
+    /// Finest separation-node spacing on the crack path \[mm\].
     fn node_spacing_mm(&self) -> f64;
 
     /// A hash of everything the curve depends on besides the law and the stepping (the
@@ -51,7 +51,7 @@ pub trait SpecimenModel: Send + Sync {
     /// fingerprints give the same curves. Stable within a process (a run-cache key part).
     fn fingerprint(&self) -> u64;
 
-    /// The undamaged load-line compliance C = δ/F [mm/N] with the initial stiffness of
+    /// The undamaged load-line compliance C = δ/F \[mm/N\] with the initial stiffness of
     /// `law`: a two-step run to half the law's mode I onset opening v₀, so that no point of
     /// the cohesive line leaves the linear branch (every separation is below the load-line
     /// opening in an opening test). The model is linear there, so any such opening gives

@@ -7,9 +7,9 @@ use crate::error::InputError;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SteppingParams {
-    /// Final load-line opening δ₁ + δ₂ [mm]. Requirement: > 0.
+    /// Final load-line opening δ₁ + δ₂ \[mm\]. Requirement: > 0.
     pub max_opening_mm: f64,
-    /// Final load-line displacement of the driven arm [mm] instead of the opening: the arm
+    /// Final load-line displacement of the driven arm \[mm\] instead of the opening: the arm
     /// that moves most, δ₁ for |R| ≥ 1, δ₂ for |R| < 1 (needed for pure mode II, R = −1,
     /// whose opening stays zero). Requirement: > 0.
     #[serde(default, alias = "max_delta1_mm")]
@@ -33,17 +33,17 @@ pub struct SteppingParams {
     /// load-line displacement, so that a snap-back is traced.
     #[serde(default)]
     pub path_following: bool,
-    /// Increment of the controlled separation [mm] (default (v_f − v₀)/10 of mode I).
+    /// Increment of the controlled separation \[mm\] (default (v_f − v₀)/10 of mode I).
     #[serde(default)]
     pub control_step_mm: Option<f64>,
     /// Fewest separation nodes the developed process zone must span once the crack grows;
-    /// a run with fewer stops with [`RunError::UnresolvedProcessZone`] naming the spacing
+    /// a run with fewer stops with [`RunError::UnresolvedProcessZone`](super::RunError::UnresolvedProcessZone) naming the spacing
     /// to use (see docs/stress.md for how the peak error grows below it).
     /// 0 switches the check off. Requirement: ≤ 1000.
     #[serde(default = "SteppingParams::default_process_zone_nodes")]
     pub min_process_zone_nodes: usize,
     /// Largest energy-balance error |W − ½ΣFδ − D|/W accepted along the curve; a run above
-    /// it stops with [`RunError::EnergyBalance`] (a curve that does not conserve energy is
+    /// it stops with [`RunError::EnergyBalance`](super::RunError::EnergyBalance) (a curve that does not conserve energy is
     /// not trusted). Requirement: 0 < e ≤ 1 (1: no check).
     #[serde(default = "SteppingParams::default_energy_tolerance")]
     pub max_energy_error: f64,

@@ -23,7 +23,7 @@ use crate::reduction::{Beam, ReductionError};
 use crate::solver::SteppingParams;
 use crate::weak_form::MlpgParams;
 
-/// Geometry of the specimen [mm].
+/// Geometry of the specimen \[mm\].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DcbGeometry {
@@ -45,11 +45,11 @@ pub struct DcbGeometry {
     #[serde(default = "DcbGeometry::default_ratio")]
     pub ratio_r: f64,
     /// Vise: the bonded end is clamped over this length on the outer faces of both arms
-    /// [mm]; absent = the far end face is clamped.
+    /// \[mm\]; absent = the far end face is clamped.
     #[serde(default)]
     pub clamp_length_mm: Option<f64>,
     /// Crack-length correction Δ of Eqs. 3.2–3.3 for the CBT mode mixity of the simulated
-    /// curve [mm]; absent = fitted from the curve's own C^{1/3} against a (pure mode II has
+    /// curve \[mm\]; absent = fitted from the curve's own C^{1/3} against a (pure mode II has
     /// no mode I compliance and needs it; the paper takes Δ from the mode I test).
     #[serde(default)]
     pub crack_correction_mm: Option<f64>,
@@ -94,13 +94,13 @@ pub struct SizeEstimate {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AdhesiveLayer {
-    /// Thickness t [mm]. Requirement: > 0.
+    /// Thickness t \[mm\]. Requirement: > 0.
     pub thickness_mm: f64,
-    /// Young's modulus [MPa].
+    /// Young's modulus \[MPa\].
     pub e: f64,
     /// Poisson's ratio.
     pub nu: f64,
-    /// Particle spacing (dx, dy) in the layer [mm]; dy also sets the first adherend rows.
+    /// Particle spacing (dx, dy) in the layer \[mm\]; dy also sets the first adherend rows.
     #[serde(deserialize_with = "exactly_two")]
     pub spacing: [f64; 2],
 }
@@ -124,27 +124,27 @@ pub struct DcbCohesive {
     /// The law's family (default bilinear).
     #[serde(default, skip_serializing_if = "is_bilinear")]
     pub law: LawFamily,
-    /// τ_cr [MPa] (of the trilinear law: the tip part's τ₁).
+    /// τ_cr \[MPa\] (of the trilinear law: the tip part's τ₁).
     pub tau_mpa: f64,
-    /// K₀ [N/mm³] (of the trilinear law: of the whole law, K₁ + K₂).
+    /// K₀ \[N/mm³\] (of the trilinear law: of the whole law, K₁ + K₂).
     pub k0_n_per_mm3: f64,
-    /// G_Ic [N/mm] (of the trilinear law: the tip part's G₁, the initiation G).
+    /// G_Ic \[N/mm\] (of the trilinear law: the tip part's G₁, the initiation G).
     pub g_ic_n_per_mm: f64,
-    /// The trilinear law's bridging stress τ₂ [MPa]. Requirement: given for `law =
+    /// The trilinear law's bridging stress τ₂ \[MPa\]. Requirement: given for `law =
     /// "trilinear"` only, 0 < τ₂ < τ₁.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tau_bridge_mpa: Option<f64>,
-    /// The trilinear law's bridging energy G₂ [N/mm] (the plateau of the R-curve is G₁ + G₂).
+    /// The trilinear law's bridging energy G₂ \[N/mm\] (the plateau of the R-curve is G₁ + G₂).
     /// Requirement: given for `law = "trilinear"` only, > 0, with 2G₂/τ₂ > 2G₁/τ₁.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub g_bridge_n_per_mm: Option<f64>,
-    /// Mode II τ_II [MPa] (default: τ_cr).
+    /// Mode II τ_II \[MPa\] (default: τ_cr).
     #[serde(default)]
     pub tau_ii_mpa: Option<f64>,
-    /// Mode II K₀_II [N/mm³] (default: K₀).
+    /// Mode II K₀_II \[N/mm³\] (default: K₀).
     #[serde(default)]
     pub k0_ii_n_per_mm3: Option<f64>,
-    /// G_IIc [N/mm] (default: G_Ic).
+    /// G_IIc \[N/mm\] (default: G_Ic).
     #[serde(default)]
     pub g_iic_n_per_mm: Option<f64>,
 }
@@ -171,7 +171,7 @@ impl DcbCohesive {
     }
 }
 
-/// Particle spacings [mm] (Table 2 names) and grading.
+/// Particle spacings \[mm\] (Table 2 names) and grading.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DcbDiscretization {
@@ -534,7 +534,7 @@ impl DcbConfig {
         Beam::new(self.specimen.width_mm, self.specimen.arm_thickness_mm, modulus)
     }
 
-    /// Williams' crack-length correction of the arm [mm]: the isotropic χ(ν) h or the
+    /// Williams' crack-length correction of the arm \[mm\]: the isotropic χ(ν) h or the
     /// orthotropic one with E₁, E₂, G₁₂ ([`crate::reduction::williams_delta_orthotropic`]).
     pub fn williams_delta(&self) -> f64 {
         let h = self.specimen.arm_thickness_mm;
@@ -568,7 +568,7 @@ impl DcbConfig {
         cfg
     }
 
-    /// Modelled arm length from the load line to the clamp [mm].
+    /// Modelled arm length from the load line to the clamp \[mm\].
     pub fn modelled_length(&self) -> f64 {
         self.specimen.length_mm - self.specimen.load_line_mm
     }

@@ -4,7 +4,7 @@ use crate::material::Plane;
 
 /// A displacement field known in closed form, with derivatives.
 pub trait ExactField: Send + Sync {
-    /// u(x) [mm].
+    /// u(x) \[mm\].
     fn displacement(&self, x: [f64; 2]) -> [f64; 2];
     /// ∂u_i/∂x_j.
     fn gradient(&self, x: [f64; 2]) -> [[f64; 2]; 2];
@@ -45,9 +45,9 @@ pub trait ExactField: Send + Sync {
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MmsBeamField {
-    /// Length L [mm].
+    /// Length L \[mm\].
     pub l: f64,
-    /// Depth H [mm].
+    /// Depth H \[mm\].
     pub h: f64,
 }
 

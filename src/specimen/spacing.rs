@@ -55,11 +55,11 @@ pub fn check_tolerance(tolerance: f64, field: &'static str) -> Result<(), InputE
 /// The spacings a tolerance asks for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ToleranceSpacing {
-    /// Adherend dx = dy [mm].
+    /// Adherend dx = dy \[mm\].
     pub adherend_mm: f64,
-    /// Cohesive-line (traction-point) spacing on the crack path [mm].
+    /// Cohesive-line (traction-point) spacing on the crack path \[mm\].
     pub cohesive_mm: f64,
-    /// The shortest process-zone length of the modes present [mm].
+    /// The shortest process-zone length of the modes present \[mm\].
     pub process_zone_mm: f64,
 }
 

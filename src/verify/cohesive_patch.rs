@@ -31,15 +31,15 @@ pub fn patch_law_params() -> CohesiveParams {
 pub struct PatchCurve {
     /// 1 (normal) or 2 (tangential).
     pub mode: u8,
-    /// Mean separation in the loading direction per step [mm].
+    /// Mean separation in the loading direction per step \[mm\].
     pub separation_mm: Vec<f64>,
-    /// Reaction per unit area from the solver [MPa].
+    /// Reaction per unit area from the solver \[MPa\].
     pub traction_mpa: Vec<f64>,
-    /// The law at the same separations (monotonic history) [MPa].
+    /// The law at the same separations (monotonic history) \[MPa\].
     pub law_mpa: Vec<f64>,
     /// max |traction − law| / τ_cr over all steps.
     pub max_rel_error: f64,
-    /// Displacement of the top face per step [mm].
+    /// Displacement of the top face per step \[mm\].
     pub opening_mm: Vec<f64>,
     /// The solver's statistics.
     #[serde(skip)]
@@ -87,7 +87,7 @@ fn patch_stepping(mode: u8, steps: usize) -> SteppingParams {
     SteppingParams::new(1.2 * vf, steps)
 }
 
-/// The patch test with blocks of material `block` and height `h` [mm] each, under
+/// The patch test with blocks of material `block` and height `h` \[mm\] each, under
 /// `stepping` (compliant blocks store more energy than the interface can dissipate after
 /// the peak: the response snaps back and needs path following).
 pub fn run_cohesive_patch_with(

@@ -274,7 +274,7 @@ pub const MAX_GRID_PARTICLES: f64 = 4e5;
 /// each grid.
 ///
 /// # Errors
-/// [`BulkError::Input`] for a grid above [`MAX_GRID_PARTICLES`] (before anything is built),
+/// [`BulkError::Input`] for a grid above `MAX_GRID_PARTICLES` (before anything is built),
 /// and the build's and solve's errors.
 pub fn run_mms_study(
     grids: &[[usize; 2]],

@@ -9,7 +9,7 @@ use crate::par::Par;
 use crate::solver::{relative_load_misfit, run, Curve, RunError, SetupStats};
 use crate::specimen::DcbConfig;
 
-/// The distributions (d_x, d_y, d_xc) of §4.3 [mm].
+/// The distributions (d_x, d_y, d_xc) of §4.3 \[mm\].
 pub const PIRONDI_DISTRIBUTIONS: [[f64; 3]; 3] = [[1.0, 1.0, 0.1], [0.5, 1.0, 0.05], [0.5, 1.0, 0.01]];
 
 /// One distribution's run.
@@ -17,13 +17,13 @@ pub const PIRONDI_DISTRIBUTIONS: [[f64; 3]; 3] = [[1.0, 1.0, 0.1], [0.5, 1.0, 0.
 pub struct DistributionRun {
     /// "d1", "d2", …
     pub name: String,
-    /// (d_x, d_y, d_xc) [mm].
+    /// (d_x, d_y, d_xc) \[mm\].
     pub spacing: [f64; 3],
-    /// Peak load for the config's width [N].
+    /// Peak load for the config's width \[N\].
     pub peak_load_n: f64,
-    /// Peak load per unit width [N/mm].
+    /// Peak load per unit width \[N/mm\].
     pub peak_load_n_per_mm: f64,
-    /// Opening at the peak [mm].
+    /// Opening at the peak \[mm\].
     pub opening_at_peak_mm: f64,
     /// (P − P_ref)/P_ref.
     pub rel_err_peak_vs_reference: f64,
@@ -33,7 +33,7 @@ pub struct DistributionRun {
     pub energy_balance_error: f64,
     /// Setup sizes and timings.
     pub setup: SetupStats,
-    /// Setup + run wall time [s].
+    /// Setup + run wall time \[s\].
     pub seconds: f64,
     /// The curve.
     #[serde(skip)]

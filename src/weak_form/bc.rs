@@ -4,18 +4,18 @@ use std::sync::Arc;
 use crate::error::InputError;
 use crate::geometry::{Body, Edge};
 
-/// A scalar function of position, e.g. a prescribed displacement component [mm] or
-/// traction component [MPa].
+/// A scalar function of position, e.g. a prescribed displacement component \[mm\] or
+/// traction component \[MPa\].
 pub type ScalarField = Arc<dyn Fn([f64; 2]) -> f64 + Send + Sync>;
-/// A vector function of position, e.g. a body force [N/mm³].
+/// A vector function of position, e.g. a body force \[N/mm³\].
 pub type VectorField = Arc<dyn Fn([f64; 2]) -> [f64; 2] + Send + Sync>;
 
 /// What is prescribed for one displacement component on a boundary segment.
 #[derive(Clone)]
 pub enum ComponentBc {
-    /// Traction component t̄_i [MPa] (natural condition, A.20).
+    /// Traction component t̄_i \[MPa\] (natural condition, A.20).
     Traction(ScalarField),
-    /// Displacement component ū_i [mm] (essential condition by penalty, A.19).
+    /// Displacement component ū_i \[mm\] (essential condition by penalty, A.19).
     Displacement(ScalarField),
 }
 
@@ -37,7 +37,7 @@ impl ComponentBc {
 pub struct EdgeCondition {
     /// The edge.
     pub edge: Edge,
-    /// Range along the edge [mm].
+    /// Range along the edge \[mm\].
     pub range: [f64; 2],
     /// Component 1 and component 2.
     pub components: [ComponentBc; 2],

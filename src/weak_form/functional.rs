@@ -9,8 +9,8 @@ use crate::geometry::Edge;
 use crate::material::stress;
 
 impl ElasticModel {
-    /// Coefficients c such that the resultant ∫ t dΓ [N/mm] of the tractions t = σ n over the
-    /// part `range` of `edge` equals Σ_dof c[dof] û[dof] (first entry for t₁, second for
+    /// Coefficients c such that the resultant ∫ t dΓ \[N/mm\] of the tractions t = σ n over the
+    /// part `range` of `edge` equals Σ_dof c\[dof\] û\[dof\] (first entry for t₁, second for
     /// t₂). Gauss quadrature on pieces of at most one particle spacing, split at interfaces.
     pub fn edge_traction_functional(&self, edge: Edge, range: [f64; 2]) -> Result<Vec<(usize, [f64; 2])>, BulkError> {
         let spec = &self.spec;

@@ -84,7 +84,7 @@ pub struct ModelSpec {
     pub params: MlpgParams,
     /// Boundary conditions; uncovered boundary is traction-free.
     pub boundary: Vec<EdgeCondition>,
-    /// Body force b [N/mm³], if any.
+    /// Body force b \[N/mm³\], if any.
     pub body_force: Option<VectorField>,
 }
 
@@ -108,7 +108,7 @@ pub struct AssemblyStats {
     pub moment_condition_max: f64,
 }
 
-/// Timings of one sparse LU solve [s].
+/// Timings of one sparse LU solve \[s\].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct SolveTimings {
     /// Fill-reducing ordering (AMD on the particle pattern of KᵀK) and symbolic analysis;

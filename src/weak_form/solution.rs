@@ -5,7 +5,7 @@ use crate::error::{BasisError, BulkError};
 use crate::geometry::Edge;
 use crate::material::stress;
 
-/// Displacement [mm], strain (ε₁₁, ε₂₂, γ₁₂) and stress (σ₁₁, σ₂₂, σ₁₂) [MPa] at a point.
+/// Displacement \[mm\], strain (ε₁₁, ε₂₂, γ₁₂) and stress (σ₁₁, σ₂₂, σ₁₂) \[MPa\] at a point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointFields {
     /// u = Σ N_J û_J.
@@ -73,12 +73,12 @@ impl<'m> ElasticSolution<'m> {
         self.fields_with(&mut PointShape::default(), x)
     }
 
-    /// Displacement at `x` [mm].
+    /// Displacement at `x` \[mm\].
     pub fn displacement(&self, x: [f64; 2]) -> Result<[f64; 2], BasisError> {
         Ok(self.fields(x)?.displacement)
     }
 
-    /// Resultant force per unit width [N/mm] of the tractions t = σ n on the part `range`
+    /// Resultant force per unit width \[N/mm\] of the tractions t = σ n on the part `range`
     /// of `edge` (the reaction where displacements are prescribed); see
     /// [`ElasticModel::edge_traction_functional`].
     pub fn reaction(&self, edge: Edge, range: [f64; 2]) -> Result<[f64; 2], BulkError> {

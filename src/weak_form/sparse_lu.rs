@@ -207,7 +207,7 @@ fn block_ata_amd(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Vec<usiz
         .collect())
 }
 
-/// Timings of a factorization [s].
+/// Timings of a factorization \[s\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FactorTimings {
     /// Ordering and symbolic analysis (the cache lookup alone when reused).

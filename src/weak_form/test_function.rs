@@ -3,9 +3,9 @@
 /// W = (1 − s₁²)²(1 − s₂²)², s = (x − centre)/half, on the unclipped subdomain rectangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TestFunction {
-    /// Centre x_I [mm].
+    /// Centre x_I \[mm\].
     pub centre: [f64; 2],
-    /// Half-widths of the subdomain [mm].
+    /// Half-widths of the subdomain \[mm\].
     pub half: [f64; 2],
 }
 

@@ -256,9 +256,9 @@ pub struct IdentificationBenchJob {
     pub lambdas: Vec<f64>,
     /// Ladders, as for [`ForwardBenchJob::families`].
     pub families: Vec<String>,
-    /// τ_cr range [MPa] of the first design.
+    /// τ_cr range \[MPa\] of the first design.
     pub tau_range: ParamRange,
-    /// K₀ range [N/mm³] of the first design.
+    /// K₀ range \[N/mm³\] of the first design.
     pub k0_range: ParamRange,
 }
 

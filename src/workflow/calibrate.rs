@@ -55,7 +55,7 @@ pub struct CalibrateJob {
     pub target: CalibrationTarget,
     /// The forward model (the fit's).
     pub model: ForwardKind,
-    /// K₀ of the elastic runs [N/mm³] instead of the config's.
+    /// K₀ of the elastic runs \[N/mm³\] instead of the config's.
     pub k0: Option<f64>,
     /// Run even when the record does not fit the specimen (`--skip-plausibility`).
     pub skip_plausibility: bool,
@@ -64,16 +64,16 @@ pub struct CalibrateJob {
 /// The modulus implied by the record's compliance against its crack lengths (reduce's CBT).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CbtCheck {
-    /// E_app = 2/(3k³I) from the slope k of C^{1/3} against a [MPa], as the config's E
+    /// E_app = 2/(3k³I) from the slope k of C^{1/3} against a \[MPa\], as the config's E
     /// (converted back from E′ in plane strain).
     pub implied_modulus_mpa: f64,
-    /// The crack-length correction Δ of the same line [mm].
+    /// The crack-length correction Δ of the same line \[mm\].
     pub delta_mm: f64,
     /// R² of the line.
     pub r2: f64,
     /// E_cal/E_app − 1 (modulus calibrations only).
     pub relative_difference: Option<f64>,
-    /// The a₀ that makes the model with E_app match the record's initial compliance [mm],
+    /// The a₀ that makes the model with E_app match the record's initial compliance \[mm\],
     /// computed when the difference exceeds [`CBT_MODULUS_MARGIN`].
     pub effective_crack_length_mm: Option<f64>,
 }

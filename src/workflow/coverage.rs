@@ -44,9 +44,9 @@ pub struct CoverageJob {
     pub records: usize,
     /// λ of the fits.
     pub lambda: f64,
-    /// τ_cr range of the fits [MPa].
+    /// τ_cr range of the fits \[MPa\].
     pub tau_range: [f64; 2],
-    /// K₀ range of the fits [N/mm³].
+    /// K₀ range of the fits \[N/mm³\].
     pub k0_range: [f64; 2],
     /// Seed of the first record's noise (record i of level k: seed + 1000 k + i).
     pub seed: u64,
@@ -103,7 +103,7 @@ pub struct CoverageRun {
     pub rows: Vec<CoverageRow>,
     /// Every fit.
     pub fits: Vec<CoverageFit>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub seconds: f64,
 }
 

@@ -81,7 +81,7 @@ fn resolve_name(name: &str, names: &[&str], field: &'static str) -> Result<Strin
 }
 
 /// The region of `job` for a law with the parameters `names`, without the parameters
-/// `fixed`: the `--factor`s, their names resolved against the law's ([`resolve_name`]), or
+/// `fixed`: the `--factor`s, their names resolved against the law's (`resolve_name`), or
 /// by default τ_cr (`tau_i`, linear) over `tau_range` and K₀ (`k0_i`, `k0_scale`) over
 /// `k0_range`, less the fixed ones.
 ///
@@ -176,9 +176,9 @@ pub struct FitJob {
     pub config: Option<PathBuf>,
     /// The forward model.
     pub model: ForwardKind,
-    /// τ_cr range [MPa] (coded ±1 of the first design). Requirement: 0 < low < high.
+    /// τ_cr range \[MPa\] (coded ±1 of the first design). Requirement: 0 < low < high.
     pub tau_range: ParamRange,
-    /// K₀ range [N/mm³] (coded ±1 of the first design). Requirement: 0 < low < high.
+    /// K₀ range \[N/mm³\] (coded ±1 of the first design). Requirement: 0 < low < high.
     pub k0_range: ParamRange,
     /// How the K₀ range is coded (log by default: see [`Scale`]).
     pub k0_scale: Scale,
@@ -346,7 +346,7 @@ pub struct SweepRun {
     pub cache_hits: usize,
     /// Requests answered from the persistent run cache.
     pub cache_disk_hits: usize,
-    /// Wall time of the fits [s].
+    /// Wall time of the fits \[s\].
     pub seconds: f64,
 }
 
@@ -355,13 +355,13 @@ pub struct SweepRun {
 pub struct Distribution {
     /// Its number in Table 2 (1, 2, 3).
     pub number: usize,
-    /// Adherend spacing (dx, dy) [mm].
+    /// Adherend spacing (dx, dy) \[mm\].
     pub adherend: [f64; 2],
-    /// Cohesive-line spacing dxc [mm].
+    /// Cohesive-line spacing dxc \[mm\].
     pub cohesive: f64,
 }
 
-/// Table 2 of the paper: adherend (dx, dy) and cohesive dxc [mm].
+/// Table 2 of the paper: adherend (dx, dy) and cohesive dxc \[mm\].
 pub const TABLE2: [Distribution; 3] = [
     Distribution {
         number: 1,
@@ -919,9 +919,9 @@ pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<S
 pub struct DistributionFit {
     /// The distribution's number in Table 2.
     pub number: usize,
-    /// Adherend spacing (dx, dy) [mm].
+    /// Adherend spacing (dx, dy) \[mm\].
     pub adherend: [f64; 2],
-    /// Cohesive-line spacing dxc [mm].
+    /// Cohesive-line spacing dxc \[mm\].
     pub cohesive: f64,
     /// The fit.
     pub result: FitResult,

@@ -29,16 +29,16 @@ const DEFAULT_SPECIMEN: &str = include_str!("../../configs/mode2_a80.toml");
 pub enum K0iiSource {
     /// The config's `cohesive.k0_ii_n_per_mm3`.
     Config,
-    /// This value [N/mm³].
+    /// This value \[N/mm³\].
     Given(f64),
-    /// G_a/t of the adhesive layer: Young's modulus E_a [MPa], Poisson's ratio ν_a and
-    /// thickness t [mm]. Requirement: E_a > 0, 0 ≤ ν_a < 0.5, t > 0.
+    /// G_a/t of the adhesive layer: Young's modulus E_a \[MPa\], Poisson's ratio ν_a and
+    /// thickness t \[mm\]. Requirement: E_a > 0, 0 ≤ ν_a < 0.5, t > 0.
     Shear {
-        /// E_a [MPa].
+        /// E_a \[MPa\].
         e_mpa: f64,
         /// ν_a.
         nu: f64,
-        /// t [mm].
+        /// t \[mm\].
         t_mm: f64,
     },
 }
@@ -48,7 +48,7 @@ pub enum K0iiSource {
 pub enum GiicSource {
     /// The config's `cohesive.g_iic_n_per_mm`.
     Config,
-    /// This value [N/mm].
+    /// This value \[N/mm\].
     Given(f64),
     /// The pooled mode II plateau of a `czm-fit reduce` summary.json.
     Summary(PathBuf),
@@ -70,7 +70,7 @@ pub struct Mode2Job {
     pub k0_ii: K0iiSource,
     /// G_IIc.
     pub giic: GiicSource,
-    /// Search interval of τ_II [MPa]. Requirement: 0 < low < high.
+    /// Search interval of τ_II \[MPa\]. Requirement: 0 < low < high.
     pub tau_range: ParamRange,
     /// Secant-stiffness drop that ends the nearly linear part. Requirement: 0 < drop < 0.5.
     pub secant_drop: f64,
@@ -95,13 +95,13 @@ pub struct Mode2Run {
     pub fit_quality: FitQuality,
     /// What the plausibility check and the fit quality warn about.
     pub warnings: Vec<String>,
-    /// K₀_II used [N/mm³].
+    /// K₀_II used \[N/mm³\].
     pub k0_ii: f64,
-    /// G_IIc used [N/mm].
+    /// G_IIc used \[N/mm\].
     pub g_iic: f64,
     /// The inputs as `fit_mode2.json` records them (sources of K₀_II and G_IIc, options).
     pub inputs: serde_json::Value,
-    /// Wall time of the job [s].
+    /// Wall time of the job \[s\].
     pub seconds: f64,
 }
 

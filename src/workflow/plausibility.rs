@@ -23,15 +23,15 @@ use crate::specimen::DcbConfig;
 /// The initial compliance of a record against beam theory.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ComplianceCheck {
-    /// C_rec: slope of the initial line [mm/N] (opening per F_I; δ₁ per F₁ in mode II).
+    /// C_rec: slope of the initial line \[mm/N\] (opening per F_I; δ₁ per F₁ in mode II).
     pub record_mm_per_n: f64,
     /// R² of the initial line.
     pub r2: f64,
     /// Rows of the initial line.
     pub rows: usize,
-    /// C of beam theory for the specimen [mm/N].
+    /// C of beam theory for the specimen \[mm/N\].
     pub beam_mm_per_n: f64,
-    /// Δ used [mm].
+    /// Δ used \[mm\].
     pub delta_mm: f64,
     /// `config` (specimen.crack_correction_mm) or `williams` (the isotropic estimate).
     pub delta_from: &'static str,

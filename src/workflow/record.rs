@@ -21,14 +21,14 @@ pub(crate) struct CheckedRecord {
 }
 
 impl CheckedRecord {
-    /// (opening δ [mm], load F₁ [N]) pairs: the mode I record of a fit or of
+    /// (opening δ \[mm\], load F₁ \[N\]) pairs: the mode I record of a fit or of
     /// `simulate --reference`.
     pub fn load_curve(&self) -> Vec<(f64, f64)> {
         let r = &self.records;
         r.opening.iter().copied().zip(r.load1.iter().copied()).collect()
     }
 
-    /// (δ₁ [mm], F₁ [N]) pairs: the top arm of a mode II record.
+    /// (δ₁ \[mm\], F₁ \[N\]) pairs: the top arm of a mode II record.
     pub fn arm_curve(&self) -> Vec<(f64, f64)> {
         let r = &self.records;
         r.delta1.iter().copied().zip(r.load1.iter().copied()).collect()

@@ -19,11 +19,11 @@ pub struct ReduceJob {
     pub files: Vec<PathBuf>,
     /// Specimen config (TOML); None: all of `width_mm`, `arm_thickness_mm`, `modulus_mpa`.
     pub config: Option<PathBuf>,
-    /// Specimen width B [mm].
+    /// Specimen width B \[mm\].
     pub width_mm: Option<f64>,
-    /// Arm thickness h [mm].
+    /// Arm thickness h \[mm\].
     pub arm_thickness_mm: Option<f64>,
-    /// Young's modulus E [MPa] (the config's plane_strain still applies).
+    /// Young's modulus E \[MPa\] (the config's plane_strain still applies).
     pub modulus_mpa: Option<f64>,
     /// G_I formula instead of the config's.
     pub g_i_method: Option<GiMethod>,

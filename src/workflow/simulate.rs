@@ -34,9 +34,9 @@ pub struct SimulationSummary {
     pub config: String,
     /// τ_cr, K₀, G_Ic used (of a trilinear law: τ₁, K₀, G₁ of its tip part).
     pub tau_mpa: f64,
-    /// K₀ [N/mm³].
+    /// K₀ \[N/mm³\].
     pub k0_n_per_mm3: f64,
-    /// G_Ic [N/mm].
+    /// G_Ic \[N/mm\].
     pub g_ic_n_per_mm: f64,
     /// The law's family ("bilinear", "trilinear").
     pub law: &'static str,
@@ -47,11 +47,11 @@ pub struct SimulationSummary {
     pub cohesive: Option<CohesiveParams>,
     /// What `--params` applied.
     pub params_from: Vec<String>,
-    /// Peak load [N].
+    /// Peak load \[N\].
     pub peak_load_n: f64,
-    /// Opening at the peak [mm].
+    /// Opening at the peak \[mm\].
     pub opening_at_peak_mm: f64,
-    /// Final crack length from the load line [mm].
+    /// Final crack length from the load line \[mm\].
     pub final_crack_length_mm: f64,
     /// Largest energy-balance error |W − ½Fδ − D|/W.
     pub energy_balance_error: f64,
@@ -96,11 +96,11 @@ pub struct SimulationSummary {
 pub struct SimulateJob {
     /// DCB case (TOML).
     pub config: PathBuf,
-    /// τ_cr [MPa] instead of the config's (after `params`).
+    /// τ_cr \[MPa\] instead of the config's (after `params`).
     pub tau: Option<f64>,
-    /// K₀ [N/mm³] instead of the config's (after `params`).
+    /// K₀ \[N/mm³\] instead of the config's (after `params`).
     pub k0: Option<f64>,
-    /// G_Ic [N/mm] instead of the config's (after `params`).
+    /// G_Ic \[N/mm\] instead of the config's (after `params`).
     pub gic: Option<f64>,
     /// Fits whose parameters replace the config's, in order: `fit.json` (mode I) or
     /// `fit_mode2.json` (mode II), see [`apply_fitted_params`].
@@ -144,13 +144,13 @@ pub struct ReferenceComparison {
 /// What `reduce` reads off one R-curve (the figures of [`RCurveComparison`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RCurveFigures {
-    /// Δ of the curve's own C^(1/3)-against-a line [mm].
+    /// Δ of the curve's own C^(1/3)-against-a line \[mm\].
     pub delta_mm: f64,
-    /// G_I at the first growth (VIS) [N/mm].
+    /// G_I at the first growth (VIS) \[N/mm\].
     pub initiation_g_n_per_mm: f64,
-    /// Mean G_I over the plateau (±10 % of the median, the longest contiguous run) [N/mm].
+    /// Mean G_I over the plateau (±10 % of the median, the longest contiguous run) \[N/mm\].
     pub plateau_g_n_per_mm: f64,
-    /// Crack extension a − a₀ where the plateau starts [mm]: how long the R-curve rises.
+    /// Crack extension a − a₀ where the plateau starts \[mm\]: how long the R-curve rises.
     pub plateau_start_extension_mm: f64,
 }
 
@@ -231,10 +231,10 @@ pub struct SimulationRun {
     pub reference: Option<Vec<(f64, f64)>>,
     /// The curve against the reference, if one was given.
     pub against_reference: Option<ReferenceComparison>,
-    /// The reference's R-curve, (a − a₀ [mm], G_I [N/mm]) at its records beyond a₀, if it has
+    /// The reference's R-curve, (a − a₀ \[mm\], G_I \[N/mm\]) at its records beyond a₀, if it has
     /// one ([`RCurveComparison`]).
     pub reference_r_curve: Option<Vec<(f64, f64)>>,
-    /// The law's opening traction against the opening ([`law_curve`]).
+    /// The law's opening traction against the opening (`law_curve`).
     pub law_curve: Vec<(f64, f64)>,
 }
 

@@ -154,7 +154,7 @@ pub struct PirondiJob {
     pub config: PathBuf,
     /// The independent reference curve.
     pub reference: PathBuf,
-    /// Spacings (dx, dy, dxc) [mm], each > 0; empty: the first two of
+    /// Spacings (dx, dy, dxc) \[mm\], each > 0; empty: the first two of
     /// [`PIRONDI_DISTRIBUTIONS`].
     pub distributions: Vec<[f64; 3]>,
 }
@@ -166,9 +166,9 @@ pub struct PirondiRun {
     pub runs: Vec<DistributionRun>,
     /// The reference curve (opening, load).
     pub reference: Vec<(f64, f64)>,
-    /// Its peak [N].
+    /// Its peak \[N\].
     pub reference_peak_n: f64,
-    /// Specimen width B [mm].
+    /// Specimen width B \[mm\].
     pub width_mm: f64,
 }
 

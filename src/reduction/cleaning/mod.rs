@@ -78,7 +78,7 @@ pub enum ToeMode {
     Off,
     /// The shift of the fitted line (module doc, rule 5).
     Auto,
-    /// A given shift of the opening [mm].
+    /// A given shift of the opening \[mm\].
     Shift(f64),
 }
 
@@ -107,7 +107,7 @@ pub struct CleaningOptions {
     /// f_break: after the peak, a row with P < f_break·P_max is the final break.
     /// Requirement: 0 ≤ f_break < 1. Default 0.05.
     pub break_fraction: f64,
-    /// Largest decrease of the crack length taken as jitter [mm]; `None`: from the record's
+    /// Largest decrease of the crack length taken as jitter \[mm\]; `None`: from the record's
     /// scatter. Requirement: > 0 and finite when given.
     pub crack_tolerance: Option<f64>,
     /// Toe compensation. Requirement: a finite shift. Default off (module doc).

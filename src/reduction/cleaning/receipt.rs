@@ -12,9 +12,9 @@ pub struct RowSpan {
     pub first_line: usize,
     /// Line of the last row in the file.
     pub last_line: usize,
-    /// Smallest opening of the rows [mm] (as measured, before any toe shift).
+    /// Smallest opening of the rows \[mm\] (as measured, before any toe shift).
     pub opening_min_mm: f64,
-    /// Largest opening of the rows [mm].
+    /// Largest opening of the rows \[mm\].
     pub opening_max_mm: f64,
 }
 
@@ -34,16 +34,16 @@ pub struct Spike {
 /// What the crack-length rule did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CrackReceipt {
-    /// Largest decrease below the running maximum taken as jitter [mm].
+    /// Largest decrease below the running maximum taken as jitter \[mm\].
     pub tolerance_mm: f64,
     /// `"given"`, or `"scatter"` (max(0.05 mm, 20 s)).
     pub tolerance_from: &'static str,
-    /// s: median change between consecutive measured crack lengths [mm] (`None` when no
+    /// s: median change between consecutive measured crack lengths \[mm\] (`None` when no
     /// two differ).
     pub scatter_step_mm: Option<f64>,
     /// Crack lengths raised to the running maximum.
     pub raised: usize,
-    /// Largest decrease raised [mm] (0 when none).
+    /// Largest decrease raised \[mm\] (0 when none).
     pub largest_decrease_mm: f64,
     /// Line of the largest decrease.
     pub largest_decrease_line: Option<usize>,
@@ -56,15 +56,15 @@ pub struct CrackReceipt {
 pub struct ToeReceipt {
     /// The mode asked for.
     pub mode: ToeMode,
-    /// Shift s subtracted from every opening [mm] (0 when not applied).
+    /// Shift s subtracted from every opening \[mm\] (0 when not applied).
     pub shift_mm: f64,
-    /// Opening at zero load of the fitted line [mm], when it was fitted.
+    /// Opening at zero load of the fitted line \[mm\], when it was fitted.
     pub fitted_shift_mm: Option<f64>,
-    /// Slope C of the fitted line δ = s + C·P [mm/N].
+    /// Slope C of the fitted line δ = s + C·P \[mm/N\].
     pub compliance_mm_per_n: Option<f64>,
     /// R² of the fitted line.
     pub r2: Option<f64>,
-    /// Load window of the fit [N]: [w_lo·P_max, w_hi·P_max].
+    /// Load window of the fit \[N\]: [w_lo·P_max, w_hi·P_max].
     pub window_load_n: [f64; 2],
     /// Rows in the window.
     pub window_rows: usize,
@@ -86,7 +86,7 @@ pub struct CleaningReceipt {
     pub rows_in: usize,
     /// Rows after cleaning.
     pub rows_out: usize,
-    /// Peak load P_max [N] (after the spikes are removed).
+    /// Peak load P_max \[N\] (after the spikes are removed).
     pub peak_load_n: f64,
     /// Single-sample spikes, in file order (rule 0; each removes its row).
     pub spikes: Vec<Spike>,

@@ -4,11 +4,11 @@ use super::spikes::{spikes, Departure};
 use super::{CleaningOptions, ToeMode};
 use crate::reduction::{initial_line, median, ReductionError, TestRecords};
 
-/// Smallest default crack tolerance [mm].
+/// Smallest default crack tolerance \[mm\].
 const MIN_CRACK_TOLERANCE: f64 = 0.05;
 /// Default crack tolerance in units of the scatter step s.
 const CRACK_TOLERANCE_STEPS: f64 = 20.0;
-/// Largest default crack tolerance [mm]: a record whose crack advances in coarse steps
+/// Largest default crack tolerance \[mm\]: a record whose crack advances in coarse steps
 /// (s ≈ 0.13 mm in DCB-01) must not make a real 2 mm decrease pass as jitter.
 const MAX_CRACK_TOLERANCE: f64 = 1.0;
 /// A fitted toe shift at most this fraction of the largest opening is round-off.
