@@ -4,8 +4,8 @@
 # from the series configs (only a0 differs), and the series-modulus study of docs/composites.md
 # ("Fits of the trilinear law", "The series config").
 # Usage: sh scripts/hartlen_fits.sh [czm-fit binary]   (writes results/hartlen_fits/)
-# About 60 min on 2 cores with a cold run cache (beam fits of 13, 8, 26 and 2 min, 25 SSPH runs of
-# about 10 s); with the persistent run cache warm the fits are read back in seconds.
+# About 30 min on 2 cores with a cold run cache (four beam fits of 2-8 min, 27 SSPH runs of
+# 10-20 s); with the persistent run cache warm the fits are read back in seconds.
 set -e
 BIN=${1:-target/release/czm-fit}
 R=../shared/data/real/hartlen_dcb
@@ -27,45 +27,37 @@ for n in 01 06 09; do
 done
 
 # Trilinear fits on the beam model, the modulus calibrated to each record's initial slope
-# (beam), four factors (tau_tip, g_tip, tau_bridge, g_bridge; k0 = 1e4 fixed), lambda 0.5.
-# DCB-01 and DCB-09 run on fit configs: the series config with max_iterations = 8 (a load step
-# that needs more Newton iterations is cut, so that the step grows back: docs/composites.md).
-# DCB-01's beam runs to its full 30.8 mm stall: it is fitted on its first 20 mm (a temporary
-# copy, outside the tree) and checked on the whole record with the SSPH model below.
-for n in 01 09; do
-  sed -e 's/^path_following = true/path_following = true\nmax_iterations = 8/' "$(config $n)" \
-    > $OUT/configs/fit_dcb$n.toml
-done
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-awk -F, 'NR == 1 || $2 + 0 <= 20.0 { print } $2 + 0 > 20.0 { exit }' "$(rec 01)" > $TMP/DCB-01_to20mm.csv
+# (beam), three factors (g_tip, tau_bridge, g_bridge; k0 = 1e4 and tau_tip = 35 MPa fixed, as in
+# the joint fits of scripts/hartlen_joint.sh: the records bound tau_tip below only, a free
+# tau_tip runs to 56-82 MPa, and the SSPH model does not run such laws), lambda 0.5, the same
+# ranges for every record, on the series configs, each record whole.
 fit() {
   n=$1; exp=$2; cfg=$3; shift 3
   log "fit DCB-$n"
   "$BIN" -q --exp "$exp" --columns $C --config "$cfg" --model beam --calibrate modulus \
     --skip-plausibility --out $OUT/fit-beam-DCB-$n "$@" > $OUT/fit-beam-DCB-$n.txt 2>&1
 }
-CORE="--factor tau_tip=22,38,log --factor g_tip=0.38,0.54 --factor tau_bridge=0.45,1.4,log"
-fit 06 "$(rec 06)" "$(config 06)" --factor tau_tip=20,45,log --factor g_tip=0.28,0.42 \
-  --factor tau_bridge=0.4,2,log --factor g_bridge=0.55,0.75
-fit 09 "$(rec 09)" $OUT/configs/fit_dcb09.toml --design face-centred $CORE --factor g_bridge=0.45,0.67
-# this one stops at its third design (11 of 25 runs stall at 19.2 mm): design.csv keeps the runs
-fit 01 $TMP/DCB-01_to20mm.csv $OUT/configs/fit_dcb01.toml --design face-centred $CORE --factor g_bridge=0.5,0.72 ||
-  log "fit DCB-01 stopped at its design: $OUT/fit-beam-DCB-01/design.csv"
+FACTORS="--design face-centred --fix tau_tip=35 --factor g_tip=0.36,0.6 \
+  --factor tau_bridge=0.3,1.4,log --factor g_bridge=0.45,0.8"
+for n in 01 06 09; do
+  # shellcheck disable=SC2086
+  fit $n "$(rec $n)" "$(config $n)" $FACTORS
+done
 # DCB-09 with both G's read off the record (G1 = 5 %/Max initiation 0.395, G1 + G2 = plateau
 # 0.906), tau_tip and tau_bridge fitted
 sed -e 's/^g_ic_n_per_mm = .*/g_ic_n_per_mm = 0.395/' -e 's/^g_bridge_n_per_mm = .*/g_bridge_n_per_mm = 0.511/' \
-  $OUT/configs/fit_dcb09.toml > $OUT/configs/fit_dcb09_fixedG.toml
+  "$(config 09)" > $OUT/configs/fit_dcb09_fixedG.toml
 fit 09-fixedG "$(rec 09)" $OUT/configs/fit_dcb09_fixedG.toml --factor tau_tip=20,45,log --factor tau_bridge=0.3,1.5,log
 
 simulate() { # out config params record
   "$BIN" -q simulate --config "$2" --params "$3" --reference "$(rec $4)" --columns $C --skip-plausibility \
     --out "$1" > "$1.txt" 2>&1
 }
-for f in 06 09; do
+for f in 01 06 09; do
   # each fit on the SSPH model of its own record (calibrated to the record's initial slope)
   log "SSPH check of fit DCB-$f"
-  simulate $OUT/ssph-fit$f-on-DCB-$f $OUT/calibrate-DCB-$f/calibrated.toml $OUT/fit-beam-DCB-$f/fit.json $f
+  simulate $OUT/ssph-fit$f-on-DCB-$f $OUT/calibrate-DCB-$f/calibrated.toml $OUT/fit-beam-DCB-$f/fit.json $f ||
+    log "the SSPH model did not run the law of DCB-$f: $OUT/ssph-fit$f-on-DCB-$f.txt"
   if [ $f = 09 ]; then # fit.json lists only the fitted factors: the fixed G's come from the config
     sed -e 's/^g_ic_n_per_mm = .*/g_ic_n_per_mm = 0.395/' -e 's/^g_bridge_n_per_mm = .*/g_bridge_n_per_mm = 0.511/' \
       $OUT/calibrate-DCB-09/calibrated.toml > $OUT/configs/ssph_dcb09_fixedG.toml
@@ -74,7 +66,8 @@ for f in 06 09; do
   # out of sample: the fit of DCB-f predicts every record from the series configs
   for n in 01 06 09; do
     log "prediction of DCB-$n by fit DCB-$f"
-    simulate $OUT/predict-fit$f-on-DCB-$n "$(config $n)" $OUT/fit-beam-DCB-$f/fit.json $n
+    simulate $OUT/predict-fit$f-on-DCB-$n "$(config $n)" $OUT/fit-beam-DCB-$f/fit.json $n ||
+      log "the SSPH model did not run the law of DCB-$f on DCB-$n"
   done
 done
 

@@ -34,6 +34,20 @@ def reference(summary_path):
     }
 
 
+NAMES = ("tau_tip", "g_tip", "tau_bridge", "g_bridge")
+
+
+def interval(result, name):
+    """The 95 % profile interval of a fitted parameter as "lo..hi" (a side left empty where the
+    data do not bound it), "fixed" for a parameter the fit did not fit."""
+    u = (result.get("uncertainty") or {}).get("parameters", result.get("uncertainty") or {}).get(name)
+    if not u or "profile_95" not in u:
+        return "fixed" if name not in result["refined"]["parameters"] else ""
+    lo, hi = u["profile_95"]
+    show = lambda v: "" if v is None else f"{v:.4g}"
+    return f"{show(lo)}..{show(hi)}"
+
+
 def write(out, name, header, rows):
     with open(os.path.join(out, name), "w") as f:
         f.write(",".join(header) + "\n")
@@ -62,9 +76,8 @@ def main(out):
         if "result" not in d:  # a fit that stopped at its design (design.csv keeps its runs)
             continue
         res = d["result"]
-        # the fixed G's of the fixed-G fit (its config's; fit.json lists the fitted factors only)
-        own_law = {"g_tip": 0.395, "g_bridge": 0.511} if tag.endswith("fixedG") else {}
-        p = {**own_law, **res["refined"]["parameters"]}
+        # every parameter of the law, the fixed ones included
+        p = {**d["fitted_law"]["parameters"], **res["refined"]["parameters"]}
         own = os.path.join(out, f"ssph-fit{tag}-on-DCB-{n}", "summary.json")
         ssph = reference(own) if os.path.exists(own) else {}
         fits.append([
@@ -72,11 +85,11 @@ def main(out):
             p["g_bridge"], p["g_tip"] + p["g_bridge"], res["refined"]["e_f"], res["refined"]["e_p"],
             res["forward_runs"], res["seconds"], res["extrapolated"], ssph.get("e_f"),
             ssph.get("peak_rel_error"),
-        ])
+        ] + [interval(res, name) for name in NAMES])
     write(out, "fits.csv", [
         "record", "beam_E1_MPa", "tau_tip", "g_tip", "tau_bridge", "g_bridge", "g_total", "beam_E_f",
         "beam_peak_rel_error", "runs", "seconds", "extrapolated", "ssph_E_f", "ssph_peak_rel_error",
-    ], fits)
+    ] + [f"{name}_95" for name in NAMES], fits)
     preds = []
     for f in RECORDS:
         for n in RECORDS:

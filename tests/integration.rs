@@ -460,8 +460,8 @@ fn snap_back_is_traced_by_path_following_and_refused_by_displacement_control() {
 // ---------------------------------------------------------------------------------------
 
 use czm_fit::doe::{
-    fit, sweep, FitOptions, ForwardModel, ModeIForward, ParamVector, Region, RunCache, Scale, Target, TargetCurve,
-    K0_I, TAU_I,
+    fit, sweep, with_noise, FitOptions, ForwardModel, ModeIForward, ParamVector, Region, RunCache, Scale, Target,
+    TargetCurve, K0_I, TAU_I,
 };
 
 /// The paper specimen on a coarse (fast) discretization.
@@ -777,31 +777,35 @@ fn an_optimum_outside_the_given_ranges_is_reported_as_an_extrapolation() {
     );
 }
 
-/// A λ sweep reuses the design's forward runs; bad λ is refused.
+/// A λ sweep reuses the design's forward runs, and its intervals are those of the fit at
+/// the λ nearest the default 0.5 (computed there, in the same way); bad λ is refused.
 #[test]
 fn sweep_reuses_the_design_runs_and_refuses_bad_lambda() {
     let model = coarse_paper_model();
-    let exp = synthetic(&model, 11.0, 3200.0);
+    let exp = TargetCurve::new(with_noise(&synthetic(&model, 11.0, 3200.0).points, 0.01, 7)).unwrap();
     let mut opts = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
     opts.refine_iterations = 5;
+    let target = [Target {
+        model: &model,
+        exp: &exp,
+    }];
     let cache = RunCache::default();
-    let results = sweep(
-        &[Target {
-            model: &model,
-            exp: &exp,
-        }],
-        &[0.0, 1.0],
-        &opts,
-        &cache,
-        &|| {},
-    )
-    .unwrap();
+    let results = sweep(&target, &[0.0, 0.5, 1.0], &opts, &cache, &|| {}).unwrap();
     let design_points = results[0].design.len();
     assert!(
         cache.hits() >= design_points,
         "{} hits for {design_points} design points",
         cache.hits()
     );
+    let alone = fit(&target, 0.5, &opts, &RunCache::default(), &|| {}).unwrap();
+    let intervals = |r: &czm_fit::doe::FitResult| -> Vec<[Option<f64>; 2]> {
+        let u = r.uncertainty.as_ref().expect("an uncertainty");
+        u.parameters.values().map(|p| p.profile_95).collect()
+    };
+    assert_eq!(results[1].refined.params.values, alone.refined.params.values);
+    for r in &results {
+        assert_eq!(intervals(r), intervals(&alone), "λ = {}", r.lambda);
+    }
     assert!(fit(
         &[Target {
             model: &model,

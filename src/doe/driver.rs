@@ -1055,14 +1055,19 @@ fn uncertainty_at(
     Ok(analyse(problem, &lin, estimate, par))
 }
 
+/// The λ of `czm-fit --exp` without `--lambda`: a sweep computes its uncertainty at the fit
+/// of the λ nearest it, so that the sweep's intervals are that fit's.
+pub const DEFAULT_LAMBDA: f64 = 0.5;
+
 /// Fits at every λ with one shared cache. The first design does not depend on λ: its runs
-/// are computed once, in parallel. Then the fit at the largest λ and, beside it, the coarser
-/// levels and the fits at the others one after the other (their refinements are sequential
-/// by nature; each starts from the last optimum when that has a lower Y, and its
-/// a-posteriori check's coarser runs follow it), each with serial design stages. The
-/// uncertainty (the likelihood of the records' loads, the same for every λ) is computed
-/// once, at the estimate of the largest λ as soon as that fit is done, and given to every
-/// fit with its own estimate.
+/// are computed once, in parallel. Then the fit at the λ nearest [`DEFAULT_LAMBDA`] and,
+/// beside it, the coarser levels and the fits at the larger λ one after the other (their
+/// refinements are sequential by nature; each starts from the last optimum when that has a
+/// lower Y, and its a-posteriori check's coarser runs follow it); then that fit's
+/// uncertainty and, beside it, the fits at the smaller λ in the same way from its optimum.
+/// Each fit has serial design stages. The uncertainty (the likelihood of the records' loads,
+/// the same for every λ) is computed once, at that fit's estimate as a fit at that λ computes
+/// it, and given to every fit with its own estimate.
 pub fn sweep(
     targets: &[Target],
     lambdas: &[f64],
@@ -1092,52 +1097,65 @@ pub fn sweep(
         uncertainty: false,
         ..opts.clone()
     };
-    // the uncertainty is computed at the largest λ's estimate, as soon as that fit is done,
-    // beside the fits at the other λ (each fit's refinement is sequential: the two cores are
-    // kept busy)
-    let Some(last) = (0..lambdas.len()).max_by(|&a, &b| lambdas[a].total_cmp(&lambdas[b])) else {
+    // the fit at the λ nearest DEFAULT_LAMBDA (its uncertainty is the sweep's) beside the
+    // coarser levels and the fits at the larger λ; then its uncertainty beside the fits at the
+    // smaller λ, which start from its optimum (each fit's refinement is sequential: the two
+    // cores are kept busy, and no thread waits for another's result)
+    let distance = |l: f64| (l - DEFAULT_LAMBDA).abs();
+    let Some(anchor) = (0..lambdas.len()).min_by(|&a, &b| distance(lambdas[a]).total_cmp(&distance(lambdas[b]))) else {
         return Ok(Vec::new());
     };
-    let mut others: Vec<usize> = (0..lambdas.len()).filter(|&i| i != last).collect();
-    others.sort_by(|&a, &b| lambdas[b].total_cmp(&lambdas[a]));
-    let priors = log_priors(&names, &opts.priors);
-    let ((last_fit, uncertainty), other_fits) = join(
-        opts.par,
-        || {
-            let r = fit(targets, lambdas[last], &inner, cache, progress);
-            let u = match (&r, opts.uncertainty) {
-                (Ok(r), true) => {
-                    // the box of the fit whose estimate the uncertainty is computed at
-                    let problem = Problem::of_fit(targets, &names, &priors, &r.search_box, opts, cache);
-                    Some(uncertainty_at(problem, None, &r.refined.params.values, opts.par))
-                }
-                _ => None,
-            };
-            (r, u)
-        },
-        || {
-            // one after the other, each refinement from the last optimum when that is better
-            // than its surface's (the optima of neighbouring λ lie close: a refinement of a
-            // few cached runs), the largest λ first
-            // first the coarser levels of the uncertainty's discretization term (the fit
-            // beside reaches them after its refinement)
-            build_coarser_levels(targets, opts.uncertainty);
-            let mut fits = Vec::with_capacity(others.len());
-            let mut last_optimum: Option<(Vec<f64>, f64)> = None;
-            for &i in &others {
-                let warm = last_optimum.as_ref().map(|(p, l)| (p.as_slice(), *l));
-                let r = fit_from(targets, lambdas[i], &inner, cache, progress, warm);
-                if let Ok(r) = &r {
-                    last_optimum = Some((r.refined.params.values.clone(), lambdas[i]));
-                    prefetch_checks(targets, opts.uncertainty, cache, &r.refined.params);
-                }
-                fits.push(r);
+    let (mut above, mut below): (Vec<usize>, Vec<usize>) = (0..lambdas.len())
+        .filter(|&i| i != anchor)
+        .partition(|&i| lambdas[i] > lambdas[anchor]);
+    above.sort_by(|&a, &b| lambdas[a].total_cmp(&lambdas[b]));
+    below.sort_by(|&a, &b| lambdas[b].total_cmp(&lambdas[a]));
+    // one after the other, each refinement from the last optimum when that is better than its
+    // surface's (the optima of neighbouring λ lie close: a refinement of a few cached runs),
+    // each followed by its a-posteriori check's coarser runs
+    let chain = |order: &[usize], from: Option<(Vec<f64>, f64)>| {
+        let mut last_optimum = from;
+        let mut fits = Vec::with_capacity(order.len());
+        for &i in order {
+            let warm = last_optimum.as_ref().map(|(p, l)| (p.as_slice(), *l));
+            let r = fit_from(targets, lambdas[i], &inner, cache, progress, warm);
+            if let Ok(r) = &r {
+                last_optimum = Some((r.refined.params.values.clone(), lambdas[i]));
+                prefetch_checks(targets, opts.uncertainty, cache, &r.refined.params);
             }
-            fits
+            fits.push((i, r));
+        }
+        fits
+    };
+    let (anchor_fit, upper) = join(
+        opts.par,
+        || fit(targets, lambdas[anchor], &inner, cache, progress),
+        || {
+            // the uncertainty's discretization term needs them after the fit beside
+            build_coarser_levels(targets, opts.uncertainty);
+            chain(&above, None)
         },
     );
-    let mut by_index: Vec<(usize, Result<FitResult, FitError>)> = std::iter::once((last, last_fit))
-        .chain(others.into_iter().zip(other_fits))
+    let priors = log_priors(&names, &opts.priors);
+    let anchor_optimum = anchor_fit
+        .as_ref()
+        .ok()
+        .map(|r| (r.refined.params.values.clone(), lambdas[anchor]));
+    let (uncertainty, lower) = join(
+        opts.par,
+        || match (&anchor_fit, opts.uncertainty) {
+            (Ok(r), true) => {
+                // the box of the fit whose estimate the uncertainty is computed at
+                let problem = Problem::of_fit(targets, &names, &priors, &r.search_box, opts, cache);
+                Some(uncertainty_at(problem, None, &r.refined.params.values, opts.par))
+            }
+            _ => None,
+        },
+        || chain(&below, anchor_optimum),
+    );
+    let mut by_index: Vec<(usize, Result<FitResult, FitError>)> = std::iter::once((anchor, anchor_fit))
+        .chain(upper)
+        .chain(lower)
         .collect();
     by_index.sort_by_key(|(i, _)| *i);
     let mut results = by_index.into_iter().map(|(_, r)| r).collect::<Result<Vec<_>, _>>()?;
