@@ -22,18 +22,47 @@ fn register_font() {
     });
 }
 
-/// The legend box shared by every figure.
+/// The legend box shared by every figure, at `position`.
 fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
 ) -> Result<(), DrawFailure> {
     chart
         .configure_series_labels()
         .label_font((FAMILY, 15))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .draw()
         .map_err(DrawFailure::from)
+}
+
+/// The corner of the plot area that covers the fewest of `points` (in fractions of the axes,
+/// 0 to 1 from the lower left) under a legend of `entries` lines: a box 45 % of the width wide
+/// and 4 % + 6 % per entry of the height high. The upper corners first on a tie.
+fn emptiest_corner(points: &[(f64, f64)], entries: usize) -> SeriesLabelPosition {
+    let (w, h) = (0.45, (0.04 + 0.06 * entries as f64).min(0.6));
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let covered = |right: bool, upper: bool| {
+        (points.iter())
+            .filter(|&&(u, v)| {
+                (if right { u >= 1.0 - w } else { u <= w }) && (if upper { v >= 1.0 - h } else { v <= h })
+            })
+            .count()
+    };
+    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+    for (position, right, upper) in corners {
+        let n = covered(right, upper);
+        if n < best.1 {
+            best = (position, n);
+        }
+    }
+    best.0
 }
 
 /// How a series is drawn.
@@ -175,9 +204,36 @@ impl Chart {
         })
     }
 
+    /// The points of every series, and 8 between each two neighbours of a drawn line, in
+    /// fractions of the axes (x0..x1, y0..y1): where the legend must not go.
+    fn occupied(&self, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Vec<(f64, f64)> {
+        let fraction = |v: f64, lo: f64, hi: f64, scale: Scale| match scale {
+            Scale::Linear => (v - lo) / (hi - lo),
+            Scale::Log => (v.ln() - lo.ln()) / (hi.ln() - lo.ln()),
+        };
+        let mut out = Vec::new();
+        for s in &self.series {
+            let pts: Vec<(f64, f64)> = (s.points.iter())
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .map(|&(x, y)| (fraction(x, x0, x1, self.x_scale), fraction(y, y0, y1, self.y_scale)))
+                .collect();
+            out.extend_from_slice(&pts);
+            if s.style != Style::Markers {
+                for w in pts.windows(2) {
+                    out.extend((1..9).map(|k| {
+                        let t = k as f64 / 9.0;
+                        (w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1))
+                    }));
+                }
+            }
+        }
+        out
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), DrawFailure> {
         let (x0, x1) = self.range(|p| p.0, self.x_scale)?;
         let (y0, y1) = self.range(|p| p.1, self.y_scale)?;
+        let legend = emptiest_corner(&self.occupied((x0, x1), (y0, y1)), self.series.len());
         root.fill(&WHITE).map_err(DrawFailure::from)?;
         let mut builder = ChartBuilder::on(root);
         builder
@@ -188,30 +244,34 @@ impl Chart {
         match (self.x_scale, self.y_scale) {
             (Scale::Linear, Scale::Linear) => {
                 let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(DrawFailure::from)?;
-                self.fill(chart)
+                self.fill(chart, legend)
             }
             (Scale::Log, Scale::Linear) => {
                 let chart = builder
                     .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
                     .map_err(DrawFailure::from)?;
-                self.fill(chart)
+                self.fill(chart, legend)
             }
             (Scale::Linear, Scale::Log) => {
                 let chart = builder
                     .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
                     .map_err(DrawFailure::from)?;
-                self.fill(chart)
+                self.fill(chart, legend)
             }
             (Scale::Log, Scale::Log) => {
                 let chart = builder
                     .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
                     .map_err(DrawFailure::from)?;
-                self.fill(chart)
+                self.fill(chart, legend)
             }
         }
     }
 
-    fn fill<'a, DB, X, Y>(&self, mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<(), DrawFailure>
+    fn fill<'a, DB, X, Y>(
+        &self,
+        mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        legend: SeriesLabelPosition,
+    ) -> Result<(), DrawFailure>
     where
         DB: DrawingBackend + 'a,
         X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
@@ -257,7 +317,7 @@ impl Chart {
             anno.label(&s.label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line_style));
         }
-        draw_legend(&mut chart)?;
+        draw_legend(&mut chart, legend)?;
         Ok(())
     }
 }
@@ -422,7 +482,9 @@ impl Heatmap<'_> {
                     )
                 });
         }
-        draw_legend(&mut chart).map_err(|e| err(e.0))?;
+        // over a filled field every corner covers data: the contours' and markers' legend
+        // stays where the eye looks first
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| err(e.0))?;
         root.draw(&Text::new(
             format!("Y from {lo:.4} (dark) to {hi:.4} (light)"),
             (90, size.1 as i32 - 18),
@@ -430,5 +492,43 @@ impl Heatmap<'_> {
         ))
         .map_err(|e| err(e.to_string()))?;
         root.present().map_err(|e| err(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A curve points at each legend corner it leaves free: a rising R-curve with its plateau
+    /// along the top leaves the lower right, a falling softening curve the upper right, a
+    /// curve through every corner the first corner with the fewest points.
+    #[test]
+    fn the_legend_goes_to_the_corner_the_data_leave_free() {
+        let curve =
+            |f: fn(f64) -> f64| -> Vec<(f64, f64)> { (0..=100).map(|i| i as f64 / 100.0).map(|u| (u, f(u))).collect() };
+        let rising = curve(|u| (0.2 + 2.5 * u).min(0.95));
+        assert_eq!(emptiest_corner(&rising, 2), SeriesLabelPosition::LowerRight);
+        let falling = curve(|u| 1.0 - u);
+        assert_eq!(emptiest_corner(&falling, 2), SeriesLabelPosition::UpperRight);
+        let rising_line = curve(|u| u);
+        assert_eq!(emptiest_corner(&rising_line, 2), SeriesLabelPosition::UpperLeft);
+        assert_eq!(emptiest_corner(&[], 3), SeriesLabelPosition::UpperRight);
+    }
+
+    /// A line's stretch between two far points counts where it is drawn, not only at its
+    /// ends: the two-point diagonal from the lower left to the upper right occupies both of
+    /// those corners.
+    #[test]
+    fn a_sparse_line_occupies_the_corners_it_crosses() {
+        let chart = Chart {
+            series: vec![Series::new("diagonal", vec![(0.0, 0.0), (10.0, 10.0)], Style::Line)],
+            ..Chart::new("t", "x", "y")
+        };
+        let occupied = chart.occupied((0.0, 10.0), (0.0, 10.0));
+        assert_eq!(occupied.len(), 2 + 8);
+        assert!(occupied
+            .iter()
+            .any(|&(u, v)| u > 0.55 && u < 1.0 && v > 0.55 && v < 1.0));
+        assert_eq!(emptiest_corner(&occupied, 1), SeriesLabelPosition::UpperLeft);
     }
 }
