@@ -103,7 +103,7 @@ pub struct FitArgs {
     #[command(flatten)]
     pub cache: CacheArgs,
     /// Weight λ of E_f in Eq. 5.2 (0 ≤ λ ≤ 1).
-    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = czm_fit::doe::DEFAULT_LAMBDA, allow_hyphen_values = true)]
     pub lambda: f64,
     /// DCB case (default: the paper's §5.1 specimen, embedded); for a joint fit one per
     /// --exp, in the same order, or one for all.

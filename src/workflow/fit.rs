@@ -238,7 +238,7 @@ impl FitJob {
             joint: Vec::new(),
             format: RecordFormat::default(),
             cleaning: CleaningOptions::default(),
-            lambda: 0.5,
+            lambda: crate::doe::DEFAULT_LAMBDA,
             config: None,
             model,
             tau_range: ParamRange::new(8.0, 16.0),
