@@ -40,7 +40,7 @@ NAMES = ("tau_tip", "g_tip", "tau_bridge", "g_bridge")
 def interval(result, name):
     """The 95 % profile interval of a fitted parameter as "lo..hi" (a side left empty where the
     data do not bound it), "fixed" for a parameter the fit did not fit."""
-    u = (result.get("uncertainty") or {}).get("parameters", result.get("uncertainty") or {}).get(name)
+    u = (result.get("uncertainty") or {}).get(name)
     if not u or "profile_95" not in u:
         return "fixed" if name not in result["refined"]["parameters"] else ""
     lo, hi = u["profile_95"]

@@ -55,14 +55,10 @@ fn emptiest_corner(points: &[(f64, f64)], entries: usize) -> SeriesLabelPosition
             })
             .count()
     };
-    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
-    for (position, right, upper) in corners {
-        let n = covered(right, upper);
-        if n < best.1 {
-            best = (position, n);
-        }
-    }
-    best.0
+    // the first of equally covered corners
+    (corners.into_iter())
+        .min_by_key(|&(_, right, upper)| covered(right, upper))
+        .map_or(SeriesLabelPosition::UpperRight, |(position, _, _)| position)
 }
 
 /// How a series is drawn.
