@@ -147,13 +147,9 @@ fn ssph_sensitivities_match_central_differences_of_whole_runs() {
     }
 }
 
-/// The beam model of the Hartlen laminate with a trilinear law (τ₁ = 22 MPa, no snap-back)
-/// under opening control over 12 mm: sensitivities to all five parameters (K₀, τ₁, G₁, τ₂,
-/// G₂) through the elastic, softening and propagating states; h = 1e-4 against the beam's
-/// absolute Newton tolerance (its snap-backs are checked on a fixed step sequence in the
-/// unit tests of `solver::beam`).
-#[test]
-fn beam_sensitivities_match_central_differences_of_whole_runs() {
+/// The Hartlen laminate DCB-01 with a trilinear law (τ₁ = 22 MPa, G₁ 0.38, τ₂ 0.45, G₂ 0.5,
+/// K₀ 10⁴: no snap-back) under opening control to 12 mm, Newton tolerance 1e-13.
+fn hartlen_opening_control() -> DcbConfig {
     let mut cfg = config("configs/hartlen_dcb01.toml");
     (
         cfg.cohesive.tau_mpa,
@@ -164,7 +160,19 @@ fn beam_sensitivities_match_central_differences_of_whole_runs() {
     cfg.loading.max_opening_mm = 12.0;
     cfg.loading.tolerance = 1e-13;
     cfg.loading.path_following = false;
+    cfg.kinematics.arms = czm_fit::specimen::ArmKinematics::Linear;
     cfg.validate().unwrap();
+    cfg
+}
+
+/// The beam model of the Hartlen laminate with a trilinear law (τ₁ = 22 MPa, no snap-back)
+/// under opening control over 12 mm: sensitivities to all five parameters (K₀, τ₁, G₁, τ₂,
+/// G₂) through the elastic, softening and propagating states; h = 1e-4 against the beam's
+/// absolute Newton tolerance (its snap-backs are checked on a fixed step sequence in the
+/// unit tests of `solver::beam`).
+#[test]
+fn beam_sensitivities_match_central_differences_of_whole_runs() {
+    let cfg = hartlen_opening_control();
     let beam = cfg.build_beam().unwrap();
     let law = cfg.law().unwrap();
     let (worst, skipped) = compare(&beam, law.as_ref(), &cfg.loading, 1e-4, 1e-5);
@@ -177,6 +185,40 @@ fn beam_sensitivities_match_central_differences_of_whole_runs() {
         let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
         assert!(error.is_some(), "no {kind} state on the curve");
         assert!(error.unwrap() <= tolerance, "{kind}: error {error:?}");
+    }
+}
+
+/// The same beam model and law with its curves mapped onto the elastica (`[kinematics] arms
+/// = "elastica"`, 12 mm on a 37.6 mm crack: 3δa/a up to 0.48): the map's chain rule carries
+/// the sensitivities through to the same tolerance.
+#[test]
+fn elastica_arms_carry_the_sensitivities_through_their_map() {
+    let mut cfg = hartlen_opening_control();
+    cfg.kinematics.arms = czm_fit::specimen::ArmKinematics::Elastica;
+    cfg.validate().unwrap();
+    let model = cfg.with_kinematics(Box::new(cfg.build_beam().unwrap()), true);
+    let law = cfg.law().unwrap();
+    let linear = cfg.build_beam().unwrap().run(law.as_ref(), &cfg.loading).unwrap();
+    let mapped = model.run(law.as_ref(), &cfg.loading).unwrap();
+    let end = mapped.points.last().unwrap();
+    assert!(end.opening_mm >= 12.0 && end.opening_mm < 12.0 + 2.0 * 12.0 / cfg.loading.steps as f64);
+    // the elastica's load at the end is higher than the linear arm's (its lever shortens),
+    // by less than the elastic bias of the initial crack (the crack has grown since)
+    let load_at = |c: &Curve, d: f64| {
+        let k = c.points.iter().position(|p| p.opening_mm >= d).unwrap();
+        let (a, b) = (c.points[k - 1], c.points[k]);
+        a.load_n + (b.load_n - a.load_n) * (d - a.opening_mm) / (b.opening_mm - a.opening_mm)
+    };
+    let gain = load_at(&mapped, 11.5) / load_at(&linear, 11.5) - 1.0;
+    let bound = -czm_fit::analysis::elastic_bias(11.5 / cfg.specimen.crack_length_mm);
+    assert!(gain > 1e-3 && gain < bound, "{gain} against at most {bound}");
+    let (worst, skipped) = compare(model.as_ref(), law.as_ref(), &cfg.loading, 1e-4, 1e-5);
+    println!("beam, elastica arms: {worst:?}, {:.1} % at kinks", 100.0 * skipped);
+    assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
+    for kind in ["elastic", "softening", "propagating"] {
+        let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
+        assert!(error.is_some(), "no {kind} state on the curve");
+        assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
     }
 }
 

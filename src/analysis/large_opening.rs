@@ -46,7 +46,7 @@ const POINTS: usize = 2000;
 /// √P = ∫₀^θL dθ/√(2(sin θ_L − sin θ)),   x = √(2 sin θ_L / P),
 /// y = (1/√P) ∫₀^θL sin θ dθ/√(2(sin θ_L − sin θ))
 /// ```
-fn elastica(theta_tip: f64) -> (f64, f64, f64) {
+pub(super) fn elastica(theta_tip: f64) -> (f64, f64, f64) {
     let top = theta_tip.sqrt();
     let du = top / POINTS as f64;
     let (mut length, mut rise) = (0.0, 0.0);
@@ -114,6 +114,10 @@ pub fn astm_d5528_f(delta_over_a: f64) -> f64 {
 /// `summary.json` and of `fit.json`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LargeOpening {
+    /// Whether the run's curve was mapped onto the elastica (`[kinematics] arms =
+    /// "elastica"`, [`super::ElasticaArms`]): the biases below are then the ones corrected,
+    /// and no warning is given.
+    pub corrected: bool,
     /// Largest δ/a over the curve's points (δ the opening, a its crack length).
     pub max_delta_over_a: f64,
     /// [`elastic_bias`] at a₀ and the opening of the peak load: the linear arm's load error
@@ -129,8 +133,8 @@ pub struct LargeOpening {
 
 impl LargeOpening {
     /// The δ/a of `curve` (the points with crack length > 0; its peak at a₀ for the elastic
-    /// bias).
-    pub fn of(curve: &Curve) -> Self {
+    /// bias); `corrected`: the curve is already mapped onto the elastica.
+    pub fn of(curve: &Curve, corrected: bool) -> Self {
         let max_delta_over_a = curve
             .points
             .iter()
@@ -143,11 +147,11 @@ impl LargeOpening {
             .map_or(0.0, |p| p.opening_mm / p.crack_length_mm);
         let (elastic, propagation) = (elastic_bias(at_peak), propagation_bias(max_delta_over_a));
         let worst = elastic.abs().max(propagation.abs());
-        let warning = (worst > LARGE_OPENING_TOLERANCE).then(|| {
+        let warning = (!corrected && worst > LARGE_OPENING_TOLERANCE).then(|| {
             format!(
                 "large openings: δ/a reaches {max_delta_over_a:.3} (at the peak {at_peak:.3}); the linear arm of the \
                  model errs by {:+.1} % in load during growth and {:+.1} % at the peak against the elastica (tolerance \
-                 {:.0} %; ASTM D5528 F = {:.3}); docs/composites.md",
+                 {:.0} %; ASTM D5528 F = {:.3}); [kinematics] arms = \"elastica\" corrects it, docs/composites.md",
                 100.0 * propagation,
                 100.0 * elastic,
                 100.0 * LARGE_OPENING_TOLERANCE,
@@ -155,6 +159,7 @@ impl LargeOpening {
             )
         });
         Self {
+            corrected,
             max_delta_over_a,
             elastic_bias_at_peak: elastic,
             propagation_bias: propagation,

@@ -112,6 +112,16 @@ pub fn config_law(cfg: &DcbConfig) -> Result<(Box<dyn CohesiveLaw>, Vec<f64>), I
     Ok((law, base))
 }
 
+/// ", elastica arms" when `cfg` maps its curves onto the elastica, else nothing (the
+/// models' descriptions).
+fn arms_label(cfg: &DcbConfig) -> &'static str {
+    if cfg.kinematics.is_linear() {
+        ""
+    } else {
+        ", elastica arms"
+    }
+}
+
 /// Mode I identification on any specimen model (the condensed SSPH DCB, the beam model) and
 /// any law family: the model is set up once and reused by every run; each run takes the
 /// base parameter vector, replaces the fitted ones by name, and builds the law through
@@ -213,12 +223,22 @@ impl ModeIForward {
     pub fn ssph(cfg: &DcbConfig, par: Par) -> Result<Self, BulkError> {
         let d = cfg.discretization;
         let description = format!(
-            "ssph: adherend {:?}, crack path dx {:?}, dxc {}, {} steps to {:.3} mm",
-            d.adherend, d.crack_path_dx, d.cohesive, cfg.loading.steps, cfg.loading.max_opening_mm
+            "ssph: adherend {:?}, crack path dx {:?}, dxc {}, {} steps to {:.3} mm{}",
+            d.adherend,
+            d.crack_path_dx,
+            d.cohesive,
+            cfg.loading.steps,
+            cfg.loading.max_opening_mm,
+            arms_label(cfg)
         );
         Ok(Self {
             canonical: Some(canonical_model("ssph", cfg)),
-            ..Self::of_config(Box::new(cfg.build(par)?), cfg, cfg.loading, description)?
+            ..Self::of_config(
+                cfg.with_kinematics(Box::new(cfg.build(par)?), false),
+                cfg,
+                cfg.loading,
+                description,
+            )?
         })
     }
 
@@ -228,12 +248,19 @@ impl ModeIForward {
     /// The build's [`InputError`].
     pub fn beam(cfg: &DcbConfig) -> Result<Self, InputError> {
         let description = format!(
-            "beam: Timoshenko arm on the cohesive foundation, dx {}, {} steps",
-            cfg.discretization.cohesive, cfg.loading.steps
+            "beam: Timoshenko arm on the cohesive foundation, dx {}, {} steps{}",
+            cfg.discretization.cohesive,
+            cfg.loading.steps,
+            arms_label(cfg)
         );
         Ok(Self {
             canonical: Some(canonical_model("beam", cfg)),
-            ..Self::of_config(Box::new(cfg.build_beam()?), cfg, cfg.loading, description)?
+            ..Self::of_config(
+                cfg.with_kinematics(Box::new(cfg.build_beam()?), true),
+                cfg,
+                cfg.loading,
+                description,
+            )?
         })
     }
 

@@ -16,11 +16,12 @@
 //! line is graded the same way between `cohesive` and `cohesive_coarse`.
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::ElasticaArms;
 use crate::cohesive::{BilinearLaw, CohesiveLaw, CohesiveParams, TrilinearLaw, TrilinearParams};
 use crate::error::InputError;
 use crate::material::{Elastic, Material, Plane};
 use crate::reduction::{Beam, ReductionError};
-use crate::solver::SteppingParams;
+use crate::solver::{SpecimenModel, SteppingParams};
 use crate::weak_form::MlpgParams;
 
 /// Geometry of the specimen \[mm\].
@@ -242,6 +243,36 @@ impl DcbDiscretization {
     }
 }
 
+/// How the forward models treat the arms' rotation (`[kinematics]` of a config).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Kinematics {
+    /// `"linear"` (small deflection, the default) or `"elastica"`: the linear model's curve
+    /// mapped onto the elastica at each crack state ([`crate::analysis::ElasticaArms`]), for
+    /// records whose opening reaches a large fraction of the crack (the warning of
+    /// [`crate::analysis::LargeOpening`]). Mode I specimens of identical arms only.
+    #[serde(default)]
+    pub arms: ArmKinematics,
+}
+
+impl Kinematics {
+    /// Whether the arms are linear (the default, left out of a written config).
+    pub fn is_linear(&self) -> bool {
+        self.arms == ArmKinematics::Linear
+    }
+}
+
+/// The arms' kinematics ([`Kinematics::arms`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArmKinematics {
+    /// Small deflection: both models as they are.
+    #[default]
+    Linear,
+    /// The curve mapped onto the elastica (large deflection).
+    Elastica,
+}
+
 /// A whole DCB case: specimen, materials, law, discretization and loading.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -263,6 +294,9 @@ pub struct DcbConfig {
     /// MLPG parameters (defaults of the MMS study).
     #[serde(default)]
     pub numerics: Option<MlpgParams>,
+    /// The arms' kinematics (linear by default).
+    #[serde(default, skip_serializing_if = "Kinematics::is_linear")]
+    pub kinematics: Kinematics,
 }
 
 impl DcbConfig {
@@ -318,6 +352,12 @@ impl DcbConfig {
                 "layer",
             )?;
         }
+        InputError::require(
+            self.kinematics.is_linear() || (g.ratio_r == 1.0 && self.loading.max_arm_displacement_mm.is_none()),
+            "kinematics.arms",
+            "\"linear\" unless the test is pure mode I of identical arms (ratio_r = 1, run to loading.max_opening_mm)",
+            format!("\"elastica\" with ratio_r = {}", g.ratio_r),
+        )?;
         InputError::require(
             g.ratio_r == 1.0 || self.adhesive.is_none(),
             "adhesive",
@@ -523,15 +563,43 @@ impl DcbConfig {
     /// in the simulation's plane state (E′ = E/(1−ν²) in plane strain; an orthotropic arm's
     /// E′ along x₁, [`crate::material::Orthotropic::beam_modulus`]).
     pub fn cbt_beam(&self) -> Result<Beam, ReductionError> {
+        Beam::new(
+            self.specimen.width_mm,
+            self.specimen.arm_thickness_mm,
+            self.plane_beam_modulus(),
+        )
+    }
+
+    /// E′ of beam theory in the simulation's plane state (the SSPH model's arm).
+    fn plane_beam_modulus(&self) -> f64 {
         let plane = self.numerics.unwrap_or_default().plane;
-        let modulus = match self.adherend {
+        match self.adherend {
             Material::Isotropic(Elastic { e, nu }) => match plane {
                 Plane::Strain => e / (1.0 - nu * nu),
                 Plane::Stress => e,
             },
             Material::Orthotropic(o) => o.beam_modulus(plane),
-        };
-        Beam::new(self.specimen.width_mm, self.specimen.arm_thickness_mm, modulus)
+        }
+    }
+
+    /// `model` with the arms' kinematics of this config ([`Kinematics`]): itself for linear
+    /// arms, wrapped in [`ElasticaArms`] with the bending stiffness E′Bh³/12 of its own arm
+    /// (`beam`: the beam model's E′ of [`Self::arm_moduli`]; otherwise the SSPH model's,
+    /// that of [`Self::cbt_beam`]).
+    pub fn with_kinematics(&self, model: Box<dyn SpecimenModel>, beam: bool) -> Box<dyn SpecimenModel> {
+        match self.kinematics.arms {
+            ArmKinematics::Linear => model,
+            ArmKinematics::Elastica => {
+                let modulus = if beam {
+                    self.arm_moduli().0
+                } else {
+                    self.plane_beam_modulus()
+                };
+                let g = &self.specimen;
+                let bending_stiffness = modulus * g.width_mm * g.arm_thickness_mm.powi(3) / 12.0;
+                Box::new(ElasticaArms::new(model, bending_stiffness, g.crack_length_mm))
+            }
+        }
     }
 
     /// Williams' crack-length correction of the arm \[mm\]: the isotropic χ(ν) h or the
@@ -622,7 +690,7 @@ mod tests {
         let plain = config(include_str!("../../configs/paper_mode1_a50.toml"));
         let layered = config(include_str!("../../configs/paper_mode1_a50_adhesive.toml"));
         let two_arm = config(include_str!("../../configs/mixed_R-2_a80.toml"));
-        let cases: [(&DcbConfig, Breakage<DcbConfig>); 32] = [
+        let cases: [(&DcbConfig, Breakage<DcbConfig>); 33] = [
             (
                 &plain,
                 ("specimen.arm_thickness_mm", "> 0", |c| {
@@ -678,6 +746,13 @@ mod tests {
                 ("adhesive", "vise clamp", |c| c.specimen.clamp_length_mm = Some(25.0)),
             ),
             (&layered, ("adhesive", "R ≠ 1", |c| c.specimen.ratio_r = -2.0)),
+            (
+                &plain,
+                ("kinematics.arms", "pure mode I of identical arms", |c| {
+                    c.kinematics.arms = ArmKinematics::Elastica;
+                    c.specimen.ratio_r = -2.0;
+                }),
+            ),
             (
                 &plain,
                 ("discretization.adherend", "dx, dy > 0", |c| {

@@ -13,7 +13,9 @@ mod fields;
 mod manufactured;
 mod spacing;
 
-pub use dcb::{AdhesiveLayer, DcbCohesive, DcbConfig, DcbDiscretization, DcbGeometry, LawFamily};
+pub use dcb::{
+    AdhesiveLayer, ArmKinematics, DcbCohesive, DcbConfig, DcbDiscretization, DcbGeometry, Kinematics, LawFamily,
+};
 pub use dcb_build::graded_line;
 pub use fields::{BimaterialField, ExactField, MmsBeamField, QuadraticField};
 pub use manufactured::{manufactured_spec, ManufacturedCase};

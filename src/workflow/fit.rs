@@ -680,7 +680,7 @@ fn assess(
     });
     let mut warnings = record.plausibility.warnings.clone();
     warnings.extend(quality.warning.clone());
-    warnings.extend(crate::analysis::LargeOpening::of(curve).warning);
+    warnings.extend(crate::analysis::LargeOpening::of(curve, !record.cfg.kinematics.is_linear()).warning);
     warnings.extend(discretization.warning.clone());
     Ok(Assessment {
         quality,

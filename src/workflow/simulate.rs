@@ -24,7 +24,7 @@ use crate::reduction::{
     reduce_specimen, Beam, CleaningOptions, CleaningReceipt, ColumnNames, Locus, ReductionError, ReductionOptions,
     SpecimenReduction, TestRecords,
 };
-use crate::solver::{relative_load_misfit, run, Curve, CurvePoint, SetupStats};
+use crate::solver::{relative_load_misfit, Curve, CurvePoint, SetupStats};
 use crate::specimen::{check_tolerance, DcbConfig, DcbDiscretization, LawFamily};
 
 /// Summary of a simulation.
@@ -320,9 +320,14 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             ForwardKind::Ssph => {
                 let model = c.build(Par::default())?;
                 let setup = t0.elapsed().as_secs_f64();
-                (run(&model, law.as_ref(), &c.loading)?, Some(model.stats()), setup)
+                let stats = model.stats();
+                let model = c.with_kinematics(Box::new(model), false);
+                (model.run(law.as_ref(), &c.loading)?, Some(stats), setup)
             }
-            ForwardKind::Beam => (c.build_beam()?.run(law.as_ref(), &c.loading)?, None, 0.0),
+            ForwardKind::Beam => {
+                let model = c.with_kinematics(Box::new(c.build_beam()?), true);
+                (model.run(law.as_ref(), &c.loading)?, None, 0.0)
+            }
         })
     };
     let t0 = Instant::now();
@@ -358,7 +363,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             r_curve: r_curves.as_ref().map(|(c, _)| *c),
         }
     });
-    let large_opening = LargeOpening::of(&curve);
+    let large_opening = LargeOpening::of(&curve, !cfg.kinematics.is_linear());
     let summary = SimulationSummary {
         config: job.config.display().to_string(),
         tau_mpa: cfg.cohesive.tau_mpa,
