@@ -321,7 +321,8 @@ mod tests {
         let v = map.at(m);
         assert!(((v.g - 1.0) / (m * m / 15.0) - 1.0).abs() < 1e-3, "{v:?}");
         assert!(v.h < 1.0 && 1.0 - v.h < 1e-4, "{v:?}");
-        // the identity at m = 0 to the quadrature's error (its midpoint rule errs by ~3e-8 in ŷ)
+        // the identity at m = 0, short of the first node, to the quadrature's error at the smallest
+        // nodes (measured: h(0) − 1 = 3e-8)
         assert!(
             (map.at(0.0).g - 1.0).abs() < 1e-7 && (map.at(0.0).h - 1.0).abs() < 1e-7,
             "{:?}",

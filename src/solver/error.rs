@@ -16,7 +16,10 @@ pub enum RunError {
     #[error(
         "Newton did not converge at opening {opening_mm:.6} mm (step {step}) after {cutbacks} step cuts \
          (residual {residual:.3e}); use more steps or a finer cohesive spacing, loading.path_following = true if \
-         the load drops suddenly, and a regular particle grid with support_factor ≤ 3.5 (docs/stress.md)"
+         the load drops suddenly, and a regular particle grid with support_factor ≤ 3.5 (docs/stress.md); a law \
+         with a very short softening range (a strong tip part of a trilinear law) can turn the path back where \
+         no separation control passes: lower its strength, or run the beam model (--model beam, \
+         docs/composites.md)"
     )]
     NoConvergence {
         /// Step index.
