@@ -5,6 +5,7 @@ use std::time::Instant;
 use faer::Mat;
 use serde::Serialize;
 
+use super::interface::OperatorCache;
 use super::line::{CohesiveLine, LineOperators};
 use super::model::hash_floats;
 use crate::error::{BulkError, InputError};
@@ -127,6 +128,8 @@ pub struct CondensedModel {
     stats: SetupStats,
     /// Hash of every operator a run reads ([`super::SpecimenModel::fingerprint`]).
     pub(crate) fingerprint: u64,
+    /// The interface operators of the initial stiffnesses run last.
+    pub(super) operators: OperatorCache,
 }
 
 impl CondensedModel {
@@ -328,6 +331,7 @@ impl CondensedModel {
             opening_per_lambda,
             stats,
             fingerprint,
+            operators: OperatorCache::default(),
         })
     }
 

@@ -10,6 +10,8 @@
 //! ```
 //! A Newton iteration allocates nothing once its workspace has grown to the largest process
 //! zone; only a step in which points fail allocates (the Woodbury fold, rare events).
+use std::sync::{Arc, Mutex};
+
 use faer::linalg::solvers::SolveCore;
 use faer::{Accum, Mat};
 
@@ -73,6 +75,56 @@ fn interface_operators(model: &CondensedModel, k: &[f64]) -> Result<(Mat<f64>, V
     Ok((m, h))
 }
 
+/// Bytes the cached interface operators of one model may take ([`OperatorCache`]).
+const OPERATOR_CACHE_BYTES: usize = 64 << 20;
+
+/// M = A⁻¹S and h = A⁻¹g₁ for one pair of initial stiffnesses.
+type Operators = Arc<(Mat<f64>, Vec<f64>)>;
+
+/// The interface operators of the (K₀_I, K₀_II) pairs a model ran last, most recent first,
+/// within [`OPERATOR_CACHE_BYTES`]: A = I + S diag(k) Ψ depends on the law through K₀ alone,
+/// and the points of a design share K₀ levels (five per factor in a central composite
+/// design, shared by the points that vary τ_cr), so a run at a K₀ seen before copies M and h
+/// instead of factorizing A (a fifth of a run of the paper's model). The operators are
+/// computed by the same code either way: a cached run's curve is the uncached one's, bit for
+/// bit.
+#[derive(Default)]
+pub(super) struct OperatorCache(Mutex<Vec<([u64; 2], Operators)>>);
+
+impl OperatorCache {
+    /// The operators for the stiffness pair `key` (bit patterns), computed by `compute` when
+    /// not cached (outside the lock: runs with other K₀ do not wait).
+    fn get_or_compute(
+        &self,
+        key: [u64; 2],
+        compute: impl FnOnce() -> Result<(Mat<f64>, Vec<f64>), RunError>,
+    ) -> Result<Operators, RunError> {
+        let lock = || self.0.lock().unwrap_or_else(|e| e.into_inner());
+        {
+            let mut cache = lock();
+            if let Some(k) = cache.iter().position(|e| e.0 == key) {
+                let hit = cache.remove(k);
+                cache.insert(0, hit.clone());
+                return Ok(hit.1);
+            }
+        }
+        let fresh: Operators = Arc::new(compute()?);
+        let bytes = 8 * (fresh.0.nrows() * fresh.0.ncols() + fresh.1.len());
+        let mut cache = lock();
+        if !cache.iter().any(|e| e.0 == key) {
+            cache.insert(0, (key, fresh.clone()));
+            cache.truncate(OPERATOR_CACHE_BYTES / bytes.max(1));
+        }
+        Ok(fresh)
+    }
+
+    /// Stiffness pairs held.
+    #[cfg(test)]
+    fn len(&self) -> usize {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+}
+
 /// The nonlinear state of one run on a condensed model.
 pub(crate) struct InterfaceSystem<'a> {
     pub(super) model: &'a CondensedModel,
@@ -118,7 +170,8 @@ pub(crate) struct InterfaceSystem<'a> {
 
 impl<'a> InterfaceSystem<'a> {
     /// Forms A = I + S diag(k) Ψ for `law`'s stiffnesses and solves M = A⁻¹ S, h = A⁻¹ g₁
-    /// (one dense LU per parameter set).
+    /// (one dense LU per pair of initial stiffnesses: the model's [`OperatorCache`] keeps
+    /// the last ones).
     ///
     /// # Errors
     /// [`RunError::SingularInterface`] when A is singular.
@@ -133,7 +186,9 @@ impl<'a> InterfaceSystem<'a> {
         let (ni, nq) = (model.g1.len(), model.s.ncols());
         let [k0_i, k0_ii] = law.initial_stiffness();
         let k: Vec<f64> = (0..nq).map(|e| if e % nc == 0 { k0_i } else { k0_ii }).collect();
-        let (m, h) = interface_operators(model, &k)?;
+        let operators =
+            (model.operators).get_or_compute([k0_i.to_bits(), k0_ii.to_bits()], || interface_operators(model, &k))?;
+        let (m, h) = (operators.0.clone(), operators.1.clone());
         let n_sub = model.ops.sub.len();
         Ok(Self {
             model,
@@ -562,7 +617,7 @@ impl Stepper for InterfaceSystem<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cohesive::BilinearLaw;
+    use crate::cohesive::{BilinearLaw, CohesiveParams};
     use crate::par::Par;
     use crate::specimen::DcbConfig;
 
@@ -646,6 +701,36 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_run_at_a_cached_initial_stiffness_is_the_uncached_run() {
+        // K₀ = 2940, then 2000, then 2940 again: the third run copies the first one's
+        // operators and must give its curve bit for bit, as a model that never saw K₀ does
+        let (model, law) = coarse_dcb();
+        let other = BilinearLaw::new(CohesiveParams {
+            k0_i: 2000.0,
+            k0_ii: 2000.0,
+            ..law.params()
+        })
+        .unwrap();
+        let run = |m: &CondensedModel, l: &BilinearLaw| {
+            let mut system = InterfaceSystem::new(m, l, 1e-9, 30, false).unwrap();
+            step_to(&mut system, 1.2);
+            (system.v.clone(), system.lambda, system.m.clone())
+        };
+        let first = run(&model, &law);
+        run(&model, &other);
+        assert_eq!(model.operators.len(), 2);
+        let again = run(&model, &law);
+        assert_eq!(model.operators.len(), 2);
+        let (fresh_model, _) = coarse_dcb();
+        let fresh = run(&fresh_model, &law);
+        for (a, b) in [(&first, &again), (&first, &fresh)] {
+            assert!(a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert_eq!(a.1.to_bits(), b.1.to_bits());
+            assert!((0..a.2.ncols()).all(|j| (0..a.2.nrows()).all(|i| a.2[(i, j)].to_bits() == b.2[(i, j)].to_bits())));
         }
     }
 
