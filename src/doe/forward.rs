@@ -234,7 +234,7 @@ impl ModeIForward {
         Ok(Self {
             canonical: Some(canonical_model("ssph", cfg)),
             ..Self::of_config(
-                cfg.with_kinematics(Box::new(cfg.build(par)?), false),
+                cfg.with_kinematics(Box::new(cfg.build(par)?), cfg.plane_beam_modulus()),
                 cfg,
                 cfg.loading,
                 description,
@@ -256,7 +256,7 @@ impl ModeIForward {
         Ok(Self {
             canonical: Some(canonical_model("beam", cfg)),
             ..Self::of_config(
-                cfg.with_kinematics(Box::new(cfg.build_beam()?), true),
+                cfg.with_kinematics(Box::new(cfg.build_beam()?), cfg.arm_moduli().0),
                 cfg,
                 cfg.loading,
                 description,

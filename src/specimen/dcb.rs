@@ -356,7 +356,10 @@ impl DcbConfig {
             self.kinematics.is_linear() || (g.ratio_r == 1.0 && self.loading.max_arm_displacement_mm.is_none()),
             "kinematics.arms",
             "\"linear\" unless the test is pure mode I of identical arms (ratio_r = 1, run to loading.max_opening_mm)",
-            format!("\"elastica\" with ratio_r = {}", g.ratio_r),
+            format!(
+                "\"elastica\" with ratio_r = {}, max_arm_displacement_mm {:?}",
+                g.ratio_r, self.loading.max_arm_displacement_mm
+            ),
         )?;
         InputError::require(
             g.ratio_r == 1.0 || self.adhesive.is_none(),
@@ -571,7 +574,7 @@ impl DcbConfig {
     }
 
     /// E′ of beam theory in the simulation's plane state (the SSPH model's arm).
-    fn plane_beam_modulus(&self) -> f64 {
+    pub fn plane_beam_modulus(&self) -> f64 {
         let plane = self.numerics.unwrap_or_default().plane;
         match self.adherend {
             Material::Isotropic(Elastic { e, nu }) => match plane {
@@ -583,18 +586,13 @@ impl DcbConfig {
     }
 
     /// `model` with the arms' kinematics of this config ([`Kinematics`]): itself for linear
-    /// arms, wrapped in [`ElasticaArms`] with the bending stiffness E′Bh³/12 of its own arm
-    /// (`beam`: the beam model's E′ of [`Self::arm_moduli`]; otherwise the SSPH model's,
-    /// that of [`Self::cbt_beam`]).
-    pub fn with_kinematics(&self, model: Box<dyn SpecimenModel>, beam: bool) -> Box<dyn SpecimenModel> {
+    /// arms, wrapped in [`ElasticaArms`] with the bending stiffness E′Bh³/12 of the model's
+    /// own arm modulus `modulus` (the SSPH model's [`Self::plane_beam_modulus`], the beam
+    /// model's E′ of [`Self::arm_moduli`]).
+    pub fn with_kinematics(&self, model: Box<dyn SpecimenModel>, modulus: f64) -> Box<dyn SpecimenModel> {
         match self.kinematics.arms {
             ArmKinematics::Linear => model,
             ArmKinematics::Elastica => {
-                let modulus = if beam {
-                    self.arm_moduli().0
-                } else {
-                    self.plane_beam_modulus()
-                };
                 let g = &self.specimen;
                 let bending_stiffness = modulus * g.width_mm * g.arm_thickness_mm.powi(3) / 12.0;
                 Box::new(ElasticaArms::new(model, bending_stiffness, g.crack_length_mm))

@@ -321,11 +321,11 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
                 let model = c.build(Par::default())?;
                 let setup = t0.elapsed().as_secs_f64();
                 let stats = model.stats();
-                let model = c.with_kinematics(Box::new(model), false);
+                let model = c.with_kinematics(Box::new(model), c.plane_beam_modulus());
                 (model.run(law.as_ref(), &c.loading)?, Some(stats), setup)
             }
             ForwardKind::Beam => {
-                let model = c.with_kinematics(Box::new(c.build_beam()?), true);
+                let model = c.with_kinematics(Box::new(c.build_beam()?), c.arm_moduli().0);
                 (model.run(law.as_ref(), &c.loading)?, None, 0.0)
             }
         })
