@@ -397,6 +397,30 @@ fn simulate_with_a_trilinear_fit_writes_the_reference_comparison() {
     );
     let overlay = against_scaled.reference_r_curve.unwrap();
     assert!(overlay.len() > 3 && overlay.iter().all(|&(da, g)| da > 0.0 && g > 0.0));
+    // a reference that opens a quarter further than the config's run: the run extends to its
+    // end and E_f compares over all of it (before, over the config's range only)
+    let config_end = first.curve.points.last().unwrap().opening_mm;
+    let longer = dir.0.join("longer.csv");
+    let mut csv = String::from("displacement_mm,load_N\n");
+    for p in first.curve.points.iter().skip(1) {
+        csv.push_str(&format!("{:e},{:e}\n", 1.25 * p.opening_mm, p.load_n));
+    }
+    std::fs::write(&longer, csv).unwrap();
+    let against_longer = workflow::simulate(&SimulateJob {
+        config: config.clone(),
+        params: vec![fit.clone()],
+        reference: Some(longer),
+        skip_plausibility: true,
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    let compared = against_longer.summary.reference.unwrap().compared_mm;
+    assert!(
+        (compared[1] / (1.25 * config_end) - 1.0).abs() < 1e-9,
+        "{compared:?} against the reference's end {}",
+        1.25 * config_end
+    );
+    assert!(against_longer.curve.points.last().unwrap().opening_mm >= 1.25 * config_end);
     // the bilinear law of the config against the same reference
     let bilinear = workflow::simulate(&SimulateJob {
         config,

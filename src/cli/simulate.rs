@@ -194,9 +194,11 @@ fn print_summary(sim: &SimulationRun) {
     }
     if let Some(r) = &sim.against_reference {
         println!(
-            "against the reference: peak {:+.3} %, E_f {:.4}",
+            "against the reference: peak {:+.3} %, E_f {:.4} over openings {:.3}–{:.3} mm",
             100.0 * r.peak_difference,
-            r.e_f
+            r.e_f,
+            r.compared_mm[0],
+            r.compared_mm[1]
         );
         if let Some(c) = &r.r_curve {
             println!(

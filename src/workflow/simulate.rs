@@ -134,6 +134,9 @@ pub struct ReferenceComparison {
     /// E_f of Eq. 5.2 over 100 openings of the reference (NaN, written null, when they do not
     /// overlap).
     pub e_f: f64,
+    /// The openings E_f compares over: the reference's range that the run covers \[mm\] (a
+    /// reference that opens further than `loading.max_opening_mm` extends the run to its end).
+    pub compared_mm: [f64; 2],
     /// The R-curve of the reference against the simulated one, both reduced alike
     /// ([`RCurveComparison::of`]); absent when the reference has no crack lengths (or fewer
     /// than three beyond a₀) or the simulated crack does not grow.
@@ -304,6 +307,14 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         }
         None => (None, None, None, None),
     };
+    // a reference that opens further than the config's run: run to its end, as a fit does
+    // (`DcbConfig::covering`), so that the comparison covers the whole record
+    let reference_end = (reference.iter().flatten())
+        .map(|p| p.0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if reference_end > cfg.loading.max_opening_mm && cfg.loading.max_arm_displacement_mm.is_none() {
+        cfg = cfg.covering(reference_end);
+    }
     let law = cfg.law()?;
     if job.model == ForwardKind::Beam {
         InputError::require(
@@ -357,9 +368,14 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     });
     let against_reference = reference.as_deref().map(|r| {
         let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        // the overlap that `relative_load_misfit` compares over
+        let opening = |p: Option<&CurvePoint>| p.map_or(f64::NAN, |p| p.opening_mm);
+        let lo = r.first().map_or(f64::NAN, |p| p.0).max(opening(curve.points.first()));
+        let hi = r.last().map_or(f64::NAN, |p| p.0).min(opening(curve.points.last()));
         ReferenceComparison {
             peak_difference: peak.load_n / p_ref - 1.0,
             e_f: relative_load_misfit(r, &curve, 100).unwrap_or(f64::NAN),
+            compared_mm: [lo, hi],
             r_curve: r_curves.as_ref().map(|(c, _)| *c),
         }
     });
