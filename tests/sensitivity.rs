@@ -196,7 +196,7 @@ fn elastica_arms_carry_the_sensitivities_through_their_map() {
     let mut cfg = hartlen_opening_control();
     cfg.kinematics.arms = czm_fit::specimen::ArmKinematics::Elastica;
     cfg.validate().unwrap();
-    let model = cfg.with_kinematics(Box::new(cfg.build_beam().unwrap()), cfg.arm_moduli().0);
+    let model = cfg.beam_model().unwrap();
     let law = cfg.law().unwrap();
     let linear = cfg.build_beam().unwrap().run(law.as_ref(), &cfg.loading).unwrap();
     let mapped = model.run(law.as_ref(), &cfg.loading).unwrap();

@@ -247,14 +247,8 @@ pub fn run_ladder(
         };
         let t0 = Instant::now();
         let model: Box<dyn SpecimenModel> = match level.family {
-            Family::Beam => cfg.with_kinematics(
-                Box::new(cfg.build_beam().map_err(|e| build_err(e.into()))?),
-                cfg.arm_moduli().0,
-            ),
-            _ => cfg.with_kinematics(
-                Box::new(cfg.build(Par::default()).map_err(build_err)?),
-                cfg.plane_beam_modulus(),
-            ),
+            Family::Beam => cfg.beam_model().map_err(|e| build_err(e.into()))?,
+            _ => cfg.ssph_model(Par::default()).map_err(build_err)?,
         };
         let seconds_setup = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();

@@ -233,12 +233,7 @@ impl ModeIForward {
         );
         Ok(Self {
             canonical: Some(canonical_model("ssph", cfg)),
-            ..Self::of_config(
-                cfg.with_kinematics(Box::new(cfg.build(par)?), cfg.plane_beam_modulus()),
-                cfg,
-                cfg.loading,
-                description,
-            )?
+            ..Self::of_config(cfg.ssph_model(par)?, cfg, cfg.loading, description)?
         })
     }
 
@@ -255,12 +250,7 @@ impl ModeIForward {
         );
         Ok(Self {
             canonical: Some(canonical_model("beam", cfg)),
-            ..Self::of_config(
-                cfg.with_kinematics(Box::new(cfg.build_beam()?), cfg.arm_moduli().0),
-                cfg,
-                cfg.loading,
-                description,
-            )?
+            ..Self::of_config(cfg.beam_model()?, cfg, cfg.loading, description)?
         })
     }
 

@@ -18,8 +18,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::ElasticaArms;
 use crate::cohesive::{BilinearLaw, CohesiveLaw, CohesiveParams, TrilinearLaw, TrilinearParams};
-use crate::error::InputError;
+use crate::error::{BulkError, InputError};
 use crate::material::{Elastic, Material, Plane};
+use crate::par::Par;
 use crate::reduction::{Beam, ReductionError};
 use crate::solver::{SpecimenModel, SteppingParams};
 use crate::weak_form::MlpgParams;
@@ -574,7 +575,7 @@ impl DcbConfig {
     }
 
     /// E′ of beam theory in the simulation's plane state (the SSPH model's arm).
-    pub fn plane_beam_modulus(&self) -> f64 {
+    fn plane_beam_modulus(&self) -> f64 {
         let plane = self.numerics.unwrap_or_default().plane;
         match self.adherend {
             Material::Isotropic(Elastic { e, nu }) => match plane {
@@ -585,11 +586,27 @@ impl DcbConfig {
         }
     }
 
+    /// The SSPH model of this config ([`Self::build`]) with its arms' kinematics.
+    ///
+    /// # Errors
+    /// The build's [`BulkError`].
+    pub fn ssph_model(&self, par: Par) -> Result<Box<dyn SpecimenModel>, BulkError> {
+        Ok(self.with_kinematics(Box::new(self.build(par)?), self.plane_beam_modulus()))
+    }
+
+    /// The beam model of this config ([`Self::build_beam`]) with its arms' kinematics.
+    ///
+    /// # Errors
+    /// The build's [`InputError`].
+    pub fn beam_model(&self) -> Result<Box<dyn SpecimenModel>, InputError> {
+        Ok(self.with_kinematics(Box::new(self.build_beam()?), self.arm_moduli().0))
+    }
+
     /// `model` with the arms' kinematics of this config ([`Kinematics`]): itself for linear
     /// arms, wrapped in [`ElasticaArms`] with the bending stiffness E′Bh³/12 of the model's
     /// own arm modulus `modulus` (the SSPH model's [`Self::plane_beam_modulus`], the beam
     /// model's E′ of [`Self::arm_moduli`]).
-    pub fn with_kinematics(&self, model: Box<dyn SpecimenModel>, modulus: f64) -> Box<dyn SpecimenModel> {
+    fn with_kinematics(&self, model: Box<dyn SpecimenModel>, modulus: f64) -> Box<dyn SpecimenModel> {
         match self.kinematics.arms {
             ArmKinematics::Linear => model,
             ArmKinematics::Elastica => {

@@ -329,16 +329,11 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         let t0 = Instant::now();
         Ok(match job.model {
             ForwardKind::Ssph => {
-                let model = c.build(Par::default())?;
+                let model = c.ssph_model(Par::default())?;
                 let setup = t0.elapsed().as_secs_f64();
-                let stats = model.stats();
-                let model = c.with_kinematics(Box::new(model), c.plane_beam_modulus());
-                (model.run(law.as_ref(), &c.loading)?, Some(stats), setup)
+                (model.run(law.as_ref(), &c.loading)?, Some(model.setup_stats()), setup)
             }
-            ForwardKind::Beam => {
-                let model = c.with_kinematics(Box::new(c.build_beam()?), c.arm_moduli().0);
-                (model.run(law.as_ref(), &c.loading)?, None, 0.0)
-            }
+            ForwardKind::Beam => (c.beam_model()?.run(law.as_ref(), &c.loading)?, None, 0.0),
         })
     };
     let t0 = Instant::now();
