@@ -50,7 +50,7 @@ fn job(exp: PathBuf, config: PathBuf, target: CalibrationTarget) -> CalibrateJob
         exp,
         format: Default::default(),
         cleaning: CleaningOptions::default(),
-        window: CALIBRATION_WINDOW,
+        window: None,
         config,
         target,
         model: ForwardKind::Beam,
@@ -226,7 +226,7 @@ fn each_measured_record_reduces_to_the_authors_plateau_and_calibrates_to_its_ini
             .simulate(&ParamVector::tau_k0(cfg.cohesive.tau_mpa, cfg.cohesive.k0_n_per_mm3))
             .unwrap();
         let points: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
-        let simulated = initial_line(&points, job.window).unwrap();
+        let simulated = initial_line(&points, CALIBRATION_WINDOW).unwrap();
         let slope_error = simulated.compliance_mm_per_n / run.line.compliance_mm_per_n - 1.0;
         let cbt = run.cbt.as_ref().map(|k| k.implied_modulus_mpa).unwrap_or(f64::NAN);
         println!(

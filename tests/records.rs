@@ -16,7 +16,7 @@ const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/real/hart
 /// a soft toe; the default leaves the toe, for records that have none).
 fn cleaning() -> CleaningOptions {
     CleaningOptions {
-        toe: ToeMode::Auto,
+        toe: Some(ToeMode::Auto),
         ..CleaningOptions::default()
     }
 }

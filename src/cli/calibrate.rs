@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::common::{open_out, print_receipt, print_warnings, stem, PlausibilityArgs, RecordArgs};
 use super::fit::ModelArg;
-use czm_fit::analysis::{CalibrationTarget, CALIBRATION_WINDOW};
+use czm_fit::analysis::CalibrationTarget;
 use czm_fit::report::write_calibration;
 use czm_fit::workflow::{self, CalibrateJob};
 
@@ -29,9 +29,10 @@ pub struct CalibrateArgs {
     /// K₀ of the elastic runs \[N/mm³\] (default: the config's).
     #[arg(long, allow_hyphen_values = true)]
     k0: Option<f64>,
-    /// Load window of the initial line: fractions LOW,HIGH of the peak load.
-    #[arg(long, value_delimiter = ',', num_args = 1, default_values_t = CALIBRATION_WINDOW)]
-    window: Vec<f64>,
+    /// Load window of the initial line: fractions LOW,HIGH of the peak load [default: the
+    /// steepest toe line's window with --toe steepest, else 0.1,0.3].
+    #[arg(long, value_delimiter = ',', num_args = 1)]
+    window: Option<Vec<f64>>,
     /// How the record is read and cleaned.
     #[command(flatten)]
     record: RecordArgs,
@@ -44,14 +45,13 @@ pub struct CalibrateArgs {
 
 /// `czm-fit calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<()> {
-    let &[low, high] = args.window.as_slice() else {
-        anyhow::bail!(
-            "--window: two fractions of the peak load LOW,HIGH (got {:?})",
-            args.window
-        );
+    let window = match args.window.as_deref() {
+        None => None,
+        Some(&[low, high]) => Some([low, high]),
+        Some(other) => anyhow::bail!("--window: two fractions of the peak load LOW,HIGH (got {other:?})"),
     };
     let job = CalibrateJob {
-        window: [low, high],
+        window,
         exp: args.exp.clone(),
         format: args.record.format(),
         cleaning: args.record.cleaning(),

@@ -22,9 +22,10 @@ pub struct RecordArgs {
     /// Column separator: ",", ";" or tab (default: detected from the header).
     #[arg(long, value_name = "SEP")]
     pub delimiter: Option<Delimiter>,
-    /// Toe compensation: off (default), auto (the initial linear part extrapolated to zero
-    /// load is the origin) or a shift VALUE \[mm\].
-    #[arg(long, value_name = "off|auto|VALUE", allow_hyphen_values = true)]
+    /// Toe compensation: off (default), auto (the line over 10–50 % of the peak extrapolated
+    /// to zero load is the origin), steepest (the steepest line before the peak is, and the
+    /// toe before it is removed) or a shift VALUE \[mm\].
+    #[arg(long, value_name = "off|auto|steepest|VALUE", allow_hyphen_values = true)]
     pub toe: Option<ToeMode>,
     /// Largest decrease of the crack length taken as tracking jitter \[mm\] (default: from
     /// the record's scatter).
@@ -45,7 +46,7 @@ impl RecordArgs {
     pub fn cleaning(&self) -> CleaningOptions {
         let defaults = CleaningOptions::default();
         CleaningOptions {
-            toe: self.toe.unwrap_or(defaults.toe),
+            toe: self.toe,
             crack_tolerance: self.crack_tolerance,
             ..defaults
         }

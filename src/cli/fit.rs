@@ -546,7 +546,7 @@ mod tests {
         assert_eq!(job.format.columns.unwrap().load.unwrap().column, "Force");
         assert_eq!(
             (job.cleaning.toe, job.cleaning.crack_tolerance),
-            (ToeMode::Shift(-0.05), Some(0.2))
+            (Some(ToeMode::Shift(-0.05)), Some(0.2))
         );
         for (flag, bad, says) in [
             ("--toe", "sideways", "off, auto"),
@@ -559,7 +559,7 @@ mod tests {
         let Some(Command::Sweep(s)) = parse(&["sweep", "--toe", "auto"]).unwrap().command else {
             panic!("not a sweep");
         };
-        assert_eq!(s.fit.record.cleaning().toe, ToeMode::Auto);
+        assert_eq!(s.fit.record.cleaning().toe, Some(ToeMode::Auto));
     }
 
     #[test]

@@ -14,7 +14,8 @@
 //!                    rises when the median of (P²δ)^{2/3} over the last third of the rows
 //!                    after the peak exceeds its value at the peak by more than 10 %
 //!          modulus:  the initial compliances (the toe window, 10–50 % of the record's
-//!                    peak) of the fitted curve and of the record differ by more than 10 %
+//!                    peak, or the record's `initial_window` when its cleaning found one)
+//!                    of the fitted curve and of the record differ by more than 10 %
 //!          law:      otherwise (the bilinear law's shape, plasticity, a thick bond line)
 //! ```
 //! A model that describes the record leaves r ≈ σ (the residual is the noise); r = 3σ
@@ -35,6 +36,9 @@ use serde::Serialize;
 use super::objective::{interp, record_noise, TargetCurve};
 use crate::error::InputError;
 use crate::reduction::{initial_line, median};
+
+/// The initial compliances' default window, fractions of the record's peak (module doc).
+const TOE_WINDOW: [f64; 2] = [0.10, 0.50];
 
 /// The residual that makes a fit poor, in units of the floor.
 const POOR_FACTOR: f64 = 3.0;
@@ -98,7 +102,8 @@ pub enum Propagation {
 
 /// The quality of a final fit (module doc): `record` the (δ, P) pairs fitted, `fitted` the
 /// computed ones (covering the record's range), `propagation` what of the record after its
-/// peak the fit includes and what its law follows.
+/// peak the fit includes and what its law follows, `initial_window` the record's initial
+/// linear part (fractions of its peak) when its cleaning found one.
 ///
 /// # Errors
 /// [`InputError`] for a record that is not a target curve ([`TargetCurve::new`]).
@@ -106,6 +111,7 @@ pub fn fit_quality(
     record: &[(f64, f64)],
     fitted: &[(f64, f64)],
     propagation: Propagation,
+    initial_window: Option<[f64; 2]>,
 ) -> Result<FitQuality, InputError> {
     let exp = TargetCurve::new(record.to_vec())?;
     let noise_n = record_noise(record);
@@ -120,7 +126,7 @@ pub fn fit_quality(
     } else {
         g_rise(record)
     };
-    let window = [0.10 * exp.raw_peak_n, 0.50 * exp.raw_peak_n];
+    let window = initial_window.unwrap_or(TOE_WINDOW).map(|f| f * exp.raw_peak_n);
     let compliance_ratio = initial_slope(fitted, window)
         .zip(initial_slope(record, window))
         .map(|(f, r)| f / r);
@@ -188,7 +194,7 @@ mod tests {
 
     #[test]
     fn a_fit_within_the_noise_is_not_poor() {
-        let q = fit_quality(&dcb(1.0, 0.0), &dcb(0.0, 0.0), Propagation::OneToughness).unwrap();
+        let q = fit_quality(&dcb(1.0, 0.0), &dcb(0.0, 0.0), Propagation::OneToughness, None).unwrap();
         // alternating ±1 N: dev = ±2 N, so σ = 2·1.4826/√1.5 N; the residual is the noise
         assert!((q.noise_n - 2.0 * 1.4826 / 1.5f64.sqrt()).abs() < 1e-9, "{q:?}");
         assert!((q.rms_residual_n - 1.0).abs() < 1e-9 && q.ratio < 1.0, "{q:?}");
@@ -199,7 +205,7 @@ mod tests {
     #[test]
     fn an_r_curve_and_a_stiffer_model_are_named() {
         // the record's G rises (G ∝ (P²δ)^{2/3} ∝ δ^0.4), the model has one G_c
-        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), Propagation::OneToughness).unwrap();
+        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), Propagation::OneToughness, None).unwrap();
         let w = q.warning.as_deref().unwrap();
         assert!(
             q.g_rise.unwrap() > G_RISE && w.contains("R-curve") && w.contains("one G_c"),
@@ -207,7 +213,7 @@ mod tests {
         );
         assert!(!w.contains("modulus"), "{w}");
         // a bridging law is not told that it has one G_c
-        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), Propagation::Bridging).unwrap();
+        let q = fit_quality(&dcb(0.2, 0.3), &dcb(0.0, 0.0), Propagation::Bridging, None).unwrap();
         let w = q.warning.as_deref().unwrap();
         assert!(
             w.contains("R-curve") && w.contains("bridging law") && !w.contains("one G_c"),
@@ -215,7 +221,7 @@ mod tests {
         );
         // a model 30 % stiffer in the initial part
         let stiff: Vec<(f64, f64)> = dcb(0.0, 0.0).iter().map(|&(d, p)| (d / 1.3, p)).collect();
-        let q = fit_quality(&dcb(0.2, 0.0), &stiff, Propagation::OneToughness).unwrap();
+        let q = fit_quality(&dcb(0.2, 0.0), &stiff, Propagation::OneToughness, None).unwrap();
         let w = q.warning.as_deref().unwrap();
         assert!(w.contains("modulus") && !w.contains("R-curve"), "{w}");
         // ±0.2 N on the record's 10–50 N window moves its line's slope by about 0.1 %

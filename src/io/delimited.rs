@@ -18,7 +18,7 @@ use std::borrow::Cow;
 use std::fmt;
 use std::str::FromStr;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize, Serializer};
 
 use super::record_format::RecordFormatError;
 
@@ -42,6 +42,17 @@ impl Delimiter {
             Delimiter::Semicolon => b';',
             Delimiter::Tab => b'\t',
         }
+    }
+}
+
+impl Serialize for Delimiter {
+    /// As the word [`FromStr`] reads back (`comma`, `semicolon`, `tab`).
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match self {
+            Delimiter::Comma => "comma",
+            Delimiter::Semicolon => "semicolon",
+            Delimiter::Tab => "tab",
+        })
     }
 }
 

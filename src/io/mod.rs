@@ -21,7 +21,7 @@ pub use record::{
     read_curve_records, read_curve_records_with, read_experiment, read_experiment_with, read_load_curve,
     read_load_curve_with, ExtraColumn, SpecimenRecord,
 };
-pub use record_format::{ColumnMap, ColumnSpec, RecordFormat, RecordFormatError};
+pub use record_format::{ColumnMap, ColumnSpec, RecordDefaults, RecordFormat, RecordFormatError};
 pub use reduce_config::ReduceConfig;
 pub use summary::{
     build_summary, gic_from_summary, giic_from_summary, LocusSummary, ModulusSummary, PooledSummaries, PooledSummary,

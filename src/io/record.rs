@@ -331,6 +331,7 @@ fn split_specimens(path: &Path, file: &str, plan: &Layout, rows: Rows) -> Vec<Sp
                 load2: take(load2, &idx),
                 crack_length: idx.iter().map(|&i| rows.crack[i]).collect(),
                 columns: plan.columns.clone(),
+                initial_window: None,
             },
             extra: (plan.extra_names.iter().zip(&rows.extra))
                 .map(|(name, values)| ExtraColumn {

@@ -26,10 +26,11 @@
 //! ```
 use std::str::FromStr;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize, Serializer};
 
 use super::delimited::Delimiter;
 use super::units::{Dimension, Unit};
+use crate::reduction::{CleaningOptions, ToeMode};
 
 /// Errors of a record format: a column map or separator that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -114,6 +115,16 @@ impl FromStr for ColumnSpec {
     }
 }
 
+impl Serialize for ColumnSpec {
+    /// As `column[:unit]`, the form [`FromStr`] reads back.
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.unit {
+            Some(u) => s.serialize_str(&format!("{}:{}", self.column, u.name())),
+            None => s.serialize_str(&self.column),
+        }
+    }
+}
+
 impl TryFrom<String> for ColumnSpec {
     type Error = RecordFormatError;
     fn try_from(s: String) -> Result<Self, Self::Error> {
@@ -128,26 +139,35 @@ const QUANTITY_NAMES: [&str; 9] = [
 
 /// Which file column holds each quantity. Columns not in the map are kept as text and
 /// never parsed.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ColumnMap {
     /// Load-line opening δ₁ + δ₂ (mode I), a length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub opening: Option<ColumnSpec>,
     /// Load F₁ = F₂ (mode I), a force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load: Option<ColumnSpec>,
     /// Crack length from the load line, a length (`NaN` or empty: not measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crack: Option<ColumnSpec>,
     /// Top-arm displacement δ₁ (mixed mode), a length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delta1: Option<ColumnSpec>,
     /// Bottom-arm displacement δ₂ (mixed mode), a length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delta2: Option<ColumnSpec>,
     /// Top-arm load F₁ (mixed mode), a force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load1: Option<ColumnSpec>,
     /// Bottom-arm load F₂ (mixed mode), a force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load2: Option<ColumnSpec>,
     /// Specimen name (several specimens in one file), no unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub specimen: Option<ColumnSpec>,
     /// Test time, kept in s (not needed by any command).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time: Option<ColumnSpec>,
 }
 
@@ -274,6 +294,56 @@ pub struct RecordFormat {
     /// Column map; `None` uses the fixed column names and their unit rules.
     #[serde(default)]
     pub columns: Option<ColumnMap>,
+}
+
+/// How the records of a specimen are read and cleaned: a specimen config's `[record]` table
+/// (`delimiter`, `columns`, `toe`), e.g. for the measured laminate records
+///
+/// ```toml
+/// [record]
+/// columns = { opening = "Disp", load = "Force", crack = "CrackExt" }
+/// toe = "steepest"
+/// ```
+///
+/// The defaults of every command that reads a record against the config; the command line's
+/// `--delimiter`, `--columns` and `--toe` override each of them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordDefaults {
+    /// Column separator; `None` detects it from the header line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delimiter: Option<Delimiter>,
+    /// Column map; `None` uses the fixed column names and their unit rules.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub columns: Option<ColumnMap>,
+    /// Toe compensation (`"off"`, `"auto"`, `"steepest"` or a shift in mm); `None`: off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub toe: Option<ToeMode>,
+}
+
+impl RecordDefaults {
+    /// Whether the table sets nothing (left out of a written config).
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// `given` (the command line's), with this table's separator and column map where it
+    /// has none.
+    pub fn format(&self, given: &RecordFormat) -> RecordFormat {
+        RecordFormat {
+            delimiter: given.delimiter.or(self.delimiter),
+            columns: given.columns.clone().or_else(|| self.columns.clone()),
+        }
+    }
+
+    /// `given` (the command line's), with this table's toe compensation where it asks for
+    /// none.
+    pub fn cleaning(&self, given: &CleaningOptions) -> CleaningOptions {
+        CleaningOptions {
+            toe: given.toe.or(self.toe),
+            ..*given
+        }
+    }
 }
 
 impl RecordFormat {

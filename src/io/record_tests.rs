@@ -254,7 +254,7 @@ fn cleaned_keeps_extras_and_time_of_the_rows_that_remain() {
         .unwrap()
         .remove(0);
     let options = CleaningOptions {
-        toe: ToeMode::Off,
+        toe: Some(ToeMode::Off),
         ..CleaningOptions::default()
     };
     let (c, receipt) = s.cleaned(&options).unwrap();

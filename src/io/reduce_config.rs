@@ -5,18 +5,19 @@
 //! E_used = E              otherwise                  (the paper's Eqs. 3.2–3.3)
 //! ```
 //!
-//! An optional `[record]` table says how the record files are laid out (separator, column
-//! map with units; see [`RecordFormat`]), e.g.
+//! An optional `[record]` table says how the record files are laid out and cleaned
+//! (separator, column map with units, toe compensation; see [`RecordDefaults`]), e.g.
 //!
 //! ```toml
 //! [record]
 //! columns = { opening = "Disp", load = "Force", crack = "CrackExt" }
+//! toe = "steepest"
 //! ```
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{IoError, RecordFormat};
+use super::{IoError, RecordDefaults};
 use crate::reduction::{Beam, GiMethod, Locus, ReductionError, ReductionOptions};
 
 /// The specimen and reduction settings.
@@ -53,11 +54,11 @@ pub struct ReduceConfig {
     /// G_IIc \[N/mm\] for the Eq. 6.1 curve; default: the pooled mode II result.
     #[serde(default)]
     pub locus_g_iic_n_per_mm: Option<f64>,
-    /// How the record files are laid out (`[record]`: delimiter, columns); default: the
-    /// separator detected, the fixed column names. Checked by the reader (the error names
-    /// the record file). Not written back to summaries.
+    /// How the record files are laid out and cleaned (`[record]`: delimiter, columns, toe);
+    /// default: the separator detected, the fixed column names, no toe compensation. Checked
+    /// by the reader (the error names the record file). Not written back to summaries.
     #[serde(default, skip_serializing)]
-    pub record: RecordFormat,
+    pub record: RecordDefaults,
 }
 
 impl ReduceConfig {
@@ -78,7 +79,7 @@ impl ReduceConfig {
             plateau_band: Self::default_band(),
             locus_g_ic_n_per_mm: None,
             locus_g_iic_n_per_mm: None,
-            record: RecordFormat::default(),
+            record: RecordDefaults::default(),
         }
     }
 

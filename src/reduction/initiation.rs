@@ -4,7 +4,8 @@
 //! VIS (first growth):  the first record with a > a₀ (the first crack growth the crack-length
 //!                      record shows); G_init = q there (q = G_I, G_II or G_I + G_II as the plateau)
 //! 5 %/Max (ASTM D5528): initial line δ = s + C₀ F_I over the rows before F_I first exceeds
-//!                      0.50 F_max with F_I ≥ 0.10 F_max (the toe left out); the 5 %-offset line
+//!                      0.50 F_max with F_I ≥ 0.10 F_max (the toe left out; the record's
+//!                      `initial_window` instead when its cleaning found one); the 5 %-offset line
 //!                      δ = s + 1.05 C₀ F_I; the point is the first row after the window with
 //!                      δ − s ≥ 1.05 C₀ F_I, or the maximum-load row if that comes first;
 //!                      G_I there (Eq. 3.2) with the crack length of the last record with one
@@ -84,7 +85,7 @@ pub fn offset_initiation(rec: &TestRecords, beam: &Beam, method: GiMethod, delta
         .collect();
     let peak = (0..load.len()).reduce(|a, b| if load[b] > load[a] { b } else { a })?;
     let f_max = load[peak];
-    let window = INITIAL_WINDOW.map(|f| f * f_max);
+    let window = rec.initial_window.unwrap_or(INITIAL_WINDOW).map(|f| f * f_max);
     let (line, _) = initial_line(&load[..=peak], &rec.opening[..=peak], window);
     let line = line?;
     let (s, c0) = (line.intercept, line.slope);

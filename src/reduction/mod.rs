@@ -33,6 +33,7 @@
 //!     load2: f,
 //!     crack_length: a.iter().map(|x| Some(*x)).collect(),
 //!     columns: ColumnNames::mode_i(),
+//!     initial_window: None,
 //! };
 //! let red = reduce_specimen(&rec, &beam, &ReductionOptions::default()).unwrap();
 //! assert!((red.delta - 12.0).abs() < 1e-9);

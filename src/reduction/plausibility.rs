@@ -5,7 +5,8 @@
 //! mode share      s = Σ_j |F_II,j| / Σ_j (|F_I,j| + |F_II,j|)   (Eq. 3.1 of each row)
 //!                 mode I: s < 0.05 (a one-load file has F₁ = F₂: s = 0);  mode II: s > 0.95
 //! initial line    δ = s₀ + C_rec·P over the rows of 10–50 % of the peak before it first
-//!                 passes 50 % (the toe window, `initial_line`); P = F_I and δ = δ₁ + δ₂ for
+//!                 passes 50 % (the toe window, `initial_line`; the record's `initial_window`
+//!                 when its cleaning found one); P = F_I and δ = δ₁ + δ₂ for
 //!                 a mode I specimen, P = F₁ and δ = δ₁ for a mode II one
 //! beam theory     mode I (CBT):  C = 2 (a₀ + Δ)³ / (3 E′ I) = 8 (a₀ + Δ)³ / (E′ B h³)
 //!                 mode II (both arms pushed the same way, R = −1; the cracked arms of length
@@ -160,7 +161,8 @@ pub fn record_initial_compliance(rec: &TestRecords, mode: LoadingMode) -> Option
         ),
     };
     let peak = load.iter().copied().fold(0.0, f64::max);
-    let (fit, rows) = initial_line(&load, travel, WINDOW.map(|f| f * peak));
+    let window = rec.initial_window.unwrap_or(WINDOW);
+    let (fit, rows) = initial_line(&load, travel, window.map(|f| f * peak));
     fit.map(|f| (f.slope, f.r2, rows))
 }
 

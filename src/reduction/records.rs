@@ -65,6 +65,10 @@ pub struct TestRecords {
     pub crack_length: Vec<Option<f64>>,
     /// Column names behind the fields.
     pub columns: ColumnNames,
+    /// The load window of the initial linear part, fractions [lo, hi] of the peak load, when
+    /// the cleaning identified it (the steepest toe line, `ToeMode::Steepest`); `None`: each
+    /// check that fits an initial line takes its own default window.
+    pub initial_window: Option<[f64; 2]>,
 }
 
 impl TestRecords {
@@ -174,6 +178,7 @@ pub(crate) mod tests {
             load2: load.to_vec(),
             crack_length: a.to_vec(),
             columns: ColumnNames::mode_i(),
+            initial_window: None,
         }
     }
 

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::ElasticaArms;
 use crate::cohesive::{BilinearLaw, CohesiveLaw, CohesiveParams, TrilinearLaw, TrilinearParams};
 use crate::error::{BulkError, InputError};
+use crate::io::RecordDefaults;
 use crate::material::{Elastic, Material, Plane};
 use crate::par::Par;
 use crate::reduction::{Beam, ReductionError};
@@ -298,6 +299,10 @@ pub struct DcbConfig {
     /// The arms' kinematics (linear by default).
     #[serde(default, skip_serializing_if = "Kinematics::is_linear")]
     pub kinematics: Kinematics,
+    /// How this specimen's records are read and cleaned (`[record]`: `delimiter`, `columns`,
+    /// `toe`): the defaults of every command that reads a record against the config.
+    #[serde(default, skip_serializing_if = "RecordDefaults::is_empty")]
+    pub record: RecordDefaults,
 }
 
 impl DcbConfig {

@@ -15,7 +15,9 @@ use super::fit::ForwardKind;
 use super::plausibility::RecordCheck;
 use super::record::checked_record;
 use super::WorkflowError;
-use crate::analysis::{calibrate as solve, initial_line, Calibration, CalibrationTarget, InitialLine};
+use crate::analysis::{
+    calibrate as solve, initial_line, Calibration, CalibrationTarget, InitialLine, CALIBRATION_WINDOW,
+};
 use crate::doe::ModeIForward;
 use crate::error::InputError;
 use crate::io::{read_dcb_config, record_label, RecordFormat};
@@ -46,9 +48,10 @@ pub struct CalibrateJob {
     pub format: RecordFormat,
     /// How `exp` is cleaned.
     pub cleaning: CleaningOptions,
-    /// Load window of the initial line, fractions of the peak load
-    /// ([`crate::analysis::CALIBRATION_WINDOW`] by default).
-    pub window: [f64; 2],
+    /// Load window of the initial line, fractions of the peak load; `None`: the cleaned
+    /// record's `initial_window` (the steepest toe line's), else
+    /// [`crate::analysis::CALIBRATION_WINDOW`].
+    pub window: Option<[f64; 2]>,
     /// The DCB case (TOML) whose model is calibrated.
     pub config: PathBuf,
     /// What is calibrated.
@@ -308,8 +311,9 @@ pub fn calibrate(job: &CalibrateJob) -> Result<CalibrationRun, WorkflowError> {
     let cfg = cfg.covering(end);
     cfg.validate()?;
     let k0 = job.k0.unwrap_or(cfg.cohesive.k0_n_per_mm3);
+    let window = (job.window.or(r.initial_window)).unwrap_or(CALIBRATION_WINDOW);
     let (calibrated, line, calibration) = super::with_identification_threads(Par::default(), || {
-        calibrate_config(&cfg, job.model, &points, job.window, job.target, k0)
+        calibrate_config(&cfg, job.model, &points, window, job.target, k0)
     })?;
     let cbt = if r.crack_length.iter().flatten().count() < 3 {
         Err("the record has fewer than 3 crack lengths".to_string())
@@ -322,7 +326,7 @@ pub fn calibrate(job: &CalibrateJob) -> Result<CalibrationRun, WorkflowError> {
         "target": job.target,
         "model": format!("{:?}", job.model).to_lowercase(),
         "k0_n_per_mm3": k0,
-        "window_of_peak_load": job.window,
+        "window_of_peak_load": window,
     });
     let mut run = CalibrationRun {
         raw: record.raw.clone(),

@@ -406,6 +406,8 @@ struct PreparedRecord {
     model: ModeIForward,
     /// `--calibrate`'s line, calibration and the K₀ of its elastic runs.
     calibration: Option<(InitialLine, Calibration, f64)>,
+    /// The cleaned record's initial window (the steepest toe line's), if any.
+    initial_window: Option<[f64; 2]>,
 }
 
 /// A fit ready to run: its records (the first, then the others of a joint fit), the options
@@ -555,8 +557,9 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
                         .find(|f| f.name == K0_I)
                         .map(|f| (f.range[0] * f.range[1]).sqrt());
                     let k0 = calibration_k0.or(centre).unwrap_or(cfg.cohesive.k0_n_per_mm3);
+                    let window = record.records.initial_window.unwrap_or(CALIBRATION_WINDOW);
                     let (calibrated, line, calibration) =
-                        calibrate_config(&cfg, job.model, &exp.points, CALIBRATION_WINDOW, target, k0)?;
+                        calibrate_config(&cfg, job.model, &exp.points, window, target, k0)?;
                     cfg = calibrated;
                     Some((line, calibration, k0))
                 }
@@ -574,6 +577,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
                 plausibility: record.check,
                 model,
                 calibration,
+                initial_window: record.records.initial_window,
             })
         })
         .collect::<Result<Vec<_>, WorkflowError>>()?;
@@ -666,9 +670,11 @@ fn assess(
         LawFamily::Trilinear => Propagation::Bridging,
         LawFamily::Bilinear => Propagation::OneToughness,
     };
-    let quality = fit_quality(&record.exp.points, &fitted, propagation).map_err(|error| WorkflowError::Experiment {
-        file: record.path.display().to_string(),
-        error,
+    let quality = fit_quality(&record.exp.points, &fitted, propagation, record.initial_window).map_err(|error| {
+        WorkflowError::Experiment {
+            file: record.path.display().to_string(),
+            error,
+        }
     })?;
     // the model's coarser level is that of the check: the uncertainty's Richardson term ran
     // it at the optimum already (cached)

@@ -184,9 +184,11 @@ pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, Wo
             .collect();
         let arm: Vec<(f64, f64)> = fitted.points.iter().map(|q| (q.delta1_mm, q.load_n)).collect();
         let fit_quality =
-            fit_quality(&in_range, &arm, Propagation::Absent).map_err(|error| WorkflowError::Experiment {
-                file: job.exp.display().to_string(),
-                error,
+            fit_quality(&in_range, &arm, Propagation::Absent, checked.records.initial_window).map_err(|error| {
+                WorkflowError::Experiment {
+                    file: job.exp.display().to_string(),
+                    error,
+                }
             })?;
         let mut warnings = plausibility.warnings.clone();
         warnings.extend(fit_quality.warning.clone());

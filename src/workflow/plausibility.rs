@@ -287,6 +287,7 @@ mod tests {
             load2: p,
             crack_length: vec![None; 21],
             columns: crate::reduction::ColumnNames::mode_i(),
+            initial_window: None,
         };
         let e = check_record(Path::new("m.csv"), &rec, &cfg, "the mode I fit", false)
             .unwrap_err()
@@ -325,6 +326,7 @@ mod tests {
             load2: p,
             crack_length: vec![None; 21],
             columns: crate::reduction::ColumnNames::mode_i(),
+            initial_window: None,
         };
         let mut check = check_record(Path::new("stiff.csv"), &rec, &cfg, "the mode I fit", false).unwrap();
         assert_eq!(check.compliance.as_ref().unwrap().verdict, RatioVerdict::Warning);

@@ -36,7 +36,8 @@ impl CheckedRecord {
 }
 
 /// The first specimen of the record at `path` (crack length optional), read with `format`,
-/// cleaned with `cleaning` and checked against `specimen`, the config `command` fits or
+/// cleaned with `cleaning` (each with the specimen config's `[record]` defaults where the
+/// command line gave none) and checked against `specimen`, the config `command` fits or
 /// compares it with (`skip`: what would be an error is a warning).
 ///
 /// # Errors
@@ -51,7 +52,7 @@ pub(crate) fn checked_record(
     command: &str,
     skip: bool,
 ) -> Result<CheckedRecord, WorkflowError> {
-    let mut specimens = read_curve_records_with(path, format)?;
+    let mut specimens = read_curve_records_with(path, &specimen.record.format(format))?;
     if specimens.is_empty() {
         return Err(IoError::Empty {
             file: path.display().to_string(),
@@ -59,7 +60,7 @@ pub(crate) fn checked_record(
         .into());
     }
     let raw = specimens.swap_remove(0);
-    let (cleaned, receipt) = raw.cleaned(cleaning)?;
+    let (cleaned, receipt) = raw.cleaned(&specimen.record.cleaning(cleaning))?;
     let check = check_record(path, &cleaned.records, specimen, command, skip)?;
     Ok(CheckedRecord {
         raw: raw.records,
@@ -67,4 +68,85 @@ pub(crate) fn checked_record(
         receipt,
         check,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reduction::ToeMode;
+
+    /// The §5.1 specimen with a `[record]` table for files `Disp,Force` whose toe is
+    /// compensated by the steepest line.
+    fn series_config() -> DcbConfig {
+        let text = format!(
+            "{}\n[record]\ncolumns = {{ opening = \"Disp\", load = \"Force:kN\" }}\ntoe = \"steepest\"\n",
+            include_str!("../../configs/paper_mode1_a50.toml")
+        );
+        toml::from_str(&text).unwrap()
+    }
+
+    /// A record in kN that stiffens: δ = 0.06 P below 15 N, δ = 0.3 + 0.04 P up to 40 N,
+    /// then softening.
+    fn stiffening_file(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("czm-fit-series-record-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut text = String::from("Disp,Force\n");
+        for j in 0..=300 {
+            let d = 0.01 * j as f64;
+            let p = if d <= 0.9 {
+                d / 0.06
+            } else if d <= 1.9 {
+                (d - 0.3) / 0.04
+            } else {
+                40.0 + (d - 1.9) / 0.04 - 25.0 * (d - 1.9).powi(2)
+            };
+            text.push_str(&format!("{d},{}\n", p / 1000.0));
+        }
+        let path = dir.join("record.csv");
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_configs_record_table_reads_and_cleans_unless_the_command_line_says_otherwise() {
+        let cfg = series_config();
+        let path = stiffening_file("defaults");
+        let none = (RecordFormat::default(), CleaningOptions::default());
+        let r = checked_record(&path, &none.0, &none.1, &cfg, "the mode I fit", true).unwrap();
+        // the config's columns, the load in kN, and its steepest toe line: the 0.3 mm shift
+        assert_eq!(r.receipt.toe.mode, ToeMode::Steepest);
+        assert!((r.receipt.toe.shift_mm - 0.3).abs() < 1e-9, "{:?}", r.receipt.toe);
+        assert!(r.records.initial_window.is_some() && (r.receipt.peak_load_n - 46.25).abs() < 1e-9);
+        // the command line's --toe wins
+        let off = CleaningOptions {
+            toe: Some(ToeMode::Off),
+            ..CleaningOptions::default()
+        };
+        let r = checked_record(&path, &none.0, &off, &cfg, "the mode I fit", true).unwrap();
+        assert_eq!((r.receipt.toe.mode, r.receipt.toe.shift_mm), (ToeMode::Off, 0.0));
+        assert_eq!(r.records.initial_window, None);
+        // a written config keeps the table, and reads back the same
+        let written = toml::to_string(&cfg).unwrap();
+        assert!(
+            written.contains("[record]") && written.contains("toe = \"steepest\""),
+            "{written}"
+        );
+        assert!(written.contains("load = \"Force:kN\""), "{written}");
+        assert_eq!(toml::from_str::<DcbConfig>(&written).unwrap().record, cfg.record);
+        std::fs::remove_dir_all(path.parent().unwrap()).ok();
+    }
+
+    #[test]
+    fn a_record_table_with_an_unknown_toe_or_field_is_refused_by_name() {
+        let base = include_str!("../../configs/paper_mode1_a50.toml");
+        for (table, says) in [
+            ("toe = \"sideways\"", "off, auto, steepest"),
+            ("toe = 0.1\nseparator = \";\"", "separator"),
+        ] {
+            let e = toml::from_str::<DcbConfig>(&format!("{base}\n[record]\n{table}\n")).unwrap_err();
+            assert!(e.to_string().contains(says), "{table}: {e}");
+        }
+        let given = toml::from_str::<DcbConfig>(&format!("{base}\n[record]\ntoe = {{ shift = 0.25 }}\n")).unwrap();
+        assert_eq!(given.record.toe, Some(ToeMode::Shift(0.25)));
+    }
 }

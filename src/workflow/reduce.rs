@@ -65,12 +65,8 @@ pub fn reduce(job: &ReduceJob) -> Result<ReduceRun, WorkflowError> {
     if let Some(m) = job.g_i_method {
         cfg.g_i_method = m;
     }
-    if let Some(d) = job.format.delimiter {
-        cfg.record.delimiter = Some(d);
-    }
-    if let Some(c) = &job.format.columns {
-        cfg.record.columns = Some(c.clone());
-    }
+    let format = cfg.record.format(&job.format);
+    (cfg.record.delimiter, cfg.record.columns) = (format.delimiter, format.columns);
     cfg.validate().map_err(WorkflowError::Specimen)?;
     Ok(reduce_files(&job.files, &cfg, &job.cleaning)?)
 }
@@ -117,7 +113,7 @@ impl ReduceRun {
 }
 
 /// Reads every file with the config's `[record]` format, cleans every specimen with
-/// `cleaning` and reduces it with one config (library form of `czm-fit reduce`); each
+/// `cleaning` (the `[record]` toe where it asks for none) and reduces it with one config (library form of `czm-fit reduce`); each
 /// specimen's receipt is its summary's `record_cleaning`.
 ///
 /// # Errors
@@ -147,8 +143,9 @@ pub fn reduce_files(
     }
     let (mut reductions, mut extras, mut receipts) = (Vec::new(), Vec::new(), Vec::new());
     for f in files {
-        for raw in read_experiment_with(f, &config.record)? {
-            let (exp, receipt) = raw.cleaned(cleaning)?;
+        let format = config.record.format(&RecordFormat::default());
+        for raw in read_experiment_with(f, &format)? {
+            let (exp, receipt) = raw.cleaned(&config.record.cleaning(cleaning))?;
             reductions.push(reduce_specimen(&exp.records, &beam, &opts)?);
             extras.push(exp.extra);
             receipts.push(receipt);

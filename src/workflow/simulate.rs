@@ -212,6 +212,7 @@ fn curve_records(curve: &Curve) -> TestRecords {
         load2: pts.iter().map(|p| p.load_n).collect(),
         crack_length: pts.iter().map(|p| Some(p.crack_length_mm)).collect(),
         columns: ColumnNames::mode_i(),
+        initial_window: None,
     }
 }
 

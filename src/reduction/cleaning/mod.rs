@@ -35,11 +35,30 @@
 //!               δ ← δ − s,  δ₁ ← δ₁ − s/2 (the toe shared by the two arms);
 //!               the leading rows with δ ≤ 0 after the shift, or with P = 0 (the old origin),
 //!               are removed; a fitted |s| ≤ 1e-9·max δ is round-off and not applied
+//!               steepest: W is the window [l, l + 0.20]·P_max, l = 0.05, 0.10, …,
+//!               l + 0.20 ≤ 0.90, whose line (≥ 5 rows, R² ≥ 0.99) has the smallest C
+//!               (the lowest window within 1 % of the smallest C: a record linear from
+//!               the start keeps its rows);
+//!               s as for auto, and the toe — every row before W's first — is removed too;
+//!               W (as fractions of P_max) is the cleaned record's `initial_window`, the
+//!               window of every later initial line (the plausibility check, `calibrate`,
+//!               the fit's initial-compliance check, `reduce`'s 5 % offset)
 //! removed rows  a crack length measured on a removed row is carried to the next kept row
 //!               when that row has none (a crack does not heal; the measurement is kept)
 //! defaults      f_lead = 0.01, f_break = 0.05, tol from the scatter, toe off,
 //!               (w_lo, w_hi) = (0.10, 0.50)
 //! ```
+//!
+//! `steepest` is ASTM D638's toe compensation as its appendix X1 states it: the linear
+//! region of greatest slope, extended to zero load. It is for a record whose loading curve
+//! stiffens over a good part of the way to the peak, where the fixed 10–50 % window of
+//! `auto` straddles the toe and the linear part: the measured laminate DCB-01 of
+//! `data/real/hartlen_dcb` stiffens from 25.5 N/mm (5–15 % of the peak) to 34.0 N/mm
+//! (50–70 %, s = 0.39 mm), while `auto`'s line over 10–50 % (27.0 N/mm, s = 0.04 mm) is
+//! mostly the toe's.
+//! The rows of the toe lie left of the extended line; kept, they would be compared with a
+//! model that follows the line, so they are removed, and the checks that fit an initial line
+//! take W, where the record is linear, instead of windows in the removed part.
 //!
 //! The toe is off by default: on a record without a toe the 10–50 % window already holds
 //! some of the nonlinearity of the cohesive zone, so the fitted line does not pass through
@@ -64,20 +83,24 @@ mod spikes;
 
 use std::str::FromStr;
 
-use serde::Serialize;
+use serde::{de, Deserialize, Deserializer, Serialize};
 
 pub use receipt::{CleaningReceipt, CrackReceipt, RowSpan, Spike, ToeReceipt};
 
 use super::{ReductionError, TestRecords};
 
-/// The toe compensation asked for.
+/// The toe compensation asked for. Serializes as `"off"`, `"auto"`, `"steepest"` or
+/// `{"shift": v}`; reads those, the names of [`FromStr`] and a bare number (a shift in mm).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ToeMode {
     /// No shift.
     Off,
-    /// The shift of the fitted line (module doc, rule 5).
+    /// The shift of the line fitted over the toe window (module doc, rule 5).
     Auto,
+    /// The shift of the steepest line before the peak, the toe before it removed (module
+    /// doc, rule 5).
+    Steepest,
     /// A given shift of the opening \[mm\].
     Shift(f64),
 }
@@ -85,15 +108,35 @@ pub enum ToeMode {
 impl FromStr for ToeMode {
     type Err = ReductionError;
 
-    /// Parses `off`, `auto` or a shift in mm (`--toe off|auto|VALUE`).
+    /// Parses `off`, `auto`, `steepest` or a shift in mm (`--toe off|auto|steepest|VALUE`).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim() {
             "off" => Ok(ToeMode::Off),
             "auto" => Ok(ToeMode::Auto),
+            "steepest" => Ok(ToeMode::Steepest),
             t => match t.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(ToeMode::Shift(v)),
-                _ => Err(ReductionError::Requirement("toe: off, auto or a finite shift in mm")),
+                _ => Err(ReductionError::Requirement(
+                    "toe: off, auto, steepest or a finite shift in mm",
+                )),
             },
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ToeMode {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Name(String),
+            Millimetres(f64),
+            Shift { shift: f64 },
+        }
+        match Written::deserialize(d)? {
+            Written::Name(s) => s.parse().map_err(de::Error::custom),
+            Written::Millimetres(v) | Written::Shift { shift: v } if v.is_finite() => Ok(ToeMode::Shift(v)),
+            _ => Err(de::Error::custom("toe: off, auto, steepest or a finite shift in mm")),
         }
     }
 }
@@ -110,8 +153,10 @@ pub struct CleaningOptions {
     /// Largest decrease of the crack length taken as jitter \[mm\]; `None`: from the record's
     /// scatter. Requirement: > 0 and finite when given.
     pub crack_tolerance: Option<f64>,
-    /// Toe compensation. Requirement: a finite shift. Default off (module doc).
-    pub toe: ToeMode,
+    /// Toe compensation; `None`: not asked for, which is off (module doc) unless the
+    /// specimen config a command reads the record against says otherwise (its `[record]
+    /// toe`). Requirement: a finite shift.
+    pub toe: Option<ToeMode>,
     /// (w_lo, w_hi): load window of the toe line, fractions of P_max.
     /// Requirement: 0 < w_lo < w_hi ≤ 1. Default (0.10, 0.50).
     pub toe_window: [f64; 2],
@@ -123,7 +168,7 @@ impl Default for CleaningOptions {
             lead_fraction: 0.01,
             break_fraction: 0.05,
             crack_tolerance: None,
-            toe: ToeMode::Off,
+            toe: None,
             toe_window: [0.10, 0.50],
         }
     }
@@ -149,7 +194,7 @@ impl CleaningOptions {
             "cleaning: crack_tolerance > 0 and finite [mm]",
         )?;
         req(
-            !matches!(self.toe, ToeMode::Shift(v) if !v.is_finite()),
+            !matches!(self.toe, Some(ToeMode::Shift(v)) if !v.is_finite()),
             "cleaning: a finite toe shift [mm]",
         )?;
         let [lo, hi] = self.toe_window;

@@ -68,6 +68,9 @@ pub struct ToeReceipt {
     pub window_load_n: [f64; 2],
     /// Rows in the window.
     pub window_rows: usize,
+    /// The steepest line's window, fractions of P_max: the record's initial linear part,
+    /// which the checks that fit an initial line then use (`None` for the other modes).
+    pub initial_window: Option<[f64; 2]>,
     /// Why the shift is not the fitted one (fit not possible, round-off), when it is not.
     pub note: Option<String>,
     /// Rows at or before the new origin, removed.

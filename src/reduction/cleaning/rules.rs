@@ -2,7 +2,7 @@
 use super::receipt::{CleaningReceipt, CrackReceipt, RowSpan, Spike, ToeReceipt};
 use super::spikes::{spikes, Departure};
 use super::{CleaningOptions, ToeMode};
-use crate::reduction::{initial_line, median, ReductionError, TestRecords};
+use crate::reduction::{fit_line, initial_line, median, LineFit, ReductionError, TestRecords};
 
 /// Smallest default crack tolerance \[mm\].
 const MIN_CRACK_TOLERANCE: f64 = 0.05;
@@ -13,6 +13,17 @@ const CRACK_TOLERANCE_STEPS: f64 = 20.0;
 const MAX_CRACK_TOLERANCE: f64 = 1.0;
 /// A fitted toe shift at most this fraction of the largest opening is round-off.
 const ROUND_OFF: f64 = 1e-9;
+/// The steepest toe line's windows (module doc, rule 5): width, step of the lower ends and
+/// highest upper end, fractions of P_max.
+const STEEPEST_WIDTH: f64 = 0.20;
+const STEEPEST_STEP: f64 = 0.05;
+const STEEPEST_TOP: f64 = 0.90;
+/// A window of the steepest toe line has at least this many rows and this R².
+const STEEPEST_MIN_ROWS: usize = 5;
+const STEEPEST_MIN_R2: f64 = 0.99;
+/// Windows whose compliance is within this fraction of the smallest are as steep: the lowest
+/// of them is the line (the forward models' accuracy, 1 %).
+const STEEPEST_TIE: f64 = 0.01;
 
 /// The rows still kept and the crack lengths as changed so far.
 struct Work<'a> {
@@ -160,6 +171,7 @@ pub(super) fn clean(
         load2: pick(&rec.load2),
         crack_length: w.rows.iter().map(|&i| w.crack[i]).collect(),
         columns: rec.columns.clone(),
+        initial_window: toe.initial_window.or(rec.initial_window),
     };
     out.validate()?;
     let receipt = CleaningReceipt {
@@ -267,38 +279,88 @@ fn crack_rule(w: &mut Work, given: Option<f64>) -> Result<CrackReceipt, Reductio
     Ok(receipt)
 }
 
-/// Rule 5: the toe line, the shift, and the rows at or before the new origin.
+/// The steepest line through the loading curve before the peak (module doc, rule 5):
+/// over the windows [l, l + w]·P_max (l = 0.05, 0.10, …, l + w ≤ 0.90, w = 0.20), each the
+/// rows before the first with P > (l + w)·P_max that have P ≥ l·P_max, with at least 5 rows
+/// and R² ≥ 0.99, the lowest whose compliance C is within 1 % of the smallest (a record
+/// linear from the start keeps its rows). Returns it with its window (fractions of `peak`)
+/// and the positions of its first row and of the row after it in `p`.
+fn steepest_line(p: &[f64], d: &[f64], peak: f64) -> Option<(LineFit, [f64; 2], usize, usize)> {
+    let lows = (1..).map(|k| k as f64 * STEEPEST_STEP);
+    let windows = lows
+        .map(|l| [l, l + STEEPEST_WIDTH])
+        .take_while(|w| w[1] <= STEEPEST_TOP + 1e-12);
+    let lines: Vec<_> = windows
+        .filter_map(|window| {
+            let [lo, hi] = window.map(|f| f * peak);
+            let end = p.iter().position(|&q| q > hi).unwrap_or(p.len());
+            let first = p[..end].iter().position(|&q| q >= lo)?;
+            let (x, y): (Vec<f64>, Vec<f64>) = (first..end).filter(|&k| p[k] >= lo).map(|k| (p[k], d[k])).unzip();
+            let fit = fit_line(&x, &y)?;
+            (fit.n >= STEEPEST_MIN_ROWS && fit.slope > 0.0 && fit.r2 >= STEEPEST_MIN_R2)
+                .then_some((fit, window, first, end))
+        })
+        .collect();
+    let steepest = lines.iter().map(|l| l.0.slope).fold(f64::INFINITY, f64::min);
+    lines.into_iter().find(|l| l.0.slope <= (1.0 + STEEPEST_TIE) * steepest)
+}
+
+/// Rule 5: the toe line, the shift, and the rows at or before the new origin (with the
+/// steepest line, the rows before its window: the toe).
 fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeReceipt, String> {
-    let [lo, hi] = options.toe_window.map(|f| f * peak);
+    let mode = options.toe.unwrap_or(ToeMode::Off);
     let mut receipt = ToeReceipt {
-        mode: options.toe,
+        mode,
         shift_mm: 0.0,
         fitted_shift_mm: None,
         compliance_mm_per_n: None,
         r2: None,
-        window_load_n: [lo, hi],
+        window_load_n: options.toe_window.map(|f| f * peak),
         window_rows: 0,
+        initial_window: None,
         note: None,
         rows_removed: None,
     };
-    if options.toe == ToeMode::Off {
+    if mode == ToeMode::Off {
         return Ok(receipt);
     }
     let rec = w.rec;
     let p: Vec<f64> = w.rows.iter().map(|&i| w.load(i)).collect();
     let d: Vec<f64> = w.rows.iter().map(|&i| rec.opening[i]).collect();
-    let (fit, window_rows) = initial_line(&p, &d, [lo, hi]);
-    receipt.window_rows = window_rows;
+    // the fitted line, and the rows before the toe's end (the steepest window's first row)
+    let (fit, toe_rows) = if mode == ToeMode::Steepest {
+        match steepest_line(&p, &d, peak) {
+            Some((f, window, first, end)) => {
+                receipt.window_load_n = window.map(|x| x * peak);
+                receipt.window_rows = (first..end).filter(|&k| p[k] >= window[0] * peak).count();
+                receipt.initial_window = Some(window);
+                (Some(f), first)
+            }
+            None => {
+                receipt.note = Some(format!(
+                    "no load window {STEEPEST_WIDTH} P_max wide below {STEEPEST_TOP} P_max with \
+                     {STEEPEST_MIN_ROWS} rows or more on a line of R² ≥ {STEEPEST_MIN_R2}"
+                ));
+                return Ok(receipt);
+            }
+        }
+    } else {
+        let (fit, window_rows) = initial_line(&p, &d, receipt.window_load_n);
+        receipt.window_rows = window_rows;
+        (fit, 0)
+    };
     if let Some(f) = fit {
         (receipt.fitted_shift_mm, receipt.compliance_mm_per_n, receipt.r2) =
             (Some(f.intercept), Some(f.slope), Some(f.r2));
     }
-    receipt.shift_mm = match (options.toe, fit) {
+    let [lo, hi] = receipt.window_load_n;
+    receipt.shift_mm = match (mode, fit) {
         (ToeMode::Shift(v), _) => v,
         (_, None) => {
             receipt.note = Some(format!(
-                "{window_rows} row(s) with {lo:.4} N ≤ P ≤ {hi:.4} N before the load first exceeds {hi:.4} N, \
-                 a line of positive slope through at least 3 needed"
+                "{} row(s) with {lo:.4} N ≤ P ≤ {hi:.4} N before the load first exceeds {hi:.4} N, \
+                 a line of positive slope through at least 3 needed",
+                receipt.window_rows
             ));
             0.0
         }
@@ -313,12 +375,10 @@ fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeRec
         }
     };
     let s = receipt.shift_mm;
-    if s == 0.0 {
-        return Ok(receipt);
-    }
-    let before = (w.rows.iter())
-        .take_while(|&&i| rec.opening[i] - s <= 0.0 || w.load(i) == 0.0)
+    let at_origin = (w.rows.iter())
+        .take_while(|&&i| s != 0.0 && (rec.opening[i] - s <= 0.0 || w.load(i) == 0.0))
         .count();
+    let before = at_origin.max(toe_rows);
     let top = w.peak_position();
     if before > top {
         return Err(format!(

@@ -23,14 +23,14 @@ fn dcb(n: usize, step: f64) -> (Vec<f64>, Vec<f64>, Vec<Option<f64>>) {
 
 fn off() -> CleaningOptions {
     CleaningOptions {
-        toe: ToeMode::Off,
+        toe: Some(ToeMode::Off),
         ..CleaningOptions::default()
     }
 }
 
 fn auto() -> CleaningOptions {
     CleaningOptions {
-        toe: ToeMode::Auto,
+        toe: Some(ToeMode::Auto),
         ..CleaningOptions::default()
     }
 }
@@ -51,7 +51,7 @@ fn options_out_of_range_are_refused_by_name() {
         ("break_fraction", |o| o.break_fraction = -0.1),
         ("crack_tolerance", |o| o.crack_tolerance = Some(0.0)),
         ("crack_tolerance", |o| o.crack_tolerance = Some(f64::INFINITY)),
-        ("toe shift", |o| o.toe = ToeMode::Shift(f64::NAN)),
+        ("toe shift", |o| o.toe = Some(ToeMode::Shift(f64::NAN))),
         ("toe_window", |o| o.toe_window = [0.5, 0.1]),
         ("toe_window", |o| o.toe_window = [0.1, 1.5]),
     ];
@@ -67,9 +67,10 @@ fn options_out_of_range_are_refused_by_name() {
         );
     }
     let e = "fast".parse::<ToeMode>().unwrap_err().to_string();
-    assert!(e.contains("off, auto or a finite shift"), "{e}");
+    assert!(e.contains("off, auto, steepest or a finite shift"), "{e}");
     assert_eq!("0.25".parse::<ToeMode>().unwrap(), ToeMode::Shift(0.25));
     assert_eq!(" auto".parse::<ToeMode>().unwrap(), ToeMode::Auto);
+    assert_eq!("steepest".parse::<ToeMode>().unwrap(), ToeMode::Steepest);
 }
 
 #[test]
@@ -85,7 +86,7 @@ fn records_that_cannot_be_cleaned_are_errors() {
     assert!(e.contains("1 of 3 rows remain"), "{e}");
     let (d, p, a) = dcb(40, 0.25);
     let shift = CleaningOptions {
-        toe: ToeMode::Shift(5.0),
+        toe: Some(ToeMode::Shift(5.0)),
         ..off()
     };
     let e = err(&records(&d, &p, &a), &shift);
@@ -234,13 +235,105 @@ fn the_toe_line_extrapolated_to_zero_load_is_the_new_origin() {
     );
     // A given shift is applied as given, the fit still reported.
     let given = CleaningOptions {
-        toe: ToeMode::Shift(0.1),
+        toe: Some(ToeMode::Shift(0.1)),
         ..CleaningOptions::default()
     };
     let (c, r) = clean(&raw, &given);
     assert_eq!((r.toe.shift_mm, r.toe.rows_removed), (0.1, None));
     assert!((r.toe.fitted_shift_mm.unwrap() - s0).abs() < 1e-9);
     assert!((c.opening[0] - 0.1).abs() < 1e-12);
+}
+
+/// A record that stiffens before the peak, as the laminate DCB-01 does: δ = c_t·P (the toe,
+/// c_t = 1.5 c₀) up to P₁ = 2 s₀/c₀ = 13.5 N, then δ = s₀ + c₀·P up to 30 N, then a
+/// parabola to the peak 36.25 N at δ = 1.97 mm and down to 19 N; rows every 0.01 mm.
+fn stiffening_record(s0: f64, c0: f64) -> TestRecords {
+    let (ct, d2) = (1.5 * c0, s0 + 30.0 * c0);
+    let d: Vec<f64> = (0..=280).map(|j| 0.01 * j as f64).collect();
+    let p: Vec<f64> = (d.iter())
+        .map(|&x| {
+            if x <= 3.0 * s0 {
+                x / ct
+            } else if x <= d2 {
+                (x - s0) / c0
+            } else {
+                30.0 + (x - d2) / c0 - 25.0 * (x - d2).powi(2)
+            }
+        })
+        .collect();
+    records(&d, &p, &vec![Some(40.0); d.len()])
+}
+
+fn steepest() -> CleaningOptions {
+    CleaningOptions {
+        toe: Some(ToeMode::Steepest),
+        ..CleaningOptions::default()
+    }
+}
+
+#[test]
+fn the_steepest_toe_line_is_the_lowest_window_on_the_linear_part() {
+    let (s0, c0) = (0.27, 0.04);
+    let raw = stiffening_record(s0, c0);
+    let peak = 36.25;
+    // 10–50 % of the peak straddles the toe and the line: auto's line is neither
+    let (_, r) = clean(&raw, &auto());
+    assert!(
+        (r.toe.compliance_mm_per_n.unwrap() / c0 - 1.0).abs() > 0.05,
+        "{:?}",
+        r.toe
+    );
+    let (c, r) = clean(&raw, &steepest());
+    let t = &r.toe;
+    // [0.35, 0.55]·P_max holds 4 rows of the toe; [0.40, 0.60] is the lowest on the line
+    let [lo, hi] = t.initial_window.unwrap();
+    assert!((lo - 0.40).abs() < 1e-12 && (hi - 0.60).abs() < 1e-12, "{t:?}");
+    assert!((t.shift_mm - s0).abs() < 1e-9 && (t.compliance_mm_per_n.unwrap() - c0).abs() < 1e-12);
+    assert!((t.window_load_n[0] - 0.4 * peak).abs() < 1e-9 && t.note.is_none());
+    // every row before the window is the toe and is gone: the record starts on the line
+    assert!(c.load1[0] >= 0.4 * peak && raw.load1[c.lines[0] - 3] < 0.4 * peak);
+    for (&d, &p) in c.opening.iter().zip(&c.load1).take_while(|q| *q.1 <= 30.0) {
+        assert!((d - c0 * p).abs() < 1e-12, "{d} {p}");
+    }
+    assert_eq!(c.initial_window, t.initial_window);
+    // the checks that fit an initial line take the window: the plausibility check's line
+    let (compliance, r2, _) =
+        crate::reduction::record_initial_compliance(&c, crate::reduction::LoadingMode::ModeI).unwrap();
+    assert!((compliance - c0).abs() < 1e-12 && r2 > 1.0 - 1e-12);
+    // cleaning the cleaned record again keeps its window
+    let (again, _) = clean(&c, &off());
+    assert_eq!(again.initial_window, t.initial_window);
+}
+
+#[test]
+fn a_record_linear_from_the_start_keeps_its_rows_under_the_steepest_toe() {
+    // Every window of the line is as steep: the lowest, [0.05, 0.25], is taken, the shift
+    // is round-off, and only the rows below 5 % of the peak go.
+    let (d, p, a) = dcb(120, 0.05);
+    let raw = records(&d, &p, &a);
+    let (c, r) = clean(&raw, &steepest());
+    let [lo, _] = r.toe.initial_window.unwrap();
+    assert!((lo - 0.05).abs() < 1e-12, "{:?}", r.toe);
+    assert_eq!(r.toe.shift_mm, 0.0);
+    let peak = p.iter().copied().fold(0.0, f64::max);
+    let below = (p.iter()).take_while(|&&q| q < 0.05 * peak).count();
+    assert_eq!(
+        c.len() + below,
+        raw.len() - r.leading.map_or(0, |l| l.rows),
+        "{:?}",
+        r.toe
+    );
+    // too few rows for any window: reported, nothing changed
+    let (c, r) = clean(
+        &records(&[1.0, 2.0, 3.0, 4.0], &[40.0, 80.0, 100.0, 60.0], &[None; 4]),
+        &steepest(),
+    );
+    assert_eq!((c.len(), r.toe.shift_mm, r.toe.initial_window), (4, 0.0, None));
+    assert!(
+        r.toe.note.as_deref().unwrap().contains("5 rows or more"),
+        "{:?}",
+        r.toe.note
+    );
 }
 
 #[test]
