@@ -1,6 +1,7 @@
 #!/bin/sh
 # Joint trilinear fits of the shared Hartlen records (../shared/data/real/hartlen_dcb) at the
-# series modulus of the configs (no per-record calibration: a law belongs to the modulus it is
+# series modulus of the configs, each record's toe compensated by the steepest line (the
+# configs' [record] table) (no per-record calibration: a law belongs to the modulus it is
 # fitted at, docs/composites.md), and the predictions out of sample:
 #   results/hartlen_dcb-joint/         one law fitted to DCB-01, DCB-06 and DCB-09 (shipped,
 #                                      usable as --params with any Hartlen config)
@@ -20,9 +21,10 @@ rec() { echo $R/DCB-$1_Toughness.csv; }
 log() { echo "$(date -u +%T) $*"; }
 # three factors: the tip part's toughness g_tip and the bridging part (tau_bridge, g_bridge) of
 # the trilinear law; K0 = 1e4 N/mm3 of the configs fixed (the modulus sets the initial slope) and
-# tau_tip fixed at 35 MPa: the records do not bound it above (the four-factor joint fits' 95 %
-# intervals were [18-29, inf) MPa, docs/composites.md), the per-record fits put it at 29-39 MPa,
-# and the SSPH model of simulate runs these laws up to about 40 MPa (not 45)
+# tau_tip fixed at 35 MPa. The records are read as the configs' [record] says: their toe
+# compensated by the steepest line. With tau_tip a fourth factor the three records together
+# bound it ([10.7, 23.1] MPa at 16.3), but DCB-06 + DCB-09 alone do not (79.5 MPa, >= 31 MPa, a
+# law the SSPH model does not run), and the fits lose nothing at 35 MPa (docs/composites.md)
 FACTORS="--design face-centred --fix tau_tip=35 --factor g_tip=0.3,0.55 \
   --factor tau_bridge=0.4,1.6,log --factor g_bridge=0.4,0.75"
 joint() { # out, records...

@@ -725,6 +725,11 @@ mod tests {
         // snap-backs (the opening falls back). Every parameter of the trilinear law, against
         // central differences of the same steps.
         let mut cfg = crate::io::read_dcb_config(std::path::Path::new("configs/hartlen_dcb01.toml")).unwrap();
+        // the arm this test's step sequence was set for (the config's series modulus of stop
+        // 25): 600 steps then reach three snap-backs whatever the shipped config's calibration
+        cfg.adherend = crate::material::Orthotropic::new(35_018.0, 11_086.0, 4_151.0, 0.3)
+            .unwrap()
+            .into();
         (
             cfg.cohesive.tau_mpa,
             cfg.cohesive.g_ic_n_per_mm,
