@@ -30,7 +30,8 @@ pub struct CalibrateArgs {
     #[arg(long, allow_hyphen_values = true)]
     k0: Option<f64>,
     /// Load window of the initial line: fractions LOW,HIGH of the peak load [default: the
-    /// steepest toe line's window with --toe steepest, else 0.1,0.3].
+    /// steepest toe line's window when the toe is `steepest` (--toe or the config's
+    /// `[record]`), else 0.1,0.3].
     #[arg(long, value_delimiter = ',', num_args = 1)]
     window: Option<Vec<f64>>,
     /// How the record is read and cleaned.

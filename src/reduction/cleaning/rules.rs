@@ -284,8 +284,8 @@ fn crack_rule(w: &mut Work, given: Option<f64>) -> Result<CrackReceipt, Reductio
 /// rows before the first with P > (l + w)·P_max that have P ≥ l·P_max, with at least 5 rows
 /// and R² ≥ 0.99, the lowest whose compliance C is within 1 % of the smallest (a record
 /// linear from the start keeps its rows). Returns it with its window (fractions of `peak`)
-/// and the positions of its first row and of the row after it in `p`.
-fn steepest_line(p: &[f64], d: &[f64], peak: f64) -> Option<(LineFit, [f64; 2], usize, usize)> {
+/// and the position of its first row in `p`.
+fn steepest_line(p: &[f64], d: &[f64], peak: f64) -> Option<(LineFit, [f64; 2], usize)> {
     let lows = (1..).map(|k| k as f64 * STEEPEST_STEP);
     let windows = lows
         .map(|l| [l, l + STEEPEST_WIDTH])
@@ -297,8 +297,7 @@ fn steepest_line(p: &[f64], d: &[f64], peak: f64) -> Option<(LineFit, [f64; 2], 
             let first = p[..end].iter().position(|&q| q >= lo)?;
             let (x, y): (Vec<f64>, Vec<f64>) = (first..end).filter(|&k| p[k] >= lo).map(|k| (p[k], d[k])).unzip();
             let fit = fit_line(&x, &y)?;
-            (fit.n >= STEEPEST_MIN_ROWS && fit.slope > 0.0 && fit.r2 >= STEEPEST_MIN_R2)
-                .then_some((fit, window, first, end))
+            (fit.n >= STEEPEST_MIN_ROWS && fit.slope > 0.0 && fit.r2 >= STEEPEST_MIN_R2).then_some((fit, window, first))
         })
         .collect();
     let steepest = lines.iter().map(|l| l.0.slope).fold(f64::INFINITY, f64::min);
@@ -330,9 +329,9 @@ fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeRec
     // the fitted line, and the rows before the toe's end (the steepest window's first row)
     let (fit, toe_rows) = if mode == ToeMode::Steepest {
         match steepest_line(&p, &d, peak) {
-            Some((f, window, first, end)) => {
+            Some((f, window, first)) => {
                 receipt.window_load_n = window.map(|x| x * peak);
-                receipt.window_rows = (first..end).filter(|&k| p[k] >= window[0] * peak).count();
+                receipt.window_rows = f.n;
                 receipt.initial_window = Some(window);
                 (Some(f), first)
             }
