@@ -156,6 +156,13 @@ pub struct FitArgs {
     /// log-parameters, with the uncertainty) or nelder-mead (the simplex, no uncertainty).
     #[arg(long, value_enum, default_value_t = RefineArg::GaussNewton)]
     pub refine: RefineArg,
+    /// Gauss–Newton refinements from distinct starts (1 to 16): more than 1 adds a screen of
+    /// 10 runs per factor (a Halton set over the given ranges) and refines from the surface
+    /// optimum and the best points of the screen and the designs that lie apart; the optimum
+    /// of lowest Y is reported, every refinement in fit.json (for three or more factors,
+    /// whose objective can have several minima).
+    #[arg(long, default_value_t = 1)]
+    pub starts: usize,
     /// Derivatives of the Gauss–Newton refinement: direct (the sensitivities of the forward
     /// runs, one run per record and linearization) or finite-differences (of whole runs,
     /// k + 1 per record while iterating, 2k + 1 for the uncertainty).
@@ -242,6 +249,7 @@ impl FitArgs {
                 RefineArg::GaussNewton => Refinement::GaussNewton,
                 RefineArg::NelderMead => Refinement::NelderMead,
             },
+            starts: self.starts,
             derivatives: match self.derivatives {
                 DerivativesArg::Direct => Derivatives::Direct,
                 DerivativesArg::FiniteDifferences => Derivatives::FiniteDifferences,

@@ -10,8 +10,11 @@ use serde::Serialize;
 
 use super::design::quadratic_terms;
 use super::refine::{
-    gauss_newton, log_priors, nelder_mead, objective, residuals_of, search_box, Derivatives, GaussNewtonReport,
-    Linearization, Prior, Problem, Refinement, Target,
+    gauss_newton, log_priors, nelder_mead, objective, residuals_of, search_box, Derivatives, GaussNewtonOutcome,
+    GaussNewtonReport, Linearization, Prior, Problem, Refinement, Target,
+};
+use super::starts::{
+    distinct_best, halton_screen, RefinementStart, MAX_STARTS, MIN_START_DISTANCE, SCREEN_RUNS_PER_FACTOR,
 };
 use super::uncertainty::{analyse, Uncertainty};
 use super::{
@@ -47,6 +50,10 @@ pub struct FitOptions {
     pub derivatives: Derivatives,
     /// Nelder–Mead iterations of the refinement.
     pub refine_iterations: u64,
+    /// Gauss–Newton refinements from distinct starts (1: from the surface optimum alone;
+    /// more: a space-filling screen of the given ranges supplies the others, module doc of
+    /// `starts`). Requirement: 1 ≤ starts ≤ 16, more than 1 only with Gauss–Newton.
+    pub starts: usize,
     /// Estimate the uncertainty of the refined optimum (module doc of `uncertainty`).
     pub uncertainty: bool,
     /// Gaussian priors on ln θ of some factors (module doc of `refine`).
@@ -60,7 +67,7 @@ impl FitOptions {
     /// Defaults around `region`: rotatable CCD with the default core, one centre point,
     /// n = 100, a budget of 3 designs (27 runs for two factors), the Gauss–Newton refinement
     /// with the uncertainty (for Nelder–Mead 60 iterations per factor beyond the first, 60
-    /// for two factors), no priors.
+    /// for two factors) from the surface optimum alone, no priors.
     pub fn new(region: Region) -> Self {
         let k = region.dim();
         let runs = Ccd::new(CcdKind::Rotatable, k, Core::Auto, 1).map_or(0, |d| d.runs());
@@ -74,6 +81,7 @@ impl FitOptions {
             refinement: Refinement::GaussNewton,
             derivatives: Derivatives::Direct,
             refine_iterations: 60 * k.saturating_sub(1).max(1) as u64,
+            starts: 1,
             uncertainty: true,
             priors: Vec::new(),
             par: Par::default(),
@@ -132,6 +140,18 @@ impl FitOptions {
             "refine_iterations",
             "≤ 10000",
             self.refine_iterations,
+        )?;
+        InputError::require(
+            (1..=MAX_STARTS).contains(&self.starts),
+            "starts",
+            "1 ≤ refinement starts ≤ 16",
+            self.starts,
+        )?;
+        InputError::require(
+            self.starts == 1 || self.refinement == Refinement::GaussNewton,
+            "refinement",
+            "gauss-newton with several starts (Nelder–Mead refines the surface optimum alone)",
+            format!("{} starts with nelder-mead", self.starts),
         )?;
         let names = self.region.names();
         for (i, p) in self.priors.iter().enumerate() {
@@ -413,8 +433,17 @@ pub struct FitResult {
     /// [lo, hi] per factor that the refinement and the profiles searched (`refine::search_box`:
     /// the given ranges and the last design's box, widened by 2 on each side).
     pub search_box: Vec<[f64; 2]>,
-    /// What the Gauss–Newton refinement did (None for Nelder–Mead).
+    /// What the Gauss–Newton refinement did (None for Nelder–Mead); of the chosen start's
+    /// refinement when there are several.
     pub gauss_newton: Option<GaussNewtonReport>,
+    /// The screen of a multi-start fit (`FitOptions::starts` > 1): its runs, coded in the
+    /// given ranges (those of design 0, whose index they carry). Empty for one start.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub screen: Vec<DesignPoint>,
+    /// Every refinement of a multi-start fit: where it started and ended, its Y. Empty for
+    /// one start.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub refinement_starts: Vec<RefinementStart>,
     /// Standard errors, 95 % profile intervals and verdicts (`uncertainty`, per parameter)
     /// and their basis (`uncertainty_basis`); None when not asked for or not computable.
     #[serde(flatten)]
@@ -861,6 +890,7 @@ fn fit_from(
     let (k, names) = (opts.region.dim(), opts.region.names());
     let named = |p: &[f64]| ParamVector::new(&names, p);
     let mut notes = Vec::new();
+    let mut first_start = "surface optimum".to_string();
     let Designs {
         start,
         box_region,
@@ -872,6 +902,7 @@ fn fit_from(
             names[0]
         ));
         let centre = opts.region.natural(&[0.0]);
+        first_start = "centre of the range".into();
         if let Some(e) = inadmissible(targets, &named(&centre)) {
             return Err(FitError::Input(InputError::Requirement {
                 field: "factor",
@@ -918,29 +949,34 @@ fn fit_from(
             notes.push(format!(
                 "the refinement starts at the optimum of λ = {other} (a lower Y than the surface optimum's)"
             ));
+            first_start = format!("optimum of λ = {other}");
             w.to_vec()
         }
         _ => start,
     };
+    let screen = if opts.starts > 1 {
+        screen_runs(targets, lambda, opts, cache, progress)
+    } else {
+        Vec::new()
+    };
     let (mut gauss_newton_report, mut last_linearization) = (None, None);
+    let mut refinement_starts = Vec::new();
     // the refinement's runs are sequential: the coarser levels of the uncertainty's
     // discretization term are built beside it
     let (refined_point, ()) = join(
         opts.par,
         || match opts.refinement {
-            Refinement::GaussNewton => match gauss_newton(problem, lambda, &start, opts.par) {
-                Ok(outcome) => {
+            Refinement::GaussNewton => {
+                let mut starts = vec![(first_start, start.clone())];
+                starts.extend(further_starts(opts, &problem, &start, &design, &screen));
+                let (best, report) = multi_start(problem, lambda, &starts, opts, &mut notes);
+                refinement_starts = report;
+                best.map(|outcome| {
                     gauss_newton_report = Some(outcome.report);
                     last_linearization = Some(outcome.linearization);
-                    Some(outcome.point)
-                }
-                Err(e) => {
-                    notes.push(format!(
-                        "Gauss–Newton refinement failed at its start ({e}); reporting the surface optimum"
-                    ));
-                    None
-                }
-            },
+                    outcome.point
+                })
+            }
             Refinement::NelderMead => {
                 // inside the last design's extent (a parameter may reach ≤ 0 for a wide linear
                 // range: the objective's barrier keeps the simplex off such points, with those
@@ -1001,6 +1037,8 @@ fn fit_from(
         refined,
         search_box: bounds.clone(),
         gauss_newton: gauss_newton_report,
+        screen,
+        refinement_starts,
         uncertainty,
         priors: opts.priors.clone(),
         notes,
@@ -1010,6 +1048,125 @@ fn fit_from(
         cache_disk_hits: cache.disk_hits(),
         seconds: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// The screen of a multi-start fit (module doc of `starts`): its runs at `lambda`, coded in
+/// the given ranges, in parallel under `opts.par`.
+fn screen_runs(
+    targets: &[Target],
+    lambda: f64,
+    opts: &FitOptions,
+    cache: &RunCache,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<DesignPoint> {
+    let (k, names) = (opts.region.dim(), opts.region.names());
+    let coded = halton_screen(k, SCREEN_RUNS_PER_FACTOR * k);
+    let natural: Vec<ParamVector> = (coded.iter())
+        .map(|x| ParamVector::new(&names, &opts.region.natural(x)))
+        .collect();
+    let parts = map_indexed(natural.len(), opts.par, |i| {
+        let r = evaluate(targets, opts.n_points, cache, &natural[i]).map(|(mean, _)| mean);
+        progress();
+        r
+    });
+    design_points(0, &coded, &natural, &parts, lambda)
+}
+
+/// The further starts of a multi-start refinement after `first` (module doc of `starts`):
+/// the `opts.starts − 1` best distinct design and screen points inside the search box,
+/// labelled by where they come from. Empty for one start.
+fn further_starts(
+    opts: &FitOptions,
+    problem: &Problem,
+    first: &[f64],
+    design: &[DesignPoint],
+    screen: &[DesignPoint],
+) -> Vec<(String, Vec<f64>)> {
+    if opts.starts <= 1 {
+        return Vec::new();
+    }
+    let pool: Vec<(String, &DesignPoint)> = (design.iter().map(|d| (format!("point of design {}", d.stage), d)))
+        .chain(screen.iter().map(|d| ("screen point".to_string(), d)))
+        .filter(|(_, d)| problem.inside(&d.params.values))
+        .collect();
+    let candidates: Vec<(Vec<f64>, f64)> = (pool.iter())
+        .map(|(_, d)| (opts.region.coded(&d.params.values), d.y))
+        .collect();
+    let taken = [opts.region.coded(first)];
+    distinct_best(&candidates, &taken, opts.starts - 1, MIN_START_DISTANCE)
+        .into_iter()
+        .map(|i| (pool[i].0.clone(), pool[i].1.params.values.clone()))
+        .collect()
+}
+
+/// Gauss–Newton refinements from every start of `starts` (label, natural point), in
+/// parallel under `opts.par`: the outcome of lowest objective (None when every one failed
+/// at its start) and, for several starts, what each did. The notes say why a refinement
+/// failed, and for several starts which one the fit reports.
+fn multi_start(
+    problem: Problem,
+    lambda: f64,
+    starts: &[(String, Vec<f64>)],
+    opts: &FitOptions,
+    notes: &mut Vec<String>,
+) -> (Option<GaussNewtonOutcome>, Vec<RefinementStart>) {
+    let mut outcomes = map_indexed(starts.len(), opts.par, |i| {
+        gauss_newton(problem, lambda, &starts[i].1, opts.par)
+    });
+    let objective_of = |r: &Result<GaussNewtonOutcome, PointError>| match r {
+        Ok(o) if o.objective.is_finite() => o.objective,
+        _ => f64::INFINITY,
+    };
+    let best = (0..outcomes.len())
+        .filter(|&i| objective_of(&outcomes[i]).is_finite())
+        .min_by(|&a, &b| objective_of(&outcomes[a]).total_cmp(&objective_of(&outcomes[b])));
+    if starts.len() == 1 {
+        return match outcomes.pop() {
+            Some(Ok(outcome)) => (Some(outcome), Vec::new()),
+            Some(Err(e)) => {
+                notes.push(format!(
+                    "Gauss–Newton refinement failed at its start ({e}); reporting the surface optimum"
+                ));
+                (None, Vec::new())
+            }
+            None => (None, Vec::new()),
+        };
+    }
+    let report: Vec<RefinementStart> = (starts.iter().zip(&outcomes).enumerate())
+        .map(|(i, ((from, start), r))| RefinementStart {
+            from: from.clone(),
+            start: problem.point(start),
+            refined: r.as_ref().ok().map(|o| problem.point(&o.point)),
+            y: r.as_ref().map_or(f64::NAN, |o| o.objective),
+            converged: r.as_ref().is_ok_and(|o| o.report.converged),
+            chosen: best == Some(i),
+        })
+        .collect();
+    let ys: Vec<String> = (report.iter())
+        .map(|s| match &s.refined {
+            Some(_) => format!("{:.5} from the {}", s.y, s.from),
+            None => format!("failed from the {}", s.from),
+        })
+        .collect();
+    let found = if starts.len() < opts.starts {
+        format!(
+            " ({} asked for: the design and screen points left no more at {MIN_START_DISTANCE} coded from each other)",
+            opts.starts
+        )
+    } else {
+        String::new()
+    };
+    notes.push(format!(
+        "multi-start: {} Gauss–Newton refinements{found}; Y {}; {}",
+        starts.len(),
+        ys.join(", "),
+        match best {
+            Some(i) => format!("the fit reports the one from the {}", starts[i].0),
+            None => "every one failed at its start: reporting the surface optimum".into(),
+        }
+    ));
+    let chosen = best.and_then(|i| outcomes.swap_remove(i).ok());
+    (chosen, report)
 }
 
 /// Builds every record's coarser level ([`ForwardModel::coarser`], built on first use) when
@@ -1186,7 +1343,7 @@ mod tests {
     #[test]
     fn every_requirement_names_its_field() {
         let base = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
-        let cases: [Breakage<FitOptions>; 9] = [
+        let cases: [Breakage<FitOptions>; 12] = [
             ("region", "0 < lo < hi", |o| o.region.factors[0].range = [16.0, 8.0]),
             ("region", "0 < lo < hi", |o| o.region.factors[1].range = [0.0, 10.0]),
             ("centre", "1 ≤ centre points ≤ 100", |o| o.centre = 0),
@@ -1201,6 +1358,12 @@ mod tests {
             }),
             ("refine_iterations", "≤ 10000", |o| o.refine_iterations = 10_001),
             ("core", "only for 5 factors", |o| o.core = Core::Half),
+            ("starts", "1 ≤ refinement starts ≤ 16", |o| o.starts = 0),
+            ("starts", "1 ≤ refinement starts ≤ 16", |o| o.starts = 17),
+            ("refinement", "gauss-newton with several starts", |o| {
+                o.starts = 2;
+                o.refinement = Refinement::NelderMead;
+            }),
         ];
         check_requirements(&base, &cases, FitOptions::validate);
     }

@@ -17,6 +17,7 @@ mod objective;
 mod params;
 mod refine;
 mod run_store;
+mod starts;
 mod surface;
 mod uncertainty;
 
@@ -35,6 +36,7 @@ pub use run_store::{
     canonical_bytes, canonical_model, default_dir, hex_digest, run_key, RunStore, RunStoreChoice, CACHE_ENV,
     DEFAULT_MAX_BYTES, EVICT_EVERY, STORE_FORMAT,
 };
+pub use starts::{halton_screen, RefinementStart, MAX_STARTS, MIN_START_DISTANCE, SCREEN_RUNS_PER_FACTOR};
 pub use surface::{has_full_column_rank, model_matrix, quadratic_row, Canonical, QuadraticSurface, StationaryKind};
 pub use uncertainty::{
     with_noise, ParameterUncertainty, RecordNoise, Uncertainty, UncertaintyBasis, CHI2_1_95, MAX_RECENTRING,

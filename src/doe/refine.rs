@@ -586,6 +586,8 @@ pub struct GaussNewtonReport {
 /// the optimum itself, or a point within [`STEP_TOLERANCE`] of it) and its report.
 pub(super) struct GaussNewtonOutcome {
     pub point: Vec<f64>,
+    /// Y at `point` (with priors: the penalized objective the iteration minimized).
+    pub objective: f64,
     pub linearization: Linearization,
     pub report: GaussNewtonReport,
 }
@@ -679,6 +681,7 @@ pub(super) fn gauss_newton(
     }
     Ok(GaussNewtonOutcome {
         point,
+        objective: y,
         linearization: lin,
         report,
     })

@@ -188,6 +188,7 @@ pub(crate) fn layout(
                     file: file.to_string(),
                     column: name,
                     found,
+                    map_from: String::new(),
                 });
             }
             [] => continue,

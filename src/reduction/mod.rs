@@ -61,8 +61,8 @@ pub use initiation::{
 pub use locus::Locus;
 pub use plateau::{median, plateau_run, Stats};
 pub use plausibility::{
-    likely_cause, mode_ii_compliance, record_initial_compliance, williams_delta, williams_delta_orthotropic,
-    LoadingMode, RatioVerdict, RATIO_ERROR, RATIO_WARNING,
+    initial_window, likely_cause, mode_ii_compliance, record_initial_compliance, williams_delta,
+    williams_delta_orthotropic, LoadingMode, RatioVerdict, RATIO_ERROR, RATIO_WARNING,
 };
 pub use r_curve::{reduce_specimen, Mode, ReducedPoint, ReductionOptions, SpecimenReduction};
 pub use records::{ColumnNames, TestRecords};

@@ -161,9 +161,15 @@ pub fn record_initial_compliance(rec: &TestRecords, mode: LoadingMode) -> Option
         ),
     };
     let peak = load.iter().copied().fold(0.0, f64::max);
-    let window = rec.initial_window.unwrap_or(WINDOW);
-    let (fit, rows) = initial_line(&load, travel, window.map(|f| f * peak));
+    let (fit, rows) = initial_line(&load, travel, initial_window(rec).map(|f| f * peak));
     fit.map(|f| (f.slope, f.r2, rows))
+}
+
+/// The load window, as fractions of the peak, of the initial line of
+/// [`record_initial_compliance`]: the cleaned record's (`--toe steepest` sets it), 10–50 %
+/// otherwise.
+pub fn initial_window(rec: &TestRecords) -> [f64; 2] {
+    rec.initial_window.unwrap_or(WINDOW)
 }
 
 /// What ρ says (module doc).

@@ -199,6 +199,9 @@ pub struct FitJob {
     pub design: CcdKind,
     /// How the surface optimum is refined.
     pub refinement: Refinement,
+    /// Gauss–Newton refinements from distinct starts (`--starts`; 1: the surface optimum
+    /// alone; more: a space-filling screen supplies the others, `doe::FitOptions::starts`).
+    pub starts: usize,
     /// How the Gauss–Newton refinement differentiates (`--derivatives`).
     pub derivatives: Derivatives,
     /// Law parameters fixed (`--fix`): set on the config's law and not fitted.
@@ -251,6 +254,7 @@ impl FitJob {
             centre: 1,
             design: CcdKind::Rotatable,
             refinement: Refinement::GaussNewton,
+            starts: 1,
             derivatives: Derivatives::Direct,
             fixed: Vec::new(),
             priors: Vec::new(),
@@ -541,6 +545,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         centre: job.centre,
         max_design_runs: job.max_runs.unwrap_or(defaults.max_design_runs),
         refinement: job.refinement,
+        starts: job.starts,
         derivatives: job.derivatives,
         priors,
         // the fan-out that `with_identification_threads(Par::default(), …)` is made for

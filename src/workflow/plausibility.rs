@@ -5,6 +5,7 @@
 //! record (cleaned) + DcbConfig ─► mode of the record (F_II share) = mode of the specimen (R)?
 //!                              ─► ρ = C_rec / C_beam(a₀, Δ, B, h, E′)   (R = ±1)
 //!                              ─► error outside [0.4, 6], warning outside [0.8, 1.25]
+//!                              ─► mode I: last load ≥ 95 % of the peak? warning (little growth)
 //! ```
 //! Every command that fits or compares a record with a specimen makes it (fit, sweep,
 //! `simulate --reference`, `fit-mode2`). With `skip` (`--skip-plausibility`) the check
@@ -15,10 +16,15 @@ use serde::Serialize;
 
 use super::WorkflowError;
 use crate::reduction::{
-    likely_cause, mode_ii_compliance, record_initial_compliance, LoadingMode, RatioVerdict, TestRecords, RATIO_ERROR,
-    RATIO_WARNING,
+    initial_window, likely_cause, mode_ii_compliance, record_initial_compliance, LoadingMode, RatioVerdict,
+    TestRecords, RATIO_ERROR, RATIO_WARNING,
 };
 use crate::specimen::DcbConfig;
+
+/// A mode I record whose last load is at least this fraction of its peak ends before its
+/// crack has grown much: a DCB's load falls as the crack grows (P ∝ 1/(a + Δ) at constant
+/// G), so 95 % is at most about 5 % of a + Δ (2 mm on a 40 mm crack). The check warns.
+pub const ENDS_NEAR_PEAK: f64 = 0.95;
 
 /// The initial compliance of a record against beam theory.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -29,6 +35,8 @@ pub struct ComplianceCheck {
     pub r2: f64,
     /// Rows of the initial line.
     pub rows: usize,
+    /// Its load window, fractions of the peak (the toe's line with `--toe steepest`).
+    pub window: [f64; 2],
     /// C of beam theory for the specimen \[mm/N\].
     pub beam_mm_per_n: f64,
     /// Δ used \[mm\].
@@ -103,12 +111,32 @@ fn compliance(rec: &TestRecords, cfg: &DcbConfig, mode: LoadingMode) -> Result<O
         record_mm_per_n,
         r2,
         rows,
+        window: initial_window(rec),
         beam_mm_per_n,
         delta_mm,
         delta_from,
         ratio,
         verdict: RatioVerdict::of(ratio),
     }))
+}
+
+/// The warning for a mode I record that ends at [`ENDS_NEAR_PEAK`] of its peak load or above
+/// (a truncated file, or a test stopped at initiation), with the growth it can hold at most.
+fn ends_near_peak(rec: &TestRecords, cfg: &DcbConfig) -> Option<String> {
+    let load = |i: usize| 0.5 * (rec.load1[i] + rec.load2[i]);
+    let last = load(rec.load1.len().checked_sub(1)?);
+    let peak = (0..rec.load1.len()).map(load).fold(0.0, f64::max);
+    if !(peak > 0.0 && last >= ENDS_NEAR_PEAK * peak) {
+        return None;
+    }
+    let a = cfg.specimen.crack_length_mm + cfg.specimen.crack_correction_mm.unwrap_or_else(|| cfg.williams_delta());
+    Some(format!(
+        "the record ends at {:.0} % of its peak load ({last:.4} of {peak:.4} N): a DCB's load falls as its crack \
+         grows (P ∝ 1/(a + Δ) at constant G), so it holds at most about {:.2} mm of crack growth and says little \
+         of the law's toughness (see the fit's intervals); a truncated file, or a test stopped at initiation?",
+        100.0 * last / peak,
+        a * (peak / last - 1.0)
+    ))
 }
 
 /// Checks the cleaned record `rec` of `file` against the specimen `cfg` that `command`
@@ -120,6 +148,21 @@ fn compliance(rec: &TestRecords, cfg: &DcbConfig, mode: LoadingMode) -> Result<O
 /// what is allowed and the likely cause; [`WorkflowError::Reduction`] for a config whose
 /// beam is invalid.
 pub(crate) fn check_record(
+    file: &Path,
+    rec: &TestRecords,
+    cfg: &DcbConfig,
+    command: &str,
+    skip: bool,
+) -> Result<RecordCheck, WorkflowError> {
+    let mut check = check_mode_and_compliance(file, rec, cfg, command, skip)?;
+    if check.record_mode == LoadingMode::ModeI && check.specimen_mode == LoadingMode::ModeI {
+        check.warnings.extend(ends_near_peak(rec, cfg));
+    }
+    Ok(check)
+}
+
+/// [`check_record`] but for the end of the record: its mode, and its initial compliance.
+fn check_mode_and_compliance(
     file: &Path,
     rec: &TestRecords,
     cfg: &DcbConfig,
@@ -174,21 +217,23 @@ pub(crate) fn check_record(
     check.compliance = compliance(rec, cfg, specimen_mode)?;
     let Some(c) = check.compliance.clone() else {
         if specimen_mode != LoadingMode::Mixed {
-            check.warnings.push(
-                "initial compliance not checked: fewer than 3 rows between 10 and 50 % of the peak load \
-                 before it first passes 50 %"
-                    .into(),
-            );
+            let [lo, hi] = initial_window(rec).map(|f| 100.0 * f);
+            check.warnings.push(format!(
+                "initial compliance not checked: fewer than 3 rows between {lo:.0} and {hi:.0} % of the peak load \
+                 before it first passes {hi:.0} %"
+            ));
         }
         return Ok(check);
     };
     let g = &cfg.specimen;
     let found = format!(
-        "the record's initial compliance {:.4e} mm/N ({} rows between 10 and 50 % of the peak, R² {:.4}) \
+        "the record's initial compliance {:.4e} mm/N ({} rows between {:.0} and {:.0} % of the peak, R² {:.4}) \
          is ρ = {:.3} times the beam theory's {:.4e} mm/N of the specimen (a₀ {} mm, B {} mm, h {} mm, \
          E′ {:.0} MPa, Δ {:.2} mm from {})",
         c.record_mm_per_n,
         c.rows,
+        100.0 * c.window[0],
+        100.0 * c.window[1],
         c.r2,
         c.ratio,
         c.beam_mm_per_n,
@@ -336,11 +381,58 @@ mod tests {
             check.warnings
         );
         check.answered_by_calibration();
-        assert_eq!(check.warnings.len(), 1);
+        // the ramp ends at its peak: the second warning
+        assert_eq!(check.warnings.len(), 2);
+        assert!(check.warnings[1].contains("ends at 100 %"), "{:?}", check.warnings);
         assert!(
             check.warnings[0].contains("ρ = 0.500") && check.warnings[0].contains("--calibrate"),
             "{:?}",
             check.warnings
         );
+    }
+
+    /// A record whose load falls after its peak as an LEFM crack's (P ∝ 1/(a + Δ)) passes;
+    /// cut at 97 % of the peak on the falling branch it draws the warning, with the growth
+    /// (a₀ + Δ)(P_max/P_last − 1) it can hold; a record cut on its rising branch too.
+    #[test]
+    fn a_record_that_ends_near_its_peak_is_warned_about() {
+        let cfg = hartlen(40.0);
+        let a = 40.0 + cfg.williams_delta();
+        let c = |x: f64| cfg.cbt_beam().unwrap().compliance(x, cfg.williams_delta());
+        // rising to 80 N at a₀, then crack growth at constant G: P ∝ 1/(a + Δ), δ = C(a) P
+        let mut points: Vec<(f64, f64)> = (0..=16).map(|j| (c(40.0) * 5.0 * j as f64, 5.0 * j as f64)).collect();
+        for j in 1..=40 {
+            let grown = 40.0 + 0.5 * j as f64;
+            let p = 80.0 * a / (grown + cfg.williams_delta());
+            points.push((c(grown) * p, p));
+        }
+        let rec = |pts: &[(f64, f64)]| {
+            let (d, p): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+            TestRecords {
+                specimen: "lefm".into(),
+                source: "lefm.csv".into(),
+                lines: (2..2 + pts.len()).collect(),
+                delta1: d.iter().map(|x| 0.5 * x).collect(),
+                opening: d,
+                load1: p.clone(),
+                load2: p,
+                crack_length: vec![None; pts.len()],
+                columns: crate::reduction::ColumnNames::mode_i(),
+                initial_window: None,
+            }
+        };
+        let warned = |pts: &[(f64, f64)]| {
+            let check = check_record(Path::new("lefm.csv"), &rec(pts), &cfg, "the mode I fit", true).unwrap();
+            check.warnings.into_iter().find(|w| w.contains("ends at"))
+        };
+        assert_eq!(warned(&points), None, "the whole record");
+        // the falling branch's first point below 97 % of the peak, and the rows up to it
+        let cut = 17 + points[17..].iter().position(|&(_, p)| p < 0.97 * 80.0).unwrap();
+        let (_, last) = points[cut - 1];
+        let w = warned(&points[..cut]).expect("cut near its peak");
+        let growth = a * (80.0 / last - 1.0);
+        assert!(w.contains(&format!("about {growth:.2} mm")), "{w}");
+        let w = warned(&points[..10]).expect("cut on the rising branch");
+        assert!(w.contains("ends at 100 %") && w.contains("about 0.00 mm"), "{w}");
     }
 }

@@ -9,6 +9,7 @@ use crate::reduction::{CleaningOptions, CleaningReceipt, TestRecords};
 use crate::specimen::DcbConfig;
 
 /// A record read, cleaned and checked: the first specimen of a load–displacement file.
+#[derive(Debug)]
 pub(crate) struct CheckedRecord {
     /// The records as read, before the cleaning (for the figure of what it removed).
     pub raw: TestRecords,
@@ -52,7 +53,17 @@ pub(crate) fn checked_record(
     command: &str,
     skip: bool,
 ) -> Result<CheckedRecord, WorkflowError> {
-    let mut specimens = read_curve_records_with(path, &specimen.record.format(format))?;
+    let mut specimens = read_curve_records_with(path, &specimen.record.format(format)).map_err(|e| match e {
+        IoError::MissingColumn {
+            file, column, found, ..
+        } if format.columns.is_none() && specimen.record.columns.is_some() => IoError::MissingColumn {
+            file,
+            column,
+            found,
+            map_from: "; the column map is the config's [record] table (--columns overrides it)".into(),
+        },
+        e => e,
+    })?;
     if specimens.is_empty() {
         return Err(IoError::Empty {
             file: path.display().to_string(),
@@ -134,6 +145,36 @@ mod tests {
         assert!(written.contains("load = \"Force:kN\""), "{written}");
         assert_eq!(toml::from_str::<DcbConfig>(&written).unwrap().record, cfg.record);
         std::fs::remove_dir_all(path.parent().unwrap()).ok();
+    }
+
+    /// A file without the columns of the config's map is refused with the map's source; the
+    /// same file read with the command line's map that misses too is not told about the config.
+    #[test]
+    fn a_missing_column_names_the_configs_record_table_as_the_maps_source() {
+        let cfg = series_config();
+        let dir = std::env::temp_dir().join(format!("czm-fit-series-record-{}-missing", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("other.csv");
+        std::fs::write(&path, "Extension,Load\n0,0\n1,10\n2,15\n").unwrap();
+        let none = (RecordFormat::default(), CleaningOptions::default());
+        let e = checked_record(&path, &none.0, &none.1, &cfg, "the mode I fit", true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(
+                "missing column 'Disp' (columns found: Extension,Load); the column map is the config's [record]"
+            ),
+            "{e}"
+        );
+        let given = RecordFormat::with_columns("opening=Ext,load=Load".parse().unwrap());
+        let e = checked_record(&path, &given, &none.1, &cfg, "the mode I fit", true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("missing column 'Ext'") && !e.contains("config's [record]"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
