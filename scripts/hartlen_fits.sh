@@ -2,7 +2,7 @@
 # Per-record trilinear fits of the three shared Hartlen records (../shared/data/real/hartlen_dcb),
 # their check on the product's SSPH model, the predictions of each fit on the other two records
 # from the series configs (only a0 differs), and the series-modulus study of docs/composites.md
-# ("Fits of the trilinear law", "The series config").
+# ("Worked example", steps 2-4).
 # Usage: sh scripts/hartlen_fits.sh [czm-fit binary]   (writes results/hartlen_fits/)
 # About 30 min on 2 cores with a cold run cache (four beam fits of 2-8 min, 27 SSPH runs of
 # 10-20 s); with the persistent run cache warm the fits are read back in seconds.

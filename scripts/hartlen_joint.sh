@@ -47,8 +47,13 @@ for held in 01 06 09; do
   # may not converge for the strong, brittle tip parts these fits reach (docs/composites.md)
   log "prediction of DCB-$held"
   for model in beam ssph; do
+    # on the SSPH model with its 95 % band: the law's covariance and the series modulus'
+    # spread (the three calibrations 38548 / 41741 / 44134 MPa: standard deviation 6.8 %)
+    band=""
+    [ $model = ssph ] && band="--band --modulus-sd 0.068"
+    # shellcheck disable=SC2086
     "$BIN" -q simulate --model $model --config "$(config $held)" --params $OUT/without-$held/fit.json \
-      --reference "$(rec $held)" --columns $C --skip-plausibility --out $OUT/predict-$held-$model \
+      --reference "$(rec $held)" --columns $C --skip-plausibility $band --out $OUT/predict-$held-$model \
       > $OUT/predict-$held-$model.txt 2>&1 || log "the $model prediction of DCB-$held failed: $OUT/predict-$held-$model.txt"
   done
 done

@@ -47,13 +47,19 @@ for held in ["01", "06", "09"]:
         others = " + ".join(n for n in ["01", "06", "09"] if n != held)
         print(law_row(f"DCB-{others}", fit))
 print()
-print("| held-out record | law fitted on | beam: E_f, peak error | SSPH: E_f, peak error |")
-print("|---|---|---|---|")
+print("| held-out record | law fitted on | beam: E_f, peak error | SSPH: E_f, peak error | SSPH 95 % band: peak [N], record inside |")
+print("|---|---|---|---|---|")
 for held in ["01", "06", "09"]:
     others = " + ".join(n for n in ["01", "06", "09"] if n != held)
     cells = []
+    band = "—"
     for model in ["beam", "ssph"]:
         s = load(os.path.join(OUT, f"predict-{held}-{model}", "summary.json"))
         ref = s.get("reference") if s else None
         cells.append(f"{ref['e_f']:.3f}, {100 * ref['peak_rel_error']:+.1f} %" if ref else "did not run to the end")
-    print(f"| DCB-{held} | DCB-{others} | {cells[0]} | {cells[1]} |")
+        b = s.get("band") if s else None
+        if b:
+            lo, hi = b["peak_95_n"]
+            inside = b.get("reference_inside")
+            band = f"{b['peak_n']:.1f} [{lo:.1f}, {hi:.1f}], " + (f"{100 * inside:.0f} %" if inside is not None else "—")
+    print(f"| DCB-{held} | DCB-{others} | {cells[0]} | {cells[1]} | {band} |")

@@ -149,9 +149,14 @@ fn ssph_sensitivities_match_central_differences_of_whole_runs() {
 
 /// The Hartlen laminate DCB-01 with a trilinear law (τ₁ = 22 MPa, G₁ 0.38, τ₂ 0.45, G₂ 0.5,
 /// K₀ 10⁴: no snap-back) under opening control to 12 mm, Newton tolerance 1e-13, on the arm
-/// these tests were measured with (E₁ 35 018 MPa, the configs' series modulus until stop 26;
-/// at today's 41 741 MPa the elastica map's propagating states agree with the differences to
-/// 2.6e-5, not 1e-5: noted, not yet explained).
+/// these tests were measured with (E₁ 35 018 MPa, the configs' series modulus until stop 26).
+/// At today's 41 741 MPa the elastica map's propagating states agree with the differences to
+/// 2.6e-5 of the scale, not 1e-5, at two points and for K₀ only: there K₀ barely moves the
+/// curve (∂P/∂K₀ = 8.5e-6 N·mm³/N, 0.08 N per unit of ln K₀ on 80 N), the opening's rate is
+/// the map's alone (7e-9 at most, under opening control), and the rates differ from the
+/// differences by 7.5e-10 N·mm³/N, three times the 2.6e-10 by which the differences of h and
+/// h/10 differ from each other (their noise): 1e-7 of the load per unit of ln K₀, nothing a
+/// fit sees. The test keeps the arm at which the tolerance holds.
 fn hartlen_opening_control() -> DcbConfig {
     let mut cfg = config("configs/hartlen_dcb01.toml");
     cfg.adherend = czm_fit::material::Orthotropic::new(35_018.0, 11_086.0, 4_151.0, 0.3)

@@ -431,3 +431,109 @@ fn simulate_with_a_trilinear_fit_writes_the_reference_comparison() {
     let r = bilinear.summary.reference.unwrap();
     assert!(r.e_f > 0.05 && r.peak_difference < -0.05, "{r:?}");
 }
+
+/// `simulate --band` on the beam model of the coarse paper specimen. The law's part of the
+/// peak's standard deviation is s θ ∂P_peak/∂θ for a variance s² of ln τ_cr alone, against
+/// central differences of the peak of two runs at τ_cr e^(±h): their O(h²) truncation,
+/// measured 0.8 % at h = 1 % and 7e-6 at h = 0.2 % (the h² scaling gives 3e-4), is what the
+/// tolerance 1e-3 at h = 0.2 % allows for. The modulus part is half the difference of the peaks
+/// at E (1 ± σ_E), and the two add in quadrature. Without a source, with σ_E out of range or
+/// without --band, or with a fit of another law's parameter, the band is refused by name.
+#[test]
+fn the_band_propagates_the_fits_covariance_and_the_modulus() {
+    let dir = scratch("band");
+    let (cfg, path) = coarse_paper_config(&dir.0);
+    let (s, h, sd_e): (f64, f64, f64) = (0.05, 0.002, 0.05);
+    let (tau, g_ic) = (cfg.cohesive.tau_mpa, cfg.cohesive.g_ic_n_per_mm);
+    let fit_of = |name: &str, file: &str| {
+        let fit = dir.0.join(file);
+        let text = format!(
+            r#"{{"inputs": {{"g_ic_n_per_mm": {g_ic}}}, "result": {{"refined": {{"parameters": {{"tau_i": {tau}}}}},
+                "uncertainty_basis": {{"parameters": ["{name}"], "covariance_log": [[{}]]}}}}}}"#,
+            s * s
+        );
+        std::fs::write(&fit, text).unwrap();
+        fit
+    };
+    let fit = fit_of("tau_i", "fit.json");
+    let job = SimulateJob {
+        config: path.clone(),
+        model: ForwardKind::Beam,
+        ..SimulateJob::default()
+    };
+    let peak = |job: SimulateJob| workflow::simulate(&job).unwrap().summary.peak_load_n;
+    let band_of = |job: SimulateJob| workflow::simulate(&job).unwrap().summary.band.unwrap();
+    let law = band_of(SimulateJob {
+        params: vec![fit.clone()],
+        band: true,
+        ..job.clone()
+    });
+    assert_eq!(law.parameters, ["tau_i"]);
+    let sd_law = (law.peak_95_n[1] - law.peak_n) / czm_fit::analysis::Z_95;
+    let at_tau = |f: f64| {
+        peak(SimulateJob {
+            tau: Some(tau * f),
+            ..job.clone()
+        })
+    };
+    let expected = s * (at_tau(h.exp()) - at_tau((-h).exp())) / (2.0 * h);
+    println!("peak sd of the law part {sd_law:.5} N against the differences' {expected:.5} N");
+    assert!((sd_law / expected - 1.0).abs() < 1e-3, "{sd_law} against {expected}");
+    // the modulus part alone, against the runs on configs with every modulus scaled
+    let at_modulus = |f: f64| {
+        let mut c = cfg.clone();
+        c.adherend = c.adherend.with_axial_modulus(f * c.adherend.axial_modulus());
+        let p = dir.0.join(format!("modulus-{f}.toml"));
+        std::fs::write(&p, toml::to_string(&c).unwrap()).unwrap();
+        peak(SimulateJob {
+            config: p,
+            ..job.clone()
+        })
+    };
+    let sd_modulus = 0.5 * (at_modulus(1.0 + sd_e) - at_modulus(1.0 - sd_e));
+    let modulus = band_of(SimulateJob {
+        band: true,
+        modulus_sd: Some(sd_e),
+        ..job.clone()
+    });
+    assert!(modulus.covariance_from.is_none() && modulus.parameters.is_empty());
+    let sd = (modulus.peak_95_n[1] - modulus.peak_n) / czm_fit::analysis::Z_95;
+    assert!(
+        (sd - sd_modulus.abs()).abs() < 1e-9 * modulus.peak_n,
+        "{sd} against {sd_modulus}"
+    );
+    let both = band_of(SimulateJob {
+        params: vec![fit.clone()],
+        band: true,
+        modulus_sd: Some(sd_e),
+        ..job.clone()
+    });
+    let sd_both = (both.peak_95_n[1] - both.peak_n) / czm_fit::analysis::Z_95;
+    assert!((sd_both - sd_law.hypot(sd)).abs() < 1e-9 * both.peak_n, "{sd_both}");
+    // refusals
+    let refused = |job: SimulateJob| workflow::simulate(&job).unwrap_err().to_string();
+    let e = refused(SimulateJob {
+        band: true,
+        ..job.clone()
+    });
+    assert!(e.contains("--band") && e.contains("neither"), "{e}");
+    for bad in [0.7, 0.0] {
+        let e = refused(SimulateJob {
+            band: true,
+            modulus_sd: Some(bad),
+            ..job.clone()
+        });
+        assert!(e.contains("0 < σ_E ≤ 0.5"), "{e}");
+    }
+    let e = refused(SimulateJob {
+        modulus_sd: Some(0.05),
+        ..job.clone()
+    });
+    assert!(e.contains("with --band"), "{e}");
+    let e = refused(SimulateJob {
+        params: vec![fit_of("tau_bridge", "other.json")],
+        band: true,
+        ..job.clone()
+    });
+    assert!(e.contains("'tau_bridge'") && e.contains("the law's parameters"), "{e}");
+}

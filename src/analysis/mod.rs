@@ -3,7 +3,9 @@
 //! its comparison with the cohesive zone's own mode split and with A.14; and the
 //! calibration of a specimen from a record's initial compliance; the bias of the linear arm
 //! at large openings (`large_opening.rs`) and the map of its curves onto the elastica
-//! (`elastica_arms.rs`).
+//! (`elastica_arms.rs`); the prediction band of a curve from the law's and the modulus'
+//! uncertainty (`band.rs`).
+mod band;
 mod calibration;
 mod cbt;
 mod discretization;
@@ -11,6 +13,7 @@ mod elastica_arms;
 mod large_opening;
 mod mixity;
 
+pub use band::{prediction_band, BandPoint, BandSources, PredictionBand, BAND_OPENINGS, Z_95};
 pub use calibration::{
     calibrate, initial_line, Calibration, CalibrationError, CalibrationStep, CalibrationTarget, InitialLine,
     CALIBRATION_TOLERANCE, CALIBRATION_WINDOW,

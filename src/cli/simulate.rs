@@ -54,6 +54,17 @@ pub struct SimulateArgs {
     /// fit of `--model beam`: the law on the model it was fitted with; mode I only).
     #[arg(long, value_enum, default_value = "ssph")]
     model: ModelArg,
+    /// The prediction band: the load's 95 % interval at every opening, propagated linearly
+    /// from the covariance of the last --params fit.json with an uncertainty (one run with
+    /// the sensitivities) and from --modulus-sd (two more runs); `band.csv`, drawn in
+    /// curve.png, `band` in summary.json with the fraction of the reference inside it. The
+    /// scatter between specimens in anything else (a₀ datum, R-curve) is not in it.
+    #[arg(long)]
+    band: bool,
+    /// Relative standard deviation of the arm modulus for --band (E₁, E₂, G₁₂ together), e.g.
+    /// 0.067 for the spread of a series' calibrations; 0 < σ_E ≤ 0.5.
+    #[arg(long, requires = "band")]
+    modulus_sd: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "results/simulate")]
     out: PathBuf,
@@ -75,6 +86,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         skip_plausibility: args.plausibility.skip_plausibility,
         tolerance: args.tolerance,
         model: args.model.into(),
+        band: args.band,
+        modulus_sd: args.modulus_sd,
     };
     let inputs: Vec<&Path> = std::iter::once(args.config.as_path())
         .chain(args.params.iter().map(PathBuf::as_path))
@@ -93,6 +106,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         width_mm: sim.config.specimen.width_mm,
         law_curve: &sim.law_curve,
         reference_r_curve: sim.reference_r_curve.as_deref(),
+        band: sim.band.as_ref(),
     };
     write_simulation(
         folder.path(),
@@ -211,6 +225,24 @@ fn print_summary(sim: &SimulationRun) {
                 c.record.plateau_start_extension_mm
             );
         }
+    }
+    if let Some(b) = &summary.band {
+        let sources: Vec<String> = (b.covariance_from.as_ref())
+            .map(|f| format!("the covariance of {} in {f}", b.parameters.join(", ")))
+            .into_iter()
+            .chain(b.modulus_sd.map(|s| format!("the arm modulus ± {:.1} %", 100.0 * s)))
+            .collect();
+        println!(
+            "95 % band from {}: peak {:.2} N [{:.2}, {:.2}]{}",
+            sources.join(" and "),
+            b.peak_n,
+            b.peak_95_n[0],
+            b.peak_95_n[1],
+            match (b.reference_inside, b.reference_samples) {
+                (Some(f), Some(n)) => format!("; the reference inside it at {:.0} % of its {n} samples", 100.0 * f),
+                _ => String::new(),
+            }
+        );
     }
     let m = &summary.mixity;
     match (&m.note, m.delta_source) {

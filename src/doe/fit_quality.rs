@@ -33,9 +33,10 @@
 //! compliance margin is beyond what K₀, which the fit adjusts, changes in the initial slope.
 use serde::Serialize;
 
-use super::objective::{interp, record_noise, TargetCurve};
+use super::objective::{record_noise, TargetCurve};
 use crate::error::InputError;
 use crate::reduction::{initial_line, median};
+use crate::solver::load_on_first_branch;
 
 /// The initial compliances' default window, fractions of the record's peak (module doc).
 const TOE_WINDOW: [f64; 2] = [0.10, 0.50];
@@ -116,7 +117,7 @@ pub fn fit_quality(
     let exp = TargetCurve::new(record.to_vec())?;
     let noise_n = record_noise(record);
     let residuals: Vec<f64> = (record.iter())
-        .filter_map(|&(d, p)| interp(fitted, d).map(|f| (p - f).powi(2)))
+        .filter_map(|&(d, p)| load_on_first_branch(fitted, d).map(|f| (p - f).powi(2)))
         .collect();
     let rms_residual_n = (residuals.iter().sum::<f64>() / residuals.len().max(1) as f64).sqrt();
     let floor_n = noise_n.max(MODEL_ACCURACY * exp.peak_n);

@@ -19,7 +19,7 @@
 use serde::Serialize;
 
 use crate::error::InputError;
-use crate::solver::Curve;
+use crate::solver::{load_on_first_branch, load_rate_on_first_branch, Curve};
 
 /// A validated experimental curve (opening δ₁+δ₂ \[mm\], load \[N\]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -57,20 +57,6 @@ impl ObjectiveParts {
     pub fn y(&self, lambda: f64) -> f64 {
         lambda * self.e_f + (1.0 - lambda) * self.e_p
     }
-}
-
-/// The load at `d` on the first segment of `pts` that contains it (the first branch).
-pub(super) fn interp(pts: &[(f64, f64)], d: f64) -> Option<f64> {
-    let (k, t) = segment(pts, d)?;
-    Some(pts[k].1 + t * (pts[k + 1].1 - pts[k].1))
-}
-
-/// The first segment k of `pts` that contains `d` and the position t ∈ [0, 1] of `d` on it
-/// (0 on a segment of zero length).
-fn segment(pts: &[(f64, f64)], d: f64) -> Option<(usize, f64)> {
-    let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
-    let (a, b) = (pts[k], pts[k + 1]);
-    Some((k, if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 }))
 }
 
 /// Value at u = 0 of the least-squares quadratic through `pts` (u, y).
@@ -145,20 +131,6 @@ fn smoothed_at(points: &[(f64, f64)], k: usize, value: impl Fn(usize) -> f64) ->
         window = (lo..hi).map(|i| (points[i].0 - d, value(i))).collect();
     }
     local_quadratic_at_zero(&window)
-}
-
-/// The rate of the load at `d` on the first segment of the computed points `num` that
-/// contains it ([`interp`]), from the rates `rates` (δ̇, Ṗ) of its points: the derivative of
-/// the linear interpolant through points that move with the parameter,
-/// (1 − t) Ṗ_a + t Ṗ_b − s ((1 − t) δ̇_a + t δ̇_b), s the segment's slope. 0 outside.
-pub(super) fn interp_rate(num: &[(f64, f64)], rates: &[(f64, f64)], d: f64) -> f64 {
-    let Some((k, t)) = segment(num, d) else {
-        return 0.0;
-    };
-    let (a, b) = (num[k], num[k + 1]);
-    let slope = if b.0 > a.0 { (b.1 - a.1) / (b.0 - a.0) } else { 0.0 };
-    let (ra, rb) = (rates[k], rates[k + 1]);
-    (1.0 - t) * ra.1 + t * rb.1 - slope * ((1.0 - t) * ra.0 + t * rb.0)
 }
 
 impl TargetCurve {
@@ -255,8 +227,8 @@ impl TargetCurve {
         let mut f2 = 0.0;
         for d in self.openings(n) {
             // a run may end within 1e-9 of the last opening
-            let fe = interp(&self.points, d).unwrap_or(0.0);
-            fit.push(fe - interp(num, d.min(end)).unwrap_or(0.0));
+            let fe = load_on_first_branch(&self.points, d).unwrap_or(0.0);
+            fit.push(fe - load_on_first_branch(num, d.min(end)).unwrap_or(0.0));
             f2 += fe * fe;
         }
         let norm = f2.sqrt();
@@ -267,7 +239,7 @@ impl TargetCurve {
         let sampled: Vec<(f64, f64)> = self
             .points
             .iter()
-            .map(|p| (p.0, interp(num, p.0).unwrap_or(0.0)))
+            .map(|p| (p.0, load_on_first_branch(num, p.0).unwrap_or(0.0)))
             .collect();
         let p_num = sampled.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
         Ok(Residuals {
@@ -295,17 +267,21 @@ impl TargetCurve {
         let mut f2 = 0.0;
         let mut fit = Vec::with_capacity(n);
         for d in self.openings(n) {
-            let fe = interp(&self.points, d).unwrap_or(0.0);
+            let fe = load_on_first_branch(&self.points, d).unwrap_or(0.0);
             f2 += fe * fe;
-            fit.push(-interp_rate(num, rates, d.min(end)));
+            fit.push(-load_rate_on_first_branch(num, rates, d.min(end)));
         }
         let norm = f2.sqrt();
         fit.iter_mut().for_each(|r| *r /= norm);
-        let samples: Vec<f64> = self.points.iter().map(|p| -interp_rate(num, rates, p.0)).collect();
+        let samples: Vec<f64> = self
+            .points
+            .iter()
+            .map(|p| -load_rate_on_first_branch(num, rates, p.0))
+            .collect();
         let sampled: Vec<(f64, f64)> = self
             .points
             .iter()
-            .map(|p| (p.0, interp(num, p.0).unwrap_or(0.0)))
+            .map(|p| (p.0, load_on_first_branch(num, p.0).unwrap_or(0.0)))
             .collect();
         let smooth_peak = smoothed_peak_window(&sampled)
             .and_then(|(k, _)| smoothed_at(&sampled, k, |i| -samples[i]))

@@ -149,6 +149,50 @@ pub(crate) fn read_json(path: &std::path::Path) -> Result<serde_json::Value, IoE
     })
 }
 
+/// A fit's parameter names and the covariance of their ln θ, in their order.
+pub type FitCovariance = (Vec<String>, Vec<Vec<f64>>);
+
+/// The covariance of ln θ of a fit's parameters (`result.uncertainty_basis` of `fit.json`:
+/// `parameters`, `covariance_log`), for the prediction band of `simulate --band`; None for a
+/// fit without an uncertainty (`--refine nelder-mead`, or a `fit_mode2.json`).
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file cannot be read, or the covariance
+/// is not a square matrix of finite numbers, one row per parameter name.
+pub fn read_fit_covariance(path: &std::path::Path) -> Result<Option<FitCovariance>, IoError> {
+    let v = read_json(path)?;
+    let Some(basis) = v.pointer("/result/uncertainty_basis").filter(|b| !b.is_null()) else {
+        return Ok(None);
+    };
+    let invalid = |message: String| IoError::Invalid {
+        file: path.display().to_string(),
+        message,
+    };
+    let names: Vec<String> = (basis.get("parameters").and_then(serde_json::Value::as_array))
+        .map(|a| a.iter().filter_map(|n| n.as_str().map(str::to_string)).collect())
+        .ok_or_else(|| invalid("result.uncertainty_basis.parameters is not a list of names".into()))?;
+    let rows: Vec<Vec<f64>> = (basis.get("covariance_log").and_then(serde_json::Value::as_array))
+        .map(|rows| {
+            rows.iter()
+                .map(|r| {
+                    r.as_array()
+                        .map(|r| r.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+                        .unwrap_or_default()
+                })
+                .collect()
+        })
+        .ok_or_else(|| invalid("result.uncertainty_basis.covariance_log is not a matrix".into()))?;
+    let k = names.len();
+    if k == 0 || rows.len() != k || rows.iter().any(|r| r.len() != k || r.iter().any(|x| !x.is_finite())) {
+        return Err(invalid(format!(
+            "result.uncertainty_basis.covariance_log: a {k} × {k} matrix of numbers expected, one row per \
+             parameter ({})",
+            names.join(", ")
+        )));
+    }
+    Ok(Some((names, rows)))
+}
+
 /// Cohesive parameters from a fit's JSON, applied to a config (`simulate --params`):
 /// `fit.json` of `czm-fit --exp` (mode I: `fitted_law`, the whole law at the optimum — the
 /// fitted parameters and the fit config's others — replaces the config's law; in a file
@@ -516,6 +560,43 @@ mod tests {
             (c.k0_n_per_mm3, c.g_ic_n_per_mm, c.g_bridge_n_per_mm),
             (9000.0, 0.4, Some(0.55))
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A fit's covariance is read with its names; a fit without one is None; a covariance
+    /// that is not k × k numbers is refused with the field.
+    #[test]
+    fn a_fits_covariance_is_read_or_refused_by_its_field() {
+        // its own folder: the other tests of this module remove theirs
+        let dir = std::env::temp_dir().join(format!("czm-fit-covariance-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = |name: &str, text: &str| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        };
+        let good = file(
+            "cov.json",
+            r#"{"result": {"uncertainty_basis": {"parameters": ["tau_i", "k0_i"], "covariance_log": [[0.01, 0.002], [0.002, 0.04]]}}}"#,
+        );
+        let (names, c) = read_fit_covariance(&good).unwrap().unwrap();
+        assert_eq!(names, ["tau_i", "k0_i"]);
+        assert_eq!(c, [[0.01, 0.002], [0.002, 0.04]]);
+        let none = file("none.json", r#"{"result": {"uncertainty_basis": null}}"#);
+        assert!(read_fit_covariance(&none).unwrap().is_none());
+        for (name, bad) in [
+            ("short.json", r#"[[0.01]]"#),
+            ("text.json", r#"[[0.01, "x"], [0.0, 0.01]]"#),
+        ] {
+            let text = format!(
+                r#"{{"result": {{"uncertainty_basis": {{"parameters": ["a", "b"], "covariance_log": {bad}}}}}}}"#
+            );
+            let e = read_fit_covariance(&file(name, &text)).unwrap_err().to_string();
+            assert!(
+                e.contains("covariance_log: a 2 × 2 matrix") && e.contains("(a, b)"),
+                "{e}"
+            );
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

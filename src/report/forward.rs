@@ -79,6 +79,8 @@ pub struct Simulation<'a> {
     pub width_mm: f64,
     /// The law's opening traction against the opening (pure mode I, monotonic): `law.png`.
     pub law_curve: &'a [(f64, f64)],
+    /// The prediction band (`simulate --band`): `band.csv`, its edges drawn in `curve.png`.
+    pub band: Option<&'a crate::analysis::PredictionBand>,
     /// The reference record's R-curve (a − a₀, G_I), drawn over the simulated one in
     /// `r_curve.png` ([`crate::workflow::RCurveComparison`]).
     pub reference_r_curve: Option<&'a [(f64, f64)]>,
@@ -86,6 +88,23 @@ pub struct Simulation<'a> {
 
 /// File name of the converged part of a forward run that stopped early.
 pub const PARTIAL_CURVE: &str = "partial_curve.csv";
+
+/// `band.csv`: opening, load, its standard deviation and the 95 % edges.
+fn band_csv(band: &crate::analysis::PredictionBand) -> String {
+    let z = crate::analysis::Z_95;
+    let mut s = String::from("opening_mm,load_n,sd_n,lo_95_n,hi_95_n\n");
+    for p in &band.points {
+        s.push_str(&format!(
+            "{},{},{},{},{}\n",
+            p.opening_mm,
+            p.load_n,
+            p.sd_n,
+            p.load_n - z * p.sd_n,
+            p.load_n + z * p.sd_n
+        ));
+    }
+    s
+}
 
 /// Writes `partial_curve.csv` (the columns of `curve.csv`, the CBT columns NaN): the
 /// converged steps of a run that stopped early ([`crate::solver::RunError::partial_curve`]).
@@ -113,7 +132,14 @@ pub fn write_simulation(
     } else {
         "SSPH/MLPG"
     };
-    let chart = curve_chart("DCB load–displacement curve", &[(model, curve)], reference);
+    let mut chart = curve_chart("DCB load–displacement curve", &[(model, curve)], reference);
+    if let Some(band) = sim.band {
+        // one series in one colour: the outline of the band, the lower edge out and the upper back
+        let [mut outline, hi] = band.edges();
+        outline.extend(hi.into_iter().rev());
+        chart = chart.with(Series::new("95 % band", outline, Style::Line));
+        write_file(dir, "band.csv", &band_csv(band))?;
+    }
     write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;
     chart.save(&dir.join("curve.png"), (900, 600))?;

@@ -277,16 +277,39 @@ impl Curve {
     }
 }
 
+/// The load at `d` on the first segment of `pts` ((opening, load) pairs) that contains it:
+/// the first branch of a curve that may snap back.
+pub fn load_on_first_branch(pts: &[(f64, f64)], d: f64) -> Option<f64> {
+    let (k, t) = first_branch_segment(pts, d)?;
+    Some(pts[k].1 + t * (pts[k + 1].1 - pts[k].1))
+}
+
+/// The first segment k of `pts` that contains `d` and the position t ∈ [0, 1] of `d` on it
+/// (0 on a segment of zero length).
+fn first_branch_segment(pts: &[(f64, f64)], d: f64) -> Option<(usize, f64)> {
+    let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
+    let (a, b) = (pts[k], pts[k + 1]);
+    Some((k, if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 }))
+}
+
+/// The rate of the load at the fixed opening `d` ([`load_on_first_branch`] of `pts`) along
+/// one parameter, from the rates `rates` (δ̇, Ṗ) of the points: the derivative of the linear
+/// interpolant through points that move with the parameter,
+/// (1 − t) Ṗ_a + t Ṗ_b − s ((1 − t) δ̇_a + t δ̇_b), s the segment's slope. 0 outside.
+pub fn load_rate_on_first_branch(pts: &[(f64, f64)], rates: &[(f64, f64)], d: f64) -> f64 {
+    let Some((k, t)) = first_branch_segment(pts, d) else {
+        return 0.0;
+    };
+    let (a, b) = (pts[k], pts[k + 1]);
+    let slope = if b.0 > a.0 { (b.1 - a.1) / (b.0 - a.0) } else { 0.0 };
+    let (ra, rb) = (rates[k], rates[k + 1]);
+    (1.0 - t) * ra.1 + t * rb.1 - slope * ((1.0 - t) * ra.0 + t * rb.0)
+}
+
 /// E_f of Eq. 5.2: ‖f_ref − f_num‖ / ‖f_ref‖ at `n` equally spaced openings over the range
 /// of `reference` ((opening, load) pairs, increasing opening) that `curve` also covers.
 /// None when the curves do not overlap.
 pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -> Option<f64> {
-    let interp = |pts: &[(f64, f64)], d: f64| -> Option<f64> {
-        let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
-        let (a, b) = (pts[k], pts[k + 1]);
-        let t = if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 };
-        Some(a.1 + t * (b.1 - a.1))
-    };
     let lo = reference.first()?.0.max(curve.points.first()?.opening_mm);
     let hi = reference.last()?.0.min(curve.points.last()?.opening_mm);
     if hi <= lo || n < 2 {
@@ -296,7 +319,7 @@ pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -
     for i in 0..n {
         // clamped: lo + (hi − lo)·1 can round past hi
         let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
-        let (f_ref, f_num) = (interp(reference, d)?, curve.load_at(d)?);
+        let (f_ref, f_num) = (load_on_first_branch(reference, d)?, curve.load_at(d)?);
         num += (f_ref - f_num).powi(2);
         den += f_ref * f_ref;
     }

@@ -36,7 +36,10 @@ mod sensitivity;
 
 pub use beam::BeamModel;
 pub use condensed::{CondensedModel, LoadArm, LoadOutput, SetupStats};
-pub use curve::{relative_load_misfit, Curve, CurvePoint, CurveSensitivity, GrowthWindow, ProcessZone, RunStats};
+pub use curve::{
+    load_on_first_branch, load_rate_on_first_branch, relative_load_misfit, Curve, CurvePoint, CurveSensitivity,
+    GrowthWindow, ProcessZone, RunStats,
+};
 pub use error::RunError;
 pub use line::{CohesiveLine, Coupling};
 pub use model::{run, run_with_sensitivities, SpecimenModel};

@@ -4,6 +4,8 @@
 //! ```text
 //! config.toml ─► --params fit.json… ─► --tau/--k0/--gic ─► validate ─► build (timed)
 //!             ─► run (timed) ─► Curve ─► curve_mixity (CBT, Δ), MixitySummary, Eq. 6.1 locus
+//!             ─► --band: the run with the sensitivities to the fit's parameters, runs at
+//!                E (1 ± σ_E) ─► prediction_band (`analysis::band`), against the reference
 //! ```
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,11 +16,11 @@ use super::discretization::{check_discretization, DiscretizationCheck};
 use super::plausibility::RecordCheck;
 use super::record::checked_record;
 use super::{ForwardKind, WorkflowError};
-use crate::analysis::LargeOpening;
 use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
+use crate::analysis::{prediction_band, BandSources, LargeOpening, PredictionBand, BAND_OPENINGS};
 use crate::cohesive::CohesiveParams;
 use crate::error::InputError;
-use crate::io::{apply_fitted_params, read_dcb_config, RecordFormat};
+use crate::io::{apply_fitted_params, read_dcb_config, read_fit_covariance, RecordFormat};
 use crate::par::Par;
 use crate::reduction::{
     reduce_specimen, Beam, CleaningOptions, CleaningReceipt, ColumnNames, Locus, ReductionError, ReductionOptions,
@@ -89,6 +91,87 @@ pub struct SimulationSummary {
     /// Large openings: the curve's largest δ/a and the bias of the linear arm there
     /// ([`LargeOpening`]).
     pub large_opening: LargeOpening,
+    /// The prediction band (only with `--band`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub band: Option<BandSummary>,
+}
+
+/// What the prediction band of `simulate --band` holds and says (`band` of `summary.json`;
+/// the band itself is `band.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BandSummary {
+    /// The fit file whose covariance of ln θ the band propagates (None: the law taken as known).
+    pub covariance_from: Option<String>,
+    /// Its parameters, by name.
+    pub parameters: Vec<String>,
+    /// The relative standard deviation of the arm modulus (None: taken as known).
+    pub modulus_sd: Option<f64>,
+    /// The peak load \[N\].
+    pub peak_n: f64,
+    /// 95 % interval of the peak load \[N\].
+    pub peak_95_n: [f64; 2],
+    /// The fraction of the reference's samples inside the 95 % band, over the openings the
+    /// band covers (with a reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_inside: Option<f64>,
+    /// How many samples that fraction is of.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_samples: Option<usize>,
+    /// What the band leaves out.
+    pub scope: &'static str,
+}
+
+/// The scope of every band (module doc of `analysis::band`).
+const BAND_SCOPE: &str = "the uncertainty of the law's fitted parameters and of the arm modulus, linearized; not the \
+                          scatter between specimens in anything else (a0 datum, R-curve)";
+
+/// The law's side of a band: the indices of the fit's parameters in the law, their values and
+/// covariance, and the file it came from.
+struct LawCovariance {
+    from: String,
+    names: Vec<String>,
+    indices: Vec<usize>,
+    theta: Vec<f64>,
+    covariance: Vec<Vec<f64>>,
+}
+
+/// The covariance of the last `--params` file that has one, its parameters resolved against
+/// `law`; None when none has.
+fn law_covariance(
+    job: &SimulateJob,
+    law: &dyn crate::cohesive::CohesiveLaw,
+) -> Result<Option<LawCovariance>, WorkflowError> {
+    for path in job.params.iter().rev() {
+        let Some((names, covariance)) = read_fit_covariance(path)? else {
+            continue;
+        };
+        let law_names = law.parameter_names();
+        let indices = (names.iter())
+            .map(|n| {
+                law_names
+                    .iter()
+                    .position(|l| l == n)
+                    .ok_or_else(|| InputError::Requirement {
+                        field: "--band",
+                        requirement: "a fit whose parameters are the config's law's",
+                        value: format!(
+                            "{}: '{n}' (the law's parameters: {})",
+                            path.display(),
+                            law_names.join(", ")
+                        ),
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let values = law.parameters();
+        return Ok(Some(LawCovariance {
+            from: path.display().to_string(),
+            theta: indices.iter().map(|&i| values[i]).collect(),
+            names,
+            indices,
+            covariance,
+        }));
+    }
+    Ok(None)
 }
 
 /// The arguments of a forward run (those of `czm-fit simulate`).
@@ -123,6 +206,12 @@ pub struct SimulateJob {
     /// The forward model: the SSPH/MLPG DCB (the default) or the beam model (mode I only),
     /// e.g. to check a law fitted on the beam model on the model it was fitted with.
     pub model: ForwardKind,
+    /// Compute the prediction band (`analysis::band`): from the covariance of the last
+    /// `params` file that has one, and from `modulus_sd`.
+    pub band: bool,
+    /// Relative standard deviation of the arm modulus for the band (all moduli scaled
+    /// together). Requirement: 0 < σ_E ≤ 0.5, only with `band`.
+    pub modulus_sd: Option<f64>,
 }
 
 /// The comparison of a simulated curve with its reference (`reference` of `summary.json`).
@@ -240,6 +329,8 @@ pub struct SimulationRun {
     pub reference_r_curve: Option<Vec<(f64, f64)>>,
     /// The law's opening traction against the opening (`law_curve`).
     pub law_curve: Vec<(f64, f64)>,
+    /// The prediction band (only with `band`).
+    pub band: Option<PredictionBand>,
 }
 
 /// The opening traction of `law` along a monotonic pure opening from 0 to 1.1 times its
@@ -325,26 +416,75 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             cfg.specimen.ratio_r,
         )?;
     }
-    // the run of `c`'s model; the SSPH model's setup statistics and time
-    let forward = |c: &DcbConfig| -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
+    if let Some(sd) = job.modulus_sd {
+        InputError::require(job.band, "--modulus-sd", "with --band (it is the band's)", sd)?;
+        InputError::require(sd > 0.0 && sd <= 0.5, "--modulus-sd", "0 < σ_E ≤ 0.5 (relative)", sd)?;
+    }
+    let covariance = if job.band {
+        law_covariance(job, law.as_ref())?
+    } else {
+        None
+    };
+    if job.band {
+        InputError::require(
+            covariance.is_some() || job.modulus_sd.is_some(),
+            "--band",
+            "a --params fit.json with an uncertainty (result.uncertainty_basis), or --modulus-sd, or both",
+            "neither",
+        )?;
+    }
+    // the run of `c`'s model with the sensitivities to the law parameters `sensitivities`;
+    // the SSPH model's setup statistics and time
+    let forward = |c: &DcbConfig, sensitivities: &[usize]| -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
         let t0 = Instant::now();
         Ok(match job.model {
             ForwardKind::Ssph => {
                 let model = c.ssph_model(Par::default())?;
                 let setup = t0.elapsed().as_secs_f64();
-                (model.run(law.as_ref(), &c.loading)?, Some(model.setup_stats()), setup)
+                let curve = model.run_with_sensitivities(law.as_ref(), &c.loading, sensitivities)?;
+                (curve, Some(model.setup_stats()), setup)
             }
-            ForwardKind::Beam => (c.beam_model()?.run(law.as_ref(), &c.loading)?, None, 0.0),
+            ForwardKind::Beam => (
+                (c.beam_model()?).run_with_sensitivities(law.as_ref(), &c.loading, sensitivities)?,
+                None,
+                0.0,
+            ),
         })
     };
     let t0 = Instant::now();
-    let (curve, setup, seconds_setup) = forward(&cfg)?;
+    let sensitivities = covariance.as_ref().map_or(&[][..], |c| &c.indices);
+    let (curve, setup, seconds_setup) = forward(&cfg, sensitivities)?;
     let seconds_run = t0.elapsed().as_secs_f64() - seconds_setup;
+    // the runs at E (1 ± σ_E) of the band's modulus part
+    let modulus_runs = match job.modulus_sd {
+        Some(sd) => {
+            let at = |factor: f64| {
+                let mut c = cfg.clone();
+                c.adherend = c.adherend.with_axial_modulus(factor * c.adherend.axial_modulus());
+                forward(&c, &[]).map(|r| r.0)
+            };
+            Some((at(1.0 + sd)?, at(1.0 - sd)?))
+        }
+        None => None,
+    };
+    let band = if job.band {
+        Some(prediction_band(
+            &curve,
+            &BandSources {
+                covariance_log: covariance.as_ref().map(|c| c.covariance.as_slice()),
+                theta: covariance.as_ref().map_or(&[][..], |c| &c.theta),
+                modulus: modulus_runs.as_ref().map(|(up, down)| (up, down)),
+            },
+            BAND_OPENINGS,
+        )?)
+    } else {
+        None
+    };
     let peak = curve.peak().ok_or(WorkflowError::EmptyCurve)?;
     let discretization_check = cfg
         .discretization
         .tolerance
-        .map(|_| check_discretization(&cfg, &curve, |coarse| forward(coarse).map(|r| r.0)));
+        .map(|_| check_discretization(&cfg, &curve, |coarse| forward(coarse, &[]).map(|r| r.0)));
     let beam = cfg.cbt_beam()?;
     let mixity = curve_mixity(&curve, &beam, cfg.specimen.crack_correction_mm);
     let [g_ic, g_iic] = law.fracture_energy();
@@ -376,6 +516,19 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         }
     });
     let large_opening = LargeOpening::of(&curve, !cfg.kinematics.is_linear());
+    let band_summary = band.as_ref().map(|b| {
+        let inside = reference.as_deref().and_then(|r| b.inside_fraction(r));
+        BandSummary {
+            covariance_from: covariance.as_ref().map(|c| c.from.clone()),
+            parameters: covariance.as_ref().map_or_else(Vec::new, |c| c.names.clone()),
+            modulus_sd: job.modulus_sd,
+            peak_n: b.peak_n,
+            peak_95_n: b.peak_95_n(),
+            reference_inside: inside.map(|i| i.0),
+            reference_samples: inside.map(|i| i.1),
+            scope: BAND_SCOPE,
+        }
+    });
     let summary = SimulationSummary {
         config: job.config.display().to_string(),
         tau_mpa: cfg.cohesive.tau_mpa,
@@ -405,6 +558,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         discretization_check,
         reference: against_reference,
         large_opening,
+        band: band_summary,
     };
     Ok(SimulationRun {
         config: cfg,
@@ -417,5 +571,6 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         against_reference,
         reference_r_curve,
         law_curve: law_curve(law.as_ref()),
+        band,
     })
 }
