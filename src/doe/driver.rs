@@ -153,6 +153,14 @@ impl FitOptions {
             "gauss-newton with several starts (Nelder–Mead refines the surface optimum alone)",
             format!("{} starts with nelder-mead", self.starts),
         )?;
+        // each refinement sets the priors' weight w = Y₀/N_eff at its own start (module doc
+        // of `refine`): the penalized objectives of different starts are not comparable
+        InputError::require(
+            self.starts == 1 || self.priors.is_empty(),
+            "starts",
+            "one start with priors (each start would weigh the priors by its own Y)",
+            format!("{} starts with {} prior(s)", self.starts, self.priors.len()),
+        )?;
         let names = self.region.names();
         for (i, p) in self.priors.iter().enumerate() {
             p.validate()?;
@@ -1343,7 +1351,7 @@ mod tests {
     #[test]
     fn every_requirement_names_its_field() {
         let base = FitOptions::new(Region::new([8.0, 16.0], [1500.0, 4500.0]).unwrap());
-        let cases: [Breakage<FitOptions>; 12] = [
+        let cases: [Breakage<FitOptions>; 13] = [
             ("region", "0 < lo < hi", |o| o.region.factors[0].range = [16.0, 8.0]),
             ("region", "0 < lo < hi", |o| o.region.factors[1].range = [0.0, 10.0]),
             ("centre", "1 ≤ centre points ≤ 100", |o| o.centre = 0),
@@ -1363,6 +1371,14 @@ mod tests {
             ("refinement", "gauss-newton with several starts", |o| {
                 o.starts = 2;
                 o.refinement = Refinement::NelderMead;
+            }),
+            ("starts", "one start with priors", |o| {
+                o.starts = 2;
+                o.priors = vec![Prior {
+                    name: "tau_i".into(),
+                    median: 12.0,
+                    sd_log: 0.3,
+                }];
             }),
         ];
         check_requirements(&base, &cases, FitOptions::validate);

@@ -16,7 +16,8 @@
 //!          least MIN_START_DISTANCE (Euclidean, coded in the given ranges) from every start
 //!          chosen before and inside the refinement's search box
 //! refined  a Gauss–Newton refinement from each start (in parallel); the optimum is the one of
-//!          lowest Y (with priors, of the penalized objective)
+//!          lowest Y (priors are refused with several starts: each refinement weighs them by
+//!          the Y at its own start, so their penalized objectives are not comparable)
 //! ```
 //! The Halton set is deterministic (a rerun and a sweep's other λ read its runs from the
 //! cache) and fills the box more evenly than random points: its discrepancy falls as
@@ -98,7 +99,7 @@ pub struct RefinementStart {
     pub start: ParamVector,
     /// Where its Gauss–Newton iteration ended; None when it failed at its start.
     pub refined: Option<ParamVector>,
-    /// Y at `refined` (with priors: the penalized objective), NaN when it failed.
+    /// Y at `refined`, NaN when it failed.
     pub y: f64,
     /// Whether the iteration converged (false: it ran out of linearizations, or failed).
     pub converged: bool,
