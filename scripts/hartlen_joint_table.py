@@ -33,7 +33,9 @@ def law_row(label, fit):
     p = r["refined"]["parameters"]
     cells = [f"{p[n]:.4g} {interval(fit, n)}" if n in p else "fixed" for n in NAMES]
     per = [f"{x['e_f']:.3f}" for x in r["refined"].get("per_record", [])]
-    return f"| {label} | " + " | ".join(cells) + f" | {r['refined']['e_f']:.4f} ({', '.join(per)}) | {r['forward_runs']}, {r['seconds']:.0f} s |"
+    # a fit whose runs all came from the persistent run cache says so, not "0 runs"
+    cost = f"{r['forward_runs']}, {r['seconds']:.0f} s" if r["forward_runs"] > 0 else f"read from the run cache, {r['seconds']:.0f} s"
+    return f"| {label} | " + " | ".join(cells) + f" | {r['refined']['e_f']:.4f} ({', '.join(per)}) | {cost} |"
 
 
 print("| law fitted on | τ₁ [MPa] (95 %) | G₁ [N/mm] | τ₂ [MPa] | G₂ [N/mm] | mean E_f (per record) | runs, time |")
