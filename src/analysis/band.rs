@@ -180,15 +180,9 @@ impl PredictionBand {
     /// contains it), and how many samples that is; None when none is covered.
     pub fn inside_fraction(&self, reference: &[(f64, f64)]) -> Option<(f64, usize)> {
         let [lo, hi] = self.edges();
-        let at = |edge: &[(f64, f64)], d: f64| -> Option<f64> {
-            let k = edge.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
-            let (a, b) = (edge[k], edge[k + 1]);
-            let t = if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 };
-            Some(a.1 + t * (b.1 - a.1))
-        };
         let (mut inside, mut covered) = (0, 0);
         for &(d, p) in reference {
-            if let (Some(l), Some(h)) = (at(&lo, d), at(&hi, d)) {
+            if let (Some(l), Some(h)) = (load_on_first_branch(&lo, d), load_on_first_branch(&hi, d)) {
                 covered += 1;
                 inside += usize::from(l <= p && p <= h);
             }
