@@ -516,7 +516,7 @@ fn the_band_propagates_the_fits_covariance_and_the_modulus() {
         band: true,
         ..job.clone()
     });
-    assert!(e.contains("--band") && e.contains("neither"), "{e}");
+    assert!(e.contains("--band") && e.contains("none"), "{e}");
     for bad in [0.7, 0.0] {
         let e = refused(SimulateJob {
             band: true,
@@ -536,4 +536,101 @@ fn the_band_propagates_the_fits_covariance_and_the_modulus() {
         ..job.clone()
     });
     assert!(e.contains("'tau_bridge'") && e.contains("the law's parameters"), "{e}");
+}
+
+/// `--replicates`: three fits of single specimens (τ_cr × 0.9, 1, 1.1 with the arm modulus
+/// × 0.97, 1, 1.03) run on the config with their own laws and moduli, each peak that of the
+/// config run with that τ_cr and modulus; without another source the peak's interval is the
+/// prediction interval P ± t₀.₉₇₅(2) s √(1 + 1/3) of Student's t for two degrees of freedom
+/// (4.303, in closed form), s the sample sd of their peaks. One replicate, replicates with
+/// their own moduli and --modulus-sd, a joint fit as a replicate, and replicates without
+/// --band are refused by name.
+#[test]
+fn replicates_make_the_band_a_prediction_interval_for_another_specimen() {
+    let dir = scratch("replicates");
+    let (cfg, path) = coarse_paper_config(&dir.0);
+    let c = &cfg.cohesive;
+    let (tau, g_ic, k0, e1) = (c.tau_mpa, c.g_ic_n_per_mm, c.k0_n_per_mm3, cfg.adherend.axial_modulus());
+    let factors = [(0.9, 0.97), (1.0, 1.0), (1.1, 1.03)];
+    let replicate = |name: &str, (f_tau, f_e): (f64, f64), joint: &str| {
+        let fit = dir.0.join(name);
+        let text = format!(
+            r#"{{"inputs": {{"adherend_modulus_mpa": {}{joint}}}, "fitted_law": {{"law": "bilinear",
+                "parameters": {{"k0_i": {k0}, "tau_i": {}, "g_ic": {g_ic}}}}}}}"#,
+            f_e * e1,
+            f_tau * tau
+        );
+        std::fs::write(&fit, text).unwrap();
+        fit
+    };
+    let fits: Vec<PathBuf> = (factors.iter().enumerate())
+        .map(|(i, &f)| replicate(&format!("fit-{i}.json"), f, ""))
+        .collect();
+    let job = SimulateJob {
+        config: path.clone(),
+        model: ForwardKind::Beam,
+        band: true,
+        replicates: fits.clone(),
+        ..SimulateJob::default()
+    };
+    let sim = workflow::simulate(&job).unwrap();
+    let band = sim.summary.band.clone().unwrap();
+    let replicates = band.replicates.clone().unwrap();
+    assert_eq!(sim.replicate_curves.len(), 3);
+    // each replicate's peak is the config's run with its τ_cr and modulus
+    for (k, &(f_tau, f_e)) in factors.iter().enumerate() {
+        let mut c = cfg.clone();
+        c.adherend = c.adherend.with_axial_modulus(f_e * e1);
+        let p = dir.0.join(format!("replicate-{k}.toml"));
+        std::fs::write(&p, toml::to_string(&c).unwrap()).unwrap();
+        let alone = workflow::simulate(&SimulateJob {
+            config: p,
+            tau: Some(f_tau * tau),
+            model: ForwardKind::Beam,
+            ..SimulateJob::default()
+        })
+        .unwrap()
+        .summary
+        .peak_load_n;
+        assert!(
+            (replicates.peak_n[k] - alone).abs() < 1e-9 * alone,
+            "{k}: {} against {alone}",
+            replicates.peak_n[k]
+        );
+        assert!((replicates.adherend_modulus_mpa[k] - f_e * e1).abs() < 1e-9 * e1);
+    }
+    let peaks = &replicates.peak_n;
+    let mean = peaks.iter().sum::<f64>() / 3.0;
+    let s = (peaks.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    let t2 = 0.95 * (2.0 / (1.0 - 0.95f64 * 0.95)).sqrt();
+    let half = t2 * s * (4.0f64 / 3.0).sqrt();
+    println!("replicate peaks {peaks:?}: ± {half:.3} N about {:.3} N", band.peak_n);
+    assert!(s > 0.01 * mean, "the replicates scatter: {s}");
+    assert!((band.peak_factor_95 - t2).abs() < 1e-9, "{}", band.peak_factor_95);
+    assert!((band.peak_95_n[0] - (band.peak_n - half)).abs() < 1e-9 * band.peak_n);
+    assert!((band.peak_95_n[1] - (band.peak_n + half)).abs() < 1e-9 * band.peak_n);
+    assert!(band.scope.contains("prediction interval"), "{}", band.scope);
+    // refusals
+    let refused = |job: SimulateJob| workflow::simulate(&job).unwrap_err().to_string();
+    let e = refused(SimulateJob {
+        replicates: fits[..1].to_vec(),
+        ..job.clone()
+    });
+    assert!(e.contains("--replicates") && e.contains("two fits or more"), "{e}");
+    let e = refused(SimulateJob {
+        modulus_sd: Some(0.05),
+        ..job.clone()
+    });
+    assert!(e.contains("--modulus-sd") && e.contains("share one arm modulus"), "{e}");
+    let joint = replicate("joint.json", (1.0, 1.0), r#", "joint_records": [{}, {}]"#);
+    let e = refused(SimulateJob {
+        replicates: vec![fits[0].clone(), joint],
+        ..job.clone()
+    });
+    assert!(e.contains("joint fit of 2 records"), "{e}");
+    let e = refused(SimulateJob {
+        band: false,
+        ..job.clone()
+    });
+    assert!(e.contains("with --band"), "{e}");
 }

@@ -1,6 +1,8 @@
 //! The prediction band of a simulated curve: the load at the openings of a regular grid over
 //! the curve with a 95 % interval, propagated linearly from the covariance of the law's fitted
-//! parameters and, optionally, from the uncertainty of the arm modulus.
+//! parameters, optionally from the uncertainty of the arm modulus, and optionally from the
+//! scatter between replicate specimens of the series (each run with its own fitted law and
+//! arm modulus).
 //!
 //! ```text
 //! C        covariance of ln θ of the fitted parameters (fit.json: uncertainty_basis.covariance_log)
@@ -9,20 +11,31 @@
 //!          load_rate_on_first_branch, the fit's own residual rates)
 //! m(δ)     ½ (P₊(δ) − P₋(δ))                  the load's change for one standard deviation of the
 //!          arm modulus (runs at E (1 ± σ_E), all moduli scaled together)
-//! var(δ)   gᵀ C g + m²                         (the modulus independent of the law)
-//! band     P(δ) ± 1.96 √var(δ)                 (linear in ln θ, Gaussian)
+//! V(δ)     gᵀ C g + m²                         (the modulus independent of the law)
+//! s²(δ)    sample variance of the loads P_i(δ) of n replicate runs (n − 1 degrees of freedom)
+//! var(δ)   V + (1 + 1/n) s²                    (a new specimen about the series' law, which
+//!                                               stands for the replicates' mean: ȳ ± t s √(1 + 1/n))
+//! ν(δ)     var² / (((1 + 1/n) s²)² / (n − 1))  (Welch–Satterthwaite; V taken as known, ν = ∞
+//!                                               without replicates)
+//! band     P(δ) ± t₀.₉₇₅(ν) √var(δ)            (linear in ln θ, Gaussian; 1.96 without replicates)
 //! peak     g and m at the peak point's opening: the rate of a maximum is the rate at the fixed
-//!          opening of the maximum (the envelope theorem, dP_max/dθ = ∂P/∂θ|δ*); m = ½ (max P₊ − max P₋)
+//!          opening of the maximum (the envelope theorem, dP_max/dθ = ∂P/∂θ|δ*); m = ½ (max P₊ − max P₋);
+//!          s² of the replicates' peak loads (unknown for one that stops short of the curve while
+//!          its load rises)
 //! ```
 //! On a grid rather than at the curve's own points: a path-following curve has steps that
 //! move the opening by round-off while the load drops, where the rate at a fixed opening is
 //! that of the drop's position, large over a vanishing interval of openings.
 //!
-//! The band is the law's and the modulus' uncertainty, not the scatter between specimens in
-//! anything else (their a₀ datum, their R-curves): a held-out record outside it differs from
-//! the fitted ones by more than those two explain.
+//! Without replicates the band is the law's and the modulus' uncertainty, not the scatter
+//! between specimens in anything else (their a₀ datum, their R-curves): a held-out record
+//! outside it differs from the fitted ones by more than those two explain. With replicates it
+//! is a prediction interval for another specimen of the series, as wide as the replicates
+//! scatter and as their number supports (t₀.₉₇₅ is 12.7 for two, 4.3 for three); their runs
+//! share the config's a₀, so the scatter of the a₀ datum itself is not in it.
 use serde::Serialize;
 
+use super::student_t::t_95;
 use crate::error::InputError;
 use crate::solver::{load_on_first_branch, load_rate_on_first_branch, Curve};
 
@@ -38,6 +51,9 @@ pub struct BandPoint {
     pub load_n: f64,
     /// Standard deviation of the load at this opening \[N\].
     pub sd_n: f64,
+    /// The 95 % coverage factor: the band is load ± factor × sd (1.96, or Student's t at the
+    /// Welch–Satterthwaite degrees of freedom with replicates).
+    pub factor_95: f64,
 }
 
 /// The band of a curve (module doc).
@@ -49,6 +65,8 @@ pub struct PredictionBand {
     pub peak_n: f64,
     /// Standard deviation of the peak load \[N\].
     pub peak_sd_n: f64,
+    /// The peak's 95 % coverage factor.
+    pub peak_factor_95: f64,
 }
 
 /// What the band's variance holds.
@@ -61,6 +79,27 @@ pub struct BandSources<'a> {
     pub theta: &'a [f64],
     /// The runs at E (1 + σ_E) and E (1 − σ_E) (None: the modulus is taken as known).
     pub modulus: Option<(&'a Curve, &'a Curve)>,
+    /// The runs of two or more replicate specimens (None: no scatter between specimens).
+    pub replicates: Option<&'a [Curve]>,
+}
+
+/// The standard deviation and the 95 % coverage factor of a prediction whose known variance
+/// is `known` and whose replicates give the loads `replicate_loads` (module doc: var, ν).
+fn sd_and_factor(known: f64, replicate_loads: &[f64]) -> (f64, f64) {
+    let n = replicate_loads.len();
+    if n < 2 {
+        return (known.sqrt(), Z_95);
+    }
+    let mean = replicate_loads.iter().sum::<f64>() / n as f64;
+    let s2 = replicate_loads.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let scatter = (1.0 + 1.0 / n as f64) * s2;
+    let var = known + scatter;
+    let nu = if scatter > 0.0 {
+        var * var / (scatter * scatter / (n - 1) as f64)
+    } else {
+        f64::INFINITY
+    };
+    (var.sqrt(), t_95(nu))
 }
 
 /// Openings of a band's grid.
@@ -74,10 +113,17 @@ pub const BAND_OPENINGS: usize = 400;
 /// variance, when neither source is given, or the curve has fewer than two points or `n < 2`.
 pub fn prediction_band(curve: &Curve, sources: &BandSources, n: usize) -> Result<PredictionBand, InputError> {
     InputError::require(
-        sources.covariance_log.is_some() || sources.modulus.is_some(),
+        sources.covariance_log.is_some() || sources.modulus.is_some() || sources.replicates.is_some(),
         "band",
-        "a covariance of the law's parameters or a modulus uncertainty (or both)",
-        "neither",
+        "a covariance of the law's parameters, a modulus uncertainty or replicates (or several)",
+        "none",
+    )?;
+    let replicates = sources.replicates.unwrap_or_default();
+    InputError::require(
+        sources.replicates.is_none() || replicates.len() >= 2,
+        "band replicates",
+        "two runs or more (a sample variance)",
+        replicates.len(),
     )?;
     let num: Vec<(f64, f64)> = curve.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
     InputError::require(
@@ -131,15 +177,20 @@ pub fn prediction_band(curve: &Curve, sources: &BandSources, n: usize) -> Result
                 _ => f64::NAN,
             })
     };
+    // the replicates' loads at d; an opening one of them does not reach has no scatter known
+    let replicate_loads =
+        |d: f64| -> Vec<f64> { replicates.iter().map(|c| c.load_at(d).unwrap_or(f64::NAN)).collect() };
     let (lo, hi) = (num[0].0, num.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max));
     let points = (0..n)
         .filter_map(|i| {
             let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
             let load = load_on_first_branch(&num, d)?;
+            let (sd, factor) = sd_and_factor(law_variance(d) + modulus_change(d).powi(2), &replicate_loads(d));
             Some(BandPoint {
                 opening_mm: d,
                 load_n: load,
-                sd_n: (law_variance(d) + modulus_change(d).powi(2)).sqrt(),
+                sd_n: sd,
+                factor_95: factor,
             })
         })
         .collect();
@@ -152,25 +203,40 @@ pub fn prediction_band(curve: &Curve, sources: &BandSources, n: usize) -> Result
     let peak_modulus = sources
         .modulus
         .map_or(0.0, |(up, down)| 0.5 * (peak_of(up) - peak_of(down)));
+    // a replicate that ends short of the curve while its load still rises has no known peak
+    let end = |c: &Curve| c.points.last().map_or(f64::NAN, |p| p.opening_mm);
+    let replicate_peaks: Vec<f64> = (replicates.iter())
+        .map(|r| {
+            let (peak, last) = (peak_of(r), r.points.last().map_or(f64::NAN, |p| p.load_n));
+            if peak == last && end(r) < end(curve) {
+                f64::NAN
+            } else {
+                peak
+            }
+        })
+        .collect();
+    let (peak_sd, peak_factor) = sd_and_factor(law_variance(peak.opening_mm) + peak_modulus.powi(2), &replicate_peaks);
     Ok(PredictionBand {
         points,
         peak_n: peak.load_n,
-        peak_sd_n: (law_variance(peak.opening_mm) + peak_modulus.powi(2)).sqrt(),
+        peak_sd_n: peak_sd,
+        peak_factor_95: peak_factor,
     })
 }
 
 impl PredictionBand {
     /// The 95 % interval of the peak load \[N\].
     pub fn peak_95_n(&self) -> [f64; 2] {
-        [self.peak_n - Z_95 * self.peak_sd_n, self.peak_n + Z_95 * self.peak_sd_n]
+        let half = self.peak_factor_95 * self.peak_sd_n;
+        [self.peak_n - half, self.peak_n + half]
     }
 
     /// The band's lower and upper 95 % edges, (opening, load) each.
     pub fn edges(&self) -> [Vec<(f64, f64)>; 2] {
-        [-Z_95, Z_95].map(|z| {
+        [-1.0, 1.0].map(|side| {
             (self.points.iter())
                 .filter(|p| p.sd_n.is_finite())
-                .map(|p| (p.opening_mm, p.load_n + z * p.sd_n))
+                .map(|p| (p.opening_mm, p.load_n + side * p.factor_95 * p.sd_n))
                 .collect()
         })
     }
@@ -237,6 +303,7 @@ mod tests {
             covariance_log: Some(&c),
             theta: &theta,
             modulus: None,
+            replicates: None,
         };
         let band = prediction_band(&curve, &sources, 101).unwrap();
         for p in &band.points {
@@ -278,6 +345,7 @@ mod tests {
                 covariance_log: None,
                 theta: &[],
                 modulus: Some((&up, &down)),
+                replicates: None,
             },
             101,
         )
@@ -314,6 +382,7 @@ mod tests {
                 covariance_log: Some(&c),
                 theta: &[1.0],
                 modulus: None,
+                replicates: None,
             },
             11,
         )
@@ -321,6 +390,100 @@ mod tests {
         assert!(band.points.iter().all(|p| p.sd_n.abs() < 1e-12), "{:?}", band.points);
         // the peak, the last point, too: the load at its opening does not change
         assert!(band.peak_sd_n.abs() < 1e-12);
+    }
+
+    /// Replicates whose loads are 0.9, 1.0 and 1.1 times the curve's: s = 0.1 P at every
+    /// opening, var = (1 + 1/3) s² and ν = n − 1 = 2 without a known part, so the band is
+    /// P ± 4.303 · 0.1 P · √(4/3) (t₀.₉₇₅(2) in closed form), the peak's too. With the law's
+    /// part V = (a P)² added, the degrees of freedom are Welch–Satterthwaite's,
+    /// ν = 2 (V + (4/3) s²)² / ((4/3) s²)².
+    #[test]
+    fn replicates_widen_the_band_by_students_t_at_their_degrees_of_freedom() {
+        let theta = [100.0, 2.0];
+        let curve = parabola(theta);
+        let replicates: Vec<Curve> = [0.9, 1.0, 1.1].map(|f| parabola([theta[0] * f, theta[1]])).into();
+        let only = BandSources {
+            covariance_log: None,
+            theta: &[],
+            modulus: None,
+            replicates: Some(&replicates),
+        };
+        let band = prediction_band(&curve, &only, 101).unwrap();
+        let t2 = 0.95 * (2.0 / (1.0 - 0.95f64 * 0.95)).sqrt();
+        for p in &band.points {
+            let sd = 0.1 * p.load_n * (4.0f64 / 3.0).sqrt();
+            assert!((p.sd_n - sd).abs() < 1e-9 * theta[0], "{} against {sd}", p.sd_n);
+            if p.load_n > 0.0 {
+                assert!((p.factor_95 - t2).abs() < 1e-9, "{}", p.factor_95);
+            }
+        }
+        let half = t2 * 0.1 * 50.0 * (4.0f64 / 3.0).sqrt();
+        let [lo, hi] = band.peak_95_n();
+        assert!(
+            (lo - (50.0 - half)).abs() < 1e-8 && (hi - (50.0 + half)).abs() < 1e-8,
+            "{lo}, {hi}"
+        );
+        // the law's part, 3 % of the load, with the replicates' scatter
+        let a = 0.03;
+        let c = vec![vec![a * a, 0.0], vec![0.0, 0.0]];
+        let both = prediction_band(
+            &curve,
+            &BandSources {
+                covariance_log: Some(&c),
+                theta: &theta,
+                ..only
+            },
+            101,
+        )
+        .unwrap();
+        let (known, scatter) = (a * a, 0.01 * 4.0 / 3.0);
+        let nu = 2.0 * (known + scatter).powi(2) / scatter.powi(2);
+        let p = both.points[50];
+        assert!((p.sd_n - p.load_n * (known + scatter).sqrt()).abs() < 1e-9);
+        assert!(
+            (p.factor_95 - t_95(nu)).abs() < 1e-12 && p.factor_95 < t2,
+            "{} at ν {nu}",
+            p.factor_95
+        );
+        // one replicate has no variance: refused
+        let e = prediction_band(
+            &curve,
+            &BandSources {
+                replicates: Some(&replicates[..1]),
+                ..only
+            },
+            101,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("two runs or more"), "{e}");
+        // replicates that agree add nothing, and the factor is the normal one
+        let same: Vec<Curve> = vec![curve.clone(), curve.clone()];
+        let none = prediction_band(
+            &curve,
+            &BandSources {
+                replicates: Some(&same),
+                ..only
+            },
+            101,
+        )
+        .unwrap();
+        assert!(none.points.iter().all(|p| p.sd_n == 0.0 && p.factor_95 == Z_95));
+        // a replicate that stops at δ = 0.5 (its load still rising): the band ends there, the
+        // peak's interval is unknown
+        let mut short = replicates.clone();
+        short[2].points.truncate(51);
+        let cut = prediction_band(
+            &curve,
+            &BandSources {
+                replicates: Some(&short),
+                ..only
+            },
+            101,
+        )
+        .unwrap();
+        let [lo, _] = cut.edges();
+        assert_eq!(lo.last().map(|p| p.0), Some(0.5));
+        assert!(cut.peak_sd_n.is_nan(), "{}", cut.peak_sd_n);
     }
 
     /// The fraction of a reference inside the band, over the openings it covers.
@@ -335,6 +498,7 @@ mod tests {
                 covariance_log: Some(&c),
                 theta: &theta,
                 modulus: None,
+                replicates: None,
             },
             101,
         )
@@ -358,11 +522,12 @@ mod tests {
             covariance_log: None,
             theta: &[],
             modulus: None,
+            replicates: None,
         };
         assert!(prediction_band(&curve, &none, 101)
             .unwrap_err()
             .to_string()
-            .contains("neither"));
+            .contains("none"));
         let small = vec![vec![0.01]];
         let e = prediction_band(
             &curve,

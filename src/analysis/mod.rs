@@ -4,7 +4,8 @@
 //! calibration of a specimen from a record's initial compliance; the bias of the linear arm
 //! at large openings (`large_opening.rs`) and the map of its curves onto the elastica
 //! (`elastica_arms.rs`); the prediction band of a curve from the law's and the modulus'
-//! uncertainty (`band.rs`).
+//! uncertainty and the scatter of replicate specimens (`band.rs`, with Student's t of
+//! `student_t.rs`).
 mod band;
 mod calibration;
 mod cbt;
@@ -12,6 +13,7 @@ mod discretization;
 mod elastica_arms;
 mod large_opening;
 mod mixity;
+mod student_t;
 
 pub use band::{prediction_band, BandPoint, BandSources, PredictionBand, BAND_OPENINGS, Z_95};
 pub use calibration::{

@@ -56,15 +56,22 @@ pub struct SimulateArgs {
     model: ModelArg,
     /// The prediction band: the load's 95 % interval at every opening, propagated linearly
     /// from the covariance of the last --params fit.json with an uncertainty (one run with
-    /// the sensitivities) and from --modulus-sd (two more runs); `band.csv`, drawn in
-    /// curve.png, `band` in summary.json with the fraction of the reference inside it. The
-    /// scatter between specimens in anything else (a₀ datum, R-curve) is not in it.
+    /// the sensitivities), from --modulus-sd (two more runs) and from the scatter of
+    /// --replicates (one run each); `band.csv`, drawn in curve.png, `band` in summary.json
+    /// with the fraction of the reference inside it. Without replicates the scatter between
+    /// specimens in anything else (a₀ datum, R-curve) is not in it.
     #[arg(long)]
     band: bool,
     /// Relative standard deviation of the arm modulus for --band (E₁, E₂, G₁₂ together), e.g.
     /// 0.067 for the spread of a series' calibrations; 0 < σ_E ≤ 0.5.
     #[arg(long, requires = "band")]
     modulus_sd: Option<f64>,
+    /// Fits of single specimens of the series for --band (fit.json each, two or more, e.g. the
+    /// per-record fits of a series), each run on this config with its own law and arm modulus:
+    /// the band becomes a prediction interval for another specimen (Student's t of their
+    /// scatter; 12.7 × their sd for two, 4.3 × for three).
+    #[arg(long, requires = "band", num_args = 1.., value_name = "FIT")]
+    replicates: Vec<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "results/simulate")]
     out: PathBuf,
@@ -88,9 +95,11 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         model: args.model.into(),
         band: args.band,
         modulus_sd: args.modulus_sd,
+        replicates: args.replicates.clone(),
     };
     let inputs: Vec<&Path> = std::iter::once(args.config.as_path())
         .chain(args.params.iter().map(PathBuf::as_path))
+        .chain(args.replicates.iter().map(PathBuf::as_path))
         .chain(args.reference.as_deref())
         .collect();
     let folder = open_out(&args.out, "simulate", &inputs)?;
@@ -107,6 +116,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         law_curve: &sim.law_curve,
         reference_r_curve: sim.reference_r_curve.as_deref(),
         band: sim.band.as_ref(),
+        replicate_curves: &sim.replicate_curves,
     };
     write_simulation(
         folder.path(),
@@ -231,7 +241,21 @@ fn print_summary(sim: &SimulationRun) {
             .map(|f| format!("the covariance of {} in {f}", b.parameters.join(", ")))
             .into_iter()
             .chain(b.modulus_sd.map(|s| format!("the arm modulus ± {:.1} %", 100.0 * s)))
+            .chain(b.replicates.as_ref().map(|r| {
+                let peaks: Vec<String> = r.peak_n.iter().map(|p| format!("{p:.1}")).collect();
+                format!(
+                    "the scatter of {} replicates (peaks {} N, × {:.2} at the peak)",
+                    r.fits.len(),
+                    peaks.join(", "),
+                    b.peak_factor_95
+                )
+            }))
             .collect();
+        for (fit, why) in (b.replicates.iter()).flat_map(|r| r.fits.iter().zip(&r.stopped_why)) {
+            if let Some(why) = why {
+                println!("warning: replicate {fit} stopped early, the band ends there: {why}");
+            }
+        }
         println!(
             "95 % band from {}: peak {:.2} N [{:.2}, {:.2}]{}",
             sources.join(" and "),

@@ -193,6 +193,36 @@ pub fn read_fit_covariance(path: &std::path::Path) -> Result<Option<FitCovarianc
     Ok(Some((names, rows)))
 }
 
+/// The arm modulus E₁ \[MPa\] a fit of one specimen ran with (`inputs.adherend_modulus_mpa`
+/// of `fit.json`: the config's, or the record's calibration), for a replicate of
+/// `simulate --band --replicates`.
+///
+/// # Errors
+/// [`IoError::Open`] or [`IoError::Invalid`] when the file cannot be read, has no positive
+/// modulus, or is a joint fit (`inputs.joint_records`: its law is several specimens', not one's).
+pub fn read_fit_specimen_modulus(path: &std::path::Path) -> Result<f64, IoError> {
+    let v = read_json(path)?;
+    let invalid = |message: String| IoError::Invalid {
+        file: path.display().to_string(),
+        message,
+    };
+    if let Some(joint) = v.pointer("/inputs/joint_records").and_then(serde_json::Value::as_array) {
+        return Err(invalid(format!(
+            "a fit of one specimen expected, this one is a joint fit of {} records (inputs.joint_records)",
+            joint.len()
+        )));
+    }
+    match v
+        .pointer("/inputs/adherend_modulus_mpa")
+        .and_then(serde_json::Value::as_f64)
+    {
+        Some(e) if e.is_finite() && e > 0.0 => Ok(e),
+        _ => Err(invalid(
+            "inputs.adherend_modulus_mpa is not a positive number (a fit.json of `czm-fit --exp` expected)".into(),
+        )),
+    }
+}
+
 /// Cohesive parameters from a fit's JSON, applied to a config (`simulate --params`):
 /// `fit.json` of `czm-fit --exp` (mode I: `fitted_law`, the whole law at the optimum — the
 /// fitted parameters and the fit config's others — replaces the config's law; in a file
@@ -594,6 +624,38 @@ mod tests {
             let e = read_fit_covariance(&file(name, &text)).unwrap_err().to_string();
             assert!(
                 e.contains("covariance_log: a 2 × 2 matrix") && e.contains("(a, b)"),
+                "{e}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A replicate's modulus is its fit's; a joint fit or a file without one is refused by
+    /// its field.
+    #[test]
+    fn a_replicates_modulus_is_its_fits_and_a_joint_fit_is_refused() {
+        let dir = std::env::temp_dir().join(format!("czm-fit-replicate-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = |name: &str, text: &str| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        };
+        let one = file("one.json", r#"{"inputs": {"adherend_modulus_mpa": 38548.5}}"#);
+        assert_eq!(read_fit_specimen_modulus(&one).unwrap(), 38548.5);
+        let joint = file(
+            "joint.json",
+            r#"{"inputs": {"adherend_modulus_mpa": 4e4, "joint_records": [{}, {}, {}]}}"#,
+        );
+        let e = read_fit_specimen_modulus(&joint).unwrap_err().to_string();
+        assert!(e.contains("joint fit of 3 records"), "{e}");
+        for (name, text) in [
+            ("none.json", r#"{"inputs": {}}"#),
+            ("zero.json", r#"{"inputs": {"adherend_modulus_mpa": 0}}"#),
+        ] {
+            let e = read_fit_specimen_modulus(&file(name, text)).unwrap_err().to_string();
+            assert!(
+                e.contains("inputs.adherend_modulus_mpa is not a positive number"),
                 "{e}"
             );
         }

@@ -81,6 +81,9 @@ pub struct Simulation<'a> {
     pub law_curve: &'a [(f64, f64)],
     /// The prediction band (`simulate --band`): `band.csv`, its edges drawn in `curve.png`.
     pub band: Option<&'a crate::analysis::PredictionBand>,
+    /// The band's replicates' curves (`simulate --band --replicates`), drawn in `curve.png`
+    /// under their fits' folder names (`summary.band.replicates.fits`).
+    pub replicate_curves: &'a [Curve],
     /// The reference record's R-curve (a − a₀, G_I), drawn over the simulated one in
     /// `r_curve.png` ([`crate::workflow::RCurveComparison`]).
     pub reference_r_curve: Option<&'a [(f64, f64)]>,
@@ -89,18 +92,20 @@ pub struct Simulation<'a> {
 /// File name of the converged part of a forward run that stopped early.
 pub const PARTIAL_CURVE: &str = "partial_curve.csv";
 
-/// `band.csv`: opening, load, its standard deviation and the 95 % edges.
+/// `band.csv`: opening, load, its standard deviation, the 95 % coverage factor and the 95 %
+/// edges (load ∓ factor × sd).
 fn band_csv(band: &crate::analysis::PredictionBand) -> String {
-    let z = crate::analysis::Z_95;
-    let mut s = String::from("opening_mm,load_n,sd_n,lo_95_n,hi_95_n\n");
+    let mut s = String::from("opening_mm,load_n,sd_n,factor_95,lo_95_n,hi_95_n\n");
     for p in &band.points {
+        let half = p.factor_95 * p.sd_n;
         s.push_str(&format!(
-            "{},{},{},{},{}\n",
+            "{},{},{},{},{},{}\n",
             p.opening_mm,
             p.load_n,
             p.sd_n,
-            p.load_n - z * p.sd_n,
-            p.load_n + z * p.sd_n
+            p.factor_95,
+            p.load_n - half,
+            p.load_n + half
         ));
     }
     s
@@ -139,6 +144,17 @@ pub fn write_simulation(
         outline.extend(hi.into_iter().rev());
         chart = chart.with(Series::new("95 % band", outline, Style::Line));
         write_file(dir, "band.csv", &band_csv(band))?;
+    }
+    let replicate_fits = (summary.band.as_ref())
+        .and_then(|b| b.replicates.as_ref())
+        .map_or(&[][..], |r| &r.fits);
+    for (fit, replicate) in replicate_fits.iter().zip(sim.replicate_curves) {
+        let path = Path::new(fit);
+        let name = (path.parent().and_then(Path::file_name))
+            .unwrap_or(path.as_os_str())
+            .to_string_lossy();
+        let points = replicate.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
+        chart = chart.with(Series::new(format!("replicate {name}"), points, Style::Line));
     }
     write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;

@@ -261,35 +261,30 @@ impl Curve {
         out
     }
 
-    /// Load at opening `d` by linear interpolation (None outside the curve).
+    /// Load at opening `d` by linear interpolation on the first segment that contains it, as
+    /// [`load_on_first_branch`] (None outside the curve).
     pub fn load_at(&self, d: f64) -> Option<f64> {
         let p = &self.points;
-        let k = p
-            .windows(2)
-            .position(|w| w[0].opening_mm <= d && d <= w[1].opening_mm)?;
-        let (a, b) = (p[k], p[k + 1]);
-        let t = if b.opening_mm > a.opening_mm {
-            (d - a.opening_mm) / (b.opening_mm - a.opening_mm)
-        } else {
-            0.0
-        };
-        Some(a.load_n + t * (b.load_n - a.load_n))
+        let (k, t) = first_branch_segment(p, |q| q.opening_mm, d)?;
+        Some(p[k].load_n + t * (p[k + 1].load_n - p[k].load_n))
     }
 }
 
 /// The load at `d` on the first segment of `pts` ((opening, load) pairs) that contains it:
 /// the first branch of a curve that may snap back.
 pub fn load_on_first_branch(pts: &[(f64, f64)], d: f64) -> Option<f64> {
-    let (k, t) = first_branch_segment(pts, d)?;
+    let (k, t) = first_branch_segment(pts, |p| p.0, d)?;
     Some(pts[k].1 + t * (pts[k + 1].1 - pts[k].1))
 }
 
-/// The first segment k of `pts` that contains `d` and the position t ∈ [0, 1] of `d` on it
-/// (0 on a segment of zero length).
-fn first_branch_segment(pts: &[(f64, f64)], d: f64) -> Option<(usize, f64)> {
-    let k = pts.windows(2).position(|w| w[0].0 <= d && d <= w[1].0)?;
-    let (a, b) = (pts[k], pts[k + 1]);
-    Some((k, if b.0 > a.0 { (d - a.0) / (b.0 - a.0) } else { 0.0 }))
+/// The first segment k of `pts` (openings by `opening`) that contains `d` and the position
+/// t ∈ [0, 1] of `d` on it (0 on a segment of zero length).
+fn first_branch_segment<T>(pts: &[T], opening: impl Fn(&T) -> f64, d: f64) -> Option<(usize, f64)> {
+    let k = pts
+        .windows(2)
+        .position(|w| opening(&w[0]) <= d && d <= opening(&w[1]))?;
+    let (a, b) = (opening(&pts[k]), opening(&pts[k + 1]));
+    Some((k, if b > a { (d - a) / (b - a) } else { 0.0 }))
 }
 
 /// The rate of the load at the fixed opening `d` ([`load_on_first_branch`] of `pts`) along
@@ -297,7 +292,7 @@ fn first_branch_segment(pts: &[(f64, f64)], d: f64) -> Option<(usize, f64)> {
 /// interpolant through points that move with the parameter,
 /// (1 − t) Ṗ_a + t Ṗ_b − s ((1 − t) δ̇_a + t δ̇_b), s the segment's slope. 0 outside.
 pub fn load_rate_on_first_branch(pts: &[(f64, f64)], rates: &[(f64, f64)], d: f64) -> f64 {
-    let Some((k, t)) = first_branch_segment(pts, d) else {
+    let Some((k, t)) = first_branch_segment(pts, |p| p.0, d) else {
         return 0.0;
     };
     let (a, b) = (pts[k], pts[k + 1]);

@@ -20,7 +20,7 @@ use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
 use crate::analysis::{prediction_band, BandSources, LargeOpening, PredictionBand, BAND_OPENINGS};
 use crate::cohesive::CohesiveParams;
 use crate::error::InputError;
-use crate::io::{apply_fitted_params, read_dcb_config, read_fit_covariance, RecordFormat};
+use crate::io::{apply_fitted_params, read_dcb_config, read_fit_covariance, read_fit_specimen_modulus, RecordFormat};
 use crate::par::Par;
 use crate::reduction::{
     reduce_specimen, Beam, CleaningOptions, CleaningReceipt, ColumnNames, Locus, ReductionError, ReductionOptions,
@@ -106,10 +106,16 @@ pub struct BandSummary {
     pub parameters: Vec<String>,
     /// The relative standard deviation of the arm modulus (None: taken as known).
     pub modulus_sd: Option<f64>,
+    /// The replicate specimens whose scatter the band holds (`--replicates`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replicates: Option<ReplicateSummary>,
     /// The peak load \[N\].
     pub peak_n: f64,
     /// 95 % interval of the peak load \[N\].
     pub peak_95_n: [f64; 2],
+    /// Its coverage factor: 1.96, or Student's t at the Welch–Satterthwaite degrees of freedom
+    /// with replicates.
+    pub peak_factor_95: f64,
     /// The fraction of the reference's samples inside the 95 % band, over the openings the
     /// band covers (with a reference).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -121,9 +127,32 @@ pub struct BandSummary {
     pub scope: &'static str,
 }
 
-/// The scope of every band (module doc of `analysis::band`).
+/// The replicate specimens of a band (`band.replicates` of `summary.json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReplicateSummary {
+    /// Their fit files.
+    pub fits: Vec<String>,
+    /// The arm modulus E₁ each ran with (its fit's) \[MPa\].
+    pub adherend_modulus_mpa: Vec<f64>,
+    /// Their peak loads on this config \[N\] (of the converged part of one that stopped early:
+    /// a lower bound when it stopped before its peak, `peak_95_n` then too low).
+    pub peak_n: Vec<f64>,
+    /// Where each stopped early \[mm\] (None: it ran to the end). The band ends at the first
+    /// stop: beyond it a replicate's load, and so the scatter, is unknown.
+    pub stopped_mm: Vec<Option<f64>>,
+    /// Why each stopped early (the run's error).
+    pub stopped_why: Vec<Option<String>>,
+}
+
+/// The scope of a band without replicates (module doc of `analysis::band`).
 const BAND_SCOPE: &str = "the uncertainty of the law's fitted parameters and of the arm modulus, linearized; not the \
                           scatter between specimens in anything else (a0 datum, R-curve)";
+
+/// The scope of a band with replicates.
+const BAND_SCOPE_REPLICATES: &str = "a prediction interval for another specimen of the series: the scatter of the \
+                                     replicates' curves on this config (their laws and arm moduli, Student's t at \
+                                     their degrees of freedom) with the law's and the modulus' uncertainty; not the \
+                                     scatter of the a0 datum";
 
 /// The law's side of a band: the indices of the fit's parameters in the law, their values and
 /// covariance, and the file it came from.
@@ -212,6 +241,11 @@ pub struct SimulateJob {
     /// Relative standard deviation of the arm modulus for the band (all moduli scaled
     /// together). Requirement: 0 < σ_E ≤ 0.5, only with `band`.
     pub modulus_sd: Option<f64>,
+    /// Fits of single specimens of the series (`fit.json` each), run on this config with their
+    /// own laws and arm moduli: the band then holds their scatter. Requirement: none or two
+    /// or more, only with `band`; with `modulus_sd` only when they share one modulus (their
+    /// own moduli carry its scatter otherwise).
+    pub replicates: Vec<PathBuf>,
 }
 
 /// The comparison of a simulated curve with its reference (`reference` of `summary.json`).
@@ -331,6 +365,8 @@ pub struct SimulationRun {
     pub law_curve: Vec<(f64, f64)>,
     /// The prediction band (only with `band`).
     pub band: Option<PredictionBand>,
+    /// The replicates' curves on this config (only with `replicates`).
+    pub replicate_curves: Vec<Curve>,
 }
 
 /// The opening traction of `law` along a monotonic pure opening from 0 to 1.1 times its
@@ -420,6 +456,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         InputError::require(job.band, "--modulus-sd", "with --band (it is the band's)", sd)?;
         InputError::require(sd > 0.0 && sd <= 0.5, "--modulus-sd", "0 < σ_E ≤ 0.5 (relative)", sd)?;
     }
+    let replicate_configs = replicate_configs(job, &cfg)?;
     let covariance = if job.band {
         law_covariance(job, law.as_ref())?
     } else {
@@ -427,25 +464,29 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     };
     if job.band {
         InputError::require(
-            covariance.is_some() || job.modulus_sd.is_some(),
+            covariance.is_some() || job.modulus_sd.is_some() || !job.replicates.is_empty(),
             "--band",
-            "a --params fit.json with an uncertainty (result.uncertainty_basis), or --modulus-sd, or both",
-            "neither",
+            "a --params fit.json with an uncertainty (result.uncertainty_basis), --modulus-sd or --replicates \
+             (or several)",
+            "none",
         )?;
     }
-    // the run of `c`'s model with the sensitivities to the law parameters `sensitivities`;
-    // the SSPH model's setup statistics and time
-    let forward = |c: &DcbConfig, sensitivities: &[usize]| -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
+    // the run of `c`'s model with `law` and the sensitivities to the law parameters
+    // `sensitivities`; the SSPH model's setup statistics and time
+    let forward = |c: &DcbConfig,
+                   law: &dyn crate::cohesive::CohesiveLaw,
+                   sensitivities: &[usize]|
+     -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
         let t0 = Instant::now();
         Ok(match job.model {
             ForwardKind::Ssph => {
                 let model = c.ssph_model(Par::default())?;
                 let setup = t0.elapsed().as_secs_f64();
-                let curve = model.run_with_sensitivities(law.as_ref(), &c.loading, sensitivities)?;
+                let curve = model.run_with_sensitivities(law, &c.loading, sensitivities)?;
                 (curve, Some(model.setup_stats()), setup)
             }
             ForwardKind::Beam => (
-                (c.beam_model()?).run_with_sensitivities(law.as_ref(), &c.loading, sensitivities)?,
+                (c.beam_model()?).run_with_sensitivities(law, &c.loading, sensitivities)?,
                 None,
                 0.0,
             ),
@@ -453,7 +494,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     };
     let t0 = Instant::now();
     let sensitivities = covariance.as_ref().map_or(&[][..], |c| &c.indices);
-    let (curve, setup, seconds_setup) = forward(&cfg, sensitivities)?;
+    let (curve, setup, seconds_setup) = forward(&cfg, law.as_ref(), sensitivities)?;
     let seconds_run = t0.elapsed().as_secs_f64() - seconds_setup;
     // the runs at E (1 ± σ_E) of the band's modulus part
     let modulus_runs = match job.modulus_sd {
@@ -461,12 +502,25 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             let at = |factor: f64| {
                 let mut c = cfg.clone();
                 c.adherend = c.adherend.with_axial_modulus(factor * c.adherend.axial_modulus());
-                forward(&c, &[]).map(|r| r.0)
+                forward(&c, law.as_ref(), &[]).map(|r| r.0)
             };
             Some((at(1.0 + sd)?, at(1.0 - sd)?))
         }
         None => None,
     };
+    // the replicates, each with its own law and modulus; one that stops early keeps its
+    // converged part (the band ends where the first one stops, and the summary says so)
+    let (replicate_curves, replicate_stops): (Vec<Curve>, Vec<Option<String>>) = (replicate_configs.iter())
+        .map(|c| match forward(c, c.law()?.as_ref(), &[]) {
+            Ok(run) => Ok((run.0, None)),
+            Err(e) => match e.partial_curve() {
+                Some(partial) => Ok((partial.clone(), Some(e.to_string()))),
+                None => Err(e),
+            },
+        })
+        .collect::<Result<Vec<_>, WorkflowError>>()?
+        .into_iter()
+        .unzip();
     let band = if job.band {
         Some(prediction_band(
             &curve,
@@ -474,6 +528,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
                 covariance_log: covariance.as_ref().map(|c| c.covariance.as_slice()),
                 theta: covariance.as_ref().map_or(&[][..], |c| &c.theta),
                 modulus: modulus_runs.as_ref().map(|(up, down)| (up, down)),
+                replicates: (!replicate_curves.is_empty()).then_some(replicate_curves.as_slice()),
             },
             BAND_OPENINGS,
         )?)
@@ -484,7 +539,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     let discretization_check = cfg
         .discretization
         .tolerance
-        .map(|_| check_discretization(&cfg, &curve, |coarse| forward(coarse, &[]).map(|r| r.0)));
+        .map(|_| check_discretization(&cfg, &curve, |coarse| forward(coarse, law.as_ref(), &[]).map(|r| r.0)));
     let beam = cfg.cbt_beam()?;
     let mixity = curve_mixity(&curve, &beam, cfg.specimen.crack_correction_mm);
     let [g_ic, g_iic] = law.fracture_energy();
@@ -522,11 +577,27 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             covariance_from: covariance.as_ref().map(|c| c.from.clone()),
             parameters: covariance.as_ref().map_or_else(Vec::new, |c| c.names.clone()),
             modulus_sd: job.modulus_sd,
+            replicates: (!replicate_curves.is_empty()).then(|| ReplicateSummary {
+                fits: job.replicates.iter().map(|p| p.display().to_string()).collect(),
+                adherend_modulus_mpa: replicate_configs.iter().map(|c| c.adherend.axial_modulus()).collect(),
+                peak_n: (replicate_curves.iter())
+                    .map(|c| c.peak().map_or(f64::NAN, |p| p.load_n))
+                    .collect(),
+                stopped_mm: (replicate_curves.iter().zip(&replicate_stops))
+                    .map(|(c, stop)| stop.as_ref().and_then(|_| c.points.last().map(|p| p.opening_mm)))
+                    .collect(),
+                stopped_why: replicate_stops.clone(),
+            }),
             peak_n: b.peak_n,
             peak_95_n: b.peak_95_n(),
+            peak_factor_95: b.peak_factor_95,
             reference_inside: inside.map(|i| i.0),
             reference_samples: inside.map(|i| i.1),
-            scope: BAND_SCOPE,
+            scope: if replicate_curves.is_empty() {
+                BAND_SCOPE
+            } else {
+                BAND_SCOPE_REPLICATES
+            },
         }
     });
     let summary = SimulationSummary {
@@ -572,5 +643,41 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         reference_r_curve,
         law_curve: law_curve(law.as_ref()),
         band,
+        replicate_curves,
     })
+}
+
+/// The configs of `job`'s replicates: `cfg` (the run's, overrides and extent applied) with each
+/// replicate fit's law and arm modulus (all moduli scaled together).
+///
+/// # Errors
+/// [`InputError::Requirement`] for replicates without `--band`, a single one, or with
+/// `--modulus-sd` while their moduli differ; the fit files' read errors; an invalid config.
+fn replicate_configs(job: &SimulateJob, cfg: &DcbConfig) -> Result<Vec<DcbConfig>, WorkflowError> {
+    if job.replicates.is_empty() {
+        return Ok(Vec::new());
+    }
+    let n = job.replicates.len();
+    InputError::require(job.band, "--replicates", "with --band (they widen it)", n)?;
+    InputError::require(n >= 2, "--replicates", "two fits or more (a sample variance)", n)?;
+    let configs = (job.replicates.iter())
+        .map(|path| {
+            let mut c = cfg.clone();
+            apply_fitted_params(path, &mut c.cohesive)?;
+            c.adherend = c.adherend.with_axial_modulus(read_fit_specimen_modulus(path)?);
+            c.validate().map_err(WorkflowError::Overrides)?;
+            Ok(c)
+        })
+        .collect::<Result<Vec<_>, WorkflowError>>()?;
+    let moduli: Vec<f64> = configs.iter().map(|c| c.adherend.axial_modulus()).collect();
+    let shared = moduli.iter().all(|e| (e - moduli[0]).abs() <= 1e-9 * moduli[0]);
+    if let Some(sd) = job.modulus_sd {
+        InputError::require(
+            shared,
+            "--modulus-sd",
+            "replicates that share one arm modulus (theirs differ, and their scatter is the modulus')",
+            format!("{sd} with moduli {moduli:.0?} MPa"),
+        )?;
+    }
+    Ok(configs)
 }
