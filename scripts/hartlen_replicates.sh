@@ -12,7 +12,9 @@
 #                                                 fourth specimen of the series is given; DCB-NN is
 #                                                 one of them)
 # Needs the fits of scripts/hartlen_fits.sh and scripts/hartlen_joint.sh.
-# Usage: sh scripts/hartlen_replicates.sh [czm-fit binary]   (about 15 min on 2 cores)
+# Usage: [MODELS="ssph beam"] sh scripts/hartlen_replicates.sh [czm-fit binary]
+# (the beam model in a minute; the SSPH model in about an hour on 2 cores: its runs of the DCB-01
+# fit's law spend their step budget, 50 x loading.steps, 10-15 min each, docs/composites.md)
 set -e
 BIN=${1:-target/release/czm-fit}
 R=../shared/data/real/hartlen_dcb
@@ -26,7 +28,7 @@ fit() { echo $FITS/fit-beam-DCB-$1/fit.json; }
 log() { echo "$(date -u +%T) $*"; }
 predict() { # out config law record replicates...
   out=$1 cfg=$2 law=$3 record=$4; shift 4
-  for model in ssph beam; do
+  for model in ${MODELS:-ssph beam}; do
     suffix=""
     [ $model = beam ] && suffix=-beam
     log "$out$suffix"

@@ -472,13 +472,13 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         )?;
     }
     // the run of `c`'s model with `law` and the sensitivities to the law parameters
-    // `sensitivities`; the SSPH model's setup statistics and time
+    // `sensitivities`; the SSPH model's setup statistics, its setup time and the run's
     let forward = |c: &DcbConfig,
                    law: &dyn crate::cohesive::CohesiveLaw,
                    sensitivities: &[usize]|
-     -> Result<(Curve, Option<SetupStats>, f64), WorkflowError> {
+     -> Result<(Curve, Option<SetupStats>, f64, f64), WorkflowError> {
         let t0 = Instant::now();
-        Ok(match job.model {
+        let (curve, setup, seconds_setup) = match job.model {
             ForwardKind::Ssph => {
                 let model = c.ssph_model(Par::default())?;
                 let setup = t0.elapsed().as_secs_f64();
@@ -490,28 +490,41 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
                 None,
                 0.0,
             ),
-        })
+        };
+        Ok((curve, setup, seconds_setup, t0.elapsed().as_secs_f64() - seconds_setup))
     };
-    let t0 = Instant::now();
+    // the band's runs, independent of the main one and of each other, run beside it: the
+    // runs at E (1 ± σ_E) of its modulus part, and the replicates, each with its own law and
+    // modulus
+    let mut configs = vec![cfg.clone()];
+    if let Some(sd) = job.modulus_sd {
+        for factor in [1.0 + sd, 1.0 - sd] {
+            let mut c = cfg.clone();
+            c.adherend = c.adherend.with_axial_modulus(factor * c.adherend.axial_modulus());
+            configs.push(c);
+        }
+    }
+    let first_replicate = configs.len();
+    configs.extend(replicate_configs.iter().cloned());
+    let laws = configs.iter().map(DcbConfig::law).collect::<Result<Vec<_>, _>>()?;
     let sensitivities = covariance.as_ref().map_or(&[][..], |c| &c.indices);
-    let (curve, setup, seconds_setup) = forward(&cfg, law.as_ref(), sensitivities)?;
-    let seconds_run = t0.elapsed().as_secs_f64() - seconds_setup;
-    // the runs at E (1 ± σ_E) of the band's modulus part
+    let mut runs = crate::par::map_indexed(configs.len(), Par::default(), |i| {
+        forward(&configs[i], laws[i].as_ref(), if i == 0 { sensitivities } else { &[] })
+    })
+    .into_iter();
+    let (curve, setup, seconds_setup, seconds_run) = runs.next().expect("the main run")?;
     let modulus_runs = match job.modulus_sd {
-        Some(sd) => {
-            let at = |factor: f64| {
-                let mut c = cfg.clone();
-                c.adherend = c.adherend.with_axial_modulus(factor * c.adherend.axial_modulus());
-                forward(&c, law.as_ref(), &[]).map(|r| r.0)
-            };
-            Some((at(1.0 + sd)?, at(1.0 - sd)?))
+        Some(_) => {
+            let mut next = || runs.next().expect("the modulus runs").map(|r| r.0);
+            Some((next()?, next()?))
         }
         None => None,
     };
-    // the replicates, each with its own law and modulus; one that stops early keeps its
-    // converged part (the band ends where the first one stops, and the summary says so)
-    let (replicate_curves, replicate_stops): (Vec<Curve>, Vec<Option<String>>) = (replicate_configs.iter())
-        .map(|c| match forward(c, c.law()?.as_ref(), &[]) {
+    debug_assert_eq!(runs.len(), configs.len() - first_replicate);
+    // a replicate that stops early keeps its converged part (the band ends where the first
+    // one stops, and the summary says so)
+    let (replicate_curves, replicate_stops): (Vec<Curve>, Vec<Option<String>>) = runs
+        .map(|run| match run {
             Ok(run) => Ok((run.0, None)),
             Err(e) => match e.partial_curve() {
                 Some(partial) => Ok((partial.clone(), Some(e.to_string()))),
