@@ -134,8 +134,9 @@ pub struct ReplicateSummary {
     pub fits: Vec<String>,
     /// The arm modulus E₁ each ran with (its fit's) \[MPa\].
     pub adherend_modulus_mpa: Vec<f64>,
-    /// Their peak loads on this config \[N\] (of the converged part of one that stopped early:
-    /// a lower bound when it stopped before its peak, `peak_95_n` then too low).
+    /// Their peak loads on this config \[N\] (of the converged part of one that stopped early;
+    /// one that stopped while its load still rose has no known peak, and `peak_95_n` is then
+    /// unknown, null).
     pub peak_n: Vec<f64>,
     /// Where each stopped early \[mm\] (None: it ran to the end). The band ends at the first
     /// stop: beyond it a replicate's load, and so the scatter, is unknown.
