@@ -257,11 +257,13 @@ fn print_summary(sim: &SimulationRun) {
             }
         }
         println!(
-            "95 % band from {}: peak {:.2} N [{:.2}, {:.2}]{}",
+            "95 % band from {}: peak {:.2} N {}{}",
             sources.join(" and "),
             b.peak_n,
-            b.peak_95_n[0],
-            b.peak_95_n[1],
+            match b.peak_95_n {
+                [lo, hi] if lo.is_finite() && hi.is_finite() => format!("[{lo:.2}, {hi:.2}]"),
+                _ => "[its interval unknown: a replicate stopped before its peak]".to_string(),
+            },
             match (b.reference_inside, b.reference_samples) {
                 (Some(f), Some(n)) => format!("; the reference inside it at {:.0} % of its {n} samples", 100.0 * f),
                 _ => String::new(),
