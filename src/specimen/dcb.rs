@@ -662,9 +662,10 @@ impl DcbConfig {
     }
 
     /// The fine zone [start, end] along x₁: from a₀ − h/2 (or `fine_zone_start_mm`) to the crack length that corrected
-    /// beam theory predicts at the final opening, (a + 0.67h)² = 3 (δ/2) √(E′I/G_c), plus the
-    /// process-zone length of a slender DCB, l_cz ≈ (E′h³G_c/τ²)^¼ (the process zone runs
-    /// ahead of the crack tip and must stay on fine particles).
+    /// beam theory predicts at the final opening, (a + 0.67h)² = 3 (δ/2) √(E′I/G_c), plus two
+    /// arm thicknesses 2h (the process zone runs ahead of the crack tip and must stay on fine
+    /// particles). G_c is `cohesive.g_ic_n_per_mm`: for a trilinear law its tip part's G₁
+    /// alone, which predicts a longer crack than G₁ + G₂ does, so the zone errs long.
     pub fn fine_zone(&self) -> [f64; 2] {
         let g = &self.specimen;
         let h = g.arm_thickness_mm;
