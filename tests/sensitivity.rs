@@ -215,12 +215,7 @@ fn elastica_arms_carry_the_sensitivities_through_their_map() {
     assert!(end.opening_mm >= 12.0 && end.opening_mm < 12.0 + 2.0 * 12.0 / cfg.loading.steps as f64);
     // the elastica's load at the end is higher than the linear arm's (its lever shortens),
     // by less than the elastic bias of the initial crack (the crack has grown since)
-    let load_at = |c: &Curve, d: f64| {
-        let k = c.points.iter().position(|p| p.opening_mm >= d).unwrap();
-        let (a, b) = (c.points[k - 1], c.points[k]);
-        a.load_n + (b.load_n - a.load_n) * (d - a.opening_mm) / (b.opening_mm - a.opening_mm)
-    };
-    let gain = load_at(&mapped, 11.5) / load_at(&linear, 11.5) - 1.0;
+    let gain = mapped.load_at(11.5).unwrap() / linear.load_at(11.5).unwrap() - 1.0;
     let bound = -czm_fit::analysis::elastic_bias(11.5 / cfg.specimen.crack_length_mm);
     assert!(gain > 1e-3 && gain < bound, "{gain} against at most {bound}");
     let (worst, skipped) = compare(model.as_ref(), law.as_ref(), &cfg.loading, 1e-4, 1e-5);

@@ -505,7 +505,6 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             configs.push(c);
         }
     }
-    let first_replicate = configs.len();
     configs.extend(replicate_configs.iter().cloned());
     let laws = configs.iter().map(DcbConfig::law).collect::<Result<Vec<_>, _>>()?;
     let sensitivities = covariance.as_ref().map_or(&[][..], |c| &c.indices);
@@ -521,7 +520,6 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         }
         None => None,
     };
-    debug_assert_eq!(runs.len(), configs.len() - first_replicate);
     // a replicate that stops early keeps its converged part (the band ends where the first
     // one stops, and the summary says so)
     let (replicate_curves, replicate_stops): (Vec<Curve>, Vec<Option<String>>) = runs
