@@ -995,6 +995,51 @@ fn beam_path_following_passes_the_snap_backs_of_a_brittle_tip() {
     assert!(brittle.energy_balance_error() < 0.005);
 }
 
+/// SSPH path following of a bridging law controls a separation ahead of the crack tip (a
+/// point whose tip part has not failed), as the beam model does. The law fitted to DCB-01 on
+/// the beam model (τ₁ 35, G₁ 0.357, τ₂ 0.457, G₂ 0.622) at that fit's arm modulus (E₁
+/// 37 430 MPa) bridges 20–28 mm behind the tip. The largest separation of all unfailed points
+/// (the rule before) is then the crack mouth's, which closes while the tip part snaps back:
+/// with the config's arms and separation nodes of 0.1 mm (1 mm on the crack path) that rule's
+/// Newton failed at 5.13 mm, and on the config's spacings it stalled at 10.86 mm until the
+/// step budget ran out (10–15 min). Now the run
+/// goes to the end, closes the energy balance, and its peak is within 3 % of the beam model's
+/// (the same bound as for the bilinear law on the paper specimen).
+#[test]
+fn ssph_path_following_of_a_bridging_law_controls_the_tip_not_the_bridged_mouth() {
+    let mut cfg = config("configs/hartlen_dcb01.toml");
+    cfg.adherend = cfg.adherend.with_axial_modulus(37_430.4);
+    (cfg.cohesive.tau_mpa, cfg.cohesive.g_ic_n_per_mm) = (35.0, 0.35722);
+    (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45728), Some(0.62155));
+    cfg.discretization.crack_path_dx = Some(1.0);
+    cfg.discretization.cohesive = 0.1;
+    cfg.validate().unwrap();
+    let law = cfg.law().unwrap();
+    let ssph = run(&cfg.build(Par::default()).unwrap(), law.as_ref(), &cfg.loading).unwrap();
+    let last = ssph.points.last().unwrap();
+    println!(
+        "SSPH: {} steps ({} path-controlled), {} cuts, to {:.2} mm, crack {:.1} mm, energy error {:.2e}",
+        ssph.stats.steps,
+        ssph.points.iter().filter(|p| p.path_controlled).count(),
+        ssph.stats.cutbacks,
+        last.opening_mm,
+        last.crack_length_mm,
+        ssph.energy_balance_error()
+    );
+    assert!(last.opening_mm >= cfg.loading.max_opening_mm - 1e-9);
+    assert!(ssph.points.iter().any(|p| p.path_controlled));
+    // the bridged zone holds the crack mouth at the end: the visible crack has grown by more
+    // than the 20 mm bridge while the mouth's point carries traction
+    assert!(last.crack_length_mm > cfg.specimen.crack_length_mm + 20.0);
+    let beam = cfg.build_beam().unwrap().run(law.as_ref(), &cfg.loading).unwrap();
+    let (pb, ps) = (beam.peak().unwrap().load_n, ssph.peak().unwrap().load_n);
+    println!(
+        "beam peak {pb:.2} N, SSPH {ps:.2} N ({:+.2} %)",
+        100.0 * (pb / ps - 1.0)
+    );
+    assert!((pb / ps - 1.0).abs() < 0.03);
+}
+
 /// The trilinear (bridging) law makes an R-curve: on the laminate DCB (beam model, a₀ =
 /// 41.25 mm, orthotropic arm) the energy release rate of the simulated curve, reduced as a
 /// record would be with the compliance-based crack length (G = P² a_eff²/(B E′I),

@@ -441,12 +441,17 @@ impl<'a> InterfaceSystem<'a> {
     }
 
     /// The separation component (normal or shear) of largest magnitude among the nodes next
-    /// to unfailed damaged sub-points: the local crack-opening (or sliding) control.
+    /// to active sub-points ahead of the crack tip (not [`CohesiveLaw::is_cracked`]): the
+    /// local crack-opening (or sliding) control, as the beam model's. For the bilinear
+    /// family these are the unfailed points. A bridging law's cracked points still carry
+    /// traction, but their separations need not grow along the path: the crack mouth closes
+    /// while a tip part snaps back, and a step of the mouth's separation then has no
+    /// equilibrium near it (the stall of docs/limitations.md before this rule).
     fn control_unknown(&self) -> Option<usize> {
         let nc = self.nc;
         self.active
             .iter()
-            .filter(|&&q| !self.folded[q] && self.law.damage(self.state[q]) < 1.0)
+            .filter(|&&q| !self.folded[q] && !self.law.is_cracked(self.state[q]))
             .flat_map(|&q| [self.model.ops.sub[q].node, self.model.ops.sub[q].node + 1])
             .flat_map(|n| (0..nc).map(move |c| n * nc + c))
             .max_by(|&a, &b| self.v[a].abs().total_cmp(&self.v[b].abs()))
