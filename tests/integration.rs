@@ -995,18 +995,18 @@ fn beam_path_following_passes_the_snap_backs_of_a_brittle_tip() {
     assert!(brittle.energy_balance_error() < 0.005);
 }
 
-/// SSPH path following of a bridging law controls a separation ahead of the crack tip (a
-/// point whose tip part has not failed), as the beam model does. The law fitted to DCB-01 on
-/// the beam model (τ₁ 35, G₁ 0.357, τ₂ 0.457, G₂ 0.622) at that fit's arm modulus (E₁
-/// 37 430 MPa) bridges 20–28 mm behind the tip. The largest separation of all unfailed points
-/// (the rule before) is then the crack mouth's, which closes while the tip part snaps back:
-/// with the config's arms and separation nodes of 0.1 mm (1 mm on the crack path) that rule's
-/// Newton failed at 5.13 mm, and on the config's spacings it stalled at 10.86 mm until the
-/// step budget ran out (10–15 min). Now the run
-/// goes to the end, closes the energy balance, and its peak is within 3 % of the beam model's
-/// (the same bound as for the bilinear law on the paper specimen).
+/// SSPH path following of a bridging law retries a step whose Newton fails controlling a
+/// separation ahead of the crack tip (a point whose tip part has not failed), as the beam
+/// model controls. The law fitted to DCB-01 on the beam model (τ₁ 35, G₁ 0.357, τ₂ 0.457,
+/// G₂ 0.622) at that fit's arm modulus (E₁ 37 430 MPa) bridges 20–28 mm behind the tip. The
+/// largest separation of all unfailed points (the first choice) is then the crack mouth's,
+/// which closes while the tip part snaps back: with the config's arms and separation nodes
+/// of 0.1 mm (1 mm on the crack path) the first choice alone failed at 5.13 mm, and on the
+/// config's spacings it stalled at 10.86 mm until the step budget ran out (10–15 min). With
+/// the retry the run goes to the end, closes the energy balance, and its peak is within 3 % of
+/// the beam model's (the same bound as for the bilinear law on the paper specimen).
 #[test]
-fn ssph_path_following_of_a_bridging_law_controls_the_tip_not_the_bridged_mouth() {
+fn ssph_path_following_of_a_bridging_law_retries_a_failed_step_controlling_the_tip() {
     let mut cfg = config("configs/hartlen_dcb01.toml");
     cfg.adherend = cfg.adherend.with_axial_modulus(37_430.4);
     (cfg.cohesive.tau_mpa, cfg.cohesive.g_ic_n_per_mm) = (35.0, 0.35722);

@@ -94,14 +94,21 @@ fn key(kind: &str, cfg: &DcbConfig, tau: f64, k0: f64) -> String {
     ))
 }
 
-/// The key of a fixed input never changes (within one store format): a new build, another
-/// process, another machine find the same entry.
+/// The key of a fixed input never changes (within one store format and numerics revision):
+/// a new build, another process, another machine find the same entry. The SSPH key is its
+/// numerics revision 2's (revision 1's was 90783bf5…); the beam model's, still at revision 1,
+/// is the key written before revisions existed.
 #[test]
 fn the_key_of_a_fixed_input_is_golden() {
     assert_eq!(
+        key("beam", &config(), 11.6, 2940.0),
+        "eeb9263e7f67a7dfa08fb76c93a36f33a5ab1836c9c2f006ce511ac4262d3d1c",
+        "the key of the same run changed: entries written before are lost (intended when STORE_FORMAT or the model's numerics revision is bumped)"
+    );
+    assert_eq!(
         key("ssph", &config(), 11.6, 2940.0),
-        "90783bf5556c8b3ced461f35d0c6dd9d3f5a22bed4cc6b394e4f67fc06175350",
-        "the key of the same run changed: entries written before are lost (bump STORE_FORMAT if intended)"
+        "17023b5659ff219b46f45019c016f317e8bb107514320ca3bbabd373037ca447",
+        "the key of the same run changed: entries written before are lost (intended when STORE_FORMAT or the model's numerics revision is bumped)"
     );
 }
 

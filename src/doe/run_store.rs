@@ -2,7 +2,7 @@
 //! (a λ sweep, a rerun, the tasks of a campaign) that uses the same directory.
 //!
 //! ```text
-//! key bytes K = "czm-fit run" ‖ format ‖ crate version ‖ canonical(model kind, config) ‖ bits(τ_cr) ‖ bits(K₀)
+//! key bytes K = "czm-fit run" ‖ format ‖ crate version ‖ canonical(model kind, its numerics revision, config) ‖ bits(τ_cr) ‖ bits(K₀)
 //! digest    D = SHA-256(K)                                  (FIPS 180-4; hex names the entry)
 //! entry       = <dir>/v<STORE_FORMAT>/D[0..2]/D.run
 //!             = MAGIC ‖ len(K) ‖ K ‖ len(P) ‖ P ‖ SHA-256(everything before)     P: the curve, bit exact
@@ -148,8 +148,24 @@ pub fn canonical_bytes(v: &serde_json::Value, out: &mut Vec<u8>) {
     }
 }
 
-/// The canonical description of a mode I forward model: `kind` (`ssph`, `beam`) and every
-/// field of `cfg`, the MLPG defaults and the mode II law written out.
+/// Revision of the numerics of the forward model `kind` within one crate version: part of
+/// its canonical description, so that a change of the code that changes the curves of one
+/// model (a step rule, the choice of the controlled separation) is never answered with a
+/// curve the code before it computed, while the other model's entries stay valid. Bump it
+/// with every such change. Revision 1 writes nothing: the keys written before revisions
+/// existed are revision 1's.
+/// - ssph 2: a separation step whose Newton fails is retried controlling a point ahead of
+///   the crack tip (a bridging law's tip part not failed) before the step is cut.
+fn numerics_revision(kind: &str) -> u64 {
+    match kind {
+        "ssph" => 2,
+        _ => 1,
+    }
+}
+
+/// The canonical description of a mode I forward model: `kind` (`ssph`, `beam`), its
+/// [`numerics_revision`], and every field of `cfg`, the MLPG defaults and the mode II law
+/// written out.
 pub fn canonical_model(kind: &str, cfg: &DcbConfig) -> Vec<u8> {
     let mut cfg = cfg.clone();
     cfg.numerics = Some(cfg.numerics.unwrap_or_default());
@@ -160,6 +176,10 @@ pub fn canonical_model(kind: &str, cfg: &DcbConfig) -> Vec<u8> {
     let value = serde_json::to_value(&cfg).unwrap_or(serde_json::Value::Null);
     let mut out = Vec::new();
     canonical_bytes(&serde_json::Value::String(kind.to_string()), &mut out);
+    let revision = numerics_revision(kind);
+    if revision > 1 {
+        canonical_bytes(&serde_json::Value::from(revision), &mut out);
+    }
     canonical_bytes(&value, &mut out);
     out
 }

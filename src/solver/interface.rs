@@ -75,6 +75,24 @@ fn interface_operators(model: &CondensedModel, k: &[f64]) -> Result<(Mat<f64>, V
     Ok((m, h))
 }
 
+/// Which separation path following controls ([`InterfaceSystem::control_unknown`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ControlRule {
+    /// The most separated unfailed point: the first choice. On a bridging law's long
+    /// bridged crack it is at the mouth, whose separation grows smoothly with the load line.
+    MostSeparated,
+    /// The most separated point ahead of the crack tip (for a bridging law, whose tip part
+    /// has not failed), as the beam model controls: the retry when the first choice's
+    /// Newton fails. The crack mouth closes while the tip part snaps back, and a larger mouth
+    /// separation then has no equilibrium near the state (the runs that stalled or stopped
+    /// on it, docs/composites.md, step 6). Only a retry: the direct sensitivities along
+    /// steps that control the tip part of a bridging law grow without bound over the
+    /// propagation (measured: load rates of 10⁵ N per unit of ln G₁ at 15 mm, against about
+    /// 1 N under the first choice), so the first choice stays the rule where it converges.
+    /// For the bilinear family both rules pick the same point.
+    AheadOfTip,
+}
+
 /// Bytes the cached interface operators of one model may take ([`OperatorCache`]).
 const OPERATOR_CACHE_BYTES: usize = 64 << 20;
 
@@ -441,20 +459,47 @@ impl<'a> InterfaceSystem<'a> {
     }
 
     /// The separation component (normal or shear) of largest magnitude among the nodes next
-    /// to active sub-points ahead of the crack tip (not [`CohesiveLaw::is_cracked`]): the
-    /// local crack-opening (or sliding) control, as the beam model's. For the bilinear
-    /// family these are the unfailed points. A bridging law's cracked points still carry
-    /// traction, but their separations need not grow along the path: the crack mouth closes
-    /// while a tip part snaps back, and a step of the mouth's separation then has no
-    /// equilibrium near it (the stall of docs/limitations.md before this rule).
-    fn control_unknown(&self) -> Option<usize> {
+    /// to active sub-points that `rule` admits: the local crack-opening (or sliding) control.
+    fn control_unknown(&self, rule: ControlRule) -> Option<usize> {
         let nc = self.nc;
         self.active
             .iter()
-            .filter(|&&q| !self.folded[q] && !self.law.is_cracked(self.state[q]))
+            .filter(|&&q| {
+                !self.folded[q]
+                    && match rule {
+                        ControlRule::MostSeparated => self.law.damage(self.state[q]) < 1.0,
+                        ControlRule::AheadOfTip => !self.law.is_cracked(self.state[q]),
+                    }
+            })
             .flat_map(|&q| [self.model.ops.sub[q].node, self.model.ops.sub[q].node + 1])
             .flat_map(|n| (0..nc).map(move |c| n * nc + c))
             .max_by(|&a, &b| self.v[a].abs().total_cmp(&self.v[b].abs()))
+    }
+
+    /// Solves the trial state from the accepted one with the separation of unknown `i`
+    /// stepped by `step` (away from zero) and λ an unknown.
+    fn solve_controlled(&mut self, i: Option<usize>, step: f64) -> Result<usize, NotConverged> {
+        let i = i.ok_or(NotConverged {
+            residual: f64::NAN,
+            lambda: self.lambda,
+        })?;
+        self.solve_from(self.lambda, Some((i, self.v[i] + step.copysign(self.v[i]))))
+    }
+
+    /// Solves the trial state from the accepted one: λ starts at `lambda` (the target of an
+    /// opening-controlled step); `control` = (unknown, target) fixes a separation instead.
+    fn solve_from(&mut self, mut lambda: f64, control: Option<(usize, f64)>) -> Result<usize, NotConverged> {
+        let mut v = std::mem::take(&mut self.trial_v);
+        for ((t, vi), hi) in v.iter_mut().zip(&self.v).zip(&self.h) {
+            *t = vi + (lambda - self.lambda) * hi;
+        }
+        self.trial_control = control.map(|(i, _)| i);
+        let mut ws = std::mem::take(&mut self.ws);
+        let result = self.solve_step(&mut lambda, &mut v, control, &mut ws);
+        self.ws = ws;
+        self.trial_v = v;
+        self.trial_lambda = lambda;
+        result.map_err(|residual| NotConverged { residual, lambda })
     }
 
     /// Commits the history of the accepted state and folds the failed open sub-points out
@@ -560,31 +605,25 @@ impl Stepper for InterfaceSystem<'_> {
     }
 
     fn can_control_separation(&self) -> bool {
-        self.control_unknown().is_some()
+        self.control_unknown(ControlRule::MostSeparated).is_some()
     }
 
+    /// A separation step controls the most separated unfailed point; when its Newton fails
+    /// and the most separated point ahead of the crack tip is another one, the step is
+    /// retried controlling that point ([`ControlRule`]).
     fn solve(&mut self, increment: Increment) -> Result<usize, NotConverged> {
-        let (mut lambda, control) = match increment {
-            Increment::Load(target) => (target, None),
+        match increment {
+            Increment::Load(target) => self.solve_from(target, None),
             Increment::Separation(step) => {
-                let i = self.control_unknown().ok_or(NotConverged {
-                    residual: f64::NAN,
-                    lambda: self.lambda,
-                })?;
-                (self.lambda, Some((i, self.v[i] + step.copysign(self.v[i]))))
+                let first = self.control_unknown(ControlRule::MostSeparated);
+                let result = self.solve_controlled(first, step);
+                let retry = self.control_unknown(ControlRule::AheadOfTip);
+                match result {
+                    Err(_) if retry.is_some() && retry != first => self.solve_controlled(retry, step),
+                    result => result,
+                }
             }
-        };
-        let mut v = std::mem::take(&mut self.trial_v);
-        for ((t, vi), hi) in v.iter_mut().zip(&self.v).zip(&self.h) {
-            *t = vi + (lambda - self.lambda) * hi;
         }
-        self.trial_control = control.map(|(i, _)| i);
-        let mut ws = std::mem::take(&mut self.ws);
-        let result = self.solve_step(&mut lambda, &mut v, control, &mut ws);
-        self.ws = ws;
-        self.trial_v = v;
-        self.trial_lambda = lambda;
-        result.map_err(|residual| NotConverged { residual, lambda })
     }
 
     fn accept(&mut self, iterations: usize, previous: &CurvePoint) -> Result<CurvePoint, RunError> {
