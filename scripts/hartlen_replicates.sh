@@ -13,8 +13,7 @@
 #                                                 one of them)
 # Needs the fits of scripts/hartlen_fits.sh and scripts/hartlen_joint.sh.
 # Usage: [MODELS="ssph beam"] sh scripts/hartlen_replicates.sh [czm-fit binary]
-# (the beam model in a minute; the SSPH model in about an hour on 2 cores: its runs of the DCB-01
-# fit's law spend their step budget, 50 x loading.steps, 10-15 min each, docs/composites.md)
+# (the beam model in a minute; the SSPH model in about 7 min on 2 cores, docs/composites.md)
 set -e
 BIN=${1:-target/release/czm-fit}
 R=../shared/data/real/hartlen_dcb
