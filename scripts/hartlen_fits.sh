@@ -4,8 +4,8 @@
 # from the series configs (only a0 differs), and the series-modulus study of docs/composites.md
 # ("Worked example", steps 2-4).
 # Usage: sh scripts/hartlen_fits.sh [czm-fit binary]   (writes results/hartlen_fits/)
-# About 30 min on 2 cores with a cold run cache (four beam fits of 2-8 min, 27 SSPH runs of
-# 10-20 s); with the persistent run cache warm the fits are read back in seconds.
+# About 16 min on 2 cores with a cold run cache (four beam fits of 0.2-1 min, 22 SSPH runs of
+# 20-80 s); with the persistent run cache warm the fits are read back in seconds.
 set -e
 BIN=${1:-target/release/czm-fit}
 R=../shared/data/real/hartlen_dcb
