@@ -228,6 +228,41 @@ fn elastica_arms_carry_the_sensitivities_through_their_map() {
     }
 }
 
+/// The SSPH model of the Hartlen laminate with the same trilinear law under path following
+/// (coarse: 1.35 mm particles, 0.1 mm separation nodes, 1 mm on the crack path; 6 mm of
+/// opening, through the tip's snap-backs): the sensitivities to all five parameters agree with
+/// central differences of whole runs. The separation step is fixed (`control_step_mm`): by
+/// default it is a tenth of the tip part's softening range, which moves with K₀, τ₁, G₁ and
+/// τ₂, and the differences would then compare runs on other step sequences (off by 1.4–5.7
+/// times the largest rate), while the rates are those of a fixed sequence.
+#[test]
+fn ssph_trilinear_sensitivities_under_path_following_match_central_differences() {
+    let mut cfg = hartlen_opening_control();
+    cfg.loading.path_following = true;
+    cfg.loading.max_opening_mm = 6.0;
+    cfg.loading.steps = 120;
+    cfg.loading.min_process_zone_nodes = 0;
+    cfg.discretization.adherend = [1.35, 1.35];
+    cfg.discretization.crack_path_dx = Some(1.0);
+    cfg.discretization.cohesive = 0.1;
+    cfg.validate().unwrap();
+    let model = cfg.build(Par::Seq).unwrap();
+    let law = cfg.law().unwrap();
+    cfg.loading.control_step_mm = Some(0.1 * law.softening_range());
+    let (worst, skipped) = compare(&model, law.as_ref(), &cfg.loading, 1e-4, 1e-5);
+    println!(
+        "ssph, trilinear, path following: {worst:?}, {:.1} % at kinks",
+        100.0 * skipped
+    );
+    assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
+    for kind in ["elastic", "softening", "propagating"] {
+        let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
+        assert!(error.is_some(), "no {kind} state on the curve");
+        assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
+    }
+    assert!(worst.iter().all(|w| w.1 <= 1e-5), "{worst:?}");
+}
+
 /// The cost of the sensitivities (a benchmark, run on purpose: `cargo test --release --test
 /// sensitivity -- --ignored --nocapture`): wall time of a run with the sensitivities to
 /// (K₀, τ_cr) of the shipped fit against a plain run, on the paper specimen's SSPH model

@@ -88,8 +88,8 @@ enum ControlRule {
     /// on it, docs/composites.md, step 6). Only a retry: the direct sensitivities along
     /// steps that control the tip part of a bridging law grow without bound over the
     /// propagation (measured: load rates of 10⁵ N per unit of ln G₁ at 15 mm, against about
-    /// 1 N under the first choice, whose rates are bounded but not right either:
-    /// docs/limitations.md), so the first choice stays the rule where it converges.
+    /// 1 N under the first choice, whose rates agree with central differences of whole runs,
+    /// tests/sensitivity.rs), so the first choice stays the rule where it converges.
     /// For the bilinear family both rules pick the same point.
     AheadOfTip,
 }
