@@ -110,6 +110,18 @@ fn compare(
     (worst, skipped as f64 / (theta.len() * (base.points.len() - 1)) as f64)
 }
 
+/// The checks of every comparison of [`compare`]: at most 5 % of the points at kinks, and an
+/// elastic, a softening and a propagating state on the curve, each within 1e-5 of the largest
+/// rate.
+fn assert_rates_match(worst: &[(&'static str, f64)], skipped: f64) {
+    assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
+    for kind in ["elastic", "softening", "propagating"] {
+        let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
+        assert!(error.is_some(), "no {kind} state on the curve");
+        assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
+    }
+}
+
 /// The SSPH model of the paper specimen on a coarse discretization (4 × 2 mm particles,
 /// 0.5 mm separation nodes) with the bilinear law: sensitivities to K₀, τ_cr and G_c under
 /// opening control and under path following. The Newton tolerance 1e-12 makes the
@@ -138,12 +150,7 @@ fn ssph_sensitivities_match_central_differences_of_whole_runs() {
             "ssph, path following {path_following}: {worst:?}, {:.1} % at kinks",
             100.0 * skipped
         );
-        assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
-        for kind in ["elastic", "softening", "propagating"] {
-            let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
-            assert!(error.is_some(), "no {kind} state on the curve");
-            assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
-        }
+        assert_rates_match(&worst, skipped);
     }
 }
 
@@ -220,12 +227,7 @@ fn elastica_arms_carry_the_sensitivities_through_their_map() {
     assert!(gain > 1e-3 && gain < bound, "{gain} against at most {bound}");
     let (worst, skipped) = compare(model.as_ref(), law.as_ref(), &cfg.loading, 1e-4, 1e-5);
     println!("beam, elastica arms: {worst:?}, {:.1} % at kinks", 100.0 * skipped);
-    assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
-    for kind in ["elastic", "softening", "propagating"] {
-        let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
-        assert!(error.is_some(), "no {kind} state on the curve");
-        assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
-    }
+    assert_rates_match(&worst, skipped);
 }
 
 /// The SSPH model of the Hartlen laminate with the same trilinear law under path following
@@ -254,12 +256,7 @@ fn ssph_trilinear_sensitivities_under_path_following_match_central_differences()
         "ssph, trilinear, path following: {worst:?}, {:.1} % at kinks",
         100.0 * skipped
     );
-    assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
-    for kind in ["elastic", "softening", "propagating"] {
-        let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
-        assert!(error.is_some(), "no {kind} state on the curve");
-        assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
-    }
+    assert_rates_match(&worst, skipped);
     assert!(worst.iter().all(|w| w.1 <= 1e-5), "{worst:?}");
 }
 
