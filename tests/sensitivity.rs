@@ -195,15 +195,10 @@ fn beam_sensitivities_match_central_differences_of_whole_runs() {
     let law = cfg.law().unwrap();
     let (worst, skipped) = compare(&beam, law.as_ref(), &cfg.loading, 1e-4, 1e-5);
     println!("beam: {worst:?}, {:.1} % at kinks", 100.0 * skipped);
-    assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
     // propagating: each node of the short tip part fails within a sliver of opening, so kinks
     // lie close together in the parameters and the differences of h = 1e-4 reach parts in 10⁵
     // of truncation where they do not cross one (measured 7.6e-5; h/10 is then the reference)
-    for (kind, tolerance) in [("elastic", 1e-5), ("softening", 1e-5), ("propagating", 1e-5)] {
-        let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
-        assert!(error.is_some(), "no {kind} state on the curve");
-        assert!(error.unwrap() <= tolerance, "{kind}: error {error:?}");
-    }
+    assert_rates_match(&worst, skipped);
 }
 
 /// The same beam model and law with its curves mapped onto the elastica (`[kinematics] arms

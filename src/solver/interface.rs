@@ -617,11 +617,12 @@ impl Stepper for InterfaceSystem<'_> {
             Increment::Load(target) => self.solve_from(target, None),
             Increment::Separation(step) => {
                 let first = self.control_unknown(ControlRule::MostSeparated);
-                let result = self.solve_controlled(first, step);
-                let retry = self.control_unknown(ControlRule::AheadOfTip);
-                match result {
-                    Err(_) if retry.is_some() && retry != first => self.solve_controlled(retry, step),
-                    result => result,
+                match self.solve_controlled(first, step) {
+                    Err(failure) => match self.control_unknown(ControlRule::AheadOfTip) {
+                        Some(tip) if Some(tip) != first => self.solve_controlled(Some(tip), step),
+                        _ => Err(failure),
+                    },
+                    converged => converged,
                 }
             }
         }
