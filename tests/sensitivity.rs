@@ -111,14 +111,14 @@ fn compare(
 }
 
 /// The checks of every comparison of [`compare`]: at most 5 % of the points at kinks, and an
-/// elastic, a softening and a propagating state on the curve, each within 1e-5 of the largest
-/// rate.
-fn assert_rates_match(worst: &[(&'static str, f64)], skipped: f64) {
+/// elastic, a softening and a propagating state on the curve, each within `tolerance` (1e-5
+/// unless a test says why) of the largest rate.
+fn assert_rates_match(worst: &[(&'static str, f64)], skipped: f64, tolerance: f64) {
     assert!(skipped <= 0.05, "{:.1} % of the points at kinks", 100.0 * skipped);
     for kind in ["elastic", "softening", "propagating"] {
         let error = worst.iter().find(|w| w.0 == kind).map(|w| w.1);
         assert!(error.is_some(), "no {kind} state on the curve");
-        assert!(error.unwrap() <= 1e-5, "{kind}: error {error:?}");
+        assert!(error.unwrap() <= tolerance, "{kind}: error {error:?}");
     }
 }
 
@@ -150,7 +150,7 @@ fn ssph_sensitivities_match_central_differences_of_whole_runs() {
             "ssph, path following {path_following}: {worst:?}, {:.1} % at kinks",
             100.0 * skipped
         );
-        assert_rates_match(&worst, skipped);
+        assert_rates_match(&worst, skipped, 1e-5);
     }
 }
 
@@ -198,7 +198,32 @@ fn beam_sensitivities_match_central_differences_of_whole_runs() {
     // propagating: each node of the short tip part fails within a sliver of opening, so kinks
     // lie close together in the parameters and the differences of h = 1e-4 reach parts in 10⁵
     // of truncation where they do not cross one (measured 7.6e-5; h/10 is then the reference)
-    assert_rates_match(&worst, skipped);
+    assert_rates_match(&worst, skipped, 1e-5);
+}
+
+/// The same beam model with a power-law bridging part (n = 2.5): the sensitivities to all six
+/// parameters, the exponent's among them, through the elastic and softening states within
+/// 1e-5 of the largest rate, the propagating ones within 1e-4. Measured: 3.8e-7, 1.8e-6 and
+/// 8.5e-5 (K₀, τ₁, whose propagating rates are a hundredth of their largest; G₁, τ₂, G₂ and n
+/// 1.2–2.2e-5). The differences of h and h/10 agree with each other there, so the gap is not
+/// their O(h²) truncation; n = 1 by the same arithmetic (the linear law to round-off) agrees
+/// to 1e-5 in the five shared parameters and to 5.2e-5 in n, whose traction rate
+/// τ₂ (1 − x) ln(1 − x) has an unbounded slope at failure. Its source is not found; 1e-4 of
+/// the largest rate is 0.01 N per unit of ln G₁ here, nothing a fit or a band sees.
+#[test]
+fn beam_sensitivities_of_a_power_law_bridging_part_match_central_differences() {
+    let mut cfg = hartlen_opening_control();
+    cfg.cohesive.bridge_exponent = Some(2.5);
+    cfg.validate().unwrap();
+    let beam = cfg.build_beam().unwrap();
+    let law = cfg.law().unwrap();
+    assert_eq!(law.parameters().len(), 6);
+    let (worst, skipped) = compare(&beam, law.as_ref(), &cfg.loading, 1e-4, 1e-5);
+    println!("beam, power-law bridging: {worst:?}, {:.1} % at kinks", 100.0 * skipped);
+    assert_rates_match(&worst, skipped, 1e-4);
+    for kind in ["elastic", "softening"] {
+        assert!(worst.iter().any(|w| w.0 == kind && w.1 <= 1e-5), "{kind}: {worst:?}");
+    }
 }
 
 /// The same beam model and law with its curves mapped onto the elastica (`[kinematics] arms
@@ -222,7 +247,7 @@ fn elastica_arms_carry_the_sensitivities_through_their_map() {
     assert!(gain > 1e-3 && gain < bound, "{gain} against at most {bound}");
     let (worst, skipped) = compare(model.as_ref(), law.as_ref(), &cfg.loading, 1e-4, 1e-5);
     println!("beam, elastica arms: {worst:?}, {:.1} % at kinks", 100.0 * skipped);
-    assert_rates_match(&worst, skipped);
+    assert_rates_match(&worst, skipped, 1e-5);
 }
 
 /// The SSPH model of the Hartlen laminate with the same trilinear law under path following
@@ -251,7 +276,7 @@ fn ssph_trilinear_sensitivities_under_path_following_match_central_differences()
         "ssph, trilinear, path following: {worst:?}, {:.1} % at kinks",
         100.0 * skipped
     );
-    assert_rates_match(&worst, skipped);
+    assert_rates_match(&worst, skipped, 1e-5);
     assert!(worst.iter().all(|w| w.1 <= 1e-5), "{worst:?}");
 }
 

@@ -296,6 +296,53 @@ fn distribution_fits_write_the_record_cleaning_receipt() {
     assert_eq!(json["fits"][0]["number"], 1);
 }
 
+/// A fit of the trilinear law with a power-law bridging part (`bridge_exponent`) through
+/// `simulate --params`: the exponent reaches the law and the summary; n = 1 is the linear
+/// bridging part (the same curve on the SSPH model, round-off apart), n = 2.5 moves the
+/// propagation's load; an exponent outside 0.5–5 is refused naming its range, before any run.
+#[test]
+fn simulate_takes_the_bridging_exponent_of_a_fit() {
+    let dir = scratch("simulate-power-bridge");
+    let (_, config) = coarse_paper_config(&dir.0);
+    let run = |exponent: Option<&str>| {
+        let fit = dir.0.join(format!("fit-{}.json", exponent.unwrap_or("linear")));
+        let extra = exponent.map_or(String::new(), |n| format!(r#", "bridge_exponent": {n}"#));
+        std::fs::write(
+            &fit,
+            format!(
+                r#"{{"result": {{"refined": {{"law": "trilinear", "parameters":
+                {{"k0": 2940.0, "tau_tip": 11.6, "g_tip": 0.4663, "tau_bridge": 2.0, "g_bridge": 0.5{extra}}}}}}}}}"#
+            ),
+        )
+        .unwrap();
+        workflow::simulate(&SimulateJob {
+            config: config.clone(),
+            params: vec![fit],
+            ..SimulateJob::default()
+        })
+    };
+    let linear = run(None).unwrap();
+    let one = run(Some("1.0")).unwrap();
+    let tail = run(Some("2.5")).unwrap();
+    assert_eq!(one.summary.law_parameters["bridge_exponent"], 1.0);
+    assert_eq!(tail.summary.law_parameters["bridge_exponent"], 2.5);
+    assert!(!linear.summary.law_parameters.contains_key("bridge_exponent"));
+    // the same steps and loads to round-off amplified by the Newton tolerance
+    assert_eq!(linear.curve.points.len(), one.curve.points.len());
+    let peak = linear.curve.peak().unwrap().load_n;
+    for (a, b) in linear.curve.points.iter().zip(&one.curve.points) {
+        assert!((a.load_n - b.load_n).abs() < 1e-6 * peak, "{a:?} against {b:?}");
+    }
+    // n = 2.5 releases G₂ at smaller openings: other loads once the bridging zone forms
+    let moved = (linear.curve.points.iter())
+        .filter_map(|p| Some((tail.curve.load_at(p.opening_mm)? - p.load_n).abs()))
+        .fold(0.0, f64::max);
+    println!("n = 2.5 against the linear bridging part: loads differ by up to {moved:.2} N (peak {peak:.1} N)");
+    assert!(moved > 1e-2 * peak, "{moved} N");
+    let e = run(Some("7.0")).unwrap_err().to_string();
+    assert!(e.contains("bridge_exponent") && e.contains("0.5 ≤ n ≤ 5"), "{e}");
+}
+
 /// `simulate --params fit.json --reference REC` with a trilinear fit: the law of the fit
 /// replaces the config's, and `summary.json` carries `reference: {peak_rel_error, e_f}`.
 /// The reference is the same run's own curve, so both are zero to the interpolation of

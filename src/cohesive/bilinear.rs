@@ -166,14 +166,8 @@ fn envelope<S: Scalar>(p: &[S; 6], a: S) -> (S, S) {
 /// # References
 /// Eqs. A.10–A.14; DESIGN.md (mixed-mode rule).
 pub(super) fn traction_and_damage<S: Scalar>(p: &[S; 6], delta: [S; 2], d_old: S) -> ([S; 2], S) {
-    let (k1, k2) = (p[0], p[3]);
-    let [dn, ds] = delta;
-    let open = dn.value() > 0.0;
-    let pos = if open { dn } else { S::constant(0.0) };
-    let m2 = pos * pos + ds * ds;
     let mut d = d_old;
-    if m2.value() > 0.0 {
-        let m = m2.sqrt();
+    if let Some((m, pos)) = effective_separation(delta) {
         let (m0, mf) = envelope(p, pos * pos / (m * m));
         if m.value() > m0.value() {
             let trial = mf * (m - m0) / (m * (mf - m0));
@@ -183,9 +177,27 @@ pub(super) fn traction_and_damage<S: Scalar>(p: &[S; 6], delta: [S; 2], d_old: S
             }
         }
     }
+    (secant_traction([p[0], p[3]], delta, d), d)
+}
+
+/// The effective separation m = √(⟨δn⟩² + δs²) of `delta` and its opening part ⟨δn⟩; None
+/// at zero separation (or closed without sliding).
+pub(super) fn effective_separation<S: Scalar>([dn, ds]: [S; 2]) -> Option<(S, S)> {
+    let pos = if dn.value() > 0.0 { dn } else { S::constant(0.0) };
+    let m2 = pos * pos + ds * ds;
+    (m2.value() > 0.0).then(|| (m2.sqrt(), pos))
+}
+
+/// The tractions at damage `d` with initial stiffnesses `k` = (K_n, K_s): secant, (1 − d) K δ,
+/// in opening and sliding; contact (δn ≤ 0) elastic, K_n δn, without damage.
+pub(super) fn secant_traction<S: Scalar>(k: [S; 2], [dn, ds]: [S; 2], d: S) -> [S; 2] {
     let intact = -d + 1.0;
-    let tn = if open { intact * k1 * dn } else { k1 * dn };
-    ([tn, intact * k2 * ds], d)
+    let tn = if dn.value() > 0.0 {
+        intact * k[0] * dn
+    } else {
+        k[0] * dn
+    };
+    [tn, intact * k[1] * ds]
 }
 
 /// The order of [`CohesiveLaw::parameters`] of the bilinear law: the fields of [`CohesiveParams`].

@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! x = (a, ȧ)     x ± y = (a ± b, ȧ ± ḃ)     x y = (a b, ȧ b + a ḃ)     x / y = (a/b, (ȧ − (a/b) ḃ)/b)
-//! √x = (√a, ȧ/(2√a))      xᵉ = (aᵉ, e aᵉ⁻¹ ȧ)
+//! √x = (√a, ȧ/(2√a))      xᵉ = (aᵉ, e aᵉ⁻¹ ȧ)      ln x = (ln a, ȧ/a)      eˣ = (eᵃ, eᵃ ȧ)
 //! ```
 //! Branches (max, min, the loading test) compare values only: the derivative is that of the
 //! branch taken, one-sided at a kink.
@@ -28,6 +28,10 @@ pub(crate) trait Scalar:
     fn value(self) -> f64;
     /// √x.
     fn sqrt(self) -> Self;
+    /// ln x.
+    fn ln(self) -> Self;
+    /// eˣ.
+    fn exp(self) -> Self;
 }
 
 impl Scalar for f64 {
@@ -39,6 +43,12 @@ impl Scalar for f64 {
     }
     fn sqrt(self) -> Self {
         f64::sqrt(self)
+    }
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    fn exp(self) -> Self {
+        f64::exp(self)
     }
 }
 
@@ -152,6 +162,13 @@ impl<const N: usize> Scalar for Dual<N> {
         let r = self.v.sqrt();
         self.map(r, 0.5 / r)
     }
+    fn ln(self) -> Self {
+        self.map(self.v.ln(), 1.0 / self.v)
+    }
+    fn exp(self) -> Self {
+        let e = self.v.exp();
+        self.map(e, e)
+    }
 }
 
 #[cfg(test)]
@@ -174,6 +191,19 @@ mod tests {
         assert!((d.v - f(x, y)).abs() < 1e-15);
         assert!(
             (d.d[0] - dx).abs() < 1e-14 && (d.d[1] - dy).abs() < 1e-14,
+            "{d:?} against {dx} {dy}"
+        );
+    }
+
+    #[test]
+    fn a_power_by_ln_and_exp_has_the_power_rule_in_both_arguments() {
+        // xʸ = exp(y ln x): ∂/∂x = y xʸ⁻¹, ∂/∂y = xʸ ln x, at (2.5, 1.7), round-off only
+        let (x, y) = (2.5f64, 1.7f64);
+        let d = (Dual::new(x, [0.0, 1.0]).ln() * Dual::new(y, [1.0, 0.0])).exp();
+        let (dx, dy) = (y * x.powf(y - 1.0), x.powf(y) * x.ln());
+        assert!((d.v - x.powf(y)).abs() < 1e-14);
+        assert!(
+            (d.d[1] - dx).abs() < 1e-14 && (d.d[0] - dy).abs() < 1e-14,
             "{d:?} against {dx} {dy}"
         );
     }

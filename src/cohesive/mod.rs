@@ -17,7 +17,7 @@
 //!
 //! Laws plug into the solvers through the [`CohesiveLaw`] trait (`law.rs`); the bilinear
 //! law above is its first implementation (`bilinear.rs`), the trilinear bridging law (two
-//! bilinear laws superposed on one separation, `trilinear.rs`) its second. The checks every implementation
+//! bilinear laws superposed on one separation, or with a power-law bridging part, `trilinear.rs`) its second. The checks every implementation
 //! must pass run over all of them in this module's tests.
 mod bilinear;
 mod dual;
@@ -26,7 +26,7 @@ mod trilinear;
 
 pub use bilinear::{BilinearLaw, CohesiveParams, BILINEAR_NAMES};
 pub use law::{CohesiveError, CohesiveLaw, LawResponse, LawState, ResponseRate};
-pub use trilinear::{TrilinearLaw, TrilinearParams, TRILINEAR_NAMES};
+pub use trilinear::{TrilinearLaw, TrilinearParams, BRIDGE_EXPONENT_RANGE, POWER_BRIDGE_NAMES, TRILINEAR_NAMES};
 
 /// The checks every [`CohesiveLaw`] passes, run over every implementation and several
 /// parameter sets: add a new law to [`conformance::laws`].
@@ -37,6 +37,16 @@ mod conformance {
     /// Every implementation, with parameter sets that make the modes differ.
     pub(super) fn laws() -> Vec<Box<dyn CohesiveLaw>> {
         let bilinear = |p| Box::new(BilinearLaw::new(p).unwrap()) as Box<dyn CohesiveLaw>;
+        let trilinear = |p| Box::new(TrilinearLaw::new(p).unwrap()) as Box<dyn CohesiveLaw>;
+        let hartlen = trilinear::tests::BRIDGING;
+        let short_tail = TrilinearParams {
+            k0: 1000.0,
+            tau_tip: 5.0,
+            g_tip: 0.05,
+            tau_bridge: 3.0,
+            g_bridge: 0.1,
+            bridge_exponent: None,
+        };
         vec![
             // §4.2 cohesive patch (DESIGN.md units)
             bilinear(CohesiveParams::PATCH_TEST),
@@ -50,27 +60,19 @@ mod conformance {
                 g_iic: 1.897,
             }),
             // a bridging law like the hartlen_dcb records' (initiation 0.35, plateau 1.0 N/mm)
-            Box::new(
-                TrilinearLaw::new(TrilinearParams {
-                    k0: 10_000.0,
-                    tau_tip: 20.0,
-                    g_tip: 0.35,
-                    tau_bridge: 1.0,
-                    g_bridge: 0.65,
-                })
-                .unwrap(),
-            ),
+            trilinear(hartlen),
+            // the same with a power-law bridging part: a long tail (n > 1)
+            trilinear(TrilinearParams {
+                bridge_exponent: Some(2.5),
+                ..hartlen
+            }),
             // a short bridging tail with a strong bridging part
-            Box::new(
-                TrilinearLaw::new(TrilinearParams {
-                    k0: 1000.0,
-                    tau_tip: 5.0,
-                    g_tip: 0.05,
-                    tau_bridge: 3.0,
-                    g_bridge: 0.1,
-                })
-                .unwrap(),
-            ),
+            trilinear(short_tail),
+            // a strong bridging part held to near its failure (n < 1)
+            trilinear(TrilinearParams {
+                bridge_exponent: Some(0.6),
+                ..short_tail
+            }),
         ]
     }
 

@@ -230,7 +230,7 @@ pub fn read_fit_specimen_modulus(path: &std::path::Path) -> Result<f64, IoError>
 /// `result.refined.law` (`"bilinear"` or `"trilinear"`) with `result.refined.parameters`, an
 /// object keyed by the law's parameter names ([`crate::cohesive::CohesiveLaw::parameter_names`]:
 /// bilinear `k0_i`, `tau_i`, `g_ic`; trilinear `k0`, `tau_tip`, `g_tip`, `tau_bridge`,
-/// `g_bridge`), which replaces the config's law; without `law`, the fitted bilinear
+/// `g_bridge`, and `bridge_exponent` for a power-law bridging part), which replaces the config's law; without `law`, the fitted bilinear
 /// parameters by name in `result.refined.parameters`, e.g. `tau_i`, `k0_i`, `g_ic`, the others
 /// from `inputs.g_ic_n_per_mm` and the config; a file of before the names,
 /// `result.refined.tau_cr_mpa`, `k0_n_per_mm3`) or `fit_mode2.json` of `fit-mode2` (mode II:
@@ -289,11 +289,22 @@ pub fn apply_fitted_params(
             cohesive.tau_mpa,
             cohesive.g_ic_n_per_mm,
         ) = (family, values[0], values[1], values[2]);
-        (cohesive.tau_bridge_mpa, cohesive.g_bridge_n_per_mm) = match family {
-            crate::specimen::LawFamily::Trilinear => (Some(values[3]), Some(values[4])),
-            crate::specimen::LawFamily::Bilinear => (None, None),
+        // a power-law bridging part states its exponent beside the five
+        let exponent_at = format!("{prefix}/parameters/bridge_exponent");
+        let exponent = match family {
+            crate::specimen::LawFamily::Trilinear if v.pointer(&exponent_at).is_some() => Some(get(&exponent_at)?),
+            _ => None,
         };
-        let shown: Vec<String> = names.iter().zip(&values).map(|(n, x)| format!("{n} {x:.5}")).collect();
+        (
+            cohesive.tau_bridge_mpa,
+            cohesive.g_bridge_n_per_mm,
+            cohesive.bridge_exponent,
+        ) = match family {
+            crate::specimen::LawFamily::Trilinear => (Some(values[3]), Some(values[4]), exponent),
+            crate::specimen::LawFamily::Bilinear => (None, None, None),
+        };
+        let mut shown: Vec<String> = names.iter().zip(&values).map(|(n, x)| format!("{n} {x:.5}")).collect();
+        shown.extend(exponent.map(|n| format!("bridge_exponent {n:.5}")));
         Ok(format!(
             "{} law from {}: {}",
             family_name(family),
@@ -307,7 +318,7 @@ pub fn apply_fitted_params(
         // the fitted parameters by the law's names; G_Ic from the inputs unless fitted;
         // everything validated before anything changes
         let known =
-            |n: &str| crate::cohesive::BILINEAR_NAMES.contains(&n) || crate::cohesive::TRILINEAR_NAMES.contains(&n);
+            |n: &str| crate::cohesive::BILINEAR_NAMES.contains(&n) || crate::cohesive::POWER_BRIDGE_NAMES.contains(&n);
         let g_ic = get("/inputs/g_ic_n_per_mm")?;
         let values = (fitted.keys())
             .map(|name| match known(name) {
@@ -317,7 +328,7 @@ pub fn apply_fitted_params(
                     message: format!(
                         "result.refined.parameters.{name} is not a parameter of the bilinear law ({}) or the trilinear law ({})",
                         crate::cohesive::BILINEAR_NAMES.join(", "),
-                        crate::cohesive::TRILINEAR_NAMES.join(", ")
+                        crate::cohesive::POWER_BRIDGE_NAMES.join(", ")
                     ),
                 }),
             })
@@ -463,6 +474,7 @@ mod tests {
             g_ic_n_per_mm: 1.0,
             tau_bridge_mpa: None,
             g_bridge_n_per_mm: None,
+            bridge_exponent: None,
             tau_ii_mpa: None,
             k0_ii_n_per_mm3: None,
             g_iic_n_per_mm: None,

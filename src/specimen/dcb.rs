@@ -141,6 +141,11 @@ pub struct DcbCohesive {
     /// Requirement: given for `law = "trilinear"` only, > 0, with 2G₂/τ₂ > 2G₁/τ₁.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub g_bridge_n_per_mm: Option<f64>,
+    /// The exponent n of a power-law bridging part, τ₂ (1 − x)ⁿ beyond the onset
+    /// (`cohesive/trilinear.rs`); absent: the linear bridging part. Requirement: for `law =
+    /// "trilinear"` only, 0.5 ≤ n ≤ 5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bridge_exponent: Option<f64>,
     /// Mode II τ_II \[MPa\] (default: τ_cr).
     #[serde(default)]
     pub tau_ii_mpa: Option<f64>,
@@ -156,7 +161,8 @@ impl DcbCohesive {
     /// Sets the law parameter named `name`: one of the bilinear law's
     /// ([`crate::cohesive::BILINEAR_NAMES`]) or the trilinear law's
     /// ([`crate::cohesive::TRILINEAR_NAMES`]: `k0`, `tau_tip`, `g_tip` are the fields the two
-    /// share, `tau_bridge`, `g_bridge` the bridging part's); false, and nothing changed, for
+    /// share, `tau_bridge`, `g_bridge` the bridging part's, `bridge_exponent` its power-law
+    /// softening's, [`crate::cohesive::POWER_BRIDGE_NAMES`]); false, and nothing changed, for
     /// another name. Whether the values form the config's law is [`DcbConfig::validate`]'s.
     pub fn set(&mut self, name: &str, value: f64) -> bool {
         match name {
@@ -168,6 +174,7 @@ impl DcbCohesive {
             "g_iic" => self.g_iic_n_per_mm = Some(value),
             "tau_bridge" => self.tau_bridge_mpa = Some(value),
             "g_bridge" => self.g_bridge_n_per_mm = Some(value),
+            "bridge_exponent" => self.bridge_exponent = Some(value),
             _ => return false,
         }
         true
@@ -485,9 +492,9 @@ impl DcbConfig {
         match c.law {
             LawFamily::Bilinear => {
                 InputError::require(
-                    c.tau_bridge_mpa.is_none() && c.g_bridge_n_per_mm.is_none(),
+                    c.tau_bridge_mpa.is_none() && c.g_bridge_n_per_mm.is_none() && c.bridge_exponent.is_none(),
                     "cohesive.law",
-                    "\"trilinear\" with tau_bridge_mpa, g_bridge_n_per_mm (the bilinear law has no bridging part)",
+                    "\"trilinear\" with tau_bridge_mpa, g_bridge_n_per_mm, bridge_exponent (the bilinear law has no bridging part)",
                     "bilinear",
                 )?;
                 BilinearLaw::new(self.cohesive_params()).map_err(|e| InputError::Requirement {
@@ -547,6 +554,7 @@ impl DcbConfig {
             g_tip: c.g_ic_n_per_mm,
             tau_bridge: c.tau_bridge_mpa.unwrap_or(0.0),
             g_bridge: c.g_bridge_n_per_mm.unwrap_or(0.0),
+            bridge_exponent: c.bridge_exponent,
         })
         .map_err(|e| InputError::Requirement {
             field: "cohesive",
@@ -908,6 +916,18 @@ mod tests {
             ),
             (5000.0, 20.0, 0.35, Some(2.0), Some(0.65))
         );
+        // the exponent of a power-law bridging part: the law of a trilinear config takes it
+        // as its sixth parameter; a bilinear config with it is refused
+        assert!(tri.cohesive.set("bridge_exponent", 2.0));
+        assert_eq!(tri.cohesive.bridge_exponent, Some(2.0));
+        tri.cohesive.law = LawFamily::Trilinear;
+        let law = tri.law().unwrap();
+        assert_eq!(law.parameter_names(), crate::cohesive::POWER_BRIDGE_NAMES);
+        assert_eq!(law.parameters()[5], 2.0);
+        let mut bilinear = base.clone();
+        bilinear.cohesive.bridge_exponent = Some(2.0);
+        let e = bilinear.validate().unwrap_err().to_string();
+        assert!(e.contains("the bilinear law has no bridging part"), "{e}");
     }
 
     #[test]
