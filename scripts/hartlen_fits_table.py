@@ -1,7 +1,7 @@
 """Tables of scripts/hartlen_fits.sh: the fits, their SSPH checks, the predictions out of
 sample and the series-modulus study, from the fit.json and summary.json files it wrote.
 
-Usage: python3 scripts/hartlen_fits_table.py results/hartlen_fits
+Usage: python3 scripts/hartlen_fits_table.py results/hartlen_fits (or results/hartlen_bridging)
 Writes fits.csv, predictions.csv, modulus.csv there and prints them as Markdown tables.
 """
 import glob
@@ -49,6 +49,8 @@ def interval(result, name):
 
 
 def write(out, name, header, rows):
+    if not rows:  # a study the script did not run (scripts/hartlen_bridging.sh: the fits only)
+        return
     with open(os.path.join(out, name), "w") as f:
         f.write(",".join(header) + "\n")
         for r in rows:

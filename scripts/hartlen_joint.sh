@@ -9,14 +9,22 @@
 #   results/hartlen_joint/predict-NN-beam/, -ssph/  that law on DCB-NN's series config, on the beam
 #                                      model of the fits and on the SSPH model, against the record
 # Usage: sh scripts/hartlen_joint.sh [czm-fit binary]
+# Environment (scripts/hartlen_bridging.sh runs it on other configs): CONFIGS (the folder of the
+# series configs, default configs), OUT (default results/hartlen_joint), JOINT_OUT (the law of the
+# three, default results/hartlen_dcb-joint), BAND (the SSPH predictions' band options; empty: none)
 set -e
 BIN=${1:-target/release/czm-fit}
 R=../shared/data/real/hartlen_dcb
 C=opening=Disp,load=Force,crack=CrackExt
-OUT=results/hartlen_joint
+CONFIGS=${CONFIGS:-configs}
+OUT=${OUT:-results/hartlen_joint}
+JOINT_OUT=${JOINT_OUT:-results/hartlen_dcb-joint}
+# the law's covariance and the series modulus' spread (the three calibrations 38548 / 41741 /
+# 44134 MPa: standard deviation 6.8 %)
+BAND=${BAND-"--band --modulus-sd 0.068"}
 [ -d "$R" ] || { echo "skipped: $R is absent"; exit 0; }
 mkdir -p $OUT
-config() { [ "$1" = 06 ] && echo configs/hartlen_dcb06_orthotropic.toml || echo configs/hartlen_dcb$1.toml; }
+config() { [ "$1" = 06 ] && echo $CONFIGS/hartlen_dcb06_orthotropic.toml || echo $CONFIGS/hartlen_dcb$1.toml; }
 rec() { echo $R/DCB-$1_Toughness.csv; }
 log() { echo "$(date -u +%T) $*"; }
 # three factors: the tip part's toughness g_tip and the bridging part (tau_bridge, g_bridge) of
@@ -36,7 +44,7 @@ joint() { # out, records...
   "$BIN" -q $args --columns $C --model beam --skip-plausibility --lambda 0.5 $FACTORS --out "$out" \
     > "$out.txt" 2>&1 || { log "fit $out failed: $out.txt"; return 1; }
 }
-joint results/hartlen_dcb-joint 01 06 09
+joint $JOINT_OUT 01 06 09
 for held in 01 06 09; do
   set -- 01 06 09
   others=""
@@ -47,15 +55,14 @@ for held in 01 06 09; do
   # may not converge for the strong, brittle tip parts these fits reach (docs/composites.md)
   log "prediction of DCB-$held"
   for model in beam ssph; do
-    # on the SSPH model with its 95 % band: the law's covariance and the series modulus'
-    # spread (the three calibrations 38548 / 41741 / 44134 MPa: standard deviation 6.8 %)
+    # on the SSPH model with its 95 % band
     band=""
-    [ $model = ssph ] && band="--band --modulus-sd 0.068"
+    [ $model = ssph ] && band="$BAND"
     # shellcheck disable=SC2086
     "$BIN" -q simulate --model $model --config "$(config $held)" --params $OUT/without-$held/fit.json \
       --reference "$(rec $held)" --columns $C --skip-plausibility $band --out $OUT/predict-$held-$model \
       > $OUT/predict-$held-$model.txt 2>&1 || log "the $model prediction of DCB-$held failed: $OUT/predict-$held-$model.txt"
   done
 done
-python3 scripts/hartlen_joint_table.py $OUT > $OUT/predictions.md
+python3 scripts/hartlen_joint_table.py $OUT $JOINT_OUT/fit.json > $OUT/predictions.md
 cat $OUT/predictions.md

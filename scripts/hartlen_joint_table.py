@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Markdown tables of scripts/hartlen_joint.sh: the joint law of the three Hartlen records with
 its intervals, and each leave-one-out law's prediction of the held-out record.
-Usage: python3 scripts/hartlen_joint_table.py results/hartlen_joint"""
+Usage: python3 scripts/hartlen_joint_table.py results/hartlen_joint [joint fit.json]
+(the joint law of the three: results/hartlen_dcb-joint/fit.json beside the folder by default)"""
 import json
 import os
 import sys
 
 OUT = sys.argv[1] if len(sys.argv) > 1 else "results/hartlen_joint"
-JOINT = os.path.join(os.path.dirname(OUT.rstrip("/")), "hartlen_dcb-joint", "fit.json")
+JOINT = sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(OUT.rstrip("/")), "hartlen_dcb-joint", "fit.json")
 NAMES = ["tau_tip", "g_tip", "tau_bridge", "g_bridge"]
 
 

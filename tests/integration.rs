@@ -962,6 +962,8 @@ fn beam_path_following_passes_the_snap_backs_of_a_brittle_tip() {
     assert!(cfg.loading.path_following);
     (cfg.cohesive.g_ic_n_per_mm, cfg.cohesive.k0_n_per_mm3) = (0.38, 10_000.0);
     (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45), Some(0.5));
+    // the linear bridging part, whatever the config carries
+    cfg.cohesive.bridge_exponent = None;
     let beam = cfg.build_beam().unwrap();
     let run_with = |tau_tip: f64, path_following: bool| {
         let mut c = cfg.clone();
@@ -1011,6 +1013,8 @@ fn ssph_path_following_of_a_bridging_law_retries_a_failed_step_controlling_the_t
     cfg.adherend = cfg.adherend.with_axial_modulus(37_430.4);
     (cfg.cohesive.tau_mpa, cfg.cohesive.g_ic_n_per_mm) = (35.0, 0.35722);
     (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45728), Some(0.62155));
+    // the linear bridging part, whatever the config carries
+    cfg.cohesive.bridge_exponent = None;
     cfg.discretization.crack_path_dx = Some(1.0);
     cfg.discretization.cohesive = 0.1;
     cfg.validate().unwrap();
@@ -1058,6 +1062,8 @@ fn a_trilinear_law_makes_a_rising_r_curve_from_g1_to_g1_plus_g2() {
         cfg.cohesive.k0_n_per_mm3,
     ) = (20.0, g1, 10_000.0);
     (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(2.0), Some(g2));
+    // the linear bridging part, whatever the config carries
+    cfg.cohesive.bridge_exponent = None;
     cfg.validate().unwrap();
     cfg.loading.max_opening_mm = 30.0;
     cfg.loading.steps = 600;

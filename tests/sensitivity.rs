@@ -175,6 +175,8 @@ fn hartlen_opening_control() -> DcbConfig {
         cfg.cohesive.k0_n_per_mm3,
     ) = (22.0, 0.38, 10_000.0);
     (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45), Some(0.5));
+    // the linear bridging part, whatever the config carries
+    cfg.cohesive.bridge_exponent = None;
     cfg.loading.max_opening_mm = 12.0;
     cfg.loading.tolerance = 1e-13;
     cfg.loading.path_following = false;

@@ -17,6 +17,8 @@ mod objective;
 mod params;
 mod refine;
 mod run_store;
+#[cfg(test)]
+mod stand_in;
 mod starts;
 mod surface;
 mod uncertainty;

@@ -109,55 +109,24 @@ pub struct RefinementStart {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{fit, CcdKind, Factor, FitOptions, ForwardModel, Region, RunCache, Scale, Target, TargetCurve};
+    use super::super::stand_in::StandIn;
+    use super::super::{fit, CcdKind, Factor, FitOptions, Region, RunCache, Scale, Target, TargetCurve};
     use super::*;
     use crate::par::Par;
-    use crate::solver::{Curve, CurvePoint, RunError};
 
     /// A stand-in forward model whose Y has a minimum near every integer u = ln a and the
     /// global one, Y = 0, at (a, b) = (e, 1): P(δ) = A(u) δ − 20 b δ³ over 0…1.5 mm with
     /// A(u) = 100 (1 + 0.3 (1 − cos 2πu) + 0.02 (u − 1)²), which is 100 at u = 1 only.
-    struct Washboard;
-
-    impl Washboard {
-        fn load(a: f64, b: f64, d: f64) -> f64 {
-            let u = a.ln();
-            let stiffness =
-                100.0 * (1.0 + 0.3 * (1.0 - (2.0 * std::f64::consts::PI * u).cos()) + 0.02 * (u - 1.0).powi(2));
-            stiffness * d - 20.0 * b * d.powi(3)
-        }
-        fn openings() -> impl Iterator<Item = f64> {
-            (0..=150).map(|i| 0.01 * i as f64)
-        }
+    fn washboard([a, b]: [f64; 2], d: f64) -> f64 {
+        let u = a.ln();
+        let stiffness = 100.0 * (1.0 + 0.3 * (1.0 - (2.0 * std::f64::consts::PI * u).cos()) + 0.02 * (u - 1.0).powi(2));
+        stiffness * d - 20.0 * b * d.powi(3)
     }
 
-    impl ForwardModel for Washboard {
-        fn parameter_names(&self) -> Vec<String> {
-            vec!["a".into(), "b".into()]
-        }
-        fn simulate(&self, p: &ParamVector) -> Result<Curve, RunError> {
-            let (a, b) = (p.get("a").unwrap_or(1.0), p.get("b").unwrap_or(1.0));
-            Ok(Curve {
-                points: Self::openings()
-                    .map(|d| CurvePoint {
-                        opening_mm: d,
-                        load_n: Self::load(a, b, d),
-                        ..CurvePoint::unloaded(0.0)
-                    })
-                    .collect(),
-                ..Curve::default()
-            })
-        }
-        fn admissible(&self, _: &ParamVector) -> Result<(), RunError> {
-            Ok(())
-        }
-        fn describe(&self) -> String {
-            "washboard".into()
-        }
-        fn identity(&self) -> u64 {
-            7
-        }
-    }
+    const WASHBOARD: StandIn = StandIn {
+        names: &["a", "b"],
+        load: |p, d| washboard([p[0], p[1]], d),
+    };
 
     /// The designs over u ∈ [−1.4, 1.4] (face-centred: u = −1.4, 0, 1.4) put the surface's
     /// minimum in the basin of u = 0, and the refinement from it ends there, at Y > 0; with
@@ -166,8 +135,8 @@ mod tests {
     #[test]
     fn a_screen_start_finds_the_basin_the_designs_miss() {
         let exp = TargetCurve::new(
-            Washboard::openings()
-                .map(|d| (d, Washboard::load(1.0f64.exp(), 1.0, d)))
+            StandIn::openings()
+                .map(|d| (d, washboard([1.0f64.exp(), 1.0], d)))
                 .collect(),
         )
         .unwrap();
@@ -183,7 +152,7 @@ mod tests {
             ..FitOptions::new(region)
         };
         let targets = [Target {
-            model: &Washboard,
+            model: &WASHBOARD,
             exp: &exp,
         }];
         let run = |starts: usize| {

@@ -66,7 +66,9 @@
 //! linear regression on it (C_oj/C_jj) plus the corrections found so far; at each point one
 //! forward run per record and the inner minimum over the others of the linearized residual
 //! ‖ρ̃ + J̃_o z‖ (J̃_o from the refinement: a frozen inner Jacobian, so one run per record and
-//! profile point). √q = √(S_p − S_min) is about linear in the offset t (exactly, for a
+//! profile point), within the search box: the regression clamped to it, the inner step held
+//! at the box's bounds where it would leave it (an active set: such a parameter is held at its
+//! bound and the others solved again). √q = √(S_p − S_min) is about linear in the offset t (exactly, for a
 //! quadratic S): the first point is at the quadratic prediction t = 1.96 standard errors,
 //! each next one where the line through the origin's side of the last points reaches
 //! √χ²₁(0.95) (10 % beyond it, the step grown 1.25–4 ×). A point within
@@ -77,7 +79,9 @@
 //! the last design widened by 2), is unbounded (`null`): the records do not bound the
 //! parameter on that side there.
 //! A side whose runs fail (the law does not exist there) ends there, also `null`, with the
-//! reason in the verdict.
+//! reason in the verdict. A centre outside the search box (a direction the records barely
+//! bound, whose Gauss–Newton step runs far) starts the profiles from the last linearization
+//! point instead, S there taken as S_min (`profiles_from_estimate`).
 use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, DVector};
@@ -176,6 +180,10 @@ pub struct UncertaintyBasis {
     pub profile_runs: usize,
     /// Linearizations at the likelihood's centre (module doc), each one run per record.
     pub centre_linearizations: usize,
+    /// The linearized centre lay outside the search box (a direction the records barely
+    /// bound), so the profiles started from the last linearization point, the fit's estimate
+    /// unless recentred, with S there as S_min (module doc).
+    pub profiles_from_estimate: bool,
 }
 
 /// The uncertainty of a fit: per fitted parameter, and its basis.
@@ -424,6 +432,20 @@ impl Local {
     }
 }
 
+impl Local {
+    /// Moves the centre to the linearization point `lin` (inside the search box) with S there
+    /// as S_min: where a flat direction puts the linearized centre outside the box, no
+    /// profile side could start from it (measured: a Gauss–Newton step to a bridging exponent
+    /// of 690 left every parameter unbounded without a run). S_p − S_min is then measured
+    /// from the estimate, a little below the excess over the true minimum inside the box, so
+    /// the bounds err wide.
+    fn anchor_at(&mut self, lin: &Linearization) {
+        let u = DVector::from_vec(logs(&lin.point));
+        self.s_min = self.likelihood.residual(&lin.base, u.as_slice()).norm_squared();
+        self.centre = u;
+    }
+}
+
 /// The walk of one profile side (module doc).
 struct Profile<'a> {
     problem: Problem<'a>,
@@ -432,16 +454,25 @@ struct Profile<'a> {
 }
 
 impl Profile<'_> {
+    /// The search box of parameter `c` in ln θ (a box of a linearly coded factor can reach
+    /// below zero, −∞ there).
+    fn log_bounds(&self, c: usize) -> [f64; 2] {
+        self.problem.bounds[c].map(|b| b.max(0.0).ln())
+    }
+
     /// The log-point at offset `t` of parameter `j`, the others at their regression plus
-    /// `offset`.
+    /// `offset`, kept within the search box (the profile inside the box: a parameter at the
+    /// box's edge, which a barely bounded direction leaves there, would otherwise take every
+    /// other profile out of the box at its first point).
     fn log_point(&self, j: usize, t: f64, offset: &DVector<f64>) -> DVector<f64> {
         let mut u = self.local.centre.clone();
         for c in 0..u.len() {
-            u[c] += if c == j {
-                t
+            if c == j {
+                u[c] += t;
             } else {
-                self.local.cov[(c, j)] / self.local.cov[(j, j)] * t + offset[c]
-            };
+                let [lo, hi] = self.log_bounds(c);
+                u[c] = (u[c] + self.local.cov[(c, j)] / self.local.cov[(j, j)] * t + offset[c]).clamp(lo, hi);
+            }
         }
         u
     }
@@ -459,15 +490,34 @@ impl Profile<'_> {
         let point: Vec<f64> = u.iter().map(|x| x.exp()).collect();
         let rs = self.problem.trial(&point)?;
         let rho = self.local.likelihood.residual(&rs, u.as_slice());
-        let others: Vec<usize> = (0..k).filter(|&c| c != j).collect();
-        let jo = DMatrix::from_fn(rho.len(), others.len(), |i, c| self.local.jac[(i, others[c])]);
-        let z = least_squares(&jo, &rho);
-        let s = (&rho + &jo * &z).norm_squared();
-        let mut next = offset.clone();
-        for (c, &o) in others.iter().enumerate() {
-            next[o] += z[c];
-        }
-        Some((s - self.local.s_min, next))
+        // the inner minimum over the others within the search box (active set: a parameter
+        // whose step leaves the box is held at its bound and the rest solved again), so that
+        // a direction the records barely bound cannot absorb the residual far outside it
+        let mut free: Vec<usize> = (0..k).filter(|&c| c != j).collect();
+        let (mut held, mut z_all) = (DVector::zeros(rho.len()), DVector::zeros(k));
+        let s = loop {
+            let jo = DMatrix::from_fn(rho.len(), free.len(), |i, c| self.local.jac[(i, free[c])]);
+            let r = &rho + &held;
+            let z = least_squares(&jo, &r);
+            let mut leaving = Vec::new();
+            for (c, &o) in free.iter().enumerate() {
+                let [lo, hi] = self.log_bounds(o);
+                let to = u[o] + z[c];
+                if !(lo..=hi).contains(&to) {
+                    z_all[o] = to.clamp(lo, hi) - u[o];
+                    held += self.local.jac.column(o) * z_all[o];
+                    leaving.push(o);
+                }
+            }
+            if leaving.is_empty() {
+                for (c, &o) in free.iter().enumerate() {
+                    z_all[o] = z[c];
+                }
+                break (r + &jo * &z).norm_squared();
+            }
+            free.retain(|o| !leaving.contains(o));
+        };
+        Some((s - self.local.s_min, offset + z_all))
     }
 
     /// The bound of parameter `j` on side `sign` and the runs it took (module doc): the
@@ -681,6 +731,11 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
         recentred = Some(next);
     }
     let lin = recentred.as_ref().unwrap_or(lin);
+    let centre: Vec<f64> = local.centre.iter().map(|u| u.exp()).collect();
+    let profiles_from_estimate = !problem.inside(&centre);
+    if profiles_from_estimate {
+        local.anchor_at(lin);
+    }
     let profile = Profile { problem, local: &local };
     let se_u: Vec<f64> = (0..k).map(|c| local.cov[(c, c)].max(0.0).sqrt()).collect();
     let sides = map_indexed(2 * k, par, |i| {
@@ -749,6 +804,7 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
                 .collect(),
             profile_runs: sides.iter().map(|s| s.1).sum(),
             centre_linearizations: centre_runs,
+            profiles_from_estimate,
         },
     }
 }
@@ -806,6 +862,58 @@ impl Uncertainty {
 
 #[cfg(test)]
 mod tests {
+    use super::super::stand_in::StandIn;
+    use super::super::{fit, CcdKind, Factor, FitOptions, Region, RunCache, Scale, Target};
+
+    /// A stand-in forward model with a direction the record barely bounds: P(δ) = a δ −
+    /// 20 b δ³ + 10⁻⁴ ln c δ², whose load moves by 10⁻⁴ N per unit of ln c against the
+    /// record's 1 % noise.
+    const FLAT_THIRD: StandIn = StandIn {
+        names: &["a", "b", "c"],
+        load: |p, d| p[0] * d - 20.0 * p[1] * d.powi(3) + 1e-4 * p[2].ln() * d * d,
+    };
+
+    /// The Gauss–Newton step of the flat direction c runs its linearized centre far outside
+    /// the search box (ln c of order 10³: the noise's projection over a sensitivity of 10⁻⁴):
+    /// the profiles start from the estimate instead, so a and b, which the record determines,
+    /// still get bounds around the truth (with the centre outside, every side ended without a
+    /// run, all unbounded), and c stays unbounded.
+    #[test]
+    fn a_centre_outside_the_search_box_profiles_from_the_estimate() {
+        let (a, b) = (100.0, 1.0);
+        let pts: Vec<(f64, f64)> = StandIn::openings()
+            .skip(1)
+            .map(|d| (d, (FLAT_THIRD.load)(&[a, b, 1.0], d)))
+            .collect();
+        let exp = super::super::TargetCurve::new(with_noise(&pts, 0.01, 3)).unwrap();
+        let region = Region::from_factors(vec![
+            Factor::new("a", [80.0, 125.0], Scale::Log),
+            Factor::new("b", [0.5, 2.0], Scale::Log),
+            Factor::new("c", [0.5, 2.0], Scale::Log),
+        ])
+        .unwrap();
+        let opts = FitOptions {
+            kind: CcdKind::FaceCentred,
+            par: Par::Seq,
+            ..FitOptions::new(region)
+        };
+        let targets = [Target {
+            model: &FLAT_THIRD,
+            exp: &exp,
+        }];
+        let r = fit(&targets, 1.0, &opts, &RunCache::with_store(None), &|| ()).unwrap();
+        let u = r.uncertainty.expect("the uncertainty asked for");
+        println!("centre {:?}, {} profile runs", u.basis.centre, u.basis.profile_runs);
+        assert!(u.basis.profiles_from_estimate, "{:?}", u.basis.centre);
+        assert!(u.basis.profile_runs > 0);
+        for (name, truth) in [("a", a), ("b", b)] {
+            let [lo, hi] = u.parameters[name].profile_95;
+            let (lo, hi) = (lo.expect(name), hi.expect(name));
+            assert!(lo < truth && truth < hi, "{name}: [{lo}, {hi}] against {truth}");
+        }
+        assert_eq!(u.parameters["c"].profile_95, [None, None]);
+    }
+
     use super::*;
 
     /// The variance function recovers the noise it is fitted to: relative (multiplicative,

@@ -223,6 +223,13 @@ pub fn uncertainty_lines(r: &FitResult) -> Vec<String> {
         "{} profile runs, {} linearization(s) at the likelihood's centre",
         b.profile_runs, b.centre_linearizations
     ));
+    if b.profiles_from_estimate {
+        lines.push(
+            "the likelihood's linearized centre lies outside the search box (a direction the records barely bound): \
+             the profiles start from the estimate, and their bounds err wide"
+                .to_string(),
+        );
+    }
     lines
 }
 

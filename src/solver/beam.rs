@@ -736,6 +736,8 @@ mod tests {
             cfg.cohesive.k0_n_per_mm3,
         ) = (80.0, 0.38, 10_000.0);
         (cfg.cohesive.tau_bridge_mpa, cfg.cohesive.g_bridge_n_per_mm) = (Some(0.45), Some(0.5));
+        // the linear bridging part, whatever the config carries
+        cfg.cohesive.bridge_exponent = None;
         cfg.loading.tolerance = 1e-13;
         let beam = cfg.build_beam().unwrap();
         let law = cfg.law().unwrap();

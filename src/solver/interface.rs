@@ -86,10 +86,12 @@ enum ControlRule {
     /// Newton fails. The crack mouth closes while the tip part snaps back, and a larger mouth
     /// separation then has no equilibrium near the state (the runs that stalled or stopped
     /// on it, docs/composites.md, step 6). Only a retry: the direct sensitivities along
-    /// steps that control the tip part of a bridging law grow without bound over the
-    /// propagation (measured: load rates of 10⁵ N per unit of ln G₁ at 15 mm, against about
-    /// 1 N under the first choice, whose rates agree with central differences of whole runs,
-    /// tests/sensitivity.rs), so the first choice stays the rule where it converges.
+    /// steps that control the tip part of a bridging law are right (they agree with central
+    /// differences of whole runs on the same step sequence) but large, the points of a fixed
+    /// tip-step sequence moving along the curve (δ̇ −26 mm, Ṗ −145 N per unit of ln G₁ at
+    /// 10 mm, against 3.2 mm and 20 N under the first choice), and a band's rate at a fixed
+    /// opening cancels them through the slope between neighbouring points (docs/limitations.md),
+    /// so the first choice stays the rule where it converges.
     /// For the bilinear family both rules pick the same point.
     AheadOfTip,
 }
