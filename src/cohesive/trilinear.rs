@@ -119,9 +119,9 @@ fn power_traction_and_damage<S: Scalar>(p: &[S; 4], delta: [S; 2], d_old: S) -> 
     let mut d = d_old;
     if let Some((m, _)) = effective_separation(delta) {
         if m.value() > v0.value() {
-            let trial = if m.value() < vf.value() {
-                let x = (m - v0) / (vf - v0);
-                // 1 − d = (v₀/κ)(1 − x)ⁿ
+            let x = (m - v0) / (vf - v0);
+            // 1 − d = (v₀/κ)(1 − x)ⁿ (x rounding to 1 within an ulp of v_f is failure: ln 0)
+            let trial = if x.value() < 1.0 {
                 -(v0 / m * ((-x + 1.0).ln() * n).exp()) + 1.0
             } else {
                 S::constant(1.0)

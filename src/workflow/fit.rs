@@ -75,7 +75,16 @@ fn resolve_name(name: &str, names: &[&str], field: &'static str) -> Result<Strin
         names.contains(&resolved.as_str()),
         field,
         "a parameter of the law (or tau_cr, k0, gc for tau_i, k0_i, g_ic)",
-        format!("'{name}' (the law's parameters: {})", names.join(", ")),
+        format!(
+            "'{name}' (the law's parameters: {}){}",
+            names.join(", "),
+            // the exponent exists once the config's law has a power-law bridging part
+            if name == "bridge_exponent" {
+                "; set cohesive.bridge_exponent in the config to give the trilinear law a power-law bridging part"
+            } else {
+                ""
+            }
+        ),
     )?;
     Ok(resolved)
 }
@@ -1054,6 +1063,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("'tau9'") && e.contains("k0_i, tau_i, g_ic"), "{e}");
+        // the exponent of a linear bridging part: the config is what lacks it
+        let linear = crate::cohesive::TRILINEAR_NAMES;
+        let e = fit_region(&job(&["bridge_exponent=1,5"]), &linear, &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("set cohesive.bridge_exponent in the config"), "{e}");
+        let power = crate::cohesive::POWER_BRIDGE_NAMES;
+        assert_eq!(
+            fit_region(&job(&["bridge_exponent=1,5"]), &power, &[]).unwrap().names(),
+            ["bridge_exponent"]
+        );
         assert_eq!(fit_region(&job(&["tau_i=1,2"]), &names, &[]).unwrap().dim(), 1);
         let e = fit_region(&job(&["tau_i=2,1", "k0_i=1,2"]), &names, &[])
             .unwrap_err()
