@@ -430,9 +430,7 @@ impl Local {
             cov,
         }
     }
-}
 
-impl Local {
     /// Moves the centre to the linearization point `lin` (inside the search box) with S there
     /// as S_min: where a flat direction puts the linearized centre outside the box, no
     /// profile side could start from it (measured: a Gauss–Newton step to a bridging exponent
