@@ -23,7 +23,7 @@ mkdir -p $OUT/configs
 rec() { echo $R/DCB-$1_Toughness.csv; }
 log() { echo "$(date -u +%T) $*"; }
 # the names of the shipped series configs (scripts/hartlen_joint.sh finds them by them)
-config() { [ "$1" = 06 ] && echo $OUT/configs/hartlen_dcb06_orthotropic.toml || echo $OUT/configs/hartlen_dcb$1.toml; }
+config() { echo $OUT/configs/hartlen_dcb$1.toml; }
 for n in 01 06 09; do
   sed "s/^g_bridge_n_per_mm = .*/&\nbridge_exponent = $N/" "configs/$(basename "$(config $n)")" > "$(config $n)"
 done

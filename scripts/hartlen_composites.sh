@@ -13,7 +13,7 @@ OUT=results/composites
 mkdir -p $OUT/configs
 for n in 01 06 09; do
   case $n in 01) a=37.64;; 06) a=41.53;; 09) a=41.25;; esac
-  series=configs/hartlen_dcb$n.toml; [ $n = 06 ] && series=configs/hartlen_dcb06_orthotropic.toml
+  series=configs/hartlen_dcb$n.toml
   # the series config with the bilinear law of these measurements (the series configs carry the
   # fitted trilinear law and open to 31 mm since scripts/hartlen_fits.sh; these runs open to 20;
   # tau 29.17 MPa, the series configs' tau when they were measured)
@@ -21,7 +21,7 @@ for n in 01 06 09; do
   sed -e '/^law = /d' -e '/^tau_bridge_mpa/d' -e '/^g_bridge_n_per_mm/d' -e 's/^tau_mpa = .*/tau_mpa = 29.17/' \
     -e 's/^max_opening_mm = .*/max_opening_mm = 20.0/' -e 's/^steps = .*/steps = 400/' $series > $ortho
   iso=$OUT/configs/isotropic_dcb$n.toml
-  sed "s/^crack_length_mm = .*/crack_length_mm = $a/" configs/hartlen_dcb06.toml > $iso
+  sed "s/^crack_length_mm = .*/crack_length_mm = $a/" configs/hartlen_dcb06_isotropic.toml > $iso
   for kind in iso ortho; do
     eval cfg=\$$kind
     "$BIN" -q calibrate --exp $R/DCB-${n}_Toughness.csv --columns $C --config $cfg \

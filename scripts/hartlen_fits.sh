@@ -13,7 +13,7 @@ C=opening=Disp,load=Force,crack=CrackExt
 OUT=results/hartlen_fits
 [ -d "$R" ] || { echo "skipped: $R is absent"; exit 0; }
 mkdir -p $OUT/configs
-config() { [ "$1" = 06 ] && echo configs/hartlen_dcb06_orthotropic.toml || echo configs/hartlen_dcb$1.toml; }
+config() { echo configs/hartlen_dcb$1.toml; }
 rec() { echo $R/DCB-$1_Toughness.csv; }
 log() { echo "$(date -u +%T) $*"; }
 

@@ -24,7 +24,7 @@ JOINT_OUT=${JOINT_OUT:-results/hartlen_dcb-joint}
 BAND=${BAND-"--band --modulus-sd 0.068"}
 [ -d "$R" ] || { echo "skipped: $R is absent"; exit 0; }
 mkdir -p $OUT
-config() { [ "$1" = 06 ] && echo $CONFIGS/hartlen_dcb06_orthotropic.toml || echo $CONFIGS/hartlen_dcb$1.toml; }
+config() { echo $CONFIGS/hartlen_dcb$1.toml; }
 rec() { echo $R/DCB-$1_Toughness.csv; }
 log() { echo "$(date -u +%T) $*"; }
 # three factors: the tip part's toughness g_tip and the bridging part (tau_bridge, g_bridge) of

@@ -178,7 +178,7 @@ fn each_measured_record_reduces_to_the_authors_plateau_and_calibrates_to_its_ini
     // so this checks the elastic compliance of the calibration against the full forward run.
     let Some(data) = hartlen_dir() else { return };
     let dir = scratch("hartlen");
-    let base = read_dcb_config(&repo("configs/hartlen_dcb06.toml")).unwrap();
+    let base = read_dcb_config(&repo("configs/hartlen_dcb06_isotropic.toml")).unwrap();
     // row 1 of CrackExt of each record and the author's median G_I for a − a₀ > 5 mm (its
     // README): issue 12 asks for the plateau within 3 % of it, from the raw export
     for (specimen, a0, author_g) in [
@@ -253,7 +253,7 @@ fn each_measured_record_reduces_to_the_authors_plateau_and_calibrates_to_its_ini
         model: ForwardKind::Beam,
         ..job(
             data.join("DCB-01_Toughness.csv"),
-            repo("configs/hartlen_dcb06.toml"),
+            repo("configs/hartlen_dcb06_isotropic.toml"),
             CalibrationTarget::Modulus,
         )
     };

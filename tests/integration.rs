@@ -1436,3 +1436,25 @@ fn identification_over_three_factors_recovers_tau_k0_and_gc() {
     .to_string();
     assert!(e.contains("'tau9'") && e.contains("k0_i, tau_i, g_ic"), "{e}");
 }
+
+/// The series configs of the Hartlen laminates (issue 15, item 5) are one model with three
+/// a₀: a specimen of the series is predicted from any of them with its own a₀ (README). Each
+/// is read by the configs' reader, the DCB-06 one under the name the issue gives it.
+#[test]
+fn the_hartlen_series_configs_differ_only_in_the_initial_crack() {
+    use czm_fit::specimen::LawFamily;
+    let series = [("01", 37.64), ("06", 41.53), ("09", 41.25)]
+        .map(|(n, a0)| (config(&format!("configs/hartlen_dcb{n}.toml")), a0));
+    let reference = &series[1].0;
+    assert_eq!(reference.cohesive.law, LawFamily::Trilinear);
+    assert!(
+        reference.record.columns.is_some(),
+        "the series configs read the records' columns"
+    );
+    for (cfg, a0) in &series {
+        assert_eq!(cfg.specimen.crack_length_mm, *a0);
+        let mut same = cfg.clone();
+        same.specimen.crack_length_mm = reference.specimen.crack_length_mm;
+        assert_eq!(&same, reference, "a₀ {a0}");
+    }
+}

@@ -210,8 +210,13 @@ fn beam_sensitivities_match_central_differences_of_whole_runs() {
 /// 1.2–2.2e-5). The differences of h and h/10 agree with each other there, so the gap is not
 /// their O(h²) truncation; n = 1 by the same arithmetic (the linear law to round-off) agrees
 /// to 1e-5 in the five shared parameters and to 5.2e-5 in n, whose traction rate
-/// τ₂ (1 − x) ln(1 − x) has an unbounded slope at failure. Its source is not found; 1e-4 of
-/// the largest rate is 0.01 N per unit of ln G₁ here, nothing a fit or a band sees.
+/// τ₂ (1 − x) ln(1 − x) has an unbounded slope at failure. The gap sits at isolated
+/// propagating points (K₀'s at 4.9, 6.3 and 11.5 mm of 12 on 310 steps: 2.5e-5, 2.3e-5,
+/// 5.5e-5; its other points below 2e-5), where differences of h = 1e-4, 1e-5 and 1e-6 agree
+/// with each other (2.27e-5, 2.30e-5, 2.05e-5 at 6.3 mm; h = 1e-7 is the Newton tolerance's
+/// noise), so it is the rate's, not a kink's; it grows with the number of steps (worst 5.5e-5,
+/// 8.5e-5, 1.2e-4 on 310, 620, 1240 steps). Its source is not found; 1e-4 of the largest rate
+/// is 0.01 N per unit of ln G₁ here, nothing a fit or a band sees.
 #[test]
 fn beam_sensitivities_of_a_power_law_bridging_part_match_central_differences() {
     let mut cfg = hartlen_opening_control();

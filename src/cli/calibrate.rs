@@ -17,7 +17,7 @@ pub struct CalibrateArgs {
     /// The record (opening and load; crack lengths enable the C^(1/3) check).
     #[arg(long)]
     exp: PathBuf,
-    /// The DCB case (TOML) whose model is calibrated, e.g. configs/hartlen_dcb06.toml.
+    /// The DCB case (TOML) whose model is calibrated, e.g. configs/hartlen_dcb06_isotropic.toml.
     #[arg(long)]
     config: PathBuf,
     /// What to calibrate: modulus (adherend E) or crack-length (an effective a₀).
