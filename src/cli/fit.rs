@@ -112,7 +112,7 @@ pub struct FitArgs {
     /// Forward model: the SSPH/MLPG DCB, or the fast Timoshenko beam on the cohesive foundation.
     #[arg(long, value_enum, default_value_t = ModelArg::Ssph)]
     pub model: ModelArg,
-    /// τ_cr range low,high \[MPa\] (coded ±1 of the design).
+    /// τ_cr range low,high \[MPa\] (coded ±1 of the design) of the bilinear law's default fit.
     #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
     pub tau_range: ParamRange,
     /// K₀ range low,high \[N/mm³\].
@@ -131,7 +131,9 @@ pub struct FitArgs {
     /// law parameters are fitted (e.g. --factor tau_i=8,16 --factor k0_i=1500,4500 --factor
     /// g_ic=0.3,0.6; tau_cr, k0 and gc are accepted for tau_i, k0_i, g_ic), the others keep
     /// the config's values. Default coding: log for k0*, linear otherwise. Replaces
-    /// --tau-range and --k0-range.
+    /// --tau-range and --k0-range. Without it: τ_cr and K₀ over those ranges for the
+    /// bilinear law; g_tip, tau_bridge and g_bridge over the config's values ÷ and × 1.5
+    /// (log) for the trilinear law.
     #[arg(long = "factor", value_name = "NAME=LOW,HIGH", allow_hyphen_values = true,
           conflicts_with_all = ["tau_range", "k0_range", "k0_scale"])]
     pub factors: Vec<FactorSpec>,

@@ -20,6 +20,7 @@ use super::plausibility::RecordCheck;
 use super::record::{checked_record, CheckedRecord};
 use super::{Progress, WorkflowError};
 use crate::analysis::{Calibration, CalibrationTarget, InitialLine, CALIBRATION_WINDOW};
+use crate::cohesive::CohesiveLaw;
 use crate::doe::config_law;
 use crate::doe::{
     check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, Derivatives, DesignFailure, Factor,
@@ -89,16 +90,47 @@ fn resolve_name(name: &str, names: &[&str], field: &'static str) -> Result<Strin
     Ok(resolved)
 }
 
-/// The region of `job` for a law with the parameters `names`, without the parameters
-/// `fixed`: the `--factor`s, their names resolved against the law's (`resolve_name`), or
-/// by default τ_cr (`tau_i`, linear) over `tau_range` and K₀ (`k0_i`, `k0_scale`) over
-/// `k0_range`, less the fixed ones.
+/// The factors a fit of the trilinear law takes without `--factor`: the initiation G₁, the
+/// bridging stress τ₂ and the bridging energy G₂, which shape the R-curve a record shows
+/// (docs/composites.md); τ₁ and K₀ (and a bridging exponent) keep the config's values: a
+/// record bounds τ₁ only with other records, and K₀ barely moves a laminate's curve.
+const TRILINEAR_DEFAULT_FACTORS: [&str; 3] = ["g_tip", "tau_bridge", "g_bridge"];
+
+/// Each default factor of [`TRILINEAR_DEFAULT_FACTORS`] ranges over the config's value
+/// divided and multiplied by this, log-coded: the specimens of the measured laminate series
+/// lie within it of their joint law (G₁ 0.32–0.38 against 0.36, τ₂ 0.63–0.92 against 0.67,
+/// G₂ 0.49–0.67 against 0.59 N/mm, docs/composites.md), and the rotatable design's axial
+/// points (× 1.98 and ÷ 1.98) keep the tip part softening (v_f1 = 2G₁/τ₁ > v₀) for laws like
+/// theirs.
+const TRILINEAR_DEFAULT_SPREAD: f64 = 1.5;
+
+/// The region of `job` for `law` (its parameters, at the values of the config), without the
+/// parameters `fixed`: the `--factor`s, their names resolved against the law's
+/// (`resolve_name`), or by default τ_cr (`tau_i`, linear) over `tau_range` and K₀ (`k0_i`,
+/// `k0_scale`) over `k0_range` for the bilinear law and [`TRILINEAR_DEFAULT_FACTORS`] around
+/// the config's values for the trilinear one, less the fixed ones.
 ///
 /// # Errors
 /// [`InputError`] for a name the law does not have, a bad range, a factor that is also
 /// fixed, no factor left or more than 5.
-pub fn fit_region(job: &FitJob, names: &[&str], fixed: &[String]) -> Result<Region, InputError> {
-    let factors = if job.factors.is_empty() {
+pub fn fit_region(job: &FitJob, law: &dyn CohesiveLaw, fixed: &[String]) -> Result<Region, InputError> {
+    let names = law.parameter_names();
+    let factors = if job.factors.is_empty() && !names.contains(&TAU_I) {
+        let values = law.parameters();
+        let value = |name: &str| names.iter().position(|n| *n == name).map(|i| values[i]);
+        let defaults: Option<Vec<f64>> = TRILINEAR_DEFAULT_FACTORS.iter().map(|n| value(n)).collect();
+        let defaults = defaults.ok_or_else(|| InputError::Requirement {
+            field: "--factor",
+            requirement: "the factors to fit, named for this law (--factor name=low,high)",
+            value: format!("none given, and the law ({}) has no default factors", names.join(", ")),
+        })?;
+        (TRILINEAR_DEFAULT_FACTORS.iter().zip(defaults))
+            .map(|(name, v)| {
+                let range = [v / TRILINEAR_DEFAULT_SPREAD, v * TRILINEAR_DEFAULT_SPREAD];
+                Factor::new(name, range, Scale::Log)
+            })
+            .collect()
+    } else if job.factors.is_empty() {
         Region::new(job.tau_range.bounds(), job.k0_range.bounds())?
             .with_scale(K0_I, job.k0_scale)
             .factors
@@ -194,7 +226,8 @@ pub struct FitJob {
     /// The design factors (`--factor name=low,high`): when given, exactly these law
     /// parameters are fitted (2 to 5 of them) and the others keep the config's values;
     /// `tau_range`, `k0_range` and `k0_scale` are then not used. Empty: the paper's
-    /// (τ_cr, K₀).
+    /// (τ_cr, K₀) for the bilinear law, (G₁, τ₂, G₂) around the config's values for the
+    /// trilinear law ([`fit_region`]).
     pub factors: Vec<FactorSpec>,
     /// Factorial core of the design (resolution V: a half fraction only for 5 factors).
     pub core: Core,
@@ -528,20 +561,21 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         .iter()
         .map(|&(exp, config)| load_record(job, exp, config, distribution, spacing_tau))
         .collect::<Result<Vec<_>, _>>()?;
-    let law_names: Vec<&str> = config_law(&loaded[0].0)?.0.parameter_names().to_vec();
+    let (law, _) = config_law(&loaded[0].0)?;
+    let law_names = law.parameter_names();
     let mut fixed = Vec::new();
     for (cfg, _, _) in &mut loaded {
-        fixed = apply_fixed(cfg, &job.fixed, |n| resolve_name(n, &law_names, "--fix"))?;
+        fixed = apply_fixed(cfg, &job.fixed, |n| resolve_name(n, law_names, "--fix"))?;
         cfg.validate()?;
     }
     for ((cfg, _, _), (path, _)) in loaded.iter().zip(&sources).skip(1) {
         check_joint(&loaded[0].0, cfg, path)?;
     }
-    let region = fit_region(job, &law_names, &fixed)?;
+    let region = fit_region(job, law.as_ref(), &fixed)?;
     let priors = (job.priors.iter())
         .map(|p| {
             Ok(Prior {
-                name: resolve_name(&p.name, &law_names, "--prior")?,
+                name: resolve_name(&p.name, law_names, "--prior")?,
                 ..p.clone()
             })
         })
@@ -1025,6 +1059,7 @@ pub fn fit_distributions(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cohesive::{BilinearLaw, CohesiveParams, TrilinearLaw, TrilinearParams};
 
     #[test]
     fn identification_threads_are_one_faer_thread_and_restored() {
@@ -1037,57 +1072,98 @@ mod tests {
         assert_eq!(serial, before, "serial design points leave faer's setting alone");
     }
 
+    /// The bilinear and trilinear laws of the region tests: the paper's §5.1 law and the
+    /// joint law of the Hartlen configs (optionally with a power-law bridging part).
+    fn bilinear() -> BilinearLaw {
+        BilinearLaw::new(CohesiveParams::isotropic(2500.0, 12.0, 0.3)).unwrap()
+    }
+
+    fn trilinear(bridge_exponent: Option<f64>) -> TrilinearLaw {
+        TrilinearLaw::new(TrilinearParams {
+            k0: 1e4,
+            tau_tip: 35.0,
+            g_tip: 0.3564,
+            tau_bridge: 0.6661,
+            g_bridge: 0.5934,
+            bridge_exponent,
+        })
+        .unwrap()
+    }
+
     /// `--factor` names resolve against the law's parameters (aliases only where the law
     /// lacks the name); unknown names or a bad range are refused by name; no factor is the
     /// paper's (τ_cr, K₀); a fixed parameter leaves the default factors, and may not be a
     /// `--factor` too; one factor is a region of one.
     #[test]
     fn factors_resolve_against_the_law() {
-        let names = ["k0_i", "tau_i", "g_ic", "k0_ii", "tau_ii", "g_iic"];
         let spec = |t: &str| t.parse::<FactorSpec>().unwrap();
         let job = |f: &[&str]| FitJob {
             factors: f.iter().map(|t| spec(t)).collect(),
             ..FitJob::new("e.csv".into(), ForwardKind::Beam)
         };
-        let r = fit_region(&job(&[]), &names, &[]).unwrap();
+        let law = bilinear();
+        let r = fit_region(&job(&[]), &law, &[]).unwrap();
         assert_eq!(r.names(), ["tau_i", "k0_i"]);
         assert_eq!((r.factors[0].scale, r.factors[1].scale), (Scale::Linear, Scale::Log));
-        let r = fit_region(&job(&["tau_cr=5,20", "k0=1000,10000", "gc=0.2,0.4"]), &names, &[]).unwrap();
+        let r = fit_region(&job(&["tau_cr=5,20", "k0=1000,10000", "gc=0.2,0.4"]), &law, &[]).unwrap();
         assert_eq!(r.names(), ["tau_i", "k0_i", "g_ic"]);
         assert_eq!(r.factors[2].range, [0.2, 0.4]);
         assert_eq!(r.factors[1].scale, Scale::Log);
         // a law with its own "k0" keeps it
-        let r = fit_region(&job(&["k0=1,2", "tau1=3,4"]), &["tau1", "k0"], &[]).unwrap();
-        assert_eq!(r.names(), ["k0", "tau1"]);
-        let e = fit_region(&job(&["tau9=1,2", "k0_i=1,2"]), &names, &[])
+        let r = fit_region(&job(&["k0=1,2", "tau_tip=3,4"]), &trilinear(None), &[]).unwrap();
+        assert_eq!(r.names(), ["k0", "tau_tip"]);
+        let e = fit_region(&job(&["tau9=1,2", "k0_i=1,2"]), &law, &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("'tau9'") && e.contains("k0_i, tau_i, g_ic"), "{e}");
         // the exponent of a linear bridging part: the config is what lacks it
-        let linear = crate::cohesive::TRILINEAR_NAMES;
-        let e = fit_region(&job(&["bridge_exponent=1,5"]), &linear, &[])
+        let e = fit_region(&job(&["bridge_exponent=1,5"]), &trilinear(None), &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("set cohesive.bridge_exponent in the config"), "{e}");
-        let power = crate::cohesive::POWER_BRIDGE_NAMES;
         assert_eq!(
-            fit_region(&job(&["bridge_exponent=1,5"]), &power, &[]).unwrap().names(),
+            fit_region(&job(&["bridge_exponent=1,5"]), &trilinear(Some(4.0)), &[])
+                .unwrap()
+                .names(),
             ["bridge_exponent"]
         );
-        assert_eq!(fit_region(&job(&["tau_i=1,2"]), &names, &[]).unwrap().dim(), 1);
-        let e = fit_region(&job(&["tau_i=2,1", "k0_i=1,2"]), &names, &[])
+        assert_eq!(fit_region(&job(&["tau_i=1,2"]), &law, &[]).unwrap().dim(), 1);
+        let e = fit_region(&job(&["tau_i=2,1", "k0_i=1,2"]), &law, &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("tau_i") && e.contains("0 < low < high"), "{e}");
         let fixed = ["k0_i".to_string()];
-        assert_eq!(fit_region(&job(&[]), &names, &fixed).unwrap().names(), ["tau_i"]);
-        let e = fit_region(&job(&["tau_i=1,2", "k0_i=1,2"]), &names, &fixed)
+        assert_eq!(fit_region(&job(&[]), &law, &fixed).unwrap().names(), ["tau_i"]);
+        let e = fit_region(&job(&["tau_i=1,2", "k0_i=1,2"]), &law, &fixed)
             .unwrap_err()
             .to_string();
         assert!(e.contains("--factor") && e.contains("not also fixed"), "{e}");
         let both = ["k0_i".to_string(), "tau_i".to_string()];
-        let e = fit_region(&job(&[]), &names, &both).unwrap_err().to_string();
+        let e = fit_region(&job(&[]), &law, &both).unwrap_err().to_string();
         assert!(e.contains("at least one parameter left"), "{e}");
+    }
+
+    /// Without `--factor` a trilinear law fits G₁, τ₂ and G₂, log-coded over the config's
+    /// values ÷ and × 1.5 (with or without a bridging exponent, which stays fixed), less the
+    /// fixed ones; the rotatable design's axial points keep the Hartlen law's tip part
+    /// softening.
+    #[test]
+    fn a_trilinear_law_has_default_factors_around_the_configs_law() {
+        let job = FitJob::new("e.csv".into(), ForwardKind::Beam);
+        for law in [trilinear(None), trilinear(Some(4.0))] {
+            let r = fit_region(&job, &law, &[]).unwrap();
+            assert_eq!(r.names(), TRILINEAR_DEFAULT_FACTORS);
+            for (f, v) in r.factors.iter().zip([0.3564, 0.6661, 0.5934]) {
+                assert_eq!(f.scale, Scale::Log);
+                assert!((f.range[0] * 1.5 - v).abs() < 1e-12 && (f.range[1] / 1.5 - v).abs() < 1e-12);
+            }
+            // the rotatable design's lowest G₁ (1.5^-1.682 of it) against v₀ = (τ₁ + τ₂)/K₀
+            let lowest_g_tip = 0.3564 * 1.5f64.powf(-(8.0f64).powf(0.25));
+            assert!(2.0 * lowest_g_tip / 35.0 > (35.0 + 0.6661) / 1e4);
+        }
+        let fixed = ["g_tip".to_string()];
+        let r = fit_region(&job, &trilinear(None), &fixed).unwrap();
+        assert_eq!(r.names(), ["tau_bridge", "g_bridge"]);
     }
 
     #[test]
