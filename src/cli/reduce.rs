@@ -28,7 +28,8 @@ pub struct ReduceArgs {
     pub exp: Vec<PathBuf>,
     #[command(flatten)]
     pub record: RecordArgs,
-    /// Specimen config (TOML: width_mm, arm_thickness_mm, modulus_mpa, ...).
+    /// Specimen config (TOML: width_mm, arm_thickness_mm, modulus_mpa, ...), or a DCB config
+    /// (its [specimen], the beam modulus of its arms, its [record] table).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Output folder for summary.json, r_curve.csv and the figures.

@@ -1,4 +1,5 @@
-//! Specimen configuration of `czm-fit reduce` (TOML).
+//! Specimen configuration of `czm-fit reduce` (TOML), or the specimen of a DCB config
+//! ([`ReduceConfig::of_dcb`]).
 //!
 //! ```text
 //! E_used = E / (1 − ν²)   when plane_strain = true   (plane-strain data, e.g. 2-D FE)
@@ -19,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{IoError, RecordDefaults};
 use crate::reduction::{Beam, GiMethod, Locus, ReductionError, ReductionOptions};
+use crate::specimen::DcbConfig;
 
 /// The specimen and reduction settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,12 +85,41 @@ impl ReduceConfig {
         }
     }
 
-    /// Reads and validates a TOML file.
+    /// Reads and validates a TOML file: a specimen config of `reduce`, or the DCB config of
+    /// the other commands (a file with a `[specimen]` table), whose specimen it reduces
+    /// ([`Self::of_dcb`]): one config per specimen serves every command.
     ///
     /// # Errors
     /// [`IoError::Open`] or [`IoError::Invalid`] naming the file and field.
     pub fn from_file(path: &Path) -> Result<Self, IoError> {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        let is_dcb = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("specimen"));
+        if is_dcb {
+            let cfg = super::read_dcb_config(path)?;
+            return Self::of_dcb(&cfg).map_err(|e| IoError::Invalid {
+                file: path.display().to_string(),
+                message: e.to_string(),
+            });
+        }
         super::read_toml(path, Self::validate)
+    }
+
+    /// The specimen of a DCB config: its width, arm thickness and the modulus of beam theory
+    /// in its plane state ([`DcbConfig::cbt_beam`]: E, E/(1 − ν²) in plane strain, an
+    /// orthotropic arm's E′ along x₁; given as `modulus_mpa` with `plane_strain` false, so it
+    /// is used as it is), and its `[record]` table; the reduction's own settings at their
+    /// defaults.
+    ///
+    /// # Errors
+    /// [`ReductionError`] for a beam that does not exist.
+    pub fn of_dcb(cfg: &DcbConfig) -> Result<Self, ReductionError> {
+        let beam = cfg.cbt_beam()?;
+        let reduce = Self {
+            record: cfg.record.clone(),
+            ..Self::new(beam.width, beam.arm_thickness, beam.modulus)
+        };
+        reduce.validate()?;
+        Ok(reduce)
     }
 
     /// Checks every field against its documented range.
@@ -206,5 +237,40 @@ mod tests {
         assert!(cfg.locus(Some(0.4), None).is_none());
         assert_eq!(cfg.locus(Some(0.4), Some(1.9)).map(|l| l.g_iic), Some(1.9));
         assert_eq!(ReduceConfig::new(1.0, 2.0, 3.0).modulus_used(), 3.0);
+    }
+
+    /// A DCB config is read as its specimen: B, h, the plane's beam modulus (E/(1 − ν²) of
+    /// an isotropic arm in plane strain, E₁ of an orthotropic one in plane stress) and the
+    /// `[record]` table; a broken DCB config is refused by the DCB reader, naming its field.
+    #[test]
+    fn a_dcb_config_is_read_as_its_specimen() {
+        let dir = std::env::temp_dir().join(format!("czm-fit-reduce-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let laminate = ReduceConfig::from_file(&repo.join("configs/hartlen_dcb06.toml")).unwrap();
+        assert_eq!((laminate.width_mm, laminate.arm_thickness_mm), (25.0, 2.7));
+        assert_eq!((laminate.modulus_mpa, laminate.plane_strain), (41740.6, false));
+        assert!(laminate.record.columns.is_some() && laminate.record.toe.is_some());
+        let paper = repo.join("configs/paper_mode1_a50.toml");
+        let text = std::fs::read_to_string(&paper).unwrap();
+        let dcb = crate::io::read_dcb_config(&paper).unwrap();
+        let strain = dir.join("strain.toml");
+        std::fs::write(&strain, format!("{text}\n[numerics]\nplane = \"strain\"\n")).unwrap();
+        let (e, nu) = match dcb.adherend {
+            crate::material::Material::Isotropic(m) => (m.e, m.nu),
+            crate::material::Material::Orthotropic(_) => unreachable!("the paper's arms are isotropic"),
+        };
+        let expected = e / (1.0 - nu * nu);
+        assert!(
+            dcb.numerics.is_none(),
+            "the paper's config has no [numerics] to replace"
+        );
+        let reduce = ReduceConfig::from_file(&strain).unwrap();
+        assert!((reduce.modulus_used() / expected - 1.0).abs() < 1e-15);
+        let broken = dir.join("broken.toml");
+        std::fs::write(&broken, text.replace("width_mm", "width")).unwrap();
+        let e = ReduceConfig::from_file(&broken).unwrap_err().to_string();
+        assert!(e.contains("broken.toml") && e.contains("width"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
