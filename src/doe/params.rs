@@ -55,6 +55,12 @@ impl ParamVector {
     }
 }
 
+/// `x` with four significant figures (no decimals from 1000 on), for verdicts and legends.
+pub fn significant(x: f64) -> String {
+    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.digits$}")
+}
+
 /// The symbol and unit of a law parameter by name, for verdicts and tables (the name itself
 /// and no unit for a name this table does not know).
 pub fn symbol_and_unit(name: &str) -> (&str, &'static str) {

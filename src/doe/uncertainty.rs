@@ -88,7 +88,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::objective::Residuals;
-use super::params::symbol_and_unit;
+use super::params::{significant as sig, symbol_and_unit};
 use super::refine::{logs, residuals_of, Linearization, Problem};
 use crate::par::{map_indexed, Par};
 
@@ -576,12 +576,6 @@ impl Profile<'_> {
             step = (step * growth).min(reach);
         }
     }
-}
-
-/// Significant-figure formatting for verdicts.
-fn sig(x: f64) -> String {
-    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-    format!("{x:.digits$}")
 }
 
 /// The verdict on parameter `name` in words.

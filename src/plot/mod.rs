@@ -105,6 +105,18 @@ pub enum Scale {
     Log,
 }
 
+/// A tick label of a log axis: the value to six significant figures, in exponent notation
+/// below 10⁻³ and from 10⁵ on (the decades 10^k computed as powers carry round-off,
+/// 0.09999999999999999 for 10⁻¹).
+fn log_tick(v: &f64) -> String {
+    let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(*v);
+    if rounded != 0.0 && !(1e-3..1e5).contains(&rounded.abs()) {
+        format!("{rounded:e}")
+    } else {
+        format!("{rounded}")
+    }
+}
+
 /// A chart: title, axis labels and scales, series.
 #[derive(Clone, Debug)]
 pub struct Chart {
@@ -174,6 +186,12 @@ impl Chart {
         save_panels(std::slice::from_ref(self), path, size)
     }
 
+    /// Whether point `p` can be drawn: finite, and positive along a log axis.
+    fn drawable(&self, p: (f64, f64)) -> bool {
+        let on = |v: f64, scale: Scale| v.is_finite() && (scale == Scale::Linear || v > 0.0);
+        on(p.0, self.x_scale) && on(p.1, self.y_scale)
+    }
+
     fn range(&self, pick: impl Fn(&(f64, f64)) -> f64, scale: Scale) -> Result<(f64, f64), DrawFailure> {
         let values = self
             .series
@@ -210,7 +228,7 @@ impl Chart {
         let mut out = Vec::new();
         for s in &self.series {
             let pts: Vec<(f64, f64)> = (s.points.iter())
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .filter(|&&p| self.drawable(p))
                 .map(|&(x, y)| (fraction(x, x0, x1, self.x_scale), fraction(y, y0, y1, self.y_scale)))
                 .collect();
             out.extend_from_slice(&pts);
@@ -273,23 +291,22 @@ impl Chart {
         X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
         Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
     {
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style((FAMILY, 15))
             .axis_desc_style((FAMILY, 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(DrawFailure::from)?;
+            .light_line_style(RGBColor(235, 235, 235));
+        if self.x_scale == Scale::Log {
+            mesh.x_label_formatter(&log_tick);
+        }
+        if self.y_scale == Scale::Log {
+            mesh.y_label_formatter(&log_tick);
+        }
+        mesh.draw().map_err(DrawFailure::from)?;
         for (k, s) in self.series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
+            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|&p| self.drawable(p)).collect();
             let line_style = ShapeStyle {
                 color,
                 filled: false,
@@ -526,5 +543,22 @@ mod tests {
             .iter()
             .any(|&(u, v)| u > 0.55 && u < 1.0 && v > 0.55 && v < 1.0));
         assert_eq!(emptiest_corner(&occupied, 1), SeriesLabelPosition::UpperLeft);
+    }
+
+    /// Log-axis tick labels read as the decades they are (the powers carry round-off), in
+    /// exponent notation outside 10⁻³–10⁵; a log axis draws no point at zero or below (a
+    /// law's traction at zero opening), a linear one draws them.
+    #[test]
+    fn log_axes_label_decades_cleanly_and_skip_what_they_cannot_draw() {
+        assert_eq!(log_tick(&10f64.powf(-1.0)), "0.1");
+        assert_eq!(log_tick(&0.09999999999999999), "0.1");
+        assert_eq!(log_tick(&10f64.powf(-11.0)), "1e-11");
+        assert_eq!(log_tick(&2500.0), "2500");
+        assert_eq!(log_tick(&1e5), "1e5");
+        let chart = Chart::new("t", "x", "y").scales(Scale::Log, Scale::Log);
+        assert!(!chart.drawable((0.0, 1.0)) && !chart.drawable((1.0, 0.0)) && !chart.drawable((1.0, -1.0)));
+        assert!(chart.drawable((1e-5, 1e-11)));
+        let linear = Chart::new("t", "x", "y");
+        assert!(linear.drawable((0.0, -1.0)) && !linear.drawable((f64::NAN, 1.0)));
     }
 }

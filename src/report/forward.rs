@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::{write_file, ReportError};
 use crate::analysis::{tip_mixity_deg, CurveMixity, StepMixity, GROWTH_WINDOW_MM};
-use crate::plot::{save_panels, Chart, Series, Style};
+use crate::plot::{save_panels, Chart, Scale, Series, Style};
 use crate::reduction::{mixity_deg, Locus};
 use crate::solver::{Curve, CurvePoint};
 use crate::verify::{DistributionRun, PatchCurve};
@@ -118,6 +118,35 @@ pub fn write_partial_curve(dir: &Path, partial: &Curve) -> Result<std::path::Pat
     write_file(dir, PARTIAL_CURVE, &curve_csv(partial, None))
 }
 
+/// `law.png`: the law's opening traction against the opening, its parameters in the legend;
+/// a trilinear law gets a second panel on log axes, where its tip part (softening within a
+/// few hundredths of a millimetre from tens of MPa) and its bridging tail (a few per cent of
+/// that stress, to a failure opening tens of times further) each get their own decades.
+fn write_law_figure(dir: &Path, summary: &SimulationSummary, law_curve: &[(f64, f64)]) -> Result<(), ReportError> {
+    let parameters: Vec<String> = (summary.law_parameters.iter())
+        .map(|(name, value)| format!("{name} {}", crate::doe::significant(*value)))
+        .collect();
+    let panel = |title: String, points: Vec<(f64, f64)>| {
+        Chart::new(title, "opening δn [mm]", "traction tn [MPa]").with(Series::new(
+            format!("{}: {}", summary.law, parameters.join(", ")),
+            points,
+            Style::Line,
+        ))
+    };
+    let linear = panel(format!("cohesive law ({}), mode I", summary.law), law_curve.to_vec());
+    if summary.law == "trilinear" {
+        // tractions down to 10⁻³ of the peak: a power-law tail reaches 10⁻¹¹ near failure
+        let peak = law_curve.iter().fold(0.0f64, |m, p| m.max(p.1));
+        let visible = law_curve.iter().copied().filter(|p| p.1 >= 1e-3 * peak).collect();
+        let log = panel("the same on log axes, tractions from 10⁻³ of the peak".into(), visible)
+            .scales(Scale::Log, Scale::Log);
+        save_panels(&[linear, log], &dir.join("law.png"), (900, 1000))?;
+    } else {
+        linear.save(&dir.join("law.png"), (900, 600))?;
+    }
+    Ok(())
+}
+
 /// Writes `curve.csv`, `summary.json` and `curve.png` (with `reference` dashed, if given);
 /// once the crack grows, load and T-stress against crack length (Figs. 13–14), and for a
 /// curve with a mode II part, Ψ and T-stress against crack length (Fig. 17) and G_total
@@ -159,13 +188,7 @@ pub fn write_simulation(
     write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;
     chart.save(&dir.join("curve.png"), (900, 600))?;
-    Chart::new(
-        format!("cohesive law ({}), mode I", summary.law),
-        "opening δn [mm]",
-        "traction tn [MPa]",
-    )
-    .with(Series::new(summary.law, sim.law_curve.to_vec(), Style::Line))
-    .save(&dir.join("law.png"), (900, 600))?;
+    write_law_figure(dir, summary, sim.law_curve)?;
     // Figs. 13–14 analogues once the crack grows: load and T-stress against crack length
     let growing: Vec<_> = curve
         .points

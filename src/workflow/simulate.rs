@@ -371,10 +371,15 @@ pub struct SimulationRun {
 }
 
 /// The opening traction of `law` along a monotonic pure opening from 0 to 1.1 times its
-/// failure opening, at 400 openings and at its onset opening (the kink).
+/// failure opening, at 400 evenly spaced openings, 200 logarithmically spaced ones from a
+/// hundredth of its onset opening on (a trilinear law's tip part softens within a few per cent
+/// of its bridging part's range, drawn on a log axis in `law.png`) and at its onset opening
+/// (the kink).
 pub fn law_curve(law: &dyn crate::cohesive::CohesiveLaw) -> Vec<(f64, f64)> {
     let (v0, end) = (law.onset_opening()[0], 1.1 * law.failure_opening()[0]);
     let mut openings: Vec<f64> = (0..=400).map(|i| end * i as f64 / 400.0).collect();
+    let first = 0.01 * v0;
+    openings.extend((0..=200).map(|i| first * (end / first).powf(i as f64 / 200.0)));
     openings.push(v0);
     openings.sort_by(f64::total_cmp);
     let mut state = crate::cohesive::LawState::INTACT;
