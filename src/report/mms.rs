@@ -79,23 +79,43 @@ pub fn write_mms_study(dir: &Path, study: &MmsStudy, profiles: &[MmsProfiles]) -
         &|p| &p.s12,
         true,
     );
+    // the halving chain as lines (its rates are the study's), the paper's other grids as
+    // markers: 21 × 9 and 21 × 11 share dx and differ in dy
     let h = |l: &crate::verify::MmsLevel| 10.0 / (l.nx - 1) as f64;
+    let (chain, others): (Vec<_>, Vec<_>) =
+        (study.levels.iter()).partition(|l| crate::verify::HALVING_CHAIN.contains(&[l.nx, l.ny]));
+    let points = |levels: &[&crate::verify::MmsLevel], error: fn(&crate::verify::MmsLevel) -> f64| {
+        levels.iter().map(|l| (h(l), error(l))).collect::<Vec<_>>()
+    };
+    let u: fn(&crate::verify::MmsLevel) -> f64 = |l| l.errors.err_u_l2;
+    let sigma: fn(&crate::verify::MmsLevel) -> f64 = |l| l.errors.err_sigma_l2;
     let conv = Chart::new(
         "MMS convergence (relative L2 errors)",
         "particle spacing dx [mm]",
         "relative L2 error",
     )
     .scales(Scale::Log, Scale::Log)
+    .with(Series::new("u, halving chain", points(&chain, u), Style::LineMarkers))
     .with(Series::new(
-        "u",
-        study.levels.iter().map(|l| (h(l), l.errors.err_u_l2)).collect(),
-        Style::LineMarkers,
-    ))
-    .with(Series::new(
-        "σ",
-        study.levels.iter().map(|l| (h(l), l.errors.err_sigma_l2)).collect(),
+        "σ, halving chain",
+        points(&chain, sigma),
         Style::LineMarkers,
     ));
+    let grids: Vec<String> = others.iter().map(|l| label(l)).collect();
+    let conv = if others.is_empty() {
+        conv
+    } else {
+        conv.with(Series::new(
+            format!("u, {}", grids.join(", ")),
+            points(&others, u),
+            Style::Markers,
+        ))
+        .with(Series::new(
+            format!("σ, {}", grids.join(", ")),
+            points(&others, sigma),
+            Style::Markers,
+        ))
+    };
 
     write_file(dir, "summary.json", &summary)?;
     write_file(dir, "fig3_u2.csv", &u2_csv)?;
