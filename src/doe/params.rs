@@ -75,6 +75,7 @@ pub fn symbol_and_unit(name: &str) -> (&str, &'static str) {
         "g_tip" => ("G₁", "N/mm"),
         "tau_bridge" => ("τ₂", "MPa"),
         "g_bridge" => ("G₂", "N/mm"),
+        "bridge_exponent" => ("n", ""),
         other => (other, ""),
     }
 }

@@ -224,6 +224,12 @@ impl<'a> Problem<'a> {
             .collect()
     }
 
+    /// Whether every record's law exists at `p` (its model admits the parameters).
+    pub(super) fn admissible(&self, p: &[f64]) -> bool {
+        let point = self.point(p);
+        self.targets.iter().all(|t| t.model.admissible(&point).is_ok())
+    }
+
     /// Whether `p` lies in the search box.
     pub(super) fn inside(&self, p: &[f64]) -> bool {
         (p.iter().zip(self.bounds)).all(|(v, b)| (b[0]..=b[1]).contains(v))
@@ -237,11 +243,10 @@ impl<'a> Problem<'a> {
 
     /// [`Self::trial`], whose runs carry the sensitivities when `with_sensitivities`.
     fn trial_runs(&self, p: &[f64], with_sensitivities: bool) -> Option<Vec<Residuals>> {
-        if !self.inside(p) {
+        if !self.inside(p) || !self.admissible(p) {
             return None;
         }
         let point = self.point(p);
-        self.targets.iter().try_for_each(|t| t.model.admissible(&point)).ok()?;
         if with_sensitivities {
             for t in self.targets {
                 // the residuals below read the cached run, or its failure

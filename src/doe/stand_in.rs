@@ -5,10 +5,12 @@ use super::{ForwardModel, ParamVector};
 use crate::solver::{Curve, CurvePoint, RunError};
 
 /// P(δ) = `load`(the parameters in the order of `names`, δ) at δ = 0, 0.01, …, 1.5 mm (an
-/// absent parameter is 1).
+/// absent parameter is 1); the law exists only up to `upper` = (parameter, largest value),
+/// if given (a bridging exponent's range).
 pub(super) struct StandIn {
     pub names: &'static [&'static str],
     pub load: fn(&[f64], f64) -> f64,
+    pub upper: Option<(&'static str, f64)>,
 }
 
 impl StandIn {
@@ -35,8 +37,17 @@ impl ForwardModel for StandIn {
             ..Curve::default()
         })
     }
-    fn admissible(&self, _: &ParamVector) -> Result<(), RunError> {
-        Ok(())
+    fn admissible(&self, p: &ParamVector) -> Result<(), RunError> {
+        match self.upper {
+            Some((name, max)) if p.get(name).is_some_and(|v| v > max) => {
+                Err(RunError::Input(crate::error::InputError::Requirement {
+                    field: name,
+                    requirement: "at most the stand-in's upper limit",
+                    value: format!("{:?}", p.get(name)),
+                }))
+            }
+            _ => Ok(()),
+        }
     }
     fn describe(&self) -> String {
         format!("stand-in ({})", self.names.join(", "))

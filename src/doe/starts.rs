@@ -126,6 +126,7 @@ mod tests {
     const WASHBOARD: StandIn = StandIn {
         names: &["a", "b"],
         load: |p, d| washboard([p[0], p[1]], d),
+        upper: None,
     };
 
     /// The designs over u ∈ [−1.4, 1.4] (face-centred: u = −1.4, 0, 1.4) put the surface's

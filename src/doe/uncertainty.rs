@@ -78,10 +78,12 @@
 //! [`PROFILE_REACH`] of the estimate, or before it leaves the search box (`refine::search_box`: the ranges and
 //! the last design widened by 2), is unbounded (`null`): the records do not bound the
 //! parameter on that side there.
-//! A side whose runs fail (the law does not exist there) ends there, also `null`, with the
+//! A side whose runs fail, or whose law ends (a record's model refuses the parameters: the
+//! end found by bisection on the law's existence, no runs), ends there, also `null`, with the
 //! reason in the verdict. A centre outside the search box (a direction the records barely
-//! bound, whose Gauss–Newton step runs far) starts the profiles from the last linearization
-//! point instead, S there taken as S_min (`profiles_from_estimate`).
+//! bound, whose Gauss–Newton step runs far) or where the law does not exist starts the
+//! profiles from the last linearization point instead, S there taken as S_min
+//! (`profiles_from_estimate`).
 use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, DVector};
@@ -181,8 +183,9 @@ pub struct UncertaintyBasis {
     /// Linearizations at the likelihood's centre (module doc), each one run per record.
     pub centre_linearizations: usize,
     /// The linearized centre lay outside the search box (a direction the records barely
-    /// bound), so the profiles started from the last linearization point, the fit's estimate
-    /// unless recentred, with S there as S_min (module doc).
+    /// bound) or where the law does not exist, so the profiles started from the last
+    /// linearization point, the fit's estimate unless recentred, with S there as S_min
+    /// (module doc).
     pub profiles_from_estimate: bool,
 }
 
@@ -206,6 +209,9 @@ enum Bound {
     Unbounded,
     /// Runs failed beyond this ln θ before a crossing.
     RunsFail(f64),
+    /// The law does not exist beyond this ln θ (a record's model refuses the next point's
+    /// parameters, e.g. a bridging exponent past its range) before a crossing.
+    LawEnds(f64),
 }
 
 /// The linear least-squares solution of min ‖ρ + J z‖ (SVD, for a nearly singular JᵀJ).
@@ -518,6 +524,21 @@ impl Profile<'_> {
         Some((s - self.local.s_min, offset + z_all))
     }
 
+    /// The offset between `inside` (where the law exists) and `outside` (where it does not)
+    /// at which parameter `j`'s law ends, by bisection on its existence to 10⁻⁶ in ln θ
+    /// (no runs: the records' models only check the parameters).
+    fn law_end(&self, j: usize, mut inside: f64, mut outside: f64, offset: &DVector<f64>) -> f64 {
+        while (outside - inside).abs() > 1e-6 {
+            let mid = 0.5 * (inside + outside);
+            if self.problem.admissible(&self.point(j, mid, offset)) {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        inside
+    }
+
     /// The bound of parameter `j` on side `sign` and the runs it took (module doc): the
     /// first point at the quadratic prediction 1.96 standard errors, the next ones where √q,
     /// about linear in t, extrapolates to the threshold (overshooting by 10 %, between 1.25
@@ -542,7 +563,12 @@ impl Profile<'_> {
             }
             runs += 1;
             let Some((q, next)) = self.excess(j, t, &offset) else {
-                return (Bound::RunsFail(self.local.centre[j] + prev_t), runs);
+                let bound = if self.problem.admissible(&self.point(j, t, &offset)) {
+                    Bound::RunsFail(self.local.centre[j] + prev_t)
+                } else {
+                    Bound::LawEnds(self.local.centre[j] + self.law_end(j, prev_t, t, &offset))
+                };
+                return (bound, runs);
             };
             let ratio = q.max(0.0).sqrt() / root;
             if (ratio - 1.0).abs() <= PROFILE_TOLERANCE && q > prev_q {
@@ -581,8 +607,15 @@ impl Profile<'_> {
 /// The verdict on parameter `name` in words.
 fn verdict(name: &str, estimate: f64, lo: Bound, hi: Bound) -> String {
     let (sym, unit) = symbol_and_unit(name);
+    // " MPa", or nothing for a dimensionless parameter
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
     let failed = |b: Bound| match b {
-        Bound::RunsFail(u) => format!("; the forward runs fail beyond {} {unit}", sig(u.exp())),
+        Bound::RunsFail(u) => format!("; the forward runs fail beyond {}{unit}", sig(u.exp())),
+        Bound::LawEnds(u) => format!("; the law does not exist beyond {}{unit}", sig(u.exp())),
         _ => String::new(),
     };
     let why = format!("{}{}", failed(lo), failed(hi));
@@ -604,18 +637,18 @@ fn verdict(name: &str, estimate: f64, lo: Bound, hi: Bound) -> String {
                 ""
             };
             format!(
-                "{sym} in [{}, {}] {unit} (95 %, ±{:.0} %): {quality}{outside}",
+                "{sym} in [{}, {}]{unit} (95 %, ±{:.0} %): {quality}{outside}",
                 sig(a),
                 sig(b),
                 100.0 * half
             )
         }
         (Bound::At(a), _) => format!(
-            "{sym} ≥ {} {unit} (not bounded above by the data {reach}){why}",
+            "{sym} ≥ {}{unit} (not bounded above by the data {reach}){why}",
             sig(a.exp())
         ),
         (_, Bound::At(b)) => format!(
-            "{sym} ≤ {} {unit} (not bounded below by the data {reach}){why}",
+            "{sym} ≤ {}{unit} (not bounded below by the data {reach}){why}",
             sig(b.exp())
         ),
         _ => format!("{sym} is not identifiable from the data (no bound {reach}){why}"),
@@ -712,7 +745,7 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
         let point: Vec<f64> = local.centre.iter().map(|u| u.exp()).collect();
         // (a zero variance gives NaN: not far)
         let far = off > RECENTRE_TOLERANCE;
-        if !far || !problem.inside(&point) {
+        if !far || !problem.inside(&point) || !problem.admissible(&point) {
             break;
         }
         let Ok(next) = problem.linearize(&point, true, par) else {
@@ -724,7 +757,7 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     }
     let lin = recentred.as_ref().unwrap_or(lin);
     let centre: Vec<f64> = local.centre.iter().map(|u| u.exp()).collect();
-    let profiles_from_estimate = !problem.inside(&centre);
+    let profiles_from_estimate = !problem.inside(&centre) || !problem.admissible(&centre);
     if profiles_from_estimate {
         local.anchor_at(lin);
     }
@@ -863,6 +896,7 @@ mod tests {
     const FLAT_THIRD: StandIn = StandIn {
         names: &["a", "b", "c"],
         load: |p, d| p[0] * d - 20.0 * p[1] * d.powi(3) + 1e-4 * p[2].ln() * d * d,
+        upper: None,
     };
 
     /// The Gauss–Newton step of the flat direction c runs its linearized centre far outside
@@ -904,6 +938,51 @@ mod tests {
             assert!(lo < truth && truth < hi, "{name}: [{lo}, {hi}] against {truth}");
         }
         assert_eq!(u.parameters["c"].profile_95, [None, None]);
+    }
+
+    /// A parameter whose law ends inside the search box (c ≤ 1.05, as a bridging exponent
+    /// stops at its range's end) and which the record bounds only loosely: its upper profile
+    /// ends where the law does, and the verdict says so instead of blaming the runs.
+    #[test]
+    fn a_profile_that_walks_off_the_law_says_where_it_ends() {
+        const LIMITED: StandIn = StandIn {
+            names: &["a", "c"],
+            load: |p, d| p[0] * d - 20.0 * d.powi(3) + p[1].ln() * d * d,
+            upper: Some(("c", 1.05)),
+        };
+        let pts: Vec<(f64, f64)> = StandIn::openings()
+            .skip(1)
+            .map(|d| (d, (LIMITED.load)(&[100.0, 1.0], d)))
+            .collect();
+        let exp = super::super::TargetCurve::new(with_noise(&pts, 0.01, 5)).unwrap();
+        let region = Region::from_factors(vec![
+            Factor::new("a", [80.0, 125.0], Scale::Log),
+            Factor::new("c", [0.6, 1.0], Scale::Log),
+        ])
+        .unwrap();
+        let opts = FitOptions {
+            kind: CcdKind::FaceCentred,
+            par: Par::Seq,
+            ..FitOptions::new(region)
+        };
+        let targets = [Target {
+            model: &LIMITED,
+            exp: &exp,
+        }];
+        let r = fit(&targets, 1.0, &opts, &RunCache::with_store(None), &|| ()).unwrap();
+        let u = r.uncertainty.expect("the uncertainty asked for");
+        let c = &u.parameters["c"];
+        println!("c = {} ± {}: {}", c.estimate, c.std_error, c.verdict);
+        assert!(c.estimate <= 1.05, "{}", c.estimate);
+        // the linearized centre (c ≈ 1.22) lies where the law does not exist
+        assert!(u.basis.profiles_from_estimate, "{:?}", u.basis.centre);
+        assert_eq!(c.profile_95[1], None);
+        assert!(
+            c.verdict.contains("the law does not exist beyond 1.050"),
+            "{}",
+            c.verdict
+        );
+        assert!(!c.verdict.contains("runs fail"), "{}", c.verdict);
     }
 
     use super::*;
@@ -986,6 +1065,14 @@ mod tests {
         );
         let v = verdict("k0_i", 2468.0, Bound::Unbounded, Bound::RunsFail(5000f64.ln()));
         assert!(v.contains("not identifiable") && v.contains("fail beyond 5000"), "{v}");
+        let v = verdict(
+            "bridge_exponent",
+            4.9,
+            Bound::At(2.53f64.ln()),
+            Bound::LawEnds(5f64.ln()),
+        );
+        assert!(v.starts_with("n ≥ 2.530 (not bounded above"), "{v}");
+        assert!(v.ends_with("; the law does not exist beyond 5.000"), "{v}");
         let v = verdict("tau_bridge", 2.0, Bound::At(1.5f64.ln()), Bound::At(2.5f64.ln()));
         assert!(v.starts_with("τ₂ in [1.500, 2.500] MPa"), "{v}");
     }

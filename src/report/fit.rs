@@ -225,8 +225,8 @@ pub fn uncertainty_lines(r: &FitResult) -> Vec<String> {
     ));
     if b.profiles_from_estimate {
         lines.push(
-            "the likelihood's linearized centre lies outside the search box (a direction the records barely bound): \
-             the profiles start from the estimate, and their bounds err wide"
+            "the likelihood's linearized centre lies outside the search box or where the law does not exist \
+             (a direction the records barely bound): the profiles start from the estimate, and their bounds err wide"
                 .to_string(),
         );
     }
