@@ -899,6 +899,25 @@ mod tests {
         upper: None,
     };
 
+    /// The uncertainty of a fit of `model` (face-centred design over the log-coded `ranges`,
+    /// λ = 1) to its own curve at `truth` with 1 % noise drawn from `seed`.
+    fn fit_stand_in(model: &StandIn, truth: &[f64], ranges: &[(&str, [f64; 2])], seed: u64) -> Uncertainty {
+        let pts: Vec<(f64, f64)> = StandIn::openings()
+            .skip(1)
+            .map(|d| (d, (model.load)(truth, d)))
+            .collect();
+        let exp = super::super::TargetCurve::new(with_noise(&pts, 0.01, seed)).unwrap();
+        let factors = ranges.iter().map(|(n, r)| Factor::new(n, *r, Scale::Log)).collect();
+        let opts = FitOptions {
+            kind: CcdKind::FaceCentred,
+            par: Par::Seq,
+            ..FitOptions::new(Region::from_factors(factors).unwrap())
+        };
+        let targets = [Target { model, exp: &exp }];
+        let r = fit(&targets, 1.0, &opts, &RunCache::with_store(None), &|| ()).unwrap();
+        r.uncertainty.expect("the uncertainty asked for")
+    }
+
     /// The Gauss–Newton step of the flat direction c runs its linearized centre far outside
     /// the search box (ln c of order 10³: the noise's projection over a sensitivity of 10⁻⁴):
     /// the profiles start from the estimate instead, so a and b, which the record determines,
@@ -907,28 +926,8 @@ mod tests {
     #[test]
     fn a_centre_outside_the_search_box_profiles_from_the_estimate() {
         let (a, b) = (100.0, 1.0);
-        let pts: Vec<(f64, f64)> = StandIn::openings()
-            .skip(1)
-            .map(|d| (d, (FLAT_THIRD.load)(&[a, b, 1.0], d)))
-            .collect();
-        let exp = super::super::TargetCurve::new(with_noise(&pts, 0.01, 3)).unwrap();
-        let region = Region::from_factors(vec![
-            Factor::new("a", [80.0, 125.0], Scale::Log),
-            Factor::new("b", [0.5, 2.0], Scale::Log),
-            Factor::new("c", [0.5, 2.0], Scale::Log),
-        ])
-        .unwrap();
-        let opts = FitOptions {
-            kind: CcdKind::FaceCentred,
-            par: Par::Seq,
-            ..FitOptions::new(region)
-        };
-        let targets = [Target {
-            model: &FLAT_THIRD,
-            exp: &exp,
-        }];
-        let r = fit(&targets, 1.0, &opts, &RunCache::with_store(None), &|| ()).unwrap();
-        let u = r.uncertainty.expect("the uncertainty asked for");
+        let ranges = [("a", [80.0, 125.0]), ("b", [0.5, 2.0]), ("c", [0.5, 2.0])];
+        let u = fit_stand_in(&FLAT_THIRD, &[a, b, 1.0], &ranges, 3);
         println!("centre {:?}, {} profile runs", u.basis.centre, u.basis.profile_runs);
         assert!(u.basis.profiles_from_estimate, "{:?}", u.basis.centre);
         assert!(u.basis.profile_runs > 0);
@@ -950,27 +949,7 @@ mod tests {
             load: |p, d| p[0] * d - 20.0 * d.powi(3) + p[1].ln() * d * d,
             upper: Some(("c", 1.05)),
         };
-        let pts: Vec<(f64, f64)> = StandIn::openings()
-            .skip(1)
-            .map(|d| (d, (LIMITED.load)(&[100.0, 1.0], d)))
-            .collect();
-        let exp = super::super::TargetCurve::new(with_noise(&pts, 0.01, 5)).unwrap();
-        let region = Region::from_factors(vec![
-            Factor::new("a", [80.0, 125.0], Scale::Log),
-            Factor::new("c", [0.6, 1.0], Scale::Log),
-        ])
-        .unwrap();
-        let opts = FitOptions {
-            kind: CcdKind::FaceCentred,
-            par: Par::Seq,
-            ..FitOptions::new(region)
-        };
-        let targets = [Target {
-            model: &LIMITED,
-            exp: &exp,
-        }];
-        let r = fit(&targets, 1.0, &opts, &RunCache::with_store(None), &|| ()).unwrap();
-        let u = r.uncertainty.expect("the uncertainty asked for");
+        let u = fit_stand_in(&LIMITED, &[100.0, 1.0], &[("a", [80.0, 125.0]), ("c", [0.6, 1.0])], 5);
         let c = &u.parameters["c"];
         println!("c = {} ± {}: {}", c.estimate, c.std_error, c.verdict);
         assert!(c.estimate <= 1.05, "{}", c.estimate);
