@@ -55,9 +55,13 @@ impl ParamVector {
     }
 }
 
-/// `x` with four significant figures (no decimals from 1000 on), for verdicts and legends.
+/// `x` with four significant figures (no decimals from 1000 on), for verdicts and legends;
+/// zero and non-finite values as they are (they have no leading digit).
 pub fn significant(x: f64) -> String {
-    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 20) as usize;
     format!("{x:.digits$}")
 }
 
@@ -93,6 +97,19 @@ impl Serialize for ParamVector {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Four significant figures, none lost to decimals from 1000 on; zero, ∞ and NaN as
+    /// they are (no leading digit to count from), tiny values without a runaway precision.
+    #[test]
+    fn significant_keeps_four_figures() {
+        assert_eq!(significant(0.35641), "0.3564");
+        assert_eq!(significant(35.0), "35.00");
+        assert_eq!(significant(10000.0), "10000");
+        assert_eq!(significant(-2.5), "-2.500");
+        assert_eq!(significant(0.0), "0");
+        assert_eq!(significant(f64::INFINITY), "inf");
+        assert_eq!(significant(1e-30).len(), "0.".len() + 20);
+    }
 
     #[test]
     fn named_values_serialize_in_order() {

@@ -43,7 +43,7 @@ impl ForwardModel for StandIn {
                 Err(RunError::Input(crate::error::InputError::Requirement {
                     field: name,
                     requirement: "at most the stand-in's upper limit",
-                    value: format!("{:?}", p.get(name)),
+                    value: p.get(name).map_or(String::new(), |v| v.to_string()),
                 }))
             }
             _ => Ok(()),
