@@ -89,33 +89,24 @@ pub fn write_mms_study(dir: &Path, study: &MmsStudy, profiles: &[MmsProfiles]) -
     };
     let u: fn(&crate::verify::MmsLevel) -> f64 = |l| l.errors.err_u_l2;
     let sigma: fn(&crate::verify::MmsLevel) -> f64 = |l| l.errors.err_sigma_l2;
-    let conv = Chart::new(
+    let grids = others.iter().map(|l| label(l)).collect::<Vec<_>>().join(", ");
+    let mut conv = Chart::new(
         "MMS convergence (relative L2 errors)",
         "particle spacing dx [mm]",
         "relative L2 error",
     )
-    .scales(Scale::Log, Scale::Log)
-    .with(Series::new("u, halving chain", points(&chain, u), Style::LineMarkers))
-    .with(Series::new(
-        "σ, halving chain",
-        points(&chain, sigma),
-        Style::LineMarkers,
-    ));
-    let grids: Vec<String> = others.iter().map(|l| label(l)).collect();
-    let conv = if others.is_empty() {
-        conv
-    } else {
-        conv.with(Series::new(
-            format!("u, {}", grids.join(", ")),
-            points(&others, u),
-            Style::Markers,
-        ))
-        .with(Series::new(
-            format!("σ, {}", grids.join(", ")),
-            points(&others, sigma),
-            Style::Markers,
-        ))
-    };
+    .scales(Scale::Log, Scale::Log);
+    for (levels, which, style) in [
+        (&chain, "halving chain".to_string(), Style::LineMarkers),
+        (&others, grids, Style::Markers),
+    ] {
+        if levels.is_empty() {
+            continue;
+        }
+        for (name, error) in [("u", u), ("σ", sigma)] {
+            conv = conv.with(Series::new(format!("{name}, {which}"), points(levels, error), style));
+        }
+    }
 
     write_file(dir, "summary.json", &summary)?;
     write_file(dir, "fig3_u2.csv", &u2_csv)?;

@@ -104,6 +104,34 @@ const TRILINEAR_DEFAULT_FACTORS: [&str; 3] = ["g_tip", "tau_bridge", "g_bridge"]
 /// theirs.
 const TRILINEAR_DEFAULT_SPREAD: f64 = 1.5;
 
+/// The factors of a fit without `--factor`: τ_cr over `tau_range` and K₀ over `k0_range`
+/// (coded by `k0_scale`) for the bilinear law, [`TRILINEAR_DEFAULT_FACTORS`] over the law's
+/// values ÷ and × [`TRILINEAR_DEFAULT_SPREAD`] (log) for the trilinear one.
+///
+/// # Errors
+/// [`InputError`] for a bad range, or a law with neither set of parameters.
+fn default_factors(job: &FitJob, law: &dyn CohesiveLaw) -> Result<Vec<Factor>, InputError> {
+    let names = law.parameter_names();
+    if names.contains(&TAU_I) {
+        return Ok(Region::new(job.tau_range.bounds(), job.k0_range.bounds())?
+            .with_scale(K0_I, job.k0_scale)
+            .factors);
+    }
+    let values = law.parameters();
+    let factors: Option<Vec<Factor>> = (TRILINEAR_DEFAULT_FACTORS.iter())
+        .map(|&name| {
+            let v = values[names.iter().position(|n| *n == name)?];
+            let range = [v / TRILINEAR_DEFAULT_SPREAD, v * TRILINEAR_DEFAULT_SPREAD];
+            Some(Factor::new(name, range, Scale::Log))
+        })
+        .collect();
+    factors.ok_or_else(|| InputError::Requirement {
+        field: "--factor",
+        requirement: "the factors to fit, named for this law (--factor name=low,high)",
+        value: format!("none given, and the law ({}) has no default factors", names.join(", ")),
+    })
+}
+
 /// The region of `job` for `law` (its parameters, at the values of the config), without the
 /// parameters `fixed`: the `--factor`s, their names resolved against the law's
 /// (`resolve_name`), or by default τ_cr (`tau_i`, linear) over `tau_range` and K₀ (`k0_i`,
@@ -115,25 +143,8 @@ const TRILINEAR_DEFAULT_SPREAD: f64 = 1.5;
 /// fixed, no factor left or more than 5.
 pub fn fit_region(job: &FitJob, law: &dyn CohesiveLaw, fixed: &[String]) -> Result<Region, InputError> {
     let names = law.parameter_names();
-    let factors = if job.factors.is_empty() && !names.contains(&TAU_I) {
-        let values = law.parameters();
-        let value = |name: &str| names.iter().position(|n| *n == name).map(|i| values[i]);
-        let defaults: Option<Vec<f64>> = TRILINEAR_DEFAULT_FACTORS.iter().map(|n| value(n)).collect();
-        let defaults = defaults.ok_or_else(|| InputError::Requirement {
-            field: "--factor",
-            requirement: "the factors to fit, named for this law (--factor name=low,high)",
-            value: format!("none given, and the law ({}) has no default factors", names.join(", ")),
-        })?;
-        (TRILINEAR_DEFAULT_FACTORS.iter().zip(defaults))
-            .map(|(name, v)| {
-                let range = [v / TRILINEAR_DEFAULT_SPREAD, v * TRILINEAR_DEFAULT_SPREAD];
-                Factor::new(name, range, Scale::Log)
-            })
-            .collect()
-    } else if job.factors.is_empty() {
-        Region::new(job.tau_range.bounds(), job.k0_range.bounds())?
-            .with_scale(K0_I, job.k0_scale)
-            .factors
+    let factors = if job.factors.is_empty() {
+        default_factors(job, law)?
     } else {
         (job.factors.iter())
             .map(|f| {
