@@ -105,6 +105,33 @@ fn bad_input_is_refused_before_any_run() {
     assert!(!o.status.success());
     assert!(text(&o).contains("nowhere.csv does not exist"), "{}", text(&o));
     assert!(!out.exists(), "a refused plan writes nothing");
+    // a folder of the user's that is no plan, and one that holds the campaign's manifest
+    let good = manifest(&dir, 1);
+    let mine = dir.join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("plan.json"), "{\"mine\": 1}").unwrap();
+    for (out, says) in [
+        (mine.clone(), "holds files and no campaign plan"),
+        (dir.clone(), "holds the campaign's input"),
+        (good.clone(), "is an existing file"),
+    ] {
+        let o = czm_fit(
+            &[
+                "campaign",
+                "plan",
+                &good.display().to_string(),
+                "--out",
+                &out.display().to_string(),
+            ],
+            &cache,
+        );
+        assert!(!o.status.success() && text(&o).contains(says), "{}", text(&o));
+    }
+    assert_eq!(
+        std::fs::read_to_string(mine.join("plan.json")).unwrap(),
+        "{\"mine\": 1}"
+    );
+    assert!(!dir.join("tasks.jsonl").exists() && !mine.join("tasks.jsonl").exists());
     // duplicate task outputs: the same λ listed by two jobs
     let d = dir.join("duplicate.toml");
     std::fs::write(

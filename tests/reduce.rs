@@ -139,6 +139,48 @@ fn fewer_than_three_points_for_the_delta_fit_is_an_error() {
     );
 }
 
+/// A record whose loads are in kN (read as N) or whose openings are in inches has a
+/// compliance 1000 or 1/25.4 times the specimen's: `reduce` refuses it as the fit's check does,
+/// naming ρ and the likely unit, and reduces it with `--skip-plausibility` (then a warning); the
+/// record itself passes.
+#[test]
+fn a_record_in_the_wrong_units_is_refused_naming_the_likely_unit() {
+    let dir = scratch("units");
+    let scaled = |name: &str, opening: f64, load: f64| {
+        let csv = cbt_csv(0.4663, 11.857);
+        let mut lines = csv.lines();
+        let mut text = format!("{}\n", lines.next().unwrap());
+        for l in lines {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            text += &format!("{:e},{:e},{}\n", v[0] * opening, v[1] * load, v[2]);
+        }
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let job = |file: PathBuf, skip: bool| czm_fit::workflow::ReduceJob {
+        files: vec![file],
+        width_mm: Some(25.4),
+        arm_thickness_mm: Some(12.7),
+        modulus_mpa: Some(70_000.0),
+        skip_plausibility: skip,
+        ..Default::default()
+    };
+    assert!(czm_fit::workflow::reduce(&job(scaled("good.csv", 1.0, 1.0), false)).is_ok());
+    for (name, opening, load, says) in [
+        ("kn.csv", 1.0, 1e-3, "the load in kN read as N"),
+        ("inches.csv", 1.0 / 25.4, 1.0, "the opening in inches read as mm"),
+    ] {
+        let file = scaled(name, opening, load);
+        let e = czm_fit::workflow::reduce(&job(file.clone(), false))
+            .unwrap_err()
+            .to_string();
+        assert_names(&e, &[name, "ρ = ", "allowed 0.4–6", says, "--skip-plausibility"]);
+        let run = czm_fit::workflow::reduce(&job(file, true)).unwrap();
+        assert!(run.implausible()[0].1.contains(says));
+    }
+}
+
 #[test]
 fn beam_theory_mode_i_records_give_back_delta_and_g() {
     let (g, delta) = (0.4663, 11.857);

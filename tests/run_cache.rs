@@ -14,7 +14,7 @@ use czm_fit::doe::{
     STORE_FORMAT,
 };
 use czm_fit::specimen::DcbConfig;
-use czm_fit::workflow::{sweep, FitJob, ForwardKind, ParamRange, Silent};
+use czm_fit::workflow::{sweep, FitJob, ForwardKind, Silent};
 
 /// A fresh folder for one test.
 fn scratch(name: &str) -> PathBuf {
@@ -453,7 +453,6 @@ fn a_rerun_sweep_computes_nothing() {
     let dir = scratch("sweep");
     let job = FitJob {
         n_points: 20,
-        tau_range: ParamRange::new(8.0, 16.0),
         config: Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/campaign_a50_coarse.toml")),
         cache: RunStoreChoice::Disk {
             dir: dir.clone(),

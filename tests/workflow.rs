@@ -56,7 +56,7 @@ fn bad_lambda_and_bad_ranges_are_refused_by_the_library_before_any_run() {
     assert!(e.contains("0 ≤ λ ≤ 1") && e.contains("1.5"), "{e}");
     let e = workflow::fit(
         &FitJob {
-            tau_range: ParamRange::new(16.0, 8.0),
+            tau_range: Some(ParamRange::new(16.0, 8.0)),
             model: ForwardKind::Beam,
             ..fit_job(exp)
         },
@@ -98,7 +98,7 @@ fn simulate_on_a_coarse_paper_config_returns_the_peak_of_the_solver() {
 }
 
 /// `simulate --model beam` runs the fits' beam model of the same config (its curve, no SSPH
-/// setup statistics), and refuses a specimen that is not pure mode I by name.
+/// setup statistics), and refuses a specimen that is not pure mode I by name, as the fit does.
 #[test]
 fn simulate_on_the_beam_model_is_the_beam_models_curve_and_refuses_mixed_mode() {
     let dir = scratch("simulate-beam");
@@ -123,6 +123,20 @@ fn simulate_on_the_beam_model_is_the_beam_models_curve_and_refuses_mixed_mode() 
         model: ForwardKind::Beam,
         ..SimulateJob::default()
     })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("--model beam") && e.contains("pure mode I"), "{e}");
+    // the fit's beam model refuses it the same way, before any run (it fitted a mixed-mode
+    // record with one symmetric arm and reported τ_cr four times the truth)
+    let e = workflow::fit(
+        &FitJob {
+            config: Some(dir.0.join("mixed.toml")),
+            // past the record's check (a mode I record), to the model
+            skip_plausibility: true,
+            ..FitJob::new(repo("experiments/mode1.csv"), ForwardKind::Beam)
+        },
+        &Silent,
+    )
     .unwrap_err()
     .to_string();
     assert!(e.contains("--model beam") && e.contains("pure mode I"), "{e}");
@@ -206,8 +220,9 @@ fn simulate_that_stops_early_writes_only_the_partial_curve_and_names_it() {
 }
 
 /// Every run of the design fails (an energy-balance tolerance of 1e-6 no curve meets): the
-/// fit exits non-zero with how many failed and why, and still writes `design.csv` (each run
-/// with its reason) and `fit.json` (inputs, record_cleaning, failure).
+/// fit exits non-zero with how many failed and why, and still writes `failed/design.csv` (each
+/// run with its reason) and `failed/fit.json` (inputs, record_cleaning, failure), beside what
+/// an earlier fit into the same folder wrote, which stays.
 #[test]
 fn a_fit_whose_design_runs_fail_writes_the_runs_and_their_reasons() {
     let dir = scratch("failed-design");
@@ -215,6 +230,14 @@ fn a_fit_whose_design_runs_fail_writes_the_runs_and_their_reasons() {
     cfg.loading.max_energy_error = 1e-6;
     std::fs::write(&config, toml::to_string(&cfg).unwrap()).unwrap();
     let out = dir.0.join("out");
+    // the outputs of an earlier fit into the folder, as its manifest names them
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("curves.csv"), "earlier").unwrap();
+    std::fs::write(
+        out.join(".czm-fit-outputs.json"),
+        r#"{"outputs": {"fit": ["curves.csv"]}}"#,
+    )
+    .unwrap();
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_czm-fit"))
         // never the user's run cache, and a cold one per test process
         .env(
@@ -236,7 +259,7 @@ fn a_fit_whose_design_runs_fail_writes_the_runs_and_their_reasons() {
             && err.contains("design.csv"),
         "{err}"
     );
-    let csv = std::fs::read_to_string(out.join("design.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.join("failed/design.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), 9, "{csv}");
     assert!(
@@ -245,11 +268,12 @@ fn a_fit_whose_design_runs_fail_writes_the_runs_and_their_reasons() {
         "{csv}"
     );
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("fit.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("failed/fit.json")).unwrap()).unwrap();
     assert!(
         json["record_cleaning"].is_object() && json["inputs"]["experiment"].is_string(),
         "{json}"
     );
+    assert_eq!(std::fs::read_to_string(out.join("curves.csv")).unwrap(), "earlier");
     let failure = &json["failure"];
     assert_eq!(failure["design"].as_array().map(Vec::len), Some(9));
     assert!(
@@ -680,4 +704,26 @@ fn replicates_make_the_band_a_prediction_interval_for_another_specimen() {
         ..job.clone()
     });
     assert!(e.contains("with --band"), "{e}");
+}
+
+/// The shipped synthetic mode II record (`experiments/mode2_a80_synthetic.csv`: the model's
+/// curve at τ_II = 40 MPa with 1.5 % relative load noise, `scripts/make_mode2_experiment.py`)
+/// is today's model's curve within its noise. `simulate --reference` compares it along δ₁
+/// (the opening δ₁ + δ₂ stays zero in pure mode II; it compared nothing, E_f NaN), and E_f is
+/// at most the noise σ = 0.015: independent relative noise, interpolated linearly between
+/// samples, has an RMS of at most σ (measured 0.0119). The record made before the square
+/// particles of the paper's configs gave 0.0174, and its fit τ_II 61 MPa with the truth
+/// outside the interval.
+#[test]
+fn the_shipped_mode_ii_record_is_the_models_curve_within_its_noise() {
+    let sim = workflow::simulate(&SimulateJob {
+        config: repo("configs/mode2_a80.toml"),
+        reference: Some(repo("experiments/mode2_a80_synthetic.csv")),
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    assert_eq!(sim.summary.abscissa, czm_fit::solver::Abscissa::TopArm);
+    let r = sim.against_reference.unwrap();
+    assert!(r.e_f <= 0.015, "E_f {} above the record's noise", r.e_f);
+    assert!(r.compared_mm[0] < 0.1 && r.compared_mm[1] > 8.5, "{:?}", r.compared_mm);
 }

@@ -1,10 +1,12 @@
 //! The campaign tables: every task's parameters, pooled per material, and a figure.
 //!
 //! ```text
-//! specimens.csv  specimen, material, mode, task, parameter, λ, value, 95 % interval, E_f, E_p
-//! materials.csv  material, parameter, λ, n, mean, sd (n − 1), cv, min, max
+//! specimens.csv  specimen, material, mode, task, parameter, λ, value, 95 % interval (an
+//!                empty side: the record does not bound it), extrapolated, E_f, E_p
+//! materials.csv  material, parameter, λ, n, mean, sd (n − 1), cv, min, max, extrapolated
 //!                (pooled over the material's specimens; a specimen fitted at one λ by a
-//!                 fit task and a sweep counts once per task)
+//!                 fit task and a sweep counts once per task; extrapolated: how many of
+//!                 the n lie outside their fit's ranges)
 //! tasks.csv      task, kind, seconds, forward runs, memory hits, disk hits (timings: not
 //!                deterministic, unlike the two tables above)
 //! parameters.png τ_cr against K₀ of every mode I fit, one panel per material, one series per λ
@@ -48,18 +50,22 @@ pub fn records(plan: &Plan) -> Result<Vec<TaskRecord>, CampaignError> {
     }
 }
 
+/// A pool of `materials.csv`: material, parameter and λ (its bits; None for mode II).
+type PoolKey = (String, String, Option<u64>);
+
 /// The tables of `records` (`specimens.csv`, `materials.csv`, `tasks.csv`).
 pub fn tables(records: &[TaskRecord]) -> [String; 3] {
-    let mut specimens =
-        String::from("specimen,material,mode,task,parameter,lambda,value,interval_95_low,interval_95_high,e_f,e_p\n");
+    let mut specimens = String::from(
+        "specimen,material,mode,task,parameter,lambda,value,interval_95_low,interval_95_high,extrapolated,e_f,e_p\n",
+    );
     let mut tasks = String::from("task,kind,seconds,forward_runs,memory_hits,disk_hits\n");
-    // (material, parameter, λ bits) → values; BTreeMap: a fixed order
-    let mut pooled: BTreeMap<(String, String, Option<u64>), Vec<f64>> = BTreeMap::new();
+    // pool → (value, extrapolated); BTreeMap: a fixed order
+    let mut pooled: BTreeMap<PoolKey, Vec<(f64, bool)>> = BTreeMap::new();
     for r in records {
         let t = &r.task;
         for row in &r.rows {
             specimens.push_str(&format!(
-                "{},{},{:?},{},{},{},{},{},{},{},{}\n",
+                "{},{},{:?},{},{},{},{},{},{},{},{},{}\n",
                 t.specimen,
                 t.material,
                 t.mode,
@@ -67,15 +73,16 @@ pub fn tables(records: &[TaskRecord]) -> [String; 3] {
                 row.parameter,
                 cell(row.lambda),
                 row.value,
-                cell(row.interval_95.map(|i| i[0])),
-                cell(row.interval_95.map(|i| i[1])),
+                cell(row.interval_95.and_then(|i| i[0])),
+                cell(row.interval_95.and_then(|i| i[1])),
+                row.extrapolated,
                 row.e_f,
                 cell(row.e_p),
             ));
             pooled
                 .entry((t.material.clone(), row.parameter.clone(), row.lambda.map(f64::to_bits)))
                 .or_default()
-                .push(row.value);
+                .push((row.value, row.extrapolated));
         }
         let c = r.counts;
         let kind = serde_json::to_value(&t.kind)
@@ -87,8 +94,10 @@ pub fn tables(records: &[TaskRecord]) -> [String; 3] {
             t.id, c.seconds, c.forward_runs, c.memory_hits, c.disk_hits
         ));
     }
-    let mut materials = String::from("material,parameter,lambda,n,mean,sd,cv,min,max\n");
-    for ((material, parameter, lambda), v) in &pooled {
+    let mut materials = String::from("material,parameter,lambda,n,mean,sd,cv,min,max,extrapolated\n");
+    for ((material, parameter, lambda), rows) in &pooled {
+        let v: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let extrapolated = rows.iter().filter(|r| r.1).count();
         let n = v.len() as f64;
         let mean = v.iter().sum::<f64>() / n;
         let sd = if v.len() > 1 {
@@ -101,7 +110,7 @@ pub fn tables(records: &[TaskRecord]) -> [String; 3] {
             v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         );
         materials.push_str(&format!(
-            "{material},{parameter},{},{},{mean},{},{},{min},{max}\n",
+            "{material},{parameter},{},{},{mean},{},{},{min},{max},{extrapolated}\n",
             cell(lambda.map(f64::from_bits)),
             v.len(),
             cell(sd.is_finite().then_some(sd)),

@@ -7,8 +7,8 @@
 //! model = "beam"                  # ssph (default) | beam: the mode I forward model
 //! threads = 2                     # rayon threads of one task (= Slurm --cpus-per-task)
 //! max_parallel = 16               # array elements running at once (Slurm %M)
-//! tau_range = [8.0, 16.0]         # mode I search ranges (the fit's defaults)
-//! k0_range = [1500.0, 4500.0]
+//! tau_range = [8.0, 16.0]         # optional: the bilinear law's mode I ranges (the fit's defaults)
+//! k0_range = [1500.0, 4500.0]     # optional
 //! jobs = [{ kind = "sweep", lambdas = [0.0, 0.5, 1.0] }]   # for specimens without their own
 //!
 //! [[specimen]]
@@ -29,6 +29,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::CampaignError;
+use crate::specimen::{exactly_two, exactly_two_if_given};
 
 /// The whole manifest.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -59,14 +60,15 @@ pub struct CampaignSettings {
     /// Array elements at once. Requirement: ≥ 1.
     #[serde(default = "default_max_parallel")]
     pub max_parallel: usize,
-    /// τ_cr range \[MPa\] of the mode I fits.
-    #[serde(default = "default_tau_range")]
-    pub tau_range: [f64; 2],
-    /// K₀ range \[N/mm³\] of the mode I fits.
-    #[serde(default = "default_k0_range")]
-    pub k0_range: [f64; 2],
+    /// τ_cr range \[MPa\] of the mode I fits of the bilinear law (None: the fit's default,
+    /// 8–16 MPa; a trilinear law fits its own default factors and refuses it).
+    #[serde(default, deserialize_with = "exactly_two_if_given")]
+    pub tau_range: Option<[f64; 2]>,
+    /// K₀ range \[N/mm³\] of the mode I fits, as `tau_range` (the fit's default 1500–4500).
+    #[serde(default, deserialize_with = "exactly_two_if_given")]
+    pub k0_range: Option<[f64; 2]>,
     /// τ_II search range \[MPa\] of the mode II fits.
-    #[serde(default = "default_tau_ii_range")]
+    #[serde(default = "default_tau_ii_range", deserialize_with = "exactly_two")]
     pub tau_ii_range: [f64; 2],
     /// Displacements n of Eq. 5.2.
     #[serde(default = "default_n_points")]
@@ -82,13 +84,7 @@ fn default_threads() -> usize {
 fn default_max_parallel() -> usize {
     16
 }
-fn default_tau_range() -> [f64; 2] {
-    [8.0, 16.0]
-}
-fn default_k0_range() -> [f64; 2] {
-    [1500.0, 4500.0]
-}
-fn default_tau_ii_range() -> [f64; 2] {
+pub(super) fn default_tau_ii_range() -> [f64; 2] {
     [10.0, 80.0]
 }
 fn default_n_points() -> usize {
@@ -135,10 +131,10 @@ pub struct Specimen {
     #[serde(default)]
     pub jobs: Option<Vec<Job>>,
     /// τ_cr range (mode I) or τ_II range (mode II) \[MPa\] (default: the campaign's).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_two_if_given")]
     pub tau_range: Option<[f64; 2]>,
     /// K₀ range \[N/mm³\] (default: the campaign's).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_two_if_given")]
     pub k0_range: Option<[f64; 2]>,
 }
 
@@ -217,9 +213,9 @@ impl Manifest {
         for (field, r) in [
             ("tau_range", c.tau_range),
             ("k0_range", c.k0_range),
-            ("tau_ii_range", c.tau_ii_range),
+            ("tau_ii_range", Some(c.tau_ii_range)),
         ] {
-            check_range(&format!("campaign.{field}"), r)?;
+            r.map_or(Ok(()), |r| check_range(&format!("campaign.{field}"), r))?;
         }
         if self.specimens.is_empty() {
             return Err("no [[specimen]]: a campaign needs at least one".into());
@@ -329,6 +325,9 @@ mod tests {
             (one("jobs = [{ kind = \"joint\" }]"), "unknown variant `joint`"),
             (one("jobs = []"), "has no jobs"),
             (one("tau_range = [5.0, 2.0]"), "tau_range = [5.0, 2.0]: 0 < low < high"),
+            // a third value is refused, not dropped
+            (one("tau_range = [8.0, 12.0, 16.0]"), "expected 2 values, got 3"),
+            (one("k0_range = [1500.0]"), "expected 2 values, got 1"),
             (
                 "[[specimen]]\nname = \"a/b\"\nrecord = \"x\"\nmode = \"I\"\n".into(),
                 "the name must be",

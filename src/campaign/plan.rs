@@ -83,10 +83,11 @@ pub struct Task {
     pub config: Option<PathBuf>,
     /// Mode I forward model.
     pub model: ModelName,
-    /// τ_cr range of a mode I fit, τ_II range of a mode II fit \[MPa\].
-    pub tau_range: [f64; 2],
-    /// K₀ range of a mode I fit \[N/mm³\].
-    pub k0_range: [f64; 2],
+    /// τ_cr range of a mode I fit (None: the fit's default), τ_II range of a mode II fit
+    /// (always given) \[MPa\].
+    pub tau_range: Option<[f64; 2]>,
+    /// K₀ range of a mode I fit \[N/mm³\] (None: the fit's default).
+    pub k0_range: Option<[f64; 2]>,
     /// Displacements n of Eq. 5.2.
     pub n_points: usize,
     /// Output folder, relative to the plan folder.
@@ -220,10 +221,12 @@ pub fn tasks_of(manifest: &Manifest) -> Result<Vec<Task>, CampaignError> {
                     record: s.record.clone(),
                     config: s.config.clone(),
                     model: c.model,
-                    tau_range: s
-                        .tau_range
-                        .unwrap_or(if s.mode == Mode::I { c.tau_range } else { c.tau_ii_range }),
-                    k0_range: s.k0_range.unwrap_or(c.k0_range),
+                    tau_range: s.tau_range.or(if s.mode == Mode::I {
+                        c.tau_range
+                    } else {
+                        Some(c.tau_ii_range)
+                    }),
+                    k0_range: s.k0_range.or(c.k0_range),
                     n_points: c.n_points,
                     estimate: estimate(&cfg, c.model, runs, c.threads),
                 });
@@ -260,12 +263,53 @@ pub fn check_outputs(tasks: &[Task]) -> Result<(), CampaignError> {
     Ok(())
 }
 
+/// Refuses a plan folder `dir` that a plan would spoil: an existing file, a folder with
+/// entries that is not a plan (its `plan.json` unreadable as one: the plan's files would
+/// replace the user's), or one that holds an input of the campaign (the manifest, a record, a
+/// config), which its tasks' folders and a later cleanup could overwrite.
+///
+/// # Errors
+/// [`CampaignError::Input`] naming the folder and what it holds.
+fn check_plan_folder(dir: &Path, manifest_path: &Path, tasks: &[Task]) -> Result<(), CampaignError> {
+    let shown = dir.display();
+    if dir.exists() && !dir.is_dir() {
+        return Err(CampaignError::Input(format!(
+            "--out {shown} is an existing file: a plan is a folder (a new one, or an earlier plan)"
+        )));
+    }
+    let Ok(canonical) = dir.canonicalize() else {
+        return Ok(()); // a new folder holds nothing
+    };
+    let inputs = std::iter::once(manifest_path)
+        .chain(tasks.iter().map(|t| t.record.as_path()))
+        .chain(tasks.iter().filter_map(|t| t.config.as_deref()));
+    for input in inputs {
+        if input.canonicalize().is_ok_and(|i| i.starts_with(&canonical)) {
+            return Err(CampaignError::Input(format!(
+                "--out {shown} holds the campaign's input {}: plan into a folder of its own",
+                input.display()
+            )));
+        }
+    }
+    let mut entries = std::fs::read_dir(dir).map_err(|e| CampaignError::io(dir, e))?;
+    let is_plan = std::fs::read_to_string(dir.join("plan.json"))
+        .ok()
+        .is_some_and(|t| serde_json::from_str::<PlanSettings>(&t).is_ok());
+    if !is_plan && entries.next().is_some() {
+        return Err(CampaignError::Input(format!(
+            "--out {shown} holds files and no campaign plan (no readable plan.json): plan into a new or empty folder, or an earlier plan's"
+        )));
+    }
+    Ok(())
+}
+
 /// Plans `manifest` (read from `manifest_path`) into `dir`: writes `tasks.jsonl`,
 /// `plan.json` and `submit.sbatch` (each atomically), creates `logs/`. A task already done
 /// under an earlier plan stays done when its line is unchanged ([`super::task::state`]).
 ///
 /// # Errors
-/// The tasks' errors ([`tasks_of`]), and [`CampaignError::Io`].
+/// The tasks' errors ([`tasks_of`]), a folder that is not a plan's ([`check_plan_folder`]),
+/// and [`CampaignError::Io`].
 pub fn plan(
     manifest: &Manifest,
     manifest_path: &Path,
@@ -274,6 +318,7 @@ pub fn plan(
     binary: &Path,
 ) -> Result<Plan, CampaignError> {
     let tasks = tasks_of(manifest)?;
+    check_plan_folder(dir, manifest_path, &tasks)?;
     std::fs::create_dir_all(dir.join("logs")).map_err(|e| CampaignError::io(dir, e))?;
     let dir = dir.canonicalize().map_err(|e| CampaignError::io(dir, e))?;
     let c = &manifest.campaign;

@@ -30,8 +30,13 @@ pub struct ParameterRow {
     pub lambda: Option<f64>,
     /// The fitted value.
     pub value: f64,
-    /// Its 95 % interval, where the fit gives one (the mode II profile likelihood).
-    pub interval_95: Option<[f64; 2]>,
+    /// Its 95 % profile interval, where the fit gives one (None: not computed); a side the
+    /// record does not bound (an open side, at the search bound) is None.
+    pub interval_95: Option<[Option<f64>; 2]>,
+    /// The estimate lies outside the ranges the fit was given (mode I: `extrapolated` of
+    /// fit.json).
+    #[serde(default)]
+    pub extrapolated: bool,
     /// E_f of the fit.
     pub e_f: f64,
     /// E_p of the fit (None for mode II, which fits E_f alone).
@@ -167,11 +172,11 @@ enum JobError {
 
 /// Runs the job of `task` and writes its outputs into `dir`; its parameter rows and counts.
 fn execute(task: &Task, cache: &RunStoreChoice, dir: &Path) -> Result<(Vec<ParameterRow>, TaskCounts), JobError> {
-    let [lo, hi] = task.tau_range;
+    let range = |[lo, hi]: [f64; 2]| ParamRange::new(lo, hi);
     let fit_job = || FitJob {
         config: task.config.clone(),
-        tau_range: ParamRange::new(lo, hi),
-        k0_range: ParamRange::new(task.k0_range[0], task.k0_range[1]),
+        tau_range: task.tau_range.map(range),
+        k0_range: task.k0_range.map(range),
         n_points: task.n_points,
         cache: cache.clone(),
         ..FitJob::new(
@@ -189,7 +194,10 @@ fn execute(task: &Task, cache: &RunStoreChoice, dir: &Path) -> Result<(Vec<Param
                 parameter: p.into(),
                 lambda: Some(r.lambda),
                 value: v,
-                interval_95: None,
+                interval_95: (r.uncertainty.as_ref())
+                    .and_then(|u| u.parameters.get(p))
+                    .map(|u| u.profile_95),
+                extrapolated: r.extrapolated,
                 e_f: o.e_f,
                 e_p: Some(o.e_p),
             })
@@ -254,7 +262,7 @@ fn execute(task: &Task, cache: &RunStoreChoice, dir: &Path) -> Result<(Vec<Param
                 config: task.config.clone(),
                 k0_ii: K0iiSource::Config,
                 giic: GiicSource::Config,
-                tau_range: ParamRange::new(lo, hi),
+                tau_range: range(task.tau_range.unwrap_or_else(super::manifest::default_tau_ii_range)),
                 secant_drop: 0.05,
                 skip_plausibility: false,
             };
@@ -266,7 +274,8 @@ fn execute(task: &Task, cache: &RunStoreChoice, dir: &Path) -> Result<(Vec<Param
                 parameter: "tau_ii_mpa".into(),
                 lambda: None,
                 value: f.tau_ii_mpa,
-                interval_95: Some(f.interval_95_mpa),
+                interval_95: Some([0, 1].map(|k| (!f.interval_open[k]).then_some(f.interval_95_mpa[k]))),
+                extrapolated: false,
                 e_f: f.e_f,
                 e_p: None,
             };

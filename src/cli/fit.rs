@@ -112,21 +112,17 @@ pub struct FitArgs {
     /// Forward model: the SSPH/MLPG DCB, or the fast Timoshenko beam on the cohesive foundation.
     #[arg(long, value_enum, default_value_t = ModelArg::Ssph)]
     pub model: ModelArg,
-    /// τ_cr range low,high \[MPa\] (coded ±1 of the design) of the bilinear law's default fit.
-    #[arg(long, value_name = "LOW,HIGH", default_value = "8,16", allow_hyphen_values = true)]
-    pub tau_range: ParamRange,
-    /// K₀ range low,high \[N/mm³\].
-    #[arg(
-        long,
-        value_name = "LOW,HIGH",
-        default_value = "1500,4500",
-        allow_hyphen_values = true
-    )]
-    pub k0_range: ParamRange,
+    /// τ_cr range low,high \[MPa\] (coded ±1 of the design) of the bilinear law's default fit
+    /// [default: 8,16]; refused with a config whose law has no τ_cr (use --factor).
+    #[arg(long, value_name = "LOW,HIGH", allow_hyphen_values = true)]
+    pub tau_range: Option<ParamRange>,
+    /// K₀ range low,high \[N/mm³\] of the bilinear law's default fit [default: 1500,4500].
+    #[arg(long, value_name = "LOW,HIGH", allow_hyphen_values = true)]
+    pub k0_range: Option<ParamRange>,
     /// How the K₀ range maps to the design's coded ±1: log (the geometric mean at the centre;
-    /// a rotatable design over decades stays positive) or linear.
-    #[arg(long, value_enum, default_value_t = ScaleArg::Log)]
-    pub k0_scale: ScaleArg,
+    /// a rotatable design over decades stays positive) or linear [default: log].
+    #[arg(long, value_enum)]
+    pub k0_scale: Option<ScaleArg>,
     /// A design factor name=low,high[,log|linear], repeated for 2 to 5 factors: exactly these
     /// law parameters are fitted (e.g. --factor tau_i=8,16 --factor k0_i=1500,4500 --factor
     /// g_ic=0.3,0.6; tau_cr, k0 and gc are accepted for tau_i, k0_i, g_ic), the others keep
@@ -195,7 +191,8 @@ pub struct FitArgs {
     /// finer ones, fitted again on them. Allowed: 1e-5 to 0.05.
     #[arg(long)]
     pub tolerance: Option<f64>,
-    /// Output folder (default results/fit-<exp>-l<λ>/).
+    /// Output folder (default results/fit-<exp>-l<λ>/; a joint fit's
+    /// results/fit-<first exp>-joint<n>-l<λ>/, n the records).
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -229,10 +226,10 @@ impl FitArgs {
             model: self.model.into(),
             tau_range: self.tau_range,
             k0_range: self.k0_range,
-            k0_scale: match self.k0_scale {
+            k0_scale: self.k0_scale.map(|s| match s {
                 ScaleArg::Log => Scale::Log,
                 ScaleArg::Linear => Scale::Linear,
-            },
+            }),
             factors: self.factors.clone(),
             core: match self.core {
                 CoreArg::Auto => Core::Auto,
@@ -296,8 +293,9 @@ pub struct SweepArgs {
 }
 
 /// `result` of a fit job; when its design had too few runs, the design runs and their
-/// reasons are written to `out` first (`fit.json`, `design.csv`; a distribution's into
-/// `out/distribution<k>`, a sweep's into `out/l<λ>`) and the error says where.
+/// reasons are written to `out/failed` first (`fit.json`, `design.csv`; a distribution's into
+/// `out/failed/distribution<k>`, a sweep's into `out/failed/l<λ>`), beside the outputs of the
+/// last fit that succeeded into `out`, and the error says where.
 fn keep_design_runs<T>(
     result: Result<T, WorkflowError>,
     folder: OutputFolder,
@@ -310,18 +308,28 @@ fn keep_design_runs<T>(
     let WorkflowError::Design(partial) = &e else {
         return Err(e.into());
     };
-    let sub = match (partial.distribution, sweep) {
-        (Some(k), _) => PathBuf::from(format!("distribution{k}")),
-        (None, true) => PathBuf::from(format!("l{}", partial.failure.lambda)),
-        (None, false) => PathBuf::new(),
-    };
+    let sub = Path::new("failed").join(match (partial.distribution, sweep) {
+        (Some(k), _) => format!("distribution{k}"),
+        (None, true) => format!("l{}", partial.failure.lambda),
+        (None, false) => String::new(),
+    });
     write_failed_fit(&folder.path().join(&sub), partial)?;
     let shown = folder.out().join(&sub).join("design.csv");
-    folder.commit()?;
+    folder.commit_failure()?;
     Err(anyhow::Error::new(e).context(format!(
         "the fit stopped at its design; each run and its reason are in {}",
         shown.display()
     )))
+}
+
+/// The records' part of a default output folder's name: the record's stem, and for a joint
+/// fit the first record's with `-joint<n>` (n records), so that it does not replace the
+/// first record's own fit.
+fn records_stem(job: &FitJob) -> String {
+    match job.joint.len() {
+        0 => stem(&job.exp),
+        others => format!("{}-joint{}", stem(&job.exp), others + 1),
+    }
 }
 
 /// `czm-fit --exp FILE --lambda L`.
@@ -330,7 +338,7 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("results/fit-{}-l{}", stem(&job.exp), job.lambda)));
+        .unwrap_or_else(|| PathBuf::from(format!("results/fit-{}-l{}", records_stem(&job), job.lambda)));
     let folder = open_out(&out, "fit", &inputs(&job))?;
     let (run, folder) = keep_design_runs(with_progress(quiet, |p| workflow::fit(&job, p)), folder, false)?;
     let result = &run.result;
@@ -422,7 +430,7 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
         .fit
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("results/sweep-{}", stem(&job.exp))));
+        .unwrap_or_else(|| PathBuf::from(format!("results/sweep-{}", records_stem(&job))));
     let folder = open_out(&out, "sweep", &inputs(&job))?;
     let (run, folder) = keep_design_runs(
         with_progress(quiet, |p| workflow::sweep(&job, &args.lambdas, p)),
@@ -480,7 +488,7 @@ fn run_distributions(args: &SweepArgs, job: &FitJob, quiet: bool) -> Result<()> 
         .fit
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("results/table4-{}", stem(&job.exp))));
+        .unwrap_or_else(|| PathBuf::from(format!("results/table4-{}", records_stem(job))));
     let folder = open_out(&out, "sweep --distributions", &inputs(job))?;
     let (run, folder) = keep_design_runs(
         with_progress(quiet, |p| workflow::fit_distributions(job, &args.distributions, p)),
@@ -499,6 +507,7 @@ fn run_distributions(args: &SweepArgs, job: &FitJob, quiet: bool) -> Result<()> 
 mod tests {
     use clap::Parser;
 
+    use super::records_stem;
     use crate::cli::{Cli, Command};
 
     fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
@@ -524,7 +533,7 @@ mod tests {
     #[test]
     fn negative_numbers_reach_the_library_checks() {
         let cli = parse(&["--exp", "e.csv", "--lambda", "-0.1", "--tau-range", "-8,16"]).unwrap();
-        assert_eq!((cli.fit.lambda, cli.fit.tau_range.low), (-0.1, -8.0));
+        assert_eq!((cli.fit.lambda, cli.fit.tau_range.map(|r| r.low)), (-0.1, Some(-8.0)));
         let Some(Command::Sweep(s)) = parse(&["sweep", "--lambdas", "-0.5,1"]).unwrap().command else {
             panic!("not a sweep");
         };
@@ -580,15 +589,24 @@ mod tests {
         assert!(e.contains("--distributions") && e.contains("--lambdas"), "{e}");
         assert!(parse(&["sweep", "--exp", "e.csv", "--distributions", "1"]).is_ok());
         let job = |args: &[&str]| parse(args).unwrap().fit.job().unwrap();
-        assert_eq!(job(&["--exp", "e.csv"]).k0_scale, czm_fit::doe::Scale::Log);
+        assert_eq!(job(&["--exp", "e.csv"]).k0_scale, None, "log: the library's default");
         assert_eq!(
             job(&["--exp", "e.csv", "--k0-scale", "linear"]).k0_scale,
-            czm_fit::doe::Scale::Linear
+            Some(czm_fit::doe::Scale::Linear)
         );
         let e = parse(&["--exp", "e.csv", "--k0-scale", "decibel"])
             .unwrap_err()
             .to_string();
         assert!(e.contains("--k0-scale") && e.contains("log"), "{e}");
+    }
+
+    /// A joint fit's default folder is its own: it replaced the first record's single fit.
+    #[test]
+    fn a_joint_fit_names_its_default_folder_apart_from_the_first_records_fit() {
+        let job = |args: &[&str]| parse(args).unwrap().fit.job().unwrap();
+        assert_eq!(records_stem(&job(&["--exp", "d/DCB-01.csv"])), "DCB-01");
+        let joint = job(&["--exp", "d/DCB-01.csv", "--exp", "DCB-06.csv", "--exp", "DCB-09.csv"]);
+        assert_eq!(records_stem(&joint), "DCB-01-joint3");
     }
 
     #[test]
@@ -606,8 +624,8 @@ mod tests {
         .unwrap();
         let job = cli.fit.job().unwrap();
         assert_eq!(job.centre, 3);
-        assert_eq!(job.tau_range.bounds(), [9.0, 15.0]);
-        assert_eq!(job.k0_range.bounds(), [1500.0, 4500.0]);
+        assert_eq!(job.tau_bounds(), [9.0, 15.0]);
+        assert_eq!((job.k0_range, job.k0_bounds()), (None, [1500.0, 4500.0]));
         assert_eq!(job.design, czm_fit::doe::CcdKind::FaceCentred);
         let e = parse(&[]).unwrap().fit.job().unwrap_err().to_string();
         assert!(e.contains("--exp FILE is required"), "{e}");

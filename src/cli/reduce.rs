@@ -47,6 +47,10 @@ pub struct ReduceArgs {
     /// G_I formula (overrides the config): Eq. 3.2 with the modulus, or the compliance form.
     #[arg(long, value_enum)]
     pub g_i_method: Option<GiMethodArg>,
+    /// Reduce even a record whose compliance is outside 0.4–6 times the specimen's beam
+    /// theory (units, or another specimen): the error becomes a warning.
+    #[arg(long)]
+    pub skip_plausibility: bool,
 }
 
 /// Reduces, writes the outputs, prints one line per specimen.
@@ -63,6 +67,7 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
         }),
         format: args.record.format(),
         cleaning: args.record.cleaning(),
+        skip_plausibility: args.skip_plausibility,
     };
     let inputs: Vec<&Path> = args
         .exp
@@ -109,6 +114,9 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
     println!("modulus used: {:.1} MPa", run.summary.modulus.used_mpa);
     for w in run.modulus_warnings() {
         eprintln!("warning: {w}");
+    }
+    for (specimen, why) in run.implausible() {
+        eprintln!("warning: {specimen}: plausibility (skipped): {why}");
     }
     for w in written {
         println!("wrote {}", w.display());

@@ -10,6 +10,7 @@ use super::common::{
 use super::fit::ModelArg;
 use czm_fit::report::OutputFolder;
 use czm_fit::report::{write_partial_curve, write_simulation, Simulation};
+use czm_fit::solver::Abscissa;
 use czm_fit::workflow::{self, SimulateJob, SimulationRun, WorkflowError};
 
 /// Arguments of `czm-fit simulate`.
@@ -218,9 +219,13 @@ fn print_summary(sim: &SimulationRun) {
     }
     if let Some(r) = &sim.against_reference {
         println!(
-            "against the reference: peak {:+.3} %, E_f {:.4} over openings {:.3}–{:.3} mm",
+            "against the reference: peak {:+.3} %, E_f {:.4} over {} {:.3}–{:.3} mm",
             100.0 * r.peak_difference,
             r.e_f,
+            match summary.abscissa {
+                Abscissa::Opening => "openings",
+                Abscissa::TopArm => "the top arm's δ₁",
+            },
             r.compared_mm[0],
             r.compared_mm[1]
         );

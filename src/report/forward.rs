@@ -7,7 +7,7 @@ use super::{write_file, ReportError};
 use crate::analysis::{tip_mixity_deg, CurveMixity, StepMixity, GROWTH_WINDOW_MM};
 use crate::plot::{save_panels, Chart, Scale, Series, Style};
 use crate::reduction::{mixity_deg, Locus};
-use crate::solver::{Curve, CurvePoint};
+use crate::solver::{Abscissa, Curve, CurvePoint};
 use crate::verify::{DistributionRun, PatchCurve};
 use crate::workflow::SimulationSummary;
 
@@ -50,17 +50,18 @@ pub fn curve_csv(curve: &Curve, mixity: Option<&CurveMixity>) -> String {
     s
 }
 
-fn curve_chart(title: &str, curves: &[(&str, &Curve)], reference: Option<(&str, &[(f64, f64)])>) -> Chart {
-    let mut chart = Chart::new(title, "load-line opening δ₁ + δ₂ [mm]", "load F [N]");
+fn curve_chart(
+    title: &str,
+    abscissa: Abscissa,
+    curves: &[(&str, &Curve)],
+    reference: Option<(&str, &[(f64, f64)])>,
+) -> Chart {
+    let mut chart = Chart::new(title, abscissa.label(), "load F [N]");
     if let Some((name, pts)) = reference {
         chart = chart.with(Series::new(name, pts.to_vec(), Style::Dashed));
     }
     for (name, c) in curves {
-        chart = chart.with(Series::new(
-            *name,
-            c.points.iter().map(|p| (p.opening_mm, p.load_n)).collect(),
-            Style::Line,
-        ));
+        chart = chart.with(Series::new(*name, c.along(abscissa), Style::Line));
     }
     chart
 }
@@ -166,7 +167,8 @@ pub fn write_simulation(
     } else {
         "SSPH/MLPG"
     };
-    let mut chart = curve_chart("DCB load–displacement curve", &[(model, curve)], reference);
+    let abscissa = summary.abscissa;
+    let mut chart = curve_chart("DCB load–displacement curve", abscissa, &[(model, curve)], reference);
     if let Some(band) = sim.band {
         // one series in one colour: the outline of the band, the lower edge out and the upper back
         let [mut outline, hi] = band.edges();
@@ -182,8 +184,11 @@ pub fn write_simulation(
         let name = (path.parent().and_then(Path::file_name))
             .unwrap_or(path.as_os_str())
             .to_string_lossy();
-        let points = replicate.points.iter().map(|p| (p.opening_mm, p.load_n)).collect();
-        chart = chart.with(Series::new(format!("replicate {name}"), points, Style::Line));
+        chart = chart.with(Series::new(
+            format!("replicate {name}"),
+            replicate.along(abscissa),
+            Style::Line,
+        ));
     }
     write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;
@@ -433,6 +438,7 @@ pub fn write_pirondi(
     let curves: Vec<(&str, &Curve)> = names.iter().zip(runs).map(|(n, r)| (n.as_str(), &r.curve)).collect();
     let chart = curve_chart(
         "Fig. 6 analogue: Pirondi/Alfano DCB (B = 25 mm)",
+        Abscissa::Opening,
         &curves,
         Some(("independent FE reference", reference)),
     );

@@ -223,17 +223,42 @@ impl OutputFolder {
     }
 
     /// Puts the staging folder in place as `out`, with the old folder's entries that are not
-    /// this command's outputs, then removes the old folder and the lock.
+    /// this command's outputs (nor the report of its last failure, [`Self::commit_failure`]),
+    /// then removes the old folder and the lock.
     ///
     /// # Errors
     /// [`OutputError::Io`]; `out` is then the old folder, untouched.
-    pub fn commit(mut self) -> Result<(), OutputError> {
+    pub fn commit(self) -> Result<(), OutputError> {
+        self.commit_as(false)
+    }
+
+    /// Puts the report of a failed run in place: as [`Self::commit`], but the command's
+    /// outputs of its last successful run stay, and only the report of its last failure is
+    /// replaced; the report's entries are named in the manifest as the command's failure
+    /// (`"<command> failed"`), which the next successful run removes.
+    ///
+    /// # Errors
+    /// As [`Self::commit`].
+    pub fn commit_failure(self) -> Result<(), OutputError> {
+        self.commit_as(true)
+    }
+
+    fn commit_as(mut self, failure: bool) -> Result<(), OutputError> {
         let mut guard = active();
         let fresh = entry_names(&self.staging)?;
+        let failure_key = format!("{} failed", self.command);
+        let key = if failure {
+            failure_key.clone()
+        } else {
+            self.command.clone()
+        };
         let mut manifest = Manifest::default();
         if self.target.is_dir() {
             manifest = Manifest::read(&self.target.join(MANIFEST));
-            let stale = manifest.outputs.remove(&self.command).unwrap_or_default();
+            let mut stale = manifest.outputs.remove(&failure_key).unwrap_or_default();
+            if !failure {
+                stale.extend(manifest.outputs.remove(&self.command).unwrap_or_default());
+            }
             for name in entry_names(&self.target)? {
                 if name != MANIFEST && !fresh.contains(&name) && !stale.contains(&name) {
                     let (from, to) = (self.target.join(&name), self.staging.join(&name));
@@ -248,7 +273,7 @@ impl OutputFolder {
         for names in manifest.outputs.values_mut() {
             names.retain(|n| !fresh.contains(n));
         }
-        manifest.outputs.insert(self.command.clone(), fresh);
+        manifest.outputs.insert(key, fresh);
         manifest.write(&self.staging.join(MANIFEST))?;
         at(&self.staging, sync_tree(&self.staging))?;
         put_in_place(&self.staging, &self.target)?;
@@ -643,6 +668,29 @@ mod tests {
         let m = Manifest::read(&out.join(MANIFEST));
         assert_eq!(m.outputs["reduce"], ["summary.json"]);
         assert_eq!(m.outputs["other"], ["other.csv"]);
+    }
+
+    /// A failure's report joins the last successful run's outputs without replacing them,
+    /// replaces the report of an earlier failure, and goes with the next successful run.
+    #[test]
+    fn a_failure_report_keeps_the_last_results_until_a_run_succeeds() {
+        let s = scratch("failure");
+        let out = s.0.join("out");
+        let fail = |report: &str| {
+            let folder = OutputFolder::begin(&out, "fit", &[]).unwrap();
+            fs::create_dir(folder.path().join("failed")).unwrap();
+            fs::write(folder.path().join("failed/design.csv"), report).unwrap();
+            folder.commit_failure().unwrap();
+        };
+        run(&out, "fit", &[("fit.json", "good"), ("curves.csv", "good")]);
+        fail("first");
+        fail("second");
+        assert_eq!(listing(&out), ["curves.csv", "failed", "fit.json"]);
+        assert_eq!(fs::read_to_string(out.join("fit.json")).unwrap(), "good");
+        assert_eq!(fs::read_to_string(out.join("failed/design.csv")).unwrap(), "second");
+        run(&out, "fit", &[("fit.json", "new")]);
+        assert_eq!(listing(&out), ["fit.json"], "the success drops the failure's report");
+        assert_eq!(listing(&s.0), ["out"]);
     }
 
     #[test]

@@ -192,6 +192,11 @@ impl Curve {
         self.points.iter().copied().max_by(|a, b| a.load_n.total_cmp(&b.load_n))
     }
 
+    /// The (displacement, load) pairs of the curve along `abscissa`.
+    pub fn along(&self, abscissa: Abscissa) -> Vec<(f64, f64)> {
+        self.points.iter().map(|p| (abscissa.of(p), p.load_n)).collect()
+    }
+
     /// The checks every finished run passes (SSPH and beam model alike): the process zone
     /// spans `params.min_process_zone_nodes` separation nodes of `node_spacing_mm` (the
     /// finest on the crack path) and the energy balance holds to `params.max_energy_error`.
@@ -305,8 +310,15 @@ pub fn load_rate_on_first_branch(pts: &[(f64, f64)], rates: &[(f64, f64)], d: f6
 /// of `reference` ((opening, load) pairs, increasing opening) that `curve` also covers.
 /// None when the curves do not overlap.
 pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -> Option<f64> {
-    let lo = reference.first()?.0.max(curve.points.first()?.opening_mm);
-    let hi = reference.last()?.0.min(curve.points.last()?.opening_mm);
+    relative_misfit_along(reference, &curve.along(Abscissa::Opening), n)
+}
+
+/// E_f of Eq. 5.2 between two curves of (displacement, load) pairs, `computed` against
+/// `reference`, at `n` equally spaced displacements over the range both cover, each load on
+/// its curve's first branch there. None when they do not overlap.
+pub fn relative_misfit_along(reference: &[(f64, f64)], computed: &[(f64, f64)], n: usize) -> Option<f64> {
+    let lo = reference.first()?.0.max(computed.first()?.0);
+    let hi = reference.last()?.0.min(computed.last()?.0);
     if hi <= lo || n < 2 {
         return None;
     }
@@ -314,11 +326,50 @@ pub fn relative_load_misfit(reference: &[(f64, f64)], curve: &Curve, n: usize) -
     for i in 0..n {
         // clamped: lo + (hi − lo)·1 can round past hi
         let d = (lo + (hi - lo) * i as f64 / (n - 1) as f64).min(hi);
-        let (f_ref, f_num) = (load_on_first_branch(reference, d)?, curve.load_at(d)?);
+        let (f_ref, f_num) = (load_on_first_branch(reference, d)?, load_on_first_branch(computed, d)?);
         num += (f_ref - f_num).powi(2);
         den += f_ref * f_ref;
     }
     (den > 0.0).then(|| (num / den).sqrt())
+}
+
+/// The displacement a load–displacement curve is drawn and compared against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Abscissa {
+    /// The load-line opening δ = δ₁ + δ₂ (mode I and mixed mode).
+    Opening,
+    /// The top arm's load-line displacement δ₁: pure mode II (R = −1), where the opening
+    /// stays zero (the paper's Fig. 11 plots F against δ₁).
+    TopArm,
+}
+
+impl Abscissa {
+    /// The abscissa of a specimen of displacement ratio `ratio_r`: [`Abscissa::TopArm`] for
+    /// pure mode II (R = −1), [`Abscissa::Opening`] otherwise.
+    pub fn of_ratio(ratio_r: f64) -> Self {
+        if ratio_r == -1.0 {
+            Self::TopArm
+        } else {
+            Self::Opening
+        }
+    }
+
+    /// Its value at `p` \[mm\].
+    pub fn of(self, p: &CurvePoint) -> f64 {
+        match self {
+            Self::Opening => p.opening_mm,
+            Self::TopArm => p.delta1_mm,
+        }
+    }
+
+    /// The axis label of a plot.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Opening => "load-line opening δ₁ + δ₂ [mm]",
+            Self::TopArm => "top arm's load-line displacement δ₁ [mm]",
+        }
+    }
 }
 
 #[cfg(test)]

@@ -37,8 +37,8 @@ mod sensitivity;
 pub use beam::BeamModel;
 pub use condensed::{CondensedModel, LoadArm, LoadOutput, SetupStats};
 pub use curve::{
-    load_on_first_branch, load_rate_on_first_branch, relative_load_misfit, Curve, CurvePoint, CurveSensitivity,
-    GrowthWindow, ProcessZone, RunStats,
+    load_on_first_branch, load_rate_on_first_branch, relative_load_misfit, relative_misfit_along, Abscissa, Curve,
+    CurvePoint, CurveSensitivity, GrowthWindow, ProcessZone, RunStats,
 };
 pub use error::RunError;
 pub use line::{CohesiveLine, Coupling};

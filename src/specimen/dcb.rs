@@ -64,11 +64,17 @@ impl DcbGeometry {
     }
 }
 
-/// A (dx, dy) pair from a config: exactly two numbers (a third value is refused, not dropped).
-fn exactly_two<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+/// A pair from a config ((dx, dy), a range [low, high]): exactly two numbers (a third value
+/// is refused, not dropped).
+pub(crate) fn exactly_two<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
     let v = Vec::<f64>::deserialize(d)?;
     <[f64; 2]>::try_from(v.as_slice())
-        .map_err(|_| serde::de::Error::custom(format!("expected 2 values [dx, dy], got {}: {v:?}", v.len())))
+        .map_err(|_| serde::de::Error::custom(format!("expected 2 values, got {}: {v:?}", v.len())))
+}
+
+/// An optional pair ([`exactly_two`]); with `#[serde(default)]`, absent is None.
+pub(crate) fn exactly_two_if_given<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+    exactly_two(d).map(Some)
 }
 
 /// Memory a model may take before it is refused (a third of the machine's 24 GB).
@@ -937,7 +943,7 @@ mod tests {
             let broken = text.replace("adherend = [1.0, 1.0]", &format!("adherend = {pair}"));
             assert_ne!(broken, text);
             let e = toml::from_str::<DcbConfig>(&broken).unwrap_err().to_string();
-            assert!(e.contains(&format!("expected 2 values [dx, dy], got {count}")), "{e}");
+            assert!(e.contains(&format!("expected 2 values, got {count}")), "{e}");
         }
     }
 

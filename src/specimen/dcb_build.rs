@@ -294,6 +294,12 @@ impl DcbConfig {
     /// with nodes at the cohesive spacing over the fine zone, graded to the coarse adherend dx.
     pub fn build_beam(&self) -> Result<BeamModel, InputError> {
         self.validate()?;
+        InputError::require(
+            self.specimen.ratio_r == 1.0,
+            "--model beam",
+            "a pure mode I specimen (ratio_r = 1): the beam model is one arm by symmetry",
+            self.specimen.ratio_r,
+        )?;
         let g = &self.specimen;
         let d = &self.discretization;
         let (e_prime, g_shear) = self.arm_moduli();

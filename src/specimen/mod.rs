@@ -13,6 +13,7 @@ mod fields;
 mod manufactured;
 mod spacing;
 
+pub(crate) use dcb::{exactly_two, exactly_two_if_given};
 pub use dcb::{
     AdhesiveLayer, ArmKinematics, DcbCohesive, DcbConfig, DcbDiscretization, DcbGeometry, Kinematics, LawFamily,
 };

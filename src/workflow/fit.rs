@@ -104,19 +104,44 @@ const TRILINEAR_DEFAULT_FACTORS: [&str; 3] = ["g_tip", "tau_bridge", "g_bridge"]
 /// theirs.
 const TRILINEAR_DEFAULT_SPREAD: f64 = 1.5;
 
+/// The τ_cr range \[MPa\] of the bilinear law's default fit (the paper's §5.1).
+pub const DEFAULT_TAU_RANGE: [f64; 2] = [8.0, 16.0];
+
+/// The K₀ range \[N/mm³\] of the bilinear law's default fit (the paper's §5.1).
+pub const DEFAULT_K0_RANGE: [f64; 2] = [1500.0, 4500.0];
+
 /// The factors of a fit without `--factor`: τ_cr over `tau_range` and K₀ over `k0_range`
 /// (coded by `k0_scale`) for the bilinear law, [`TRILINEAR_DEFAULT_FACTORS`] over the law's
 /// values ÷ and × [`TRILINEAR_DEFAULT_SPREAD`] (log) for the trilinear one.
 ///
 /// # Errors
-/// [`InputError`] for a bad range, or a law with neither set of parameters.
+/// [`InputError`] for a bad range, the bilinear law's ranges given for a law without τ_cr
+/// (they would not be used), or a law with neither set of parameters.
 fn default_factors(job: &FitJob, law: &dyn CohesiveLaw) -> Result<Vec<Factor>, InputError> {
     let names = law.parameter_names();
     if names.contains(&TAU_I) {
-        return Ok(Region::new(job.tau_range.bounds(), job.k0_range.bounds())?
-            .with_scale(K0_I, job.k0_scale)
+        return Ok(Region::new(job.tau_bounds(), job.k0_bounds())?
+            .with_scale(K0_I, job.k0_scale.unwrap_or(Scale::Log))
             .factors);
     }
+    let given: Vec<&str> = [
+        ("--tau-range", job.tau_range.is_some()),
+        ("--k0-range", job.k0_range.is_some()),
+        ("--k0-scale", job.k0_scale.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(flag, given)| given.then_some(flag))
+    .collect();
+    InputError::require(
+        given.is_empty(),
+        "--tau-range, --k0-range, --k0-scale",
+        "the bilinear law's default factors (τ_cr, K₀): for this law name the factors with --factor name=low,high",
+        format!(
+            "{} given, and the config's law has {}",
+            given.join(", "),
+            names.join(", ")
+        ),
+    )?;
     let values = law.parameters();
     let factors: Option<Vec<Factor>> = (TRILINEAR_DEFAULT_FACTORS.iter())
         .map(|&name| {
@@ -228,12 +253,15 @@ pub struct FitJob {
     pub config: Option<PathBuf>,
     /// The forward model.
     pub model: ForwardKind,
-    /// τ_cr range \[MPa\] (coded ±1 of the first design). Requirement: 0 < low < high.
-    pub tau_range: ParamRange,
-    /// K₀ range \[N/mm³\] (coded ±1 of the first design). Requirement: 0 < low < high.
-    pub k0_range: ParamRange,
-    /// How the K₀ range is coded (log by default: see [`Scale`]).
-    pub k0_scale: Scale,
+    /// τ_cr range \[MPa\] of the bilinear law's default fit (coded ±1 of the first design);
+    /// None: [`DEFAULT_TAU_RANGE`]. Requirement: 0 < low < high, and a law with τ_cr (given
+    /// for another law without `factors`, an error: it would not be used).
+    pub tau_range: Option<ParamRange>,
+    /// K₀ range \[N/mm³\] of the bilinear law's default fit; None: [`DEFAULT_K0_RANGE`].
+    /// Requirement: as `tau_range`.
+    pub k0_range: Option<ParamRange>,
+    /// How the K₀ range is coded; None: log (see [`Scale`]). Requirement: as `tau_range`.
+    pub k0_scale: Option<Scale>,
     /// The design factors (`--factor name=low,high`): when given, exactly these law
     /// parameters are fitted (2 to 5 of them) and the others keep the config's values;
     /// `tau_range`, `k0_range` and `k0_scale` are then not used. Empty: the paper's
@@ -297,9 +325,9 @@ impl FitJob {
             lambda: crate::doe::DEFAULT_LAMBDA,
             config: None,
             model,
-            tau_range: ParamRange::new(8.0, 16.0),
-            k0_range: ParamRange::new(1500.0, 4500.0),
-            k0_scale: Scale::Log,
+            tau_range: None,
+            k0_range: None,
+            k0_scale: None,
             factors: Vec::new(),
             core: Core::Auto,
             max_runs: None,
@@ -318,6 +346,16 @@ impl FitJob {
             tolerance: None,
             cache: RunStoreChoice::Memory,
         }
+    }
+
+    /// The τ_cr range of the bilinear law's default fit: `tau_range`, else [`DEFAULT_TAU_RANGE`].
+    pub fn tau_bounds(&self) -> [f64; 2] {
+        self.tau_range.map_or(DEFAULT_TAU_RANGE, |r| r.bounds())
+    }
+
+    /// The K₀ range of the bilinear law's default fit: `k0_range`, else [`DEFAULT_K0_RANGE`].
+    pub fn k0_bounds(&self) -> [f64; 2] {
+        self.k0_range.map_or(DEFAULT_K0_RANGE, |r| r.bounds())
     }
 }
 
@@ -520,10 +558,37 @@ fn load_record(
     if let Some(t) = job.tolerance {
         check_tolerance(t, "--tolerance")?;
         let mut at = cfg.clone();
-        at.cohesive.tau_mpa = spacing_tau.unwrap_or(job.tau_range.bounds()[1]);
+        at.cohesive.tau_mpa = match spacing_tau {
+            Some(tau) => tau,
+            None => strongest_tip(job, &cfg)?,
+        };
         cfg.discretization = at.with_tolerance_spacing(t).discretization;
     }
     Ok((cfg, record, exp))
+}
+
+/// The tip strength (τ_cr of the bilinear law, τ₁ of the trilinear one) whose process zone,
+/// the shortest of the fit's, the first pass's spacings of `--tolerance` are chosen for: the
+/// top of its range where it is a factor, the config's where it is not.
+///
+/// # Errors
+/// [`WorkflowError`] for a config without a law or a factor the law does not have.
+fn strongest_tip(job: &FitJob, cfg: &DcbConfig) -> Result<f64, WorkflowError> {
+    let (law, _) = config_law(cfg)?;
+    let names = law.parameter_names();
+    if job.factors.is_empty() {
+        return Ok(if names.contains(&TAU_I) {
+            job.tau_bounds()[1]
+        } else {
+            cfg.cohesive.tau_mpa
+        });
+    }
+    for f in &job.factors {
+        if [TAU_I, "tau_tip"].contains(&resolve_name(&f.name, names, "--factor")?.as_str()) {
+            return Ok(f.range.bounds()[1]);
+        }
+    }
+    Ok(cfg.cohesive.tau_mpa)
 }
 
 /// The (record, config) pairs of `job`: the first record with `job.config`, then those of
@@ -1175,6 +1240,79 @@ mod tests {
         let fixed = ["g_tip".to_string()];
         let r = fit_region(&job, &trilinear(None), &fixed).unwrap();
         assert_eq!(r.names(), ["tau_bridge", "g_bridge"]);
+    }
+
+    /// `--tau-range`, `--k0-range` and `--k0-scale` belong to the bilinear law's default
+    /// factors: given for a law without τ_cr they are refused by name (they were ignored), and
+    /// --factor, which replaces them, still fits that law.
+    #[test]
+    fn the_bilinear_ranges_are_refused_for_a_law_without_them() {
+        let plain = FitJob::new("e.csv".into(), ForwardKind::Beam);
+        for (job, given) in [
+            (
+                FitJob {
+                    tau_range: Some(ParamRange::new(8.0, 16.0)),
+                    ..plain.clone()
+                },
+                "got --tau-range given",
+            ),
+            (
+                FitJob {
+                    k0_range: Some(ParamRange::new(1e3, 1e4)),
+                    k0_scale: Some(Scale::Linear),
+                    ..plain.clone()
+                },
+                "got --k0-range, --k0-scale given",
+            ),
+        ] {
+            let e = fit_region(&job, &trilinear(None), &[]).unwrap_err().to_string();
+            assert!(
+                e.contains("--factor") && e.contains("g_tip") && e.contains(given),
+                "{e}"
+            );
+            assert_eq!(fit_region(&job, &bilinear(), &[]).unwrap().names(), ["tau_i", "k0_i"]);
+        }
+        let with_factor = FitJob {
+            factors: vec!["tau_bridge=0.4,1".parse().unwrap()],
+            ..plain
+        };
+        assert_eq!(
+            fit_region(&with_factor, &trilinear(None), &[]).unwrap().names(),
+            ["tau_bridge"]
+        );
+    }
+
+    /// `--tolerance` chooses the first pass's spacings for the strongest tip the fit tries:
+    /// the top of the tip strength's range where it is a factor, the config's own where not
+    /// (a trilinear law's τ₁ was replaced by the bilinear default's 16 MPa, a coarser zone).
+    #[test]
+    fn the_tolerance_spacings_are_chosen_for_the_strongest_tip_of_the_fit() {
+        let config =
+            |name: &str| read_dcb_config(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(name)).unwrap();
+        let (paper, hartlen) = (config("paper_mode1_a50.toml"), config("hartlen_dcb06.toml"));
+        let job = |factors: &[&str]| FitJob {
+            factors: factors.iter().map(|f| f.parse().unwrap()).collect(),
+            ..FitJob::new("e.csv".into(), ForwardKind::Beam)
+        };
+        assert_eq!(strongest_tip(&job(&[]), &paper).unwrap(), DEFAULT_TAU_RANGE[1]);
+        let given = FitJob {
+            tau_range: Some(ParamRange::new(9.0, 21.0)),
+            ..job(&[])
+        };
+        assert_eq!(strongest_tip(&given, &paper).unwrap(), 21.0);
+        assert_eq!(
+            strongest_tip(&job(&["gc=0.2,0.4", "tau_cr=5,30"]), &paper).unwrap(),
+            30.0
+        );
+        assert_eq!(
+            strongest_tip(&job(&["gc=0.2,0.4"]), &paper).unwrap(),
+            paper.cohesive.tau_mpa
+        );
+        assert_eq!(strongest_tip(&job(&[]), &hartlen).unwrap(), 35.0);
+        assert_eq!(
+            strongest_tip(&job(&["tau_tip=20,45", "g_tip=0.3,0.4"]), &hartlen).unwrap(),
+            45.0
+        );
     }
 
     #[test]

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use super::WorkflowError;
 use crate::error::InputError;
 use crate::io::{build_summary, read_experiment_with, ExtraColumn, IoError, RecordFormat, ReduceConfig, Summary};
-use crate::reduction::{pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction};
+use crate::reduction::{
+    likely_cause, pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction, RATIO_ERROR,
+};
 
 /// Relative difference between the modulus a specimen's C^(1/3) slope implies and the one
 /// used beyond which [`ReduceRun::modulus_warnings`] warns.
@@ -31,6 +33,9 @@ pub struct ReduceJob {
     pub format: RecordFormat,
     /// How every specimen is cleaned before it is reduced.
     pub cleaning: CleaningOptions,
+    /// Reduce even a specimen whose compliance does not fit the specimen's beam
+    /// (`--skip-plausibility`): [`ReduceRun::implausible`]'s errors become warnings.
+    pub skip_plausibility: bool,
 }
 
 /// Builds the specimen of `job` (config, then its values and its record format), validates
@@ -68,7 +73,11 @@ pub fn reduce(job: &ReduceJob) -> Result<ReduceRun, WorkflowError> {
     let format = cfg.record.format(&job.format);
     (cfg.record.delimiter, cfg.record.columns) = (format.delimiter, format.columns);
     cfg.validate().map_err(WorkflowError::Specimen)?;
-    Ok(reduce_files(&job.files, &cfg, &job.cleaning)?)
+    let run = reduce_files(&job.files, &cfg, &job.cleaning)?;
+    match run.implausible().into_iter().next() {
+        Some((file, why)) if !job.skip_plausibility => Err(WorkflowError::Implausible { file, why }),
+        _ => Ok(run),
+    }
 }
 
 /// The result of a reduce run, before anything is written.
@@ -89,6 +98,33 @@ pub struct ReduceRun {
 }
 
 impl ReduceRun {
+    /// The specimens ("file (specimen name)", why) whose measured compliance does not fit the specimen's beam:
+    /// ρ = C_rec / C_CBT = E / E_app (the modulus used over the one the C^(1/3) slope implies,
+    /// Eq. 3.2's compliance being ∝ 1/E) outside the plausibility check's error window
+    /// [`RATIO_ERROR`], as the fit's check of the initial compliance refuses it
+    /// (docs/records.md): a load in kN or an opening in inches read as N and mm, or the
+    /// record of another specimen. Its G would be off by the same factor.
+    pub fn implausible(&self) -> Vec<(String, String)> {
+        let used = self.summary.modulus.used_mpa;
+        (self.summary.specimens.iter())
+            .filter_map(|s| {
+                let ratio = used / s.apparent_modulus_mpa?;
+                (!(RATIO_ERROR[0]..=RATIO_ERROR[1]).contains(&ratio)).then(|| {
+                    (
+                        format!("{} (specimen {})", s.file, s.specimen),
+                        format!(
+                            "its compliance is ρ = {ratio:.3e} times the specimen's beam theory (the C^(1/3) slope implies E = {:.4e} MPa against {used:.0} MPa); allowed {}–{}: {}",
+                            used / ratio,
+                            RATIO_ERROR[0],
+                            RATIO_ERROR[1],
+                            likely_cause(ratio)
+                        ),
+                    )
+                })
+            })
+            .collect()
+    }
+
     /// One warning per specimen whose C^(1/3) slope implies a modulus more than 5 % from
     /// the one used: Eq. 3.2 and the measured compliance then disagree, and G_I from Eq. 3.2
     /// may be biased (see docs/reduce.md).

@@ -26,7 +26,7 @@ use crate::reduction::{
     reduce_specimen, Beam, CleaningOptions, CleaningReceipt, ColumnNames, Locus, ReductionError, ReductionOptions,
     SpecimenReduction, TestRecords,
 };
-use crate::solver::{relative_load_misfit, Curve, CurvePoint, SetupStats};
+use crate::solver::{relative_misfit_along, Abscissa, Curve, CurvePoint, SetupStats};
 use crate::specimen::{check_tolerance, DcbConfig, DcbDiscretization, LawFamily};
 
 /// Summary of a simulation.
@@ -51,6 +51,9 @@ pub struct SimulationSummary {
     pub params_from: Vec<String>,
     /// Peak load \[N\].
     pub peak_load_n: f64,
+    /// The displacement the curve is drawn and compared against (`curve.png`, the reference):
+    /// "opening" (δ₁ + δ₂), or "top_arm" (δ₁) in pure mode II, where the opening stays zero.
+    pub abscissa: Abscissa,
     /// Opening at the peak \[mm\].
     pub opening_at_peak_mm: f64,
     /// Final crack length from the load line \[mm\].
@@ -255,11 +258,11 @@ pub struct ReferenceComparison {
     /// Relative difference of the peaks, P/P_ref − 1.
     #[serde(rename = "peak_rel_error")]
     pub peak_difference: f64,
-    /// E_f of Eq. 5.2 over 100 openings of the reference (NaN, written null, when they do not
-    /// overlap).
+    /// E_f of Eq. 5.2 over 100 displacements of the reference along the summary's `abscissa`
+    /// (the opening; δ₁ in pure mode II), NaN, written null, when they do not overlap.
     pub e_f: f64,
-    /// The openings E_f compares over: the reference's range that the run covers \[mm\] (a
-    /// reference that opens further than `loading.max_opening_mm` extends the run to its end).
+    /// The displacements E_f compares over: the reference's range that the run covers \[mm\]
+    /// (a reference that opens further than `loading.max_opening_mm` extends the run to its end).
     pub compared_mm: [f64; 2],
     /// The R-curve of the reference against the simulated one, both reduced alike
     /// ([`RCurveComparison::of`]); absent when the reference has no crack lengths (or fewer
@@ -427,6 +430,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         cfg = cfg.with_tolerance_spacing(t);
     }
     cfg.validate().map_err(WorkflowError::Overrides)?;
+    let abscissa = Abscissa::of_ratio(cfg.specimen.ratio_r);
     let (reference, record_cleaning, plausibility, reference_records) = match &job.reference {
         Some(p) => {
             let r = checked_record(
@@ -437,7 +441,11 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
                 "simulate --reference",
                 job.skip_plausibility,
             )?;
-            (Some(r.load_curve()), Some(r.receipt), Some(r.check), Some(r.records))
+            let curve = match abscissa {
+                Abscissa::Opening => r.load_curve(),
+                Abscissa::TopArm => r.arm_curve(),
+            };
+            (Some(curve), Some(r.receipt), Some(r.check), Some(r.records))
         }
         None => (None, None, None, None),
     };
@@ -450,14 +458,6 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         cfg = cfg.covering(reference_end);
     }
     let law = cfg.law()?;
-    if job.model == ForwardKind::Beam {
-        InputError::require(
-            cfg.specimen.ratio_r == 1.0,
-            "--model beam",
-            "a pure mode I specimen (ratio_r = 1): the beam model is one arm by symmetry",
-            cfg.specimen.ratio_r,
-        )?;
-    }
     if let Some(sd) = job.modulus_sd {
         InputError::require(job.band, "--modulus-sd", "with --band (it is the band's)", sd)?;
         InputError::require(sd > 0.0 && sd <= 0.5, "--modulus-sd", "0 < σ_E ≤ 0.5 (relative)", sd)?;
@@ -576,13 +576,19 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     });
     let against_reference = reference.as_deref().map(|r| {
         let p_ref = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-        // the overlap that `relative_load_misfit` compares over
-        let opening = |p: Option<&CurvePoint>| p.map_or(f64::NAN, |p| p.opening_mm);
-        let lo = r.first().map_or(f64::NAN, |p| p.0).max(opening(curve.points.first()));
-        let hi = r.last().map_or(f64::NAN, |p| p.0).min(opening(curve.points.last()));
+        // the overlap that `relative_misfit_along` compares over
+        let computed = curve.along(abscissa);
+        let lo = r
+            .first()
+            .map_or(f64::NAN, |p| p.0)
+            .max(computed.first().map_or(f64::NAN, |p| p.0));
+        let hi = r
+            .last()
+            .map_or(f64::NAN, |p| p.0)
+            .min(computed.last().map_or(f64::NAN, |p| p.0));
         ReferenceComparison {
             peak_difference: peak.load_n / p_ref - 1.0,
-            e_f: relative_load_misfit(r, &curve, 100).unwrap_or(f64::NAN),
+            e_f: relative_misfit_along(r, &computed, 100).unwrap_or(f64::NAN),
             compared_mm: [lo, hi],
             r_curve: r_curves.as_ref().map(|(c, _)| *c),
         }
@@ -627,6 +633,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         cohesive: bilinear,
         params_from,
         peak_load_n: peak.load_n,
+        abscissa,
         opening_at_peak_mm: peak.opening_mm,
         final_crack_length_mm: curve.points.last().map_or(f64::NAN, |p| p.crack_length_mm),
         energy_balance_error: curve.energy_balance_error(),
