@@ -111,7 +111,7 @@ fn bad_input_is_refused_before_any_run() {
     std::fs::create_dir(&mine).unwrap();
     std::fs::write(mine.join("plan.json"), "{\"mine\": 1}").unwrap();
     for (out, says) in [
-        (mine.clone(), "holds files and no campaign plan"),
+        (mine.clone(), "holds plan.json, and no campaign plan"),
         (dir.clone(), "holds the campaign's input"),
         (good.clone(), "is an existing file"),
     ] {
@@ -350,4 +350,43 @@ fn a_slurm_array_gives_the_local_tables() {
     run_local(&local, &cache_l);
     assert_eq!(tables(&on_slurm, &cache_s), tables(&local, &cache_l));
     eprintln!("slurm campaign of 4 tasks: {slurm_seconds:.1} s from submission to done");
+}
+
+/// A task whose folder another run of the plan holds (two `campaign run`s at once) is left to
+/// that run: `run_task` says so, and records no failure (it wrote `failed/<id>.json`, and
+/// both runs ended "tasks failed").
+#[test]
+fn a_task_another_run_holds_is_left_to_it_not_failed() {
+    let dir = scratch("busy");
+    let cache = dir.join("cache");
+    let p = czm_fit::campaign::Plan::read(&plan(&dir, &manifest(&dir, 1), &cache)).unwrap();
+    let task = &p.tasks[0];
+    let held = czm_fit::report::OutputFolder::begin(&p.dir.join(&task.out), "campaign task", &[]).unwrap();
+    let e = czm_fit::campaign::run_task(&p, 0, &czm_fit::doe::RunStoreChoice::Memory).unwrap_err();
+    assert!(
+        matches!(e, czm_fit::campaign::CampaignError::Busy { .. }) && e.to_string().contains("another process"),
+        "{e}"
+    );
+    assert!(!p.dir.join("failed").exists(), "no failure recorded");
+    drop(held);
+}
+
+/// A hand-edited `tasks.jsonl` whose task writes outside the plan's `tasks/` is refused when
+/// the plan is read (its outputs went to `../../escape`).
+#[test]
+fn a_plan_whose_task_writes_outside_its_folder_is_refused() {
+    let dir = scratch("escape");
+    let cache = dir.join("cache");
+    let out = plan(&dir, &manifest(&dir, 1), &cache);
+    let lines = std::fs::read_to_string(out.join("tasks.jsonl")).unwrap();
+    let first = lines.lines().next().unwrap();
+    let task: serde_json::Value = serde_json::from_str(first).unwrap();
+    let escaped = first.replace(&format!("\"out\":{}", task["out"]), "\"out\":\"../../escape\"");
+    assert_ne!(escaped, first, "the out field was replaced");
+    std::fs::write(out.join("tasks.jsonl"), lines.replacen(first, &escaped, 1)).unwrap();
+    let e = czm_fit::campaign::Plan::read(&out).unwrap_err().to_string();
+    assert!(
+        e.contains("../../escape") && e.contains("not inside the plan's tasks/"),
+        "{e}"
+    );
 }

@@ -727,3 +727,26 @@ fn the_shipped_mode_ii_record_is_the_models_curve_within_its_noise() {
     assert!(r.e_f <= 0.015, "E_f {} above the record's noise", r.e_f);
     assert!(r.compared_mm[0] < 0.1 && r.compared_mm[1] > 8.5, "{:?}", r.compared_mm);
 }
+
+/// `--calibrate modulus` with K₀ fitted on the shipped synthetic record: the modulus and K₀
+/// both set the initial compliance, and each pass's fitted K₀ moves the next calibration's
+/// modulus (70 000 → 76 862 MPa, K₀ 2598 → 1664 → 1399 N/mm³); after the last pass the fit
+/// says that they did not settle (it said nothing, and its K₀ was extrapolated).
+#[test]
+fn a_calibration_that_does_not_settle_with_the_fitted_k0_says_so() {
+    let run = workflow::fit(
+        &FitJob {
+            calibrate: Some(czm_fit::analysis::CalibrationTarget::Modulus),
+            ..FitJob::new(repo("experiments/mode1.csv"), ForwardKind::Beam)
+        },
+        &Silent,
+    )
+    .unwrap();
+    assert!(
+        run.warnings
+            .iter()
+            .any(|w| w.contains("--calibrate did not settle in 3 passes")),
+        "{:?}",
+        run.warnings
+    );
+}

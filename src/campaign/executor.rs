@@ -27,6 +27,8 @@ pub struct LocalSummary {
     pub done: usize,
     /// Tasks run and failed, with their errors.
     pub failed: Vec<String>,
+    /// Tasks left to another run of the plan that held them.
+    pub busy: usize,
 }
 
 /// Runs every task of `plan` that is not done on this machine, `par` over tasks (each task
@@ -55,6 +57,7 @@ pub fn run_local(
     for r in results {
         match r {
             Ok(_) => summary.done += 1,
+            Err(CampaignError::Busy { .. }) => summary.busy += 1,
             Err(e) => summary.failed.push(e.to_string()),
         }
     }

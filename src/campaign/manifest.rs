@@ -210,6 +210,14 @@ impl Manifest {
         if c.max_parallel == 0 {
             return Err("campaign.max_parallel = 0: at least 1".into());
         }
+        // the fits' own requirement (Eq. 5.2's n), checked before any task is planned
+        if !(10..=crate::doe::MAX_POINTS).contains(&c.n_points) {
+            return Err(format!(
+                "campaign.n_points = {}: 10 ≤ n_points ≤ {}",
+                c.n_points,
+                crate::doe::MAX_POINTS
+            ));
+        }
         for (field, r) in [
             ("tau_range", c.tau_range),
             ("k0_range", c.k0_range),
@@ -236,6 +244,9 @@ impl Manifest {
             }
             for (what, file) in [("record", Some(&s.record)), ("config", s.config.as_ref())] {
                 if let Some(f) = file {
+                    if f.is_dir() {
+                        return Err(format!("{at}: {what} {} is a folder, not a file", f.display()));
+                    }
                     if !f.is_file() {
                         return Err(format!("{at}: {what} {} does not exist", f.display()));
                     }
@@ -324,6 +335,14 @@ mod tests {
             (one("jobs = [{ kind = \"fit\", lambdas = [1.5] }]"), "0 ≤ λ ≤ 1"),
             (one("jobs = [{ kind = \"joint\" }]"), "unknown variant `joint`"),
             (one("jobs = []"), "has no jobs"),
+            (
+                format!("n_points = 1\n{}", one("")),
+                "campaign.n_points = 1: 10 ≤ n_points",
+            ),
+            (
+                "[[specimen]]\nname = \"a\"\nrecord = \".\"\nmode = \"I\"\n".into(),
+                "record . is a folder, not a file",
+            ),
             (one("tau_range = [5.0, 2.0]"), "tau_range = [5.0, 2.0]: 0 < low < high"),
             // a third value is refused, not dropped
             (one("tau_range = [8.0, 12.0, 16.0]"), "expected 2 values, got 3"),

@@ -79,6 +79,15 @@ pub enum CampaignError {
         /// Its error.
         error: String,
     },
+    /// A task whose output folder another run holds (two `campaign run`s of one plan): not
+    /// a failure, the other run does it.
+    #[error("task {id} is being run by another process: {holder}")]
+    Busy {
+        /// The task.
+        id: String,
+        /// The other run's lock, in words.
+        holder: String,
+    },
     /// `collect` before every task is done.
     #[error("{} is not complete: {}", .dir.display(), .tasks.join("; "))]
     Incomplete {

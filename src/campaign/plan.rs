@@ -237,13 +237,28 @@ pub fn tasks_of(manifest: &Manifest) -> Result<Vec<Task>, CampaignError> {
     Ok(tasks)
 }
 
-/// No two tasks write one folder, and none writes inside another's.
+/// Every task writes inside the plan's `tasks/` (a relative path without `..`: a hand-edited
+/// `tasks.jsonl` cannot send a task's outputs elsewhere), no two tasks write one folder, and
+/// none writes inside another's.
 ///
 /// # Errors
-/// [`CampaignError::DuplicateOutput`] naming both tasks.
+/// [`CampaignError::Input`] for a folder outside `tasks/`; [`CampaignError::DuplicateOutput`]
+/// naming both tasks.
 pub fn check_outputs(tasks: &[Task]) -> Result<(), CampaignError> {
+    use std::path::Component;
     let mut seen: HashSet<&Path> = HashSet::new();
     for t in tasks {
+        let mut parts = t.out.components();
+        let inside = parts.next() == Some(Component::Normal("tasks".as_ref()))
+            && parts.all(|c| matches!(c, Component::Normal(_)))
+            && t.out.components().count() > 1;
+        if !inside {
+            return Err(CampaignError::Input(format!(
+                "task {}: output folder {} is not inside the plan's tasks/ (a plan's tasks.jsonl is written by `campaign plan`)",
+                t.id,
+                t.out.display()
+            )));
+        }
         if !seen.insert(&t.out) {
             let first = tasks.iter().find(|u| u.out == t.out).map_or("", |u| u.id.as_str());
             return Err(CampaignError::DuplicateOutput {
@@ -263,10 +278,10 @@ pub fn check_outputs(tasks: &[Task]) -> Result<(), CampaignError> {
     Ok(())
 }
 
-/// Refuses a plan folder `dir` that a plan would spoil: an existing file, a folder with
-/// entries that is not a plan (its `plan.json` unreadable as one: the plan's files would
-/// replace the user's), or one that holds an input of the campaign (the manifest, a record, a
-/// config), which its tasks' folders and a later cleanup could overwrite.
+/// Refuses a plan folder `dir` that a plan would spoil: an existing file, a folder that is
+/// not a plan (its `plan.json` unreadable as one) but holds one of the [`PLAN_ENTRIES`] (the
+/// plan's files would replace the user's), or one that holds an input of the campaign (the
+/// manifest, a record, a config), which its tasks' folders could overwrite.
 ///
 /// # Errors
 /// [`CampaignError::Input`] naming the folder and what it holds.
@@ -291,17 +306,22 @@ fn check_plan_folder(dir: &Path, manifest_path: &Path, tasks: &[Task]) -> Result
             )));
         }
     }
-    let mut entries = std::fs::read_dir(dir).map_err(|e| CampaignError::io(dir, e))?;
     let is_plan = std::fs::read_to_string(dir.join("plan.json"))
         .ok()
         .is_some_and(|t| serde_json::from_str::<PlanSettings>(&t).is_ok());
-    if !is_plan && entries.next().is_some() {
-        return Err(CampaignError::Input(format!(
-            "--out {shown} holds files and no campaign plan (no readable plan.json): plan into a new or empty folder, or an earlier plan's"
-        )));
+    match PLAN_ENTRIES.iter().find(|e| dir.join(e).exists()) {
+        Some(entry) if !is_plan => Err(CampaignError::Input(format!(
+            "--out {shown} holds {entry}, and no campaign plan (no readable plan.json): a plan would replace it; \
+             plan into a folder without {}, or an earlier plan's",
+            PLAN_ENTRIES.join(", ")
+        ))),
+        _ => Ok(()),
     }
-    Ok(())
 }
+
+/// The entries a plan and its runs write into the plan folder (`tables/` is `collect`'s
+/// output folder, written through [`OutputFolder`](crate::report::OutputFolder), which keeps what it did not write).
+const PLAN_ENTRIES: [&str; 6] = ["plan.json", "tasks.jsonl", "submit.sbatch", "logs", "tasks", "failed"];
 
 /// Plans `manifest` (read from `manifest_path`) into `dir`: writes `tasks.jsonl`,
 /// `plan.json` and `submit.sbatch` (each atomically), creates `logs/`. A task already done

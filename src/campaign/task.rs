@@ -18,7 +18,7 @@ use super::manifest::ModelName;
 use super::plan::{Plan, Task, TaskKind};
 use super::{write_atomic, CampaignError};
 use crate::doe::RunStoreChoice;
-use crate::report::{write_fit, write_mode2_fit, write_sweep, FitChecks, OutputFolder};
+use crate::report::{write_fit, write_mode2_fit, write_sweep, FitChecks, OutputError, OutputFolder};
 use crate::workflow::{self, FitJob, ForwardKind, GiicSource, K0iiSource, Mode2Job, ParamRange, Silent, WorkflowError};
 
 /// One fitted parameter of a task.
@@ -120,8 +120,9 @@ pub fn state(dir: &Path, task: &Task) -> TaskState {
 /// recorded in `failed/<id>.json` and returned.
 ///
 /// # Errors
-/// [`CampaignError::IndexOutOfRange`] before anything runs; [`CampaignError::Task`] with
-/// the task's error.
+/// [`CampaignError::IndexOutOfRange`] before anything runs; [`CampaignError::Busy`] when
+/// another run holds the task's folder (nothing recorded); [`CampaignError::Task`] with the
+/// task's error.
 pub fn run_task(plan: &Plan, index: usize, cache: &RunStoreChoice) -> Result<TaskRecord, CampaignError> {
     let task = plan.task(index)?;
     if let TaskState::Done(r) = state(&plan.dir, task) {
@@ -146,7 +147,14 @@ pub fn run_task(plan: &Plan, index: usize, cache: &RunStoreChoice) -> Result<Tas
         .into_iter()
         .flatten()
         .collect();
-    let folder = OutputFolder::begin(&out, "campaign task", &inputs).map_err(|e| failed(e.to_string()))?;
+    let folder = OutputFolder::begin(&out, "campaign task", &inputs).map_err(|e| match e {
+        // another run of the plan holds the task: its state is that run's, not a failure
+        e @ OutputError::Locked { .. } => CampaignError::Busy {
+            id: task.id.clone(),
+            holder: e.to_string(),
+        },
+        e => failed(e.to_string()),
+    })?;
     let (rows, mut counts) = execute(task, cache, folder.path()).map_err(|e| failed(e.to_string()))?;
     counts.seconds = t0.elapsed().as_secs_f64();
     let record = TaskRecord {

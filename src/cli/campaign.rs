@@ -177,14 +177,16 @@ pub fn run(command: &CampaignCommand) -> Result<()> {
                                 "done {} ({:.1} s, {} runs, {} disk hits)",
                                 t.id, r.counts.seconds, r.counts.forward_runs, r.counts.disk_hits
                             ),
+                            Err(e @ campaign::CampaignError::Busy { .. }) => println!("skipped: {e}"),
                             Err(e) => println!("FAILED {}: {e}", t.id),
                         };
                     let s = run_local(&p, &choice, Par::default(), &on_done);
                     println!(
-                        "{} tasks done now, {} done before, {} failed",
+                        "{} tasks done now, {} done before, {} failed, {} left to another run of the plan",
                         s.done,
                         s.skipped,
-                        s.failed.len()
+                        s.failed.len(),
+                        s.busy
                     );
                     if !s.failed.is_empty() {
                         bail!("{} tasks failed: {}", s.failed.len(), s.failed.join("; "));

@@ -26,7 +26,7 @@ mod uncertainty;
 pub use design::{quadratic_terms, Ccd, CcdKind, Core, Factor, Region, Scale, FACTORS, K0_I, TAU_I};
 pub use driver::{
     fit, sweep, CachedRun, DesignFailure, DesignPoint, FitError, FitOptions, FitResult, Optimum, PointError, RunCache,
-    DEFAULT_LAMBDA, PULL_MARGIN,
+    DEFAULT_LAMBDA, MAX_POINTS, PULL_MARGIN,
 };
 pub use fit_quality::{fit_quality, FitQuality, Propagation};
 pub use forward::{config_law, DcbMode2Forward, ForwardModel, ModeIForward};

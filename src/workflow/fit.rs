@@ -905,6 +905,25 @@ fn next_pass(p: &Prepared, r: &FitResult) -> Option<Pass> {
     })
 }
 
+/// The warning of a fit whose last pass `p` still asked for the `next`: after [`FIT_PASSES`]
+/// passes the calibration's K₀ or the spacings do not settle at the optimum.
+fn unsettled_pass(p: &Prepared, next: Pass) -> String {
+    let assumed = p.first().calibration.as_ref().map(|c| c.2);
+    match (assumed, next.calibration_k0) {
+        (Some(assumed), Some(k0)) if (k0 / assumed - 1.0).abs() > CALIBRATION_K0_TOLERANCE => format!(
+            "--calibrate did not settle in {FIT_PASSES} passes: the fitted K₀ {k0:.0} N/mm³ is {:+.0} % from the \
+             {assumed:.0} N/mm³ of the last calibration; the modulus and K₀ both set the initial compliance and trade \
+             off, so the calibrated modulus and the fitted K₀ are not determined apart: fix K₀ (--fix k0_i=VALUE, e.g. \
+             the adhesive's G_a/t) or fit without --calibrate",
+            100.0 * (k0 / assumed - 1.0)
+        ),
+        _ => format!(
+            "--tolerance did not settle in {FIT_PASSES} passes: the optimum still asks for finer spacings than the \
+             last pass's (its error estimate may exceed the tolerance)"
+        ),
+    }
+}
+
 /// Fits (τ_cr, K₀) to `job.exp` at `job.lambda` (`czm-fit --exp FILE --lambda L`); one
 /// progress stage, "forward runs". Follows [`with_identification_threads`].
 ///
@@ -920,7 +939,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
     let store = job.cache.open()?;
     with_identification_threads(Par::default(), || {
         let (mut pass, mut count) = (Pass::default(), 1);
-        let (p, result, cache) = loop {
+        let (p, result, cache, unsettled) = loop {
             let p = prepare(job, None, pass)?;
             let cache = RunCache::with_store(store.clone());
             progress.stage("forward runs", RUNS_PER_FIT);
@@ -931,7 +950,10 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             // spacings again at the optimum, and fit again
             match next_pass(&p, &result) {
                 Some(next) if count < FIT_PASSES => (pass, count) = (next, count + 1),
-                _ => break (p, result, cache),
+                next => {
+                    let unsettled = next.map(|next| unsettled_pass(&p, next));
+                    break (p, result, cache, unsettled);
+                }
             }
         };
         let mut runs = (p.records.iter())
@@ -975,7 +997,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             result,
             fitted,
             fit_quality: first.quality,
-            warnings: first.warnings,
+            warnings: first.warnings.into_iter().chain(unsettled).collect(),
             inputs: p.inputs,
             calibration: main.calibration.map(|c| c.1),
             discretization_check: first.discretization,

@@ -113,7 +113,8 @@ impl ReduceRun {
                     (
                         format!("{} (specimen {})", s.file, s.specimen),
                         format!(
-                            "its compliance is ρ = {ratio:.3e} times the specimen's beam theory (the C^(1/3) slope implies E = {:.4e} MPa against {used:.0} MPa); allowed {}–{}: {}",
+                            "its compliance is ρ = {ratio:.3e} times the specimen's beam theory (the C^(1/3) slope \
+                             implies E = {:.4e} MPa against {used:.0} MPa); allowed {}–{}: {}",
                             used / ratio,
                             RATIO_ERROR[0],
                             RATIO_ERROR[1],

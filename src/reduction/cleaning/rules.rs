@@ -153,10 +153,25 @@ pub(super) fn clean(
     // 5 toe compensation.
     let toe = toe_rule(&mut w, options, peak).map_err(cleaning_error)?;
     if w.rows.len() < 2 {
+        let count = |spans: &mut dyn Iterator<Item = &RowSpan>| spans.map(|r| r.rows).sum::<usize>();
+        let non_positive = travel.iter().filter(|&&d| d <= 0.0).count();
         return Err(cleaning_error(format!(
-            "{} of {} rows remain after cleaning; at least 2 needed",
+            "{} of {} rows remain after cleaning; at least 2 needed (removed: {} before the load starts, {} after \
+             the final break, {} where the opening does not pass its earlier maximum){}",
             w.rows.len(),
-            rec.len()
+            rec.len(),
+            count(&mut leading.iter()),
+            count(&mut after_break.iter()),
+            count(&mut backward_steps.iter().chain(&after_last_opening_maximum)),
+            if 2 * non_positive > travel.len() {
+                format!(
+                    "; the opening is ≤ 0 in {non_positive} of {} rows: czm-fit takes openings and loads positive \
+                     as the arms separate (a machine that records them negative: negate its columns)",
+                    travel.len()
+                )
+            } else {
+                String::new()
+            }
         )));
     }
     let s = toe.shift_mm;

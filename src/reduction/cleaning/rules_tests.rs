@@ -83,7 +83,17 @@ fn records_that_cannot_be_cleaned_are_errors() {
     let e = err(&records(&[0.0, f64::NAN], &[0.0, 1.0], &[None, None]), &off());
     assert!(e.contains("line 3") && e.contains("finite"), "{e}");
     let e = err(&records(&[1.0, 0.5, 0.2], &[1.0, 1.0, 1.0], &[None; 3]), &off());
-    assert!(e.contains("1 of 3 rows remain"), "{e}");
+    assert!(
+        e.contains("1 of 3 rows remain") && e.contains("2 where the opening does not pass its earlier maximum"),
+        "{e}"
+    );
+    assert!(!e.contains("negate"), "positive openings: {e}");
+    // openings recorded negative (the machine's sign convention): the message says so
+    let e = err(&records(&[-0.1, -0.2, -0.3], &[1.0, 1.0, 1.0], &[None; 3]), &off());
+    assert!(
+        e.contains("the opening is ≤ 0 in 3 of 3 rows") && e.contains("negate"),
+        "{e}"
+    );
     let (d, p, a) = dcb(40, 0.25);
     let shift = CleaningOptions {
         toe: Some(ToeMode::Shift(5.0)),
