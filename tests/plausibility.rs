@@ -76,6 +76,26 @@ fn a_record_in_other_units_or_of_another_mode_is_refused_before_any_run() {
     };
     let e = workflow::fit_mode2(&mode2, &Silent).unwrap_err().to_string();
     assert!(e.contains("looks like a mode I record (one load column, load_N"), "{e}");
+    // the search's options are the command line's, not the record's
+    for (job, flag) in [
+        (
+            Mode2Job {
+                tau_range: ParamRange::new(80.0, 10.0),
+                ..mode2.clone()
+            },
+            "--tau-range",
+        ),
+        (
+            Mode2Job {
+                secant_drop: 0.0,
+                ..mode2.clone()
+            },
+            "--secant-drop",
+        ),
+    ] {
+        let e = workflow::fit_mode2(&job, &Silent).unwrap_err().to_string();
+        assert!(e.contains(flag) && !e.contains("mode1.csv"), "{e}");
+    }
 }
 
 #[test]

@@ -750,3 +750,87 @@ fn a_calibration_that_does_not_settle_with_the_fitted_k0_says_so() {
         run.warnings
     );
 }
+
+/// Options that would be silently overruled are refused by name: G_Ic from a reduce summary
+/// and fixed at once (the fixed value won), and the T-stress of the beam model (it has none;
+/// the flag was dropped).
+#[test]
+fn options_that_would_be_overruled_are_refused() {
+    let e = workflow::fit(
+        &FitJob {
+            gic_from: Some(PathBuf::from("summary.json")),
+            fixed: vec!["gc=0.5".parse().unwrap()],
+            ..FitJob::new(repo("experiments/mode1.csv"), ForwardKind::Beam)
+        },
+        &Silent,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("--gic-from") && e.contains("--fix gc"), "{e}");
+    let e = workflow::simulate(&SimulateJob {
+        config: repo("configs/paper_mode1_a50.toml"),
+        model: ForwardKind::Beam,
+        t_stress: true,
+        ..SimulateJob::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("--t-stress") && e.contains("SSPH"), "{e}");
+}
+
+/// What `simulate` takes from other files and could take wrongly says so: a second mode I
+/// `--params` is refused (it replaced the first without a word), a law fitted at another arm
+/// modulus than the config's is run with a warning (`--params` applies the law, not the
+/// modulus), and a reference whose first crack length is not the config's a₀ is compared
+/// with a warning (a config copied from another specimen).
+#[test]
+fn simulate_says_what_its_inputs_disagree_on() {
+    let dir = scratch("disagree");
+    let fit = repo("results/fit-mode1-l0.5/fit.json");
+    let beam = |config: PathBuf, params: Vec<PathBuf>, reference: Option<PathBuf>| SimulateJob {
+        config,
+        params,
+        reference,
+        model: ForwardKind::Beam,
+        ..SimulateJob::default()
+    };
+    let paper = repo("configs/paper_mode1_a50.toml");
+    let e = workflow::simulate(&beam(paper.clone(), vec![fit.clone(), fit.clone()], None))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("at most one fit of each mode") && e.contains("2 mode I fit.jsons"),
+        "{e}"
+    );
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&fit).unwrap()).unwrap();
+    json["inputs"]["adherend_modulus_mpa"] = 80_000.0.into();
+    let stiffer = dir.0.join("fit.json");
+    std::fs::write(&stiffer, json.to_string()).unwrap();
+    let sim = workflow::simulate(&beam(paper.clone(), vec![stiffer], None)).unwrap();
+    assert!(
+        sim.summary
+            .warnings
+            .iter()
+            .any(|w| w.contains("fitted at an arm modulus of 80000 MPa")),
+        "{:?}",
+        sim.summary.warnings
+    );
+    assert!(workflow::simulate(&beam(paper.clone(), vec![fit], None))
+        .unwrap()
+        .summary
+        .warnings
+        .is_empty());
+    // the a = 50 mm reference against a config of a₀ = 51 mm
+    let mut cfg = czm_fit::io::read_dcb_config(&paper).unwrap();
+    cfg.specimen.crack_length_mm = 51.0;
+    let moved = dir.0.join("a51.toml");
+    std::fs::write(&moved, toml::to_string(&cfg).unwrap()).unwrap();
+    let reference = repo("tests/fixtures/paper_mode1_a50_reference.csv");
+    let warned = |config: PathBuf| {
+        let sim = workflow::simulate(&beam(config, vec![], Some(reference.clone()))).unwrap();
+        let w = sim.summary.plausibility.map(|p| p.warnings).unwrap_or_default();
+        w.iter().any(|w| w.contains("first crack length is 50.00 mm"))
+    };
+    assert!(warned(moved));
+    assert!(!warned(paper), "the record's own a₀");
+}

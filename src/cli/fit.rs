@@ -123,7 +123,8 @@ pub struct FitArgs {
     /// a rotatable design over decades stays positive) or linear [default: log].
     #[arg(long, value_enum)]
     pub k0_scale: Option<ScaleArg>,
-    /// A design factor name=low,high[,log|linear], repeated for 2 to 5 factors: exactly these
+    /// A design factor name=low,high[,log|linear], repeated for 1 to 5 factors (one: no design, the
+    /// refinement from the centre of its range; 2–5: the central composite design): exactly these
     /// law parameters are fitted (e.g. --factor tau_i=8,16 --factor k0_i=1500,4500 --factor
     /// g_ic=0.3,0.6; tau_cr, k0 and gc are accepted for tau_i, k0_i, g_ic), the others keep
     /// the config's values. Default coding: log for k0*, linear otherwise. Replaces
@@ -151,7 +152,8 @@ pub struct FitArgs {
     #[arg(long, value_enum, default_value_t = DesignArg::Rotatable)]
     pub design: DesignArg,
     /// Refinement of the surface optimum: gauss-newton (on the residuals of Eq. 5.2 in
-    /// log-parameters, with the uncertainty) or nelder-mead (the simplex, no uncertainty).
+    /// log-parameters) or nelder-mead (the simplex); the uncertainty is linearized at the
+    /// optimum either way.
     #[arg(long, value_enum, default_value_t = RefineArg::GaussNewton)]
     pub refine: RefineArg,
     /// Gauss–Newton refinements from distinct starts (1 to 16): more than 1 adds a screen of

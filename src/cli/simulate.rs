@@ -159,6 +159,9 @@ fn print_summary(sim: &SimulationRun) {
     for applied in &summary.params_from {
         println!("{applied}");
     }
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
     if summary.law != "bilinear" {
         let shown: Vec<String> = summary.law_parameters.iter().map(|(n, v)| format!("{n} {v}")).collect();
         println!("{} law: {}", summary.law, shown.join(", "));

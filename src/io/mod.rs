@@ -223,6 +223,15 @@ pub fn read_fit_specimen_modulus(path: &std::path::Path) -> Result<f64, IoError>
     }
 }
 
+/// Whether the fit file at `path` is a mode II fit (`fit_mode2.json`: `result.tau_ii_mpa`),
+/// not a mode I `fit.json`.
+///
+/// # Errors
+/// [`IoError`] for a file that cannot be read as JSON.
+pub fn is_mode2_fit(path: &std::path::Path) -> Result<bool, IoError> {
+    Ok(read_json(path)?.pointer("/result/tau_ii_mpa").is_some())
+}
+
 /// Cohesive parameters from a fit's JSON, applied to a config (`simulate --params`):
 /// `fit.json` of `czm-fit --exp` (mode I: `fitted_law`, the whole law at the optimum — the
 /// fitted parameters and the fit config's others — replaces the config's law; in a file
@@ -246,15 +255,17 @@ pub fn apply_fitted_params(
 ) -> Result<String, IoError> {
     let v = read_json(path)?;
     let get = |pointer: &str| -> Result<f64, IoError> {
-        match v.pointer(pointer).and_then(serde_json::Value::as_f64) {
-            Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-            _ => Err(IoError::Invalid {
-                file: path.display().to_string(),
-                message: format!(
-                    "{} is not a positive number",
-                    pointer.trim_start_matches('/').replace('/', ".")
-                ),
-            }),
+        let field = pointer.trim_start_matches('/').replace('/', ".");
+        let invalid = |message: String| IoError::Invalid {
+            file: path.display().to_string(),
+            message,
+        };
+        match v.pointer(pointer) {
+            None => Err(invalid(format!("{field} is missing"))),
+            Some(x) => match x.as_f64() {
+                Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+                _ => Err(invalid(format!("{field} = {x} is not a positive number"))),
+            },
         }
     };
     // the whole law of a fit (`fitted_law`), else the law a file states with its parameters

@@ -12,7 +12,7 @@ use crate::weak_form::{AssemblyStats, ElasticModel, MlpgParams, SolveTimings};
 
 /// The paper's three grids (not a uniform refinement: rates among them mean nothing).
 pub const PAPER_GRIDS: [[usize; 2]; 3] = [[11, 9], [21, 9], [21, 11]];
-/// The halving chain over which convergence rates are computed.
+/// The default halving chain of the study's convergence rates.
 pub const HALVING_CHAIN: [[usize; 2]; 4] = [[21, 11], [41, 21], [81, 41], [161, 81]];
 /// Sample cells for the L2 errors (midpoints of a 400 × 40 grid).
 pub const ERROR_CELLS: [usize; 2] = [400, 40];
@@ -85,7 +85,8 @@ pub struct MmsStudy {
     pub params: MlpgParams,
     /// One entry per grid.
     pub levels: Vec<MmsLevel>,
-    /// Observed rates log₂(e_k / e_{k+1}) over [`HALVING_CHAIN`], for u and σ.
+    /// Observed rates between uniformly refined grids ([`convergence_rates`]: log₂(e_k / e_{k+1})
+    /// over [`HALVING_CHAIN`]), for u and σ.
     pub rates: Vec<ConvergenceRate>,
 }
 
@@ -94,7 +95,7 @@ pub struct MmsStudy {
 pub struct ConvergenceRate {
     /// Coarser grid.
     pub from: [usize; 2],
-    /// Finer grid (spacing halved).
+    /// Finer grid (both spacings divided by the same factor; halved on the chain).
     pub to: [usize; 2],
     /// Rate of the displacement error.
     pub rate_u: f64,
@@ -168,18 +169,27 @@ fn run_mms_level_of(
     Ok((level, profiles))
 }
 
-/// Rates over consecutive levels of the halving chain present in `levels`.
+/// Rates between each grid of `levels` and the next finer one that refines it uniformly
+/// (both spacings divided by the same r > 1: (nx − 1)/(ny − 1) equal), ln(e_a/e_b)/ln r, for
+/// u and σ; the [`HALVING_CHAIN`] gives log₂ of the error ratios. Grids no other one refines
+/// uniformly (the paper's three) have none.
 pub fn convergence_rates(levels: &[MmsLevel]) -> Vec<ConvergenceRate> {
-    let find = |g: [usize; 2]| levels.iter().find(|l| [l.nx, l.ny] == g);
-    HALVING_CHAIN
-        .windows(2)
-        .filter_map(|w| {
-            let (a, b) = (find(w[0])?, find(w[1])?);
+    let cells = |l: &MmsLevel| [l.nx - 1, l.ny - 1];
+    (levels.iter())
+        .filter_map(|a| {
+            let [ax, ay] = cells(a);
+            let b = (levels.iter())
+                .filter(|b| {
+                    let [bx, by] = cells(b);
+                    bx > ax && bx * ay == by * ax
+                })
+                .min_by_key(|b| b.nx)?;
+            let ln_r = (cells(b)[0] as f64 / ax as f64).ln();
             Some(ConvergenceRate {
-                from: w[0],
-                to: w[1],
-                rate_u: (a.errors.err_u_l2 / b.errors.err_u_l2).log2(),
-                rate_sigma: (a.errors.err_sigma_l2 / b.errors.err_sigma_l2).log2(),
+                from: [a.nx, a.ny],
+                to: [b.nx, b.ny],
+                rate_u: (a.errors.err_u_l2 / b.errors.err_u_l2).ln() / ln_r,
+                rate_sigma: (a.errors.err_sigma_l2 / b.errors.err_sigma_l2).ln() / ln_r,
             })
         })
         .collect()
@@ -307,6 +317,53 @@ pub fn run_mms_study(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A level of grid `g` whose errors follow e = C hᵖ (h = 1/(nx − 1)).
+    fn level(g: [usize; 2], p: f64) -> MmsLevel {
+        let e = (1.0 / (g[0] - 1) as f64).powf(p);
+        MmsLevel {
+            nx: g[0],
+            ny: g[1],
+            n_particles: g[0] * g[1],
+            errors: FieldErrors {
+                err_u_l2: e,
+                err_sigma_l2: 2.0 * e,
+                err_s11_l2: e,
+                err_s22_l2: e,
+                err_s12_l2: e,
+            },
+            seconds: 0.0,
+            assembly: AssemblyStats::default(),
+            solve: SolveTimings::default(),
+        }
+    }
+
+    /// Rates come from every pair of grids that refines uniformly (both spacings by one
+    /// factor, halved or not), the next finer one of each, exactly p for e = C hᵖ; grids no
+    /// other refines uniformly give none (a user's 11×9, 21×17, 41×33 gave no rate at all).
+    #[test]
+    fn rates_come_from_grids_that_refine_uniformly() {
+        let grids = [[11, 9], [21, 9], [21, 17], [41, 33], [31, 25], [21, 11], [41, 21]];
+        let levels: Vec<MmsLevel> = grids.iter().map(|&g| level(g, 2.0)).collect();
+        let rates = convergence_rates(&levels);
+        let pairs: Vec<_> = rates.iter().map(|r| (r.from, r.to)).collect();
+        assert_eq!(
+            pairs,
+            [
+                ([11, 9], [21, 17]),
+                ([21, 17], [31, 25]),
+                ([31, 25], [41, 33]),
+                ([21, 11], [41, 21])
+            ]
+        );
+        for r in &rates {
+            assert!(
+                (r.rate_u - 2.0).abs() < 1e-12 && (r.rate_sigma - 2.0).abs() < 1e-12,
+                "{r:?}"
+            );
+        }
+        assert!(convergence_rates(&PAPER_GRIDS.map(|g| level(g, 2.0))).is_empty());
+    }
 
     #[test]
     fn a_grid_too_large_for_memory_is_refused_before_anything_is_built() {

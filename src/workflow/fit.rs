@@ -532,6 +532,18 @@ fn load_record(
         })?,
     };
     if let Some(p) = &job.gic_from {
+        // two sources of one value: the fixed one would win without a word
+        let fixed = (job.fixed.iter()).find(|f| f.name == "g_tip" || resolve_name(&f.name, &["g_ic"], "--fix").is_ok());
+        InputError::require(
+            fixed.is_none(),
+            "--gic-from",
+            "G_Ic from one source: the reduce summary, or --fix g_ic=VALUE",
+            format!(
+                "both --gic-from {} and --fix {}",
+                p.display(),
+                fixed.map_or("", |f| f.name.as_str())
+            ),
+        )?;
         cfg.cohesive.g_ic_n_per_mm = gic_from_summary(p)?;
     }
     if let Some(d) = distribution {

@@ -120,6 +120,20 @@ pub struct Mode2Run {
 /// §5.2, Fig. 11.
 pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, WorkflowError> {
     let t0 = Instant::now();
+    // the search's own options, named as the command line names them, before anything is read
+    let [lo, hi] = job.tau_range.bounds();
+    InputError::require(
+        lo > 0.0 && lo < hi && hi.is_finite(),
+        "--tau-range",
+        "0 < low < high [MPa]",
+        format!("{lo},{hi}"),
+    )?;
+    InputError::require(
+        job.secant_drop > 0.0 && job.secant_drop < 0.5,
+        "--secant-drop",
+        "0 < drop < 0.5",
+        job.secant_drop,
+    )?;
     let mut cfg = match &job.config {
         Some(p) => read_dcb_config(p)?,
         None => toml::from_str::<DcbConfig>(DEFAULT_SPECIMEN).map_err(|e| IoError::Invalid {

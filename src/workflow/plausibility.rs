@@ -121,13 +121,25 @@ fn compliance(rec: &TestRecords, cfg: &DcbConfig, mode: LoadingMode) -> Result<O
 }
 
 /// The warning for a mode I record that ends at [`ENDS_NEAR_PEAK`] of its peak load or above
-/// (a truncated file, or a test stopped at initiation), with the growth it can hold at most.
+/// (a truncated file, or a test stopped at initiation), with the growth its crack column
+/// measured, or without one the growth it can hold at most at constant G.
 fn ends_near_peak(rec: &TestRecords, cfg: &DcbConfig) -> Option<String> {
     let load = |i: usize| 0.5 * (rec.load1[i] + rec.load2[i]);
     let last = load(rec.load1.len().checked_sub(1)?);
     let peak = (0..rec.load1.len()).map(load).fold(0.0, f64::max);
     if !(peak > 0.0 && last >= ENDS_NEAR_PEAK * peak) {
         return None;
+    }
+    let measured = rec.crack_length.iter().flatten();
+    let growth = measured.clone().last().zip(measured.clone().next()).map(|(l, f)| l - f);
+    if let Some(g) = growth.filter(|&g| g > 0.0) {
+        // a rising R-curve keeps the load up while the crack grows: the crack column says how far
+        return Some(format!(
+            "the record ends at {:.0} % of its peak load ({last:.4} of {peak:.4} N), after {g:.2} mm of crack growth \
+             (its crack column): it says nothing of the law past its peak (see the fit's intervals); a truncated \
+             file?",
+            100.0 * last / peak
+        ));
     }
     let a = cfg.specimen.crack_length_mm + cfg.specimen.crack_correction_mm.unwrap_or_else(|| cfg.williams_delta());
     Some(format!(
@@ -155,10 +167,31 @@ pub(crate) fn check_record(
     skip: bool,
 ) -> Result<RecordCheck, WorkflowError> {
     let mut check = check_mode_and_compliance(file, rec, cfg, command, skip)?;
+    check.warnings.extend(initial_crack_mismatch(rec, cfg));
     if check.record_mode == LoadingMode::ModeI && check.specimen_mode == LoadingMode::ModeI {
         check.warnings.extend(ends_near_peak(rec, cfg));
     }
     Ok(check)
+}
+
+/// The record's first crack length and the config's a₀ may differ by this much \[mm\]
+/// before the check warns: P ∝ 1/(a₀ + Δ) before growth, so 0.5 mm moves the peak load by
+/// about 1 % on the 40–50 mm cracks of DCB tests.
+pub const INITIAL_CRACK_TOLERANCE_MM: f64 = 0.5;
+
+/// The warning for a record whose first measured crack length is not the config's a₀ (a copy
+/// of another specimen's config whose a₀ was not changed): a₀ sets the peak load.
+fn initial_crack_mismatch(rec: &TestRecords, cfg: &DcbConfig) -> Option<String> {
+    let (row, a) = (rec.crack_length.iter().enumerate()).find_map(|(i, a)| a.map(|a| (i, a)))?;
+    let a0 = cfg.specimen.crack_length_mm;
+    ((a - a0).abs() > INITIAL_CRACK_TOLERANCE_MM).then(|| {
+        format!(
+            "the record's first crack length is {a:.2} mm (line {}), the config's a₀ (specimen.crack_length_mm) {a0:.2} \
+             mm: the peak load moves with a₀ (P ∝ 1/(a₀ + Δ)), so a model of the one does not predict the other; a config \
+             copied from another specimen wants this one's a₀",
+            rec.lines.get(row).copied().unwrap_or(0)
+        )
+    })
 }
 
 /// [`check_record`] but for the end of the record: its mode, and its initial compliance.

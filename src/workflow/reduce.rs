@@ -128,7 +128,8 @@ impl ReduceRun {
 
     /// One warning per specimen whose C^(1/3) slope implies a modulus more than 5 % from
     /// the one used: Eq. 3.2 and the measured compliance then disagree, and G_I from Eq. 3.2
-    /// may be biased (see docs/reduce.md).
+    /// may be biased (see docs/reduce.md); the compliance form does not use the modulus, a
+    /// model of the specimen does.
     pub fn modulus_warnings(&self) -> Vec<String> {
         let used = self.summary.modulus.used_mpa;
         self.summary
@@ -138,9 +139,16 @@ impl ReduceRun {
                 let e_app = s
                     .apparent_modulus_mpa
                     .filter(|e| (e / used - 1.0).abs() > APPARENT_MODULUS_TOLERANCE)?;
+                // what the gap means depends on the G_I formula the reduction used
+                let meaning = match self.config.g_i_method {
+                    GiMethod::Modulus => "G_I from Eq. 3.2 may be biased, compare g_i_method = \"compliance\"",
+                    GiMethod::Compliance => {
+                        "G_I (the compliance form) does not use it, but a model of the specimen at this modulus \
+                         does: calibrate it (czm-fit calibrate)"
+                    }
+                };
                 Some(format!(
-                    "{}: the C^(1/3) slope implies E = {e_app:.0} MPa ({:+.1} % from the modulus used); \
-                     G_I from Eq. 3.2 may be biased, compare g_i_method = \"compliance\"",
+                    "{}: the C^(1/3) slope implies E = {e_app:.0} MPa ({:+.1} % from the modulus used); {meaning}",
                     s.specimen,
                     100.0 * (e_app / used - 1.0)
                 ))

@@ -20,7 +20,9 @@ use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
 use crate::analysis::{prediction_band, BandSources, LargeOpening, PredictionBand, BAND_OPENINGS};
 use crate::cohesive::CohesiveParams;
 use crate::error::InputError;
-use crate::io::{apply_fitted_params, read_dcb_config, read_fit_covariance, read_fit_specimen_modulus, RecordFormat};
+use crate::io::{
+    apply_fitted_params, is_mode2_fit, read_dcb_config, read_fit_covariance, read_fit_specimen_modulus, RecordFormat,
+};
 use crate::par::Par;
 use crate::reduction::{
     reduce_specimen, Beam, CleaningOptions, CleaningReceipt, ColumnNames, Locus, ReductionError, ReductionOptions,
@@ -69,6 +71,9 @@ pub struct SimulationSummary {
     pub setup: Option<SetupStats>,
     /// Set when a condition number exceeds its threshold ([`SetupStats::conditioning_warning`]).
     pub conditioning_warning: Option<String>,
+    /// What the inputs disagree on, in words (also printed as `warning: …`): a `--params`
+    /// law fitted at another arm modulus than the config's.
+    pub warnings: Vec<String>,
     /// Solver statistics (steps, Newton iterations, cutbacks, seconds).
     pub run: crate::solver::RunStats,
     /// Setup seconds.
@@ -410,11 +415,30 @@ pub fn law_curve(law: &dyn crate::cohesive::CohesiveLaw) -> Vec<(f64, f64)> {
 /// [`WorkflowError::partial_curve`].
 pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     let mut cfg = read_dcb_config(&job.config)?;
+    let mode_ii = (job.params.iter())
+        .map(|p| is_mode2_fit(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (wanted, mode) in [(false, "mode I fit.json"), (true, "mode II fit_mode2.json")] {
+        let of_mode: Vec<String> = (job.params.iter().zip(&mode_ii))
+            .filter(|(_, &m)| m == wanted)
+            .map(|(p, _)| p.display().to_string())
+            .collect();
+        InputError::require(
+            of_mode.len() <= 1,
+            "--params",
+            "at most one fit of each mode (a mode I fit.json and a mode II fit_mode2.json): a second would replace the first",
+            format!("{} {mode}s: {}", of_mode.len(), of_mode.join(", ")),
+        )?;
+    }
     let params_from = job
         .params
         .iter()
         .map(|p| apply_fitted_params(p, &mut cfg.cohesive))
         .collect::<Result<Vec<_>, _>>()?;
+    let warnings: Vec<String> = (job.params.iter().zip(&mode_ii))
+        .filter(|(_, &m)| !m)
+        .filter_map(|(p, _)| modulus_mismatch(p, &cfg))
+        .collect();
     if let Some(t) = job.tau {
         cfg.cohesive.tau_mpa = t;
     }
@@ -424,6 +448,12 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
     if let Some(g) = job.gic {
         cfg.cohesive.g_ic_n_per_mm = g;
     }
+    InputError::require(
+        !(job.t_stress && job.model == ForwardKind::Beam),
+        "--t-stress",
+        "the SSPH model (the beam model has no stress field ahead of the tip)",
+        "--model beam",
+    )?;
     cfg.loading.t_stress |= job.t_stress;
     if let Some(t) = job.tolerance {
         check_tolerance(t, "--tolerance")?;
@@ -642,6 +672,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             ForwardKind::Beam => "beam",
         },
         conditioning_warning: setup.as_ref().and_then(SetupStats::conditioning_warning),
+        warnings,
         setup,
         run: curve.stats,
         seconds_setup,
@@ -668,6 +699,25 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         law_curve: law_curve(law.as_ref()),
         band,
         replicate_curves,
+    })
+}
+
+/// The warning for a mode I fit file whose law was fitted at another arm modulus than the
+/// config's (`inputs.adherend_modulus_mpa`, e.g. calibrated by `--calibrate modulus`): a law
+/// belongs to the modulus it was fitted at (docs/composites.md, "The series modulus"), and
+/// `--params` applies the law, not the modulus. None for a joint fit, a file without the
+/// modulus, or moduli within 0.1 %.
+fn modulus_mismatch(path: &std::path::Path, cfg: &DcbConfig) -> Option<String> {
+    let fitted = read_fit_specimen_modulus(path).ok()?;
+    let here = cfg.adherend.axial_modulus();
+    ((fitted / here - 1.0).abs() > 1e-3).then(|| {
+        format!(
+            "the law of {} was fitted at an arm modulus of {fitted:.0} MPa (its inputs.adherend_modulus_mpa), this \
+             config's is {here:.0} MPa ({:+.1} %): --params applies the law, not the modulus, and a law belongs to \
+             the modulus it was fitted at; set the config's modulus to the fit's to rerun the fit's specimen",
+            path.display(),
+            100.0 * (here / fitted - 1.0)
+        )
     })
 }
 
