@@ -6,6 +6,7 @@
 //!                              ─► ρ = C_rec / C_beam(a₀, Δ, B, h, E′)   (R = ±1)
 //!                              ─► error outside [0.4, 6], warning outside [0.8, 1.25]
 //!                              ─► mode I: last load ≥ 95 % of the peak? warning (little growth)
+//!                              ─► first crack length ≠ a₀ (> 0.5 mm)? warning (a copied config)
 //! ```
 //! Every command that fits or compares a record with a specimen makes it (fit, sweep,
 //! `simulate --reference`, `fit-mode2`). With `skip` (`--skip-plausibility`) the check

@@ -72,12 +72,36 @@ pub(crate) fn checked_record(
     }
     let raw = specimens.swap_remove(0);
     let (cleaned, receipt) = raw.cleaned(&specimen.record.cleaning(cleaning))?;
-    let check = check_record(path, &cleaned.records, specimen, command, skip)?;
+    let mut check = check_record(path, &cleaned.records, specimen, command, skip)?;
+    check.warnings.extend(reloads_after_break(&raw.records, &receipt));
     Ok(CheckedRecord {
         raw: raw.records,
         records: cleaned.records,
         receipt,
         check,
+    })
+}
+
+/// The rows after a record's final break load again to this fraction of its peak or more
+/// before [`reloads_after_break`] warns: a broken DCB carries a few per cent of its peak.
+const RELOAD_FRACTION: f64 = 0.5;
+
+/// The warning for a record whose rows after its final break (removed by the cleaning) load
+/// again to [`RELOAD_FRACTION`] of the peak or more: a second test appended to the file,
+/// of which only the first is used.
+fn reloads_after_break(raw: &TestRecords, receipt: &CleaningReceipt) -> Option<String> {
+    let span = receipt.after_break.as_ref()?;
+    let (line, load) = (raw.lines.iter().zip(&raw.load1))
+        .filter(|(l, _)| (span.first_line..=span.last_line).contains(l))
+        .max_by(|a, b| a.1.total_cmp(b.1))?;
+    (*load >= RELOAD_FRACTION * receipt.peak_load_n).then(|| {
+        format!(
+            "after its final break (line {}) the record loads again, to {load:.4} N at line {line} ({:.0} % of its \
+             peak): a second test appended to the file? Only the rows before the break are used; give each test its \
+             own file",
+            span.first_line,
+            100.0 * load / receipt.peak_load_n
+        )
     })
 }
 
@@ -145,6 +169,28 @@ mod tests {
         assert!(written.contains("load = \"Force:kN\""), "{written}");
         assert_eq!(toml::from_str::<DcbConfig>(&written).unwrap().record, cfg.record);
         std::fs::remove_dir_all(path.parent().unwrap()).ok();
+    }
+
+    /// A second test appended to a record is removed with the rows after the first one's final
+    /// break, and a warning says so (the file was used without a word); the record alone
+    /// has no such warning.
+    #[test]
+    fn a_second_test_appended_to_a_record_is_named() {
+        let cfg: DcbConfig = toml::from_str(include_str!("../../configs/paper_mode1_a50.toml")).unwrap();
+        let one = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/mode1.csv");
+        let text = std::fs::read_to_string(&one).unwrap();
+        let dir = std::env::temp_dir().join(format!("czm-fit-appended-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let two = dir.join("two.csv");
+        std::fs::write(&two, format!("{text}{}", text.split_once('\n').unwrap().1)).unwrap();
+        let none = (RecordFormat::default(), CleaningOptions::default());
+        let warned = |path: &std::path::Path| {
+            let r = checked_record(path, &none.0, &none.1, &cfg, "the mode I fit", false).unwrap();
+            r.check.warnings.iter().any(|w| w.contains("a second test appended"))
+        };
+        assert!(warned(&two));
+        assert!(!warned(&one));
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     /// A file without the columns of the config's map is refused with the map's source; the
