@@ -181,6 +181,27 @@ fn a_record_in_the_wrong_units_is_refused_naming_the_likely_unit() {
     }
 }
 
+/// A C^(1/3) line that meets C = 0 ahead of the load line (Δ < 0, which beam theory's root
+/// rotation does not give) is reduced with a warning; Δ > 0 has none.
+#[test]
+fn a_negative_delta_is_reduced_with_a_warning() {
+    let dir = scratch("negative-delta");
+    let warned = |delta: f64| {
+        let p = dir.join(format!("d{delta}.csv"));
+        std::fs::write(&p, cbt_csv(0.4663, delta)).unwrap();
+        let run = reduce_files(&[p], &paper_config(), &CleaningOptions::default()).unwrap();
+        assert!(
+            (run.reductions[0].delta - delta).abs() < 1e-6,
+            "Δ = {}",
+            run.reductions[0].delta
+        );
+        run.delta_warnings()
+    };
+    let w = warned(-4.5);
+    assert!(w.len() == 1 && w[0].contains("Δ = -4.500 mm < 0"), "{w:?}");
+    assert!(warned(11.857).is_empty());
+}
+
 #[test]
 fn beam_theory_mode_i_records_give_back_delta_and_g() {
     let (g, delta) = (0.4663, 11.857);

@@ -126,6 +126,25 @@ impl ReduceRun {
             .collect()
     }
 
+    /// One warning per specimen whose fitted Δ is negative: the C^(1/3)-against-a line meets
+    /// C = 0 ahead of the load line, where beam theory's root rotation puts it behind (Δ > 0,
+    /// Williams: about 0.6–1 h); the line then rests on too little growth, or on growth where
+    /// the compliance rises with an R-curve rather than with a (a record cut before its
+    /// plateau), and every CBT G of the specimen is biased by (a + Δ)'s error.
+    pub fn delta_warnings(&self) -> Vec<String> {
+        (self.summary.specimens.iter())
+            .filter(|s| s.delta_source == "fit" && s.delta_mm < 0.0)
+            .map(|s| {
+                format!(
+                    "{}: the C^(1/3)-against-a line gives Δ = {:.3} mm < 0 (beam theory's root rotation puts \
+                     it behind the load line, Δ > 0): too little crack growth for the line, or a record cut before \
+                     its plateau; its CBT G is biased (give specimen.crack_correction_mm, or use the whole record)",
+                    s.specimen, s.delta_mm
+                )
+            })
+            .collect()
+    }
+
     /// One warning per specimen whose C^(1/3) slope implies a modulus more than 5 % from
     /// the one used: Eq. 3.2 and the measured compliance then disagree, and G_I from Eq. 3.2
     /// may be biased (see docs/reduce.md); the compliance form does not use the modulus, a
