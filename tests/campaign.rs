@@ -62,9 +62,9 @@ fn manifest(dir: &Path, specimens: usize) -> PathBuf {
     path
 }
 
-fn plan(dir: &Path, manifest: &Path, cache: &Path) -> PathBuf {
-    let out = dir.join("plan");
-    let o = czm_fit(
+/// `czm-fit campaign plan MANIFEST --out OUT`.
+fn plan_into(manifest: &Path, out: &Path, cache: &Path) -> Output {
+    czm_fit(
         &[
             "campaign",
             "plan",
@@ -73,7 +73,12 @@ fn plan(dir: &Path, manifest: &Path, cache: &Path) -> PathBuf {
             &out.display().to_string(),
         ],
         cache,
-    );
+    )
+}
+
+fn plan(dir: &Path, manifest: &Path, cache: &Path) -> PathBuf {
+    let out = dir.join("plan");
+    let o = plan_into(manifest, &out, cache);
     assert!(o.status.success(), "{}", text(&o));
     out
 }
@@ -92,16 +97,7 @@ fn bad_input_is_refused_before_any_run() {
     )
     .unwrap();
     let out = dir.join("plan-missing");
-    let o = czm_fit(
-        &[
-            "campaign",
-            "plan",
-            &m.display().to_string(),
-            "--out",
-            &out.display().to_string(),
-        ],
-        &cache,
-    );
+    let o = plan_into(&m, &out, &cache);
     assert!(!o.status.success());
     assert!(text(&o).contains("nowhere.csv does not exist"), "{}", text(&o));
     assert!(!out.exists(), "a refused plan writes nothing");
@@ -112,19 +108,10 @@ fn bad_input_is_refused_before_any_run() {
     std::fs::write(mine.join("plan.json"), "{\"mine\": 1}").unwrap();
     for (out, says) in [
         (mine.clone(), "holds plan.json, and no campaign plan"),
-        (dir.clone(), "holds the campaign's input"),
+        (dir.clone(), "holds the input"),
         (good.clone(), "is an existing file"),
     ] {
-        let o = czm_fit(
-            &[
-                "campaign",
-                "plan",
-                &good.display().to_string(),
-                "--out",
-                &out.display().to_string(),
-            ],
-            &cache,
-        );
+        let o = plan_into(&good, &out, &cache);
         assert!(!o.status.success() && text(&o).contains(says), "{}", text(&o));
     }
     assert_eq!(
@@ -144,16 +131,7 @@ fn bad_input_is_refused_before_any_run() {
     )
     .unwrap();
     let out = dir.join("plan-duplicate");
-    let o = czm_fit(
-        &[
-            "campaign",
-            "plan",
-            &d.display().to_string(),
-            "--out",
-            &out.display().to_string(),
-        ],
-        &cache,
-    );
+    let o = plan_into(&d, &out, &cache);
     assert!(!o.status.success());
     assert!(
         text(&o).contains("a-fit-l0.5 and a-fit-l0.5 would both write tasks/a-fit-l0.5"),

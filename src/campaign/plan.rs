@@ -248,10 +248,9 @@ pub fn check_outputs(tasks: &[Task]) -> Result<(), CampaignError> {
     use std::path::Component;
     let mut seen: HashSet<&Path> = HashSet::new();
     for t in tasks {
-        let mut parts = t.out.components();
-        let inside = parts.next() == Some(Component::Normal("tasks".as_ref()))
-            && parts.all(|c| matches!(c, Component::Normal(_)))
-            && t.out.components().count() > 1;
+        let inside = t.out.starts_with("tasks")
+            && t.out.components().count() > 1
+            && t.out.components().all(|c| matches!(c, Component::Normal(_)));
         if !inside {
             return Err(CampaignError::Input(format!(
                 "task {}: output folder {} is not inside the plan's tasks/ (a plan's tasks.jsonl is written by `campaign plan`)",
@@ -286,26 +285,12 @@ pub fn check_outputs(tasks: &[Task]) -> Result<(), CampaignError> {
 /// # Errors
 /// [`CampaignError::Input`] naming the folder and what it holds.
 fn check_plan_folder(dir: &Path, manifest_path: &Path, tasks: &[Task]) -> Result<(), CampaignError> {
-    let shown = dir.display();
-    if dir.exists() && !dir.is_dir() {
-        return Err(CampaignError::Input(format!(
-            "--out {shown} is an existing file: a plan is a folder (a new one, or an earlier plan)"
-        )));
-    }
-    let Ok(canonical) = dir.canonicalize() else {
-        return Ok(()); // a new folder holds nothing
-    };
-    let inputs = std::iter::once(manifest_path)
+    let inputs: Vec<&Path> = std::iter::once(manifest_path)
         .chain(tasks.iter().map(|t| t.record.as_path()))
-        .chain(tasks.iter().filter_map(|t| t.config.as_deref()));
-    for input in inputs {
-        if input.canonicalize().is_ok_and(|i| i.starts_with(&canonical)) {
-            return Err(CampaignError::Input(format!(
-                "--out {shown} holds the campaign's input {}: plan into a folder of its own",
-                input.display()
-            )));
-        }
-    }
+        .chain(tasks.iter().filter_map(|t| t.config.as_deref()))
+        .collect();
+    crate::report::refuse_unsafe_out(dir, &inputs).map_err(|e| CampaignError::Input(e.to_string()))?;
+    let shown = dir.display();
     let is_plan = std::fs::read_to_string(dir.join("plan.json"))
         .ok()
         .is_some_and(|t| serde_json::from_str::<PlanSettings>(&t).is_ok());

@@ -21,7 +21,7 @@ pub use forward::{
 };
 pub use mms::{write_mms_study, write_sensitivity};
 pub use mode2::write_mode2_fit;
-pub use output_folder::{clean_up_on_interrupt, OutputError, OutputFolder, MANIFEST};
+pub use output_folder::{clean_up_on_interrupt, refuse_unsafe_out, OutputError, OutputFolder, MANIFEST};
 pub use record::cleaning_chart;
 pub use reduce::write_reduce_outputs;
 

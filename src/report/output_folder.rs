@@ -123,9 +123,7 @@ impl OutputFolder {
             out: out.to_path_buf(),
             why: why.into(),
         };
-        if out.is_file() {
-            return Err(OutputError::NotAFolder { out: out.to_path_buf() });
-        }
+        refuse_unsafe_out(out, inputs)?;
         let mut created = Vec::new();
         let absolute = if out.exists() {
             at(out, out.canonicalize())?
@@ -151,14 +149,6 @@ impl OutputFolder {
             notes: Vec::new(),
             lock: None,
         };
-        for input in inputs {
-            if input.canonicalize().is_ok_and(|i| i.starts_with(&absolute)) {
-                return Err(OutputError::HoldsInput {
-                    out: out.to_path_buf(),
-                    input: input.to_path_buf(),
-                });
-            }
-        }
         let lock = Lock::take(&parent.join(format!("{name}.lock")), out)?;
         if let Some(stale) = &lock.stale {
             folder
@@ -288,6 +278,30 @@ impl OutputFolder {
         self.lock = None;
         guard.remove(&self.staging);
         Ok(())
+    }
+}
+
+/// Refuses an output folder `out` that is an existing file or is, or holds, one of `inputs`
+/// (a run would replace what it reads); a folder that does not exist yet holds nothing.
+///
+/// # Errors
+/// [`OutputError::NotAFolder`] or [`OutputError::HoldsInput`].
+pub fn refuse_unsafe_out(out: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
+    if out.is_file() {
+        return Err(OutputError::NotAFolder { out: out.to_path_buf() });
+    }
+    let Ok(absolute) = out.canonicalize() else {
+        return Ok(());
+    };
+    match inputs
+        .iter()
+        .find(|i| i.canonicalize().is_ok_and(|i| i.starts_with(&absolute)))
+    {
+        Some(input) => Err(OutputError::HoldsInput {
+            out: out.to_path_buf(),
+            input: input.to_path_buf(),
+        }),
+        None => Ok(()),
     }
 }
 

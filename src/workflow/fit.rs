@@ -533,7 +533,7 @@ fn load_record(
     };
     if let Some(p) = &job.gic_from {
         // two sources of one value: the fixed one would win without a word
-        let fixed = (job.fixed.iter()).find(|f| f.name == "g_tip" || resolve_name(&f.name, &["g_ic"], "--fix").is_ok());
+        let fixed = (job.fixed.iter()).find(|f| resolve_name(&f.name, &["g_ic", "g_tip"], "--fix").is_ok());
         InputError::require(
             fixed.is_none(),
             "--gic-from",
@@ -587,20 +587,9 @@ fn load_record(
 /// [`WorkflowError`] for a config without a law or a factor the law does not have.
 fn strongest_tip(job: &FitJob, cfg: &DcbConfig) -> Result<f64, WorkflowError> {
     let (law, _) = config_law(cfg)?;
-    let names = law.parameter_names();
-    if job.factors.is_empty() {
-        return Ok(if names.contains(&TAU_I) {
-            job.tau_bounds()[1]
-        } else {
-            cfg.cohesive.tau_mpa
-        });
-    }
-    for f in &job.factors {
-        if [TAU_I, "tau_tip"].contains(&resolve_name(&f.name, names, "--factor")?.as_str()) {
-            return Ok(f.range.bounds()[1]);
-        }
-    }
-    Ok(cfg.cohesive.tau_mpa)
+    let region = fit_region(job, law.as_ref(), &[])?;
+    let tip = (region.factors.iter()).find(|f| [TAU_I, "tau_tip"].contains(&f.name.as_str()));
+    Ok(tip.map_or(cfg.cohesive.tau_mpa, |f| f.range[1]))
 }
 
 /// The (record, config) pairs of `job`: the first record with `job.config`, then those of
