@@ -7,6 +7,7 @@ use std::process::Command;
 use czm_fit::analysis::{initial_line, CalibrationTarget, CALIBRATION_TOLERANCE, CALIBRATION_WINDOW};
 use czm_fit::doe::{ForwardModel, ModeIForward, ParamVector};
 use czm_fit::io::read_dcb_config;
+use czm_fit::material::{Material, Orthotropic};
 use czm_fit::reduction::CleaningOptions;
 use czm_fit::specimen::DcbConfig;
 use czm_fit::workflow::{self, CalibrateJob, ForwardKind, ReduceJob};
@@ -66,12 +67,24 @@ fn the_modulus_and_the_crack_length_of_a_models_own_curve_are_recovered() {
     // above the window (`beam_record`), so the initial line is the model's compliance and the calibration returns the value to its own tolerance: a
     // relative compliance error ε gives a relative modulus error ≈ ε and a relative a₀ error
     // ≈ ε/3 (C ∝ a³); a₀ also moves the beam's nodes, so it gets 10ε.
+    // An orthotropic arm's modulus is its E₁ (E₂ and G₁₂ scaled with it), and the calibration
+    // names that field.
     let dir = scratch("recovered");
-    for (target, truth) in [
-        (CalibrationTarget::Modulus, 50000.0),
-        (CalibrationTarget::CrackLength, 55.0),
+    for (target, truth, orthotropic, field) in [
+        (CalibrationTarget::Modulus, 50000.0, false, "adherend.e"),
+        (CalibrationTarget::CrackLength, 55.0, false, "specimen.crack_length_mm"),
+        (CalibrationTarget::Modulus, 50000.0, true, "adherend.e1"),
     ] {
-        let nominal = paper();
+        let mut nominal = paper();
+        if orthotropic {
+            nominal.adherend = Material::Orthotropic(Orthotropic {
+                e1: nominal.adherend.axial_modulus(),
+                e2: 10000.0,
+                g12: 5000.0,
+                nu12: 0.3,
+                nu23: Some(0.3),
+            });
+        }
         let mut record_cfg = nominal.clone();
         match target {
             CalibrationTarget::Modulus => record_cfg.adherend = record_cfg.adherend.with_axial_modulus(truth),
@@ -82,6 +95,7 @@ fn the_modulus_and_the_crack_length_of_a_models_own_curve_are_recovered() {
         let config = write_config(&nominal, &dir.join("nominal.toml"));
         let run = workflow::calibrate(&job(exp, config, target)).unwrap();
         let c = &run.calibration;
+        assert_eq!(c.field, field);
         println!(
             "{}: {} → {} in {} elastic runs (initial line R² {})",
             target.name(),

@@ -122,7 +122,14 @@ fn skipped_checks_run_with_warnings_and_the_fit_says_the_model_misses_the_record
         w.contains("does not describe the record") && w.contains("modulus"),
         "{w}"
     );
-    assert_eq!(run.warnings.last().map(String::as_str), Some(w));
+    assert!(run.warnings.iter().any(|x| x == w), "{:?}", run.warnings);
+    // the a₀ = 80 model's optimum for the a₀ = 50 record lies far outside the ranges: the
+    // EXTRAPOLATION note is among the warnings too
+    assert!(
+        run.warnings.iter().any(|x| x.starts_with("EXTRAPOLATION")),
+        "{:?}",
+        run.warnings
+    );
 }
 
 #[test]

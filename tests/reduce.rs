@@ -184,6 +184,50 @@ fn a_record_in_the_wrong_units_is_refused_naming_the_likely_unit() {
 /// A C^(1/3) line that meets C = 0 ahead of the load line (Δ < 0, which beam theory's root
 /// rotation does not give) is reduced with a warning; Δ > 0 has none.
 #[test]
+fn two_records_of_one_name_an_appended_test_and_a_crack_extension_are_named() {
+    let dir = scratch("record-warnings");
+    let (one, other) = (dir.join("a").join("s.csv"), dir.join("b").join("s.csv"));
+    for p in [&one, &other] {
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(p, cbt_csv(0.45, 20.0)).unwrap();
+    }
+    let e = reduce_files(&[one.clone(), other], &paper_config(), &CleaningOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert_names(&e, &["b/s.csv", "named s", "rename one"]);
+    let clean = reduce_files(std::slice::from_ref(&one), &paper_config(), &CleaningOptions::default()).unwrap();
+    assert!(clean.record_warnings.is_empty(), "{:?}", clean.record_warnings);
+    // the same test appended after a break to zero load
+    let text = cbt_csv(0.45, 20.0);
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    let appended = dir.join("appended.csv");
+    std::fs::write(&appended, format!("{text}0.1,0,90\n{}\n", rows.join("\n"))).unwrap();
+    let run = reduce_files(&[appended], &paper_config(), &CleaningOptions::default()).unwrap();
+    assert!(
+        run.record_warnings.len() == 1 && run.record_warnings[0].contains("a second test appended"),
+        "{:?}",
+        run.record_warnings
+    );
+    // a crack column holding a − a₀ (+ 0.5 mm: a crack length must be positive)
+    let shifted: String = (text.lines().enumerate())
+        .map(|(k, l)| match (k, l.rsplit_once(',')) {
+            (0, _) | (_, None) => format!("{l}\n"),
+            (_, Some((head, a))) => format!("{head},{}\n", a.parse::<f64>().unwrap() - 49.5),
+        })
+        .collect();
+    let extension = dir.join("extension.csv");
+    std::fs::write(&extension, shifted).unwrap();
+    let run = reduce_files(&[extension], &paper_config(), &CleaningOptions::default()).unwrap();
+    assert!(
+        run.record_warnings
+            .iter()
+            .any(|w| w.contains("crack column starts at 0.5 mm") && w.contains("a − a₀")),
+        "{:?}",
+        run.record_warnings
+    );
+}
+
+#[test]
 fn a_negative_delta_is_reduced_with_a_warning() {
     let dir = scratch("negative-delta");
     let warned = |delta: f64| {

@@ -50,7 +50,8 @@ impl CalibrationTarget {
         }
     }
 
-    /// The config field it sets.
+    /// The config field it sets on an isotropic arm (an orthotropic arm's modulus is
+    /// `adherend.e1`: [`Calibration::field`] names the one set).
     pub fn field(self) -> &'static str {
         match self {
             Self::Modulus => "adherend.e",
@@ -205,6 +206,9 @@ pub struct CalibrationStep {
 pub struct Calibration {
     /// What was calibrated.
     pub target: CalibrationTarget,
+    /// The config field set: `adherend.e`, `adherend.e1` (an orthotropic arm's, with E₂ and
+    /// G₁₂ scaled by the same factor) or `specimen.crack_length_mm`.
+    pub field: &'static str,
     /// The config's value.
     pub nominal: f64,
     /// The value that matches the record.
@@ -272,6 +276,7 @@ pub fn calibrate(
         if mismatch(last.compliance_mm_per_n) <= CALIBRATION_TOLERANCE {
             return Ok(Calibration {
                 target,
+                field: target.field(),
                 nominal,
                 calibrated: last.value,
                 record_compliance_mm_per_n: record,

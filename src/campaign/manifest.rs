@@ -152,8 +152,10 @@ pub enum Job {
         /// λ values. Requirement: each in [0, 1], no repeats.
         lambdas: Vec<f64>,
     },
-    /// The mode II fit of §5.2 (K₀_II and G_IIc from the config).
-    FitMode2,
+    /// The mode II fit of §5.2 (K₀_II and G_IIc from the config). A struct variant without
+    /// fields, so that `deny_unknown_fields` refuses what it does not take (`lambdas`: its
+    /// objective is E_f alone); a unit variant of an internally tagged enum ignores them.
+    FitMode2 {},
 }
 
 /// Whether `s` is a usable name: 1–64 of `[A-Za-z0-9._-]`, not starting with a dot.
@@ -288,20 +290,9 @@ fn check_job(job: &Job, mode: Mode) -> Result<(), String> {
             if mode != Mode::I {
                 return Err("fit and sweep jobs need a mode I record (use fit-mode2)".into());
             }
-            if lambdas.is_empty() {
-                return Err("a fit or sweep job needs at least one λ".into());
-            }
-            if let Some(l) = lambdas.iter().find(|l| !(0.0..=1.0).contains(*l)) {
-                return Err(format!("λ = {l}: 0 ≤ λ ≤ 1"));
-            }
-            let mut seen: Vec<u64> = lambdas.iter().map(|l| l.to_bits()).collect();
-            seen.sort_unstable();
-            if seen.windows(2).any(|w| w[0] == w[1]) {
-                return Err(format!("λ values {lambdas:?} repeat one"));
-            }
-            Ok(())
+            crate::doe::check_lambdas(lambdas).map_err(|e| e.to_string())
         }
-        Job::FitMode2 => match mode {
+        Job::FitMode2 {} => match mode {
             Mode::II => Ok(()),
             Mode::I => Err("fit-mode2 needs a mode II record".into()),
         },
@@ -334,6 +325,11 @@ mod tests {
             (one("jobs = [{ kind = \"fit\", lambdas = [0.5, 0.5] }]"), "repeat"),
             (one("jobs = [{ kind = \"fit\", lambdas = [1.5] }]"), "0 ≤ λ ≤ 1"),
             (one("jobs = [{ kind = \"joint\" }]"), "unknown variant `joint`"),
+            // the mode II fit has no λ: refused, not ignored
+            (
+                format!("[[specimen]]\nname = \"a\"\nrecord = \"{RECORD}\"\nmode = \"II\"\njobs = [{{ kind = \"fit-mode2\", lambdas = [0.5] }}]"),
+                "unknown field `lambdas`",
+            ),
             (one("jobs = []"), "has no jobs"),
             (
                 format!("n_points = 1\n{}", one("")),

@@ -207,7 +207,7 @@ pub fn tasks_of(manifest: &Manifest) -> Result<Vec<Task>, CampaignError> {
                     // the λ share the first design (9 runs)
                     RUNS_PER_FIT * lambdas.len() as f64 - 9.0 * (lambdas.len() - 1) as f64,
                 )],
-                Job::FitMode2 => vec![(format!("{}-mode2", s.name), TaskKind::FitMode2, RUNS_PER_MODE2_FIT)],
+                Job::FitMode2 {} => vec![(format!("{}-mode2", s.name), TaskKind::FitMode2, RUNS_PER_MODE2_FIT)],
             };
             for (id, kind, runs) in kinds {
                 tasks.push(Task {

@@ -292,7 +292,7 @@ pub struct BenchFitArgs {
     /// The specimen.
     #[arg(long, default_value = "configs/paper_mode1_a50.toml")]
     config: PathBuf,
-    /// λ values (`bench fit`: the first only).
+    /// λ values (`bench fit`: one, default 0.5; `bench sweep`: default 0, 0.5, 1; none repeated).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     lambdas: Vec<f64>,
     /// Ladders: graded, uniform, beam.
@@ -319,8 +319,9 @@ pub struct BenchFitArgs {
 /// from the finest graded level's fit.
 pub fn identification(args: &BenchFitArgs, sweep: bool, quiet: bool) -> Result<()> {
     let lambdas = match (sweep, args.lambdas.as_slice()) {
-        (false, []) => vec![0.5],
-        (false, l) => vec![l[0]],
+        (false, []) => vec![czm_fit::doe::DEFAULT_LAMBDA],
+        (false, &[l]) => vec![l],
+        (false, l) => anyhow::bail!("bench fit --lambdas {l:?}: one λ (bench sweep takes several)"),
         (true, []) => vec![0.0, 0.5, 1.0],
         (true, l) => l.to_vec(),
     };

@@ -76,7 +76,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     println!(
         "{} = {:.6} {} (config {} {}): model compliance {:.5e} mm/N ({:+.2e} from the record) after {} elastic runs; \
          at the config's value {:.5e} mm/N ({:+.1} %)",
-        c.target.field(),
+        c.field,
         c.calibrated,
         c.target.unit(),
         c.nominal,

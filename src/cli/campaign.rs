@@ -171,6 +171,9 @@ pub fn run(command: &CampaignCommand) -> Result<()> {
             check_cache(&choice)?;
             match a.executor {
                 Executor::Local => {
+                    if let Some(s) = a.wait {
+                        bail!("--wait {s} is for --executor slurm: a local run returns when its tasks are done");
+                    }
                     let on_done =
                         |t: &campaign::Task, r: &Result<campaign::TaskRecord, campaign::CampaignError>| match r {
                             Ok(r) => println!(

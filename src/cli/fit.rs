@@ -1,7 +1,7 @@
 //! `czm-fit --exp FILE --lambda L` and `czm-fit sweep`: the mode I identification.
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
 use super::common::{
@@ -102,9 +102,10 @@ pub struct FitArgs {
     pub plausibility: PlausibilityArgs,
     #[command(flatten)]
     pub cache: CacheArgs,
-    /// Weight λ of E_f in Eq. 5.2 (0 ≤ λ ≤ 1).
-    #[arg(long, default_value_t = czm_fit::doe::DEFAULT_LAMBDA, allow_hyphen_values = true)]
-    pub lambda: f64,
+    /// Weight λ of E_f in Eq. 5.2 (0 ≤ λ ≤ 1) [default: 0.5]; `sweep` takes --lambdas
+    /// instead, and --lambda only with --distributions.
+    #[arg(long, allow_hyphen_values = true)]
+    pub lambda: Option<f64>,
     /// DCB case (default: the paper's §5.1 specimen, embedded); for a joint fit one per
     /// --exp, in the same order, or one for all.
     #[arg(long)]
@@ -163,9 +164,10 @@ pub struct FitArgs {
     /// whose objective can have several minima).
     #[arg(long, default_value_t = 1)]
     pub starts: usize,
-    /// Derivatives of the Gauss–Newton refinement: direct (the sensitivities of the forward
-    /// runs, one run per record and linearization) or finite-differences (of whole runs,
-    /// k + 1 per record while iterating, 2k + 1 for the uncertainty).
+    /// Derivatives of the Gauss–Newton refinement and of the uncertainty's linearization
+    /// (with either refinement): direct (the sensitivities of the forward runs, one run per
+    /// record and linearization) or finite-differences (of whole runs, k + 1 per record while
+    /// iterating, 2k + 1 for the uncertainty).
     #[arg(long, value_enum, default_value_t = DerivativesArg::Direct)]
     pub derivatives: DerivativesArg,
     /// Fix a law parameter instead of fitting it or taking it from the config, e.g.
@@ -223,7 +225,7 @@ impl FitArgs {
                 .collect(),
             format: self.record.format(),
             cleaning: self.record.cleaning(),
-            lambda: self.lambda,
+            lambda: self.lambda.unwrap_or(czm_fit::doe::DEFAULT_LAMBDA),
             config: config_of(0),
             model: self.model.into(),
             tau_range: self.tau_range,
@@ -412,7 +414,7 @@ fn print_calibration(calibration: Option<&Calibration>) {
     if let Some(c) = calibration {
         println!(
             "calibrated {} = {:.6} {} (config {}) to the record's initial compliance {:.5e} mm/N",
-            c.target.field(),
+            c.field,
             c.calibrated,
             c.target.unit(),
             c.nominal,
@@ -427,6 +429,9 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
     let job = args.fit.job()?;
     if !args.distributions.is_empty() {
         return run_distributions(args, &job, quiet);
+    }
+    if let Some(l) = args.fit.lambda {
+        bail!("sweep --lambda {l}: a λ sweep takes its values from --lambdas (e.g. --lambdas {l}), --lambda only with --distributions");
     }
     let out = args
         .fit
@@ -535,7 +540,10 @@ mod tests {
     #[test]
     fn negative_numbers_reach_the_library_checks() {
         let cli = parse(&["--exp", "e.csv", "--lambda", "-0.1", "--tau-range", "-8,16"]).unwrap();
-        assert_eq!((cli.fit.lambda, cli.fit.tau_range.map(|r| r.low)), (-0.1, Some(-8.0)));
+        assert_eq!(
+            (cli.fit.lambda, cli.fit.tau_range.map(|r| r.low)),
+            (Some(-0.1), Some(-8.0))
+        );
         let Some(Command::Sweep(s)) = parse(&["sweep", "--lambdas", "-0.5,1"]).unwrap().command else {
             panic!("not a sweep");
         };

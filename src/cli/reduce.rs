@@ -112,7 +112,10 @@ pub fn run(args: &ReduceArgs) -> Result<()> {
         }
     }
     println!("modulus used: {:.1} MPa", run.summary.modulus.used_mpa);
-    for w in run.delta_warnings().into_iter().chain(run.modulus_warnings()) {
+    for w in (run.record_warnings.iter().cloned())
+        .chain(run.delta_warnings())
+        .chain(run.modulus_warnings())
+    {
         eprintln!("warning: {w}");
     }
     for (specimen, why) in run.implausible() {

@@ -122,7 +122,7 @@ impl FitOptions {
             let design = self.design()?;
             InputError::require(
                 self.max_design_runs >= design.runs(),
-                "max_design_runs",
+                "max_design_runs (--max-runs)",
                 "≥ the runs of one design (n_f factorial + 2k axial + centre points)",
                 format!(
                     "{} runs, but one design over {} factors takes {} ({} + {} + {})",
@@ -1357,10 +1357,10 @@ mod tests {
             ("centre", "1 ≤ centre points ≤ 100", |o| o.centre = 0),
             ("n_points", "10 ≤ n ≤ 100000", |o| o.n_points = 9),
             ("n_points", "10 ≤ n ≤ 100000", |o| o.n_points = usize::MAX),
-            ("max_design_runs", "≥ the runs of one design", |o| {
+            ("max_design_runs (--max-runs)", "≥ the runs of one design", |o| {
                 o.max_design_runs = 8
             }),
-            ("max_design_runs", "≥ the runs of one design", |o| {
+            ("max_design_runs (--max-runs)", "≥ the runs of one design", |o| {
                 o.centre = 5;
                 o.max_design_runs = 12;
             }),

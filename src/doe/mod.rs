@@ -31,7 +31,7 @@ pub use driver::{
 pub use fit_quality::{fit_quality, FitQuality, Propagation};
 pub use forward::{config_law, DcbMode2Forward, ForwardModel, ModeIForward};
 pub use mode2::{fit_mode2, nearly_linear_range, LinearRange, Mode2Evaluation, Mode2Fit, Mode2Forward, Mode2Options};
-pub use objective::{check_lambda, record_noise, ObjectiveParts, Residuals, TargetCurve};
+pub use objective::{check_lambda, check_lambdas, record_noise, ObjectiveParts, Residuals, TargetCurve};
 pub use params::{significant, symbol_and_unit, ParamVector};
 pub use refine::{Derivatives, GaussNewtonReport, Prior, Refinement, Target, FD_STEP};
 pub use run_store::{

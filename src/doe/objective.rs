@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! E_f = √Σ(f_exp − f_num)² / √Σ f_exp²   at n equally spaced openings over the experiment's range
-//! E_p = |P_exp − P_num| / P_exp,  P_num the largest computed load at the record's openings
+//! E_p = |P_exp − P_num| / P_exp,  P_num the computed peak at the record's openings (below)
 //! Y   = λ E_f + (1 − λ) E_p
 //! ```
 //! **Peak of a noisy record.** The largest sample of a record with scatter s is biased
@@ -10,11 +10,15 @@
 //! shipped synthetic experiment), and E_p carries that bias straight into τ_cr. P_exp is
 //! therefore the largest value of the record smoothed by local quadratic regression
 //! (Savitzky–Golay, degree 2) over a window of ±3 % of the opening range around each sample
-//! (at least 7 samples). A wider window flattens the sharp DCB peak (curvature bias, −0.5 %
-//! at ±4 %), a narrower one lets noise through (+1 % at ±1.5 %); on the shipped record ±3 %
-//! gives +0.2 %. A record without scatter needs no smoothing (which would only flatten its
-//! peak): the scatter is estimated from the deviations y_i − (y_{i−1} + y_{i+1})/2
-//! (σ ≈ 1.4826·median|dev|/√1.5) and below 0.1 % of the peak the largest sample is used.
+//! (at least 7 samples), and **P_num is the same smoother's largest value of the computed
+//! loads at the record's openings**: a like-for-like comparison, in which the smoother's own
+//! bias at a sharp peak (a quadratic through a DCB peak's corner flattens it) is the same on
+//! both sides and cancels, whatever the record's length. Compared with the computed curve's
+//! raw maximum, the smoothed P_exp of a 20 mm record peaking at 0.8 mm was 4.4 % low and put
+//! τ_cr at −30 % (test `a_sharp_early_peak_is_compared_like_for_like`). A record without
+//! scatter needs no smoothing (which would only flatten its peak): the scatter is estimated
+//! from the deviations y_i − (y_{i−1} + y_{i+1})/2 (σ ≈ 1.4826·median|dev|/√1.5) and below
+//! 0.1 % of the peak P_exp and P_num are the largest sample and the largest computed load.
 //! The raw maximum is reported beside P_exp.
 use serde::Serialize;
 
@@ -30,6 +34,9 @@ pub struct TargetCurve {
     pub peak_n: f64,
     /// Largest sample \[N\].
     pub raw_peak_n: f64,
+    /// Whether `peak_n` is the smoothed peak (the record has scatter, module doc): P_num is
+    /// then the same smoother's peak of the computed loads.
+    pub smoothed: bool,
 }
 
 /// E_f, E_p and the peaks of one comparison.
@@ -39,7 +46,8 @@ pub struct ObjectiveParts {
     pub e_f: f64,
     /// E_p of Eq. 5.2.
     pub e_p: f64,
-    /// Computed peak load over the experiment's range \[N\].
+    /// Computed peak load over the experiment's range, smoothed as P_exp is (module doc)
+    /// \[N\].
     pub p_num: f64,
 }
 
@@ -50,6 +58,25 @@ pub struct ObjectiveParts {
 /// [`InputError::Requirement`] naming `lambda` and the value.
 pub fn check_lambda(lambda: f64) -> Result<(), InputError> {
     InputError::require((0.0..=1.0).contains(&lambda), "lambda", "0 ≤ λ ≤ 1", lambda)
+}
+
+/// Checks the λ values of a sweep: at least one, each as [`check_lambda`] has it, none
+/// repeated (a repeat would fit twice and write its results over the first's).
+///
+/// # Errors
+/// [`InputError::Requirement`] naming `lambdas` and the values.
+pub fn check_lambdas(lambdas: &[f64]) -> Result<(), InputError> {
+    let shown = || format!("{lambdas:?}");
+    InputError::require(!lambdas.is_empty(), "lambdas", "at least one λ", shown())?;
+    lambdas.iter().try_for_each(|&l| check_lambda(l))?;
+    let mut sorted = lambdas.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    InputError::require(
+        sorted.windows(2).all(|w| w[0] != w[1]),
+        "lambdas",
+        "no λ repeated",
+        shown(),
+    )
 }
 
 impl ObjectiveParts {
@@ -168,16 +195,15 @@ impl TargetCurve {
                 points,
                 peak_n: raw,
                 raw_peak_n: raw,
+                smoothed: false,
             });
         }
-        let mut peak_n = smoothed_peak(&points);
-        if !peak_n.is_finite() {
-            peak_n = raw;
-        }
+        let smooth = smoothed_peak(&points);
         Ok(Self {
             points,
-            peak_n,
+            peak_n: if smooth.is_finite() { smooth } else { raw },
             raw_peak_n: raw,
+            smoothed: smooth.is_finite(),
         })
     }
 
@@ -241,11 +267,16 @@ impl TargetCurve {
             .iter()
             .map(|p| (p.0, load_on_first_branch(num, p.0).unwrap_or(0.0)))
             .collect();
-        let p_num = sampled.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        let smooth_num = smoothed_peak(&sampled);
+        let p_num = if self.smoothed && smooth_num.is_finite() {
+            smooth_num
+        } else {
+            sampled.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max)
+        };
         Ok(Residuals {
             fit,
             peak: (self.peak_n - p_num) / self.peak_n,
-            smooth_peak: (self.peak_n - smoothed_peak(&sampled)) / self.peak_n,
+            smooth_peak: (self.peak_n - smooth_num) / self.peak_n,
             p_num,
             samples: self.points.iter().zip(&sampled).map(|(e, c)| e.1 - c.1).collect(),
         })
@@ -310,14 +341,14 @@ pub struct ResidualRates {
 pub struct Residuals {
     /// (f_exp − f_num)/‖f_exp‖ at the n openings of Eq. 5.2: ‖fit‖ = E_f.
     pub fit: Vec<f64>,
-    /// (P_exp − P_num)/P_exp with P_num the largest computed load at the record's openings:
-    /// |peak| = E_p.
+    /// (P_exp − P_num)/P_exp with P_num the computed peak at the record's openings, smoothed
+    /// as P_exp is (module doc): |peak| = E_p.
     pub peak: f64,
     /// (P_exp − P̃_num)/P_exp with P̃_num the smoothed peak of the computed loads at the
     /// record's openings (the smoother of P_exp): a smooth function of the parameters whose
     /// derivative stands for that of `peak`, a maximum over samples.
     pub smooth_peak: f64,
-    /// P_num \[N\].
+    /// P_num \[N\] (of `peak`).
     pub p_num: f64,
     /// f_exp,i − f_num(δ_i) at the record's samples \[N\] (the likelihood of the uncertainty).
     pub samples: Vec<f64>,
@@ -335,6 +366,20 @@ mod tests {
             assert!(e.contains("lambda") && e.contains("0 ≤ λ ≤ 1"), "{e}");
         }
         assert!(check_lambda(0.0).is_ok() && check_lambda(1.0).is_ok());
+    }
+
+    #[test]
+    fn a_sweeps_lambdas_are_refused_empty_out_of_range_or_repeated() {
+        for (bad, requirement) in [
+            (vec![], "at least one λ"),
+            (vec![0.0, 1.2], "0 ≤ λ ≤ 1"),
+            (vec![0.5, 0.0, 0.5], "no λ repeated"),
+            (vec![-0.0, 0.0], "no λ repeated"),
+        ] {
+            let e = check_lambdas(&bad).unwrap_err().to_string();
+            assert!(e.contains(requirement), "{bad:?}: {e}");
+        }
+        assert!(check_lambdas(&[0.0, 0.5, 1.0]).is_ok());
     }
 
     fn curve(pts: &[(f64, f64)]) -> Curve {
@@ -400,5 +445,37 @@ mod tests {
         // the ±3 % window holds 13 samples: the scatter left after smoothing is below
         // 1.5 %/√13 ≈ 0.4 %, far below the raw maximum's bias
         assert!((e.peak_n - 100.0).abs() < 0.4, "{}", e.peak_n);
+    }
+
+    #[test]
+    fn a_sharp_early_peak_is_compared_like_for_like() {
+        // A DCB-like curve over 20 mm with its corner peak (387.5 N) at 0.8 mm: linear rise,
+        // then P ∝ δ^(−1/2) (beam theory at a growing crack); the record is the curve at
+        // 1000 openings with ±1.5 % alternating scatter.
+        let model = |d: f64| {
+            if d <= 0.8 {
+                387.5 * d / 0.8
+            } else {
+                387.5 * (0.8 / d).sqrt()
+            }
+        };
+        let record: Vec<(f64, f64)> = (1..=1000)
+            .map(|i| {
+                let d = 0.02 * i as f64;
+                (d, model(d) * (1.0 + if i % 2 == 0 { 0.015 } else { -0.015 }))
+            })
+            .collect();
+        let e = TargetCurve::new(record).unwrap();
+        // the ±0.6 mm window flattens the corner: the smoothed P_exp is several % low ...
+        assert!(e.smoothed && e.peak_n < 0.97 * 387.5, "{}", e.peak_n);
+        // ... and so is the same smoother's peak of the model itself, so that the model the
+        // record was made from has E_p at the level of the scatter left after smoothing
+        // (1.5 %/√61 ≈ 0.2 %), not the smoother's bias
+        let num: Vec<(f64, f64)> = (0..=4000)
+            .map(|i| (0.005 * i as f64, model(0.005 * i as f64)))
+            .collect();
+        let parts = e.compare_points(&num, 100).unwrap();
+        assert!(parts.e_p < 2e-3, "{parts:?}");
+        assert!((parts.p_num - e.peak_n).abs() < 2e-3 * e.peak_n, "{parts:?}");
     }
 }

@@ -623,7 +623,9 @@ fn verdict(name: &str, estimate: f64, lo: Bound, hi: Bound) -> String {
     match (lo, hi) {
         (Bound::At(a), Bound::At(b)) => {
             let (a, b) = (a.exp(), b.exp());
-            let half = 0.5 * (b - a) / estimate;
+            // the half width about the interval's own centre (the profiles are in ln θ: the
+            // geometric mean), not the estimate, which may lie outside it
+            let half = 0.5 * (b - a) / (a * b).sqrt();
             let quality = if half < 0.1 {
                 "determined by the data"
             } else if half < 0.5 {
@@ -632,7 +634,8 @@ fn verdict(name: &str, estimate: f64, lo: Bound, hi: Bound) -> String {
                 "barely determined by the data"
             };
             let outside = if estimate < a || estimate > b {
-                " (the fit's estimate lies outside it: E_p pulls the estimate off the load curve's likelihood)"
+                " (the fit's estimate lies outside it: the fit minimizes Eq. 5.2's Y, E_p at λ < 1 and E_f at its n \
+                 openings, the interval is the likelihood of the record's samples)"
             } else {
                 ""
             };
@@ -1054,6 +1057,12 @@ mod tests {
         assert!(v.ends_with("; the law does not exist beyond 5.000"), "{v}");
         let v = verdict("tau_bridge", 2.0, Bound::At(1.5f64.ln()), Bound::At(2.5f64.ln()));
         assert!(v.starts_with("τ₂ in [1.500, 2.500] MPa"), "{v}");
+        // the width is the interval's, about its own centre, also for an estimate outside it
+        let v = verdict("k0_i", 15582.0, Bound::At(2254f64.ln()), Bound::At(3024f64.ln()));
+        assert!(
+            v.contains("(95 %, ±15 %): poorly determined") && v.contains("lies outside it"),
+            "{v}"
+        );
     }
 
     /// The whitening T satisfies TᵀT = a Σ⁻¹ for Σ = a I + ΔΔᵀ: checked on a 3-vector.

@@ -87,14 +87,66 @@ impl TryFrom<String> for Delimiter {
     }
 }
 
-/// The text of a file: a UTF-8 byte-order mark removed, invalid bytes replaced.
+/// The text of a file as machines and spreadsheets write it: UTF-8 (its byte-order mark
+/// removed); UTF-16 with a byte-order mark, or without one when the first line has a zero
+/// byte in every other place (ASCII text in UTF-16, little or big endian); otherwise, bytes
+/// that are not UTF-8, Windows-1252 (the ANSI code page of Windows exports: `µ` is 0xB5),
+/// each byte its character, 0x80–0x9F by the code page's table.
 pub(crate) fn decode(bytes: &[u8]) -> Cow<'_, str> {
-    String::from_utf8_lossy(bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes))
+    let utf16 = |b: &[u8], little: bool| {
+        let units: Vec<u16> = (b.chunks_exact(2))
+            .map(|c| {
+                if little {
+                    u16::from_le_bytes([c[0], c[1]])
+                } else {
+                    u16::from_be_bytes([c[0], c[1]])
+                }
+            })
+            .collect();
+        Cow::Owned(String::from_utf16_lossy(&units))
+    };
+    if let Some(b) = bytes.strip_prefix(&[0xFF, 0xFE]) {
+        return utf16(b, true);
+    }
+    if let Some(b) = bytes.strip_prefix(&[0xFE, 0xFF]) {
+        return utf16(b, false);
+    }
+    let head = &bytes[..bytes.len().min(64) & !1];
+    let zeros_at = |parity: usize| (head.iter().skip(parity).step_by(2)).filter(|&&b| b == 0).count();
+    if head.len() >= 8 && 2 * zeros_at(1) >= head.len() / 2 {
+        return utf16(bytes, true);
+    }
+    if head.len() >= 8 && 2 * zeros_at(0) >= head.len() / 2 {
+        return utf16(bytes, false);
+    }
+    let text = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes);
+    match std::str::from_utf8(text) {
+        Ok(t) => Cow::Borrowed(t),
+        Err(_) => Cow::Owned(text.iter().map(|&b| windows_1252(b)).collect()),
+    }
 }
 
-/// The lines of `text` with their 1-based numbers, without `\n` or `\r\n`.
+/// The character of byte `b` in Windows-1252 (its five undefined bytes as U+FFFD).
+fn windows_1252(b: u8) -> char {
+    const HIGH: [char; 32] = [
+        '€', '\u{FFFD}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{FFFD}', 'Ž', '\u{FFFD}',
+        '\u{FFFD}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ', '\u{FFFD}', 'ž', 'Ÿ',
+    ];
+    match b {
+        0x80..=0x9F => HIGH[usize::from(b - 0x80)],
+        _ => char::from(b),
+    }
+}
+
+/// The lines of `text` with their 1-based numbers, without `\n` or `\r\n` (a text with
+/// `\r` alone as line end, the classic Mac's, is split at `\r`).
 pub(crate) fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
-    text.split('\n')
+    let end = if !text.contains('\n') && text.contains('\r') {
+        '\r'
+    } else {
+        '\n'
+    };
+    text.split(end)
         .enumerate()
         .map(|(k, l)| (k + 1, l.strip_suffix('\r').unwrap_or(l)))
 }
@@ -332,5 +384,21 @@ mod tests {
         assert_eq!(lines, [(1, "a,b"), (2, "# c"), (3, ""), (4, "1,2"), (5, "")]);
         assert!(is_comment(lines[1].1) && is_comment("  #x") && !is_comment("a#"));
         assert!(is_blank(lines[2].1) && is_blank(" \t") && !is_blank("a"));
+    }
+
+    #[test]
+    fn utf16_windows_1252_and_cr_line_ends_are_read_as_text() {
+        let text = "Disp (µm),Force\r\n1,2\r\n";
+        let le: Vec<u8> = text.encode_utf16().flat_map(u16::to_le_bytes).collect();
+        let be: Vec<u8> = text.encode_utf16().flat_map(u16::to_be_bytes).collect();
+        assert_eq!(decode(&[&[0xFF, 0xFE][..], &le].concat()), text);
+        assert_eq!(decode(&le), text, "without a byte-order mark");
+        assert_eq!(decode(&[&[0xFE, 0xFF][..], &be].concat()), text);
+        assert_eq!(decode(&be), text);
+        // Windows-1252: µ is 0xB5, € 0x80
+        assert_eq!(decode(b"Disp (\xB5m),\x80"), "Disp (µm),€");
+        assert!(matches!(decode(b"plain,utf8"), Cow::Borrowed(_)));
+        let lines: Vec<(usize, &str)> = numbered_lines("a,b\r1,2\r").collect();
+        assert_eq!(lines, [(1, "a,b"), (2, "1,2"), (3, "")]);
     }
 }

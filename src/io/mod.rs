@@ -49,7 +49,7 @@ pub enum IoError {
         file: String,
     },
     /// A required column is missing.
-    #[error("{file}: missing column '{column}' (columns found: {found}){map_from}; other names are mapped with a column map, e.g. --columns opening=Disp,load=Force,crack=CrackExt or a [record] table")]
+    #[error("{file}: missing column '{column}' (columns found: {found}){map_from}; other names are mapped with a column map, e.g. --columns {example} or a [record] table")]
     MissingColumn {
         /// File.
         file: String,
@@ -57,6 +57,8 @@ pub enum IoError {
         column: String,
         /// Columns present.
         found: String,
+        /// A column map of the record's kind (mode I, or mixed mode and mode II).
+        example: &'static str,
         /// Where the column map came from, as "; …" (empty: the reader's caller knows).
         map_from: String,
     },

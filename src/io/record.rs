@@ -240,7 +240,36 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
     if rows.lines.is_empty() {
         return Err(IoError::Empty { file });
     }
-    Ok(split_specimens(path, &file, &plan, rows))
+    let specimens = split_specimens(path, &file, &plan, rows);
+    if let Some(t) = plan.time {
+        specimens
+            .iter()
+            .try_for_each(|s| check_time_order(&file, &plan.numbers[t].0, s))?;
+    }
+    Ok(specimens)
+}
+
+/// A mapped time column must not decrease within a specimen: the cleaning takes the rows in
+/// file order as the order of the test (its loading envelope), so rows out of that order
+/// are refused here, not reduced to the few that happen to pass their predecessors.
+fn check_time_order(file: &str, column: &str, specimen: &SpecimenRecord) -> Result<(), IoError> {
+    let Some(time) = &specimen.time_s else { return Ok(()) };
+    let lines = &specimen.records.lines;
+    match (1..time.len()).find(|&k| time[k] < time[k - 1]) {
+        None => Ok(()),
+        Some(k) => Err(bad_value(
+            file,
+            lines[k],
+            column,
+            &format!("{} s", time[k]),
+            format!(
+                "the time decreases from {} s at line {}: the rows are not in the order they were measured \
+                 (sort the file by time)",
+                time[k - 1],
+                lines[k - 1]
+            ),
+        )),
+    }
 }
 
 /// The largest magnitude a measured value may have once in mm, N or s: 10¹² (a 10⁶ km

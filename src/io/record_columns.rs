@@ -86,7 +86,7 @@ fn check_unit(file: &str, name: &str) -> Result<(), IoError> {
 type Wanted = (String, Role, f64, bool);
 
 fn spec(s: &ColumnSpec) -> (String, f64) {
-    (s.column.clone(), s.unit.map_or(1.0, |u| u.factor()))
+    (s.column.clone(), s.factor())
 }
 
 /// The plan for a header (`names` trimmed, in file order) read with `format`.
@@ -182,12 +182,20 @@ pub(crate) fn layout(
                     [only] if only.contains([',', ';', '\t']) => format!(
                         "one column '{only}': is the separator right? (--delimiter , ; or tab, default: detected)"
                     ),
+                    [only] if only.trim().contains(' ') => format!(
+                        "one column '{only}': columns separated by spaces are not read; the separator is , ; or tab"
+                    ),
                     _ => names.join(","),
                 };
                 return Err(IoError::MissingColumn {
                     file: file.to_string(),
                     column: name,
                     found,
+                    example: if mixed {
+                        "delta1=Disp1,delta2=Disp2,load1=Force1,load2=Force2"
+                    } else {
+                        "opening=Disp,load=Force,crack=CrackExt"
+                    },
                     map_from: String::new(),
                 });
             }
@@ -252,6 +260,24 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("missing column 'Force'") && e.contains("Disp,Load"), "{e}");
+        // the map suggested is of the record's kind
+        let fixed = |header: &str| {
+            layout("f.csv", 1, &names(header), &RecordFormat::default(), false)
+                .unwrap_err()
+                .to_string()
+        };
+        let e = fixed("d1,delta2_mm,load1_N,load2_N");
+        assert!(
+            e.contains("missing column 'delta1_mm'") && e.contains("--columns delta1=Disp1,delta2="),
+            "{e}"
+        );
+        let e = fixed("displacement_mm  load_N");
+        assert!(e.contains("separated by spaces are not read"), "{e}");
+        let e = fixed("displacement_mm,force");
+        assert!(
+            e.contains("missing column 'load_N'") && e.contains("--columns opening=Disp,load="),
+            "{e}"
+        );
         let e = with_map("Disp,Force,Disp", "opening=Disp,load=Force", false)
             .unwrap_err()
             .to_string();

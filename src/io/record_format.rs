@@ -2,7 +2,7 @@
 //! (`--columns opening=Disp,load=Force:kN,crack=CrackExt`, or a config `[record]` table).
 //!
 //! ```text
-//! map      = entry ("," entry)*            entry = quantity "=" column [":" unit]
+//! map      = entry ("," entry)*            entry = quantity "=" ["-"] column [":" unit]
 //! quantity   dimension   units (factor to mm, N or s)
 //! opening    length      mm (1), cm (10), m (1000), in (25.4), µm | um (0.001)
 //! crack      length      ″
@@ -17,7 +17,9 @@
 //! A value in the file times the factor of its unit is the value in mm, N or s. Without a
 //! unit the column is in mm, N or s. The unit is what follows the last `:`, so a column
 //! whose own name holds a `:` is mapped with its unit written out (`opening=A:B:mm`).
-//! Units are read without regard to case.
+//! Units are read without regard to case. A `-` before the column negates its values, for a
+//! machine that records the opening or the load negative as the arms separate
+//! (`load=-Force:kN`); a column whose own name starts with `-` cannot be mapped.
 //!
 //! ```toml
 //! [record]
@@ -94,6 +96,20 @@ pub struct ColumnSpec {
     pub column: String,
     /// Unit of the values; `None` for mm, N or s (and for the specimen column).
     pub unit: Option<Unit>,
+    /// The values are negated (written `-column`): a machine's sign convention.
+    pub negated: bool,
+}
+
+impl ColumnSpec {
+    /// The factor that takes a value of the file to mm, N or s: the unit's, negated.
+    pub fn factor(&self) -> f64 {
+        let f = self.unit.map_or(1.0, |u| u.factor());
+        if self.negated {
+            -f
+        } else {
+            f
+        }
+    }
 }
 
 impl FromStr for ColumnSpec {
@@ -105,22 +121,28 @@ impl FromStr for ColumnSpec {
             Some((c, u)) => (c.trim(), Some(u.parse::<Unit>()?)),
             None => (s.trim(), None),
         };
+        let (column, negated) = match column.strip_prefix('-') {
+            Some(c) => (c.trim(), true),
+            None => (column, false),
+        };
         if column.is_empty() {
             return Err(RecordFormatError::Entry { entry: s.to_string() });
         }
         Ok(Self {
             column: column.to_string(),
             unit,
+            negated,
         })
     }
 }
 
 impl Serialize for ColumnSpec {
-    /// As `column[:unit]`, the form [`FromStr`] reads back.
+    /// As `[-]column[:unit]`, the form [`FromStr`] reads back.
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let sign = if self.negated { "-" } else { "" };
         match self.unit {
-            Some(u) => s.serialize_str(&format!("{}:{}", self.column, u.name())),
-            None => s.serialize_str(&self.column),
+            Some(u) => s.serialize_str(&format!("{sign}{}:{}", self.column, u.name())),
+            None => s.serialize_str(&format!("{sign}{}", self.column)),
         }
     }
 }
@@ -218,6 +240,12 @@ impl ColumnMap {
         let entries = self.entries();
         for (k, (quantity, dimension, spec)) in entries.iter().enumerate() {
             let Some(spec) = spec else { continue };
+            if spec.negated && dimension.is_none() {
+                return Err(RecordFormatError::Incomplete(format!(
+                    "{quantity}=-{}: a {quantity} column has no sign to negate",
+                    spec.column
+                )));
+            }
             if let Some(unit) = spec.unit {
                 if Some(unit.dimension()) != *dimension {
                     return Err(RecordFormatError::Unit {
@@ -423,6 +451,14 @@ mod tests {
         assert_eq!(m.delta1.as_ref().unwrap().column, "a:b");
         assert_eq!(m.delta1.as_ref().unwrap().unit, Some(Unit::Um));
         assert_eq!(m.load1.as_ref().unwrap().unit, Some(Unit::Lbf));
+        // a leading '-' negates the column, and serializes back
+        let m: ColumnMap = "opening=Disp,load=-Force:kN,crack=CrackExt".parse().unwrap();
+        let load = m.load.as_ref().unwrap();
+        assert!(load.negated && load.column == "Force" && load.factor() == -1000.0);
+        assert!(!m.opening.as_ref().unwrap().negated);
+        assert_eq!(serde_json::to_string(load).unwrap(), "\"-Force:kN\"");
+        let e = "opening=Disp,load=F,specimen=-id".parse::<ColumnMap>().unwrap_err();
+        assert!(e.to_string().contains("no sign to negate"), "{e}");
     }
 
     #[test]

@@ -213,6 +213,25 @@ fn raw_machine_text_is_read_with_a_map_and_units() {
 }
 
 #[test]
+fn a_negated_column_and_the_time_order_of_the_rows() {
+    // a machine that records the load negative in tension: '-' in the map negates it
+    let text = "t,d,F,a\n0,0.1,-10,40\n1,0.2,-20,40\n2,0.3,-30,40\n";
+    let exps = read_tmp_with("neg.csv", text, &mapped("opening=d,load=-F:kN,crack=a,time=t")).unwrap();
+    assert_eq!(exps[0].records.load1, [10_000.0, 20_000.0, 30_000.0]);
+    // rows out of time order are refused, naming both lines
+    let text = "t,d,F,a\n0,0.1,10,40\n2,0.3,30,40\n1,0.2,20,40\n";
+    let e = map_err("shuffled.csv", text, "opening=d,load=F,crack=a,time=t");
+    assert!(
+        e.contains("line 4, column t") && e.contains("decreases from 2 s at line 3") && e.contains("sort the file"),
+        "{e}"
+    );
+    // within a specimen: two specimens each in time order pass
+    let text = "id,t,d,F,a\na,0,0.1,10,40\na,1,0.2,20,40\nb,0,0.1,11,40\nb,1,0.2,21,40\n";
+    let two = read_tmp_with("two.csv", text, &mapped("opening=d,load=F,crack=a,time=t,specimen=id"));
+    assert_eq!(two.unwrap().len(), 2);
+}
+
+#[test]
 fn tabs_quotes_mixed_mode_and_specimens_with_a_map() {
     let text = "id\td1\td2\tf1\tf2\n\"A\"\t0.2\t-0.1\t10\t4\nB\t0.4\t-0.2\t20\t8\n";
     let f = RecordFormat {

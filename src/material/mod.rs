@@ -146,6 +146,14 @@ impl Material {
         }
     }
 
+    /// The config field of [`Self::axial_modulus`]: `adherend.e` or `adherend.e1`.
+    pub fn axial_modulus_field(&self) -> &'static str {
+        match self {
+            Self::Isotropic(_) => "adherend.e",
+            Self::Orthotropic(_) => "adherend.e1",
+        }
+    }
+
     /// The same material with the modulus along x₁ set to `value`: E, or E₁ with E₂ and G₁₂
     /// scaled by the same factor (ν's kept). A choice: the calibration of a laminate finds
     /// how far its flexural stiffness is off the nominal constants, and keeps the nominal

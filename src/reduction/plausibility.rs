@@ -199,7 +199,9 @@ impl RatioVerdict {
 }
 
 /// The likely cause of ρ outside the error window, in words: a unit factor when ρ is near
-/// one (within 30 %), else another specimen or config.
+/// one (within 30 %); else the factors that would bring ρ into the error window (a config
+/// whose modulus is off besides, as a nominal one can be by 2×), nearest first, beside
+/// another specimen or config.
 pub fn likely_cause(ratio: f64) -> String {
     const UNITS: [(f64, &str); 5] = [
         (1e-3, "the opening in m read as mm (map it as opening=COLUMN:m)"),
@@ -211,11 +213,25 @@ pub fn likely_cause(ratio: f64) -> String {
         ),
         (1e6, "the opening in µm and the load in kN, both read as mm and N"),
     ];
-    match UNITS.iter().find(|(f, _)| (ratio / f).ln().abs() < 1.3f64.ln()) {
-        Some((f, what)) => format!("ρ ≈ {f:.3e}: likely {what}; check the --columns units"),
-        None => "no unit factor explains it: likely the record of another specimen, or a config of another \
-                 specimen (a₀, h, B, E)"
-            .into(),
+    let distance = |f: f64| (ratio / f).ln().abs();
+    if let Some((f, what)) = UNITS.iter().find(|(f, _)| distance(*f) < 1.3f64.ln()) {
+        return format!("ρ ≈ {f:.3e}: likely {what}; check the --columns units");
+    }
+    let mut possible: Vec<&(f64, &str)> = (UNITS.iter())
+        .filter(|(f, _)| ratio / f >= RATIO_ERROR[0] && ratio / f <= RATIO_ERROR[1])
+        .collect();
+    possible.sort_by(|a, b| distance(a.0).total_cmp(&distance(b.0)));
+    let units: Vec<String> = (possible.iter())
+        .map(|(f, what)| format!("{what}, which would leave ρ = {:.3}", ratio / f))
+        .collect();
+    let specimen = "the record of another specimen, or a config of another specimen (a₀, h, B, E)";
+    if units.is_empty() {
+        format!("no unit factor explains it: likely {specimen}")
+    } else {
+        format!(
+            "possibly {} (a config's modulus off as well), or {specimen}",
+            units.join("; or ")
+        )
     }
 }
 
@@ -265,6 +281,12 @@ mod tests {
         let other = c / beam.compliance(80.0, 11.55);
         assert_eq!(RatioVerdict::of(other), RatioVerdict::Implausible, "{other}");
         assert!(likely_cause(other).contains("another specimen"));
+        // kN read as N on a config whose modulus is 2.19× off (ρ = 457): named as possible
+        let e = likely_cause(457.0);
+        assert!(
+            e.contains("possibly the load in kN") && e.contains("ρ = 0.457") && e.contains("another specimen"),
+            "{e}"
+        );
         assert_eq!(RatioVerdict::of(0.6), RatioVerdict::Warning);
         assert_eq!(RatioVerdict::of(1.2), RatioVerdict::Plausible);
     }

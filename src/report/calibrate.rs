@@ -37,7 +37,7 @@ pub fn write_calibration(dir: &Path, run: &CalibrationRun) -> Result<(), ReportE
     let header = format!(
         "# {} = {} {} calibrated by `czm-fit calibrate` to {} (config's value {}; initial compliance \
          {:.5e} mm/N, matched to {:.1e}).\n",
-        c.target.field(),
+        c.field,
         c.calibrated,
         c.target.unit(),
         run.exp_label,

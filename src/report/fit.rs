@@ -376,9 +376,18 @@ pub fn write_fit(
         (x[0], x[1]) = (x0, x1);
         x
     };
+    // the last design's extent, widened to hold both optima (a refined optimum outside it,
+    // an extrapolation, was drawn clamped to the edge)
+    let optima = [&result.surface_optimum.params.values, &result.refined.params.values];
+    let holding = |range: [f64; 2], j: usize| {
+        optima.iter().fold(range, |[lo, hi], p| {
+            let pad = 0.05 * (hi - lo);
+            [lo.min(p[j] - pad), hi.max(p[j] + pad)]
+        })
+    };
     let (xr, yr) = (
-        [r.natural(&at(-alpha, 0.0))[0], r.natural(&at(alpha, 0.0))[0]],
-        [r.natural(&at(0.0, -alpha))[1], r.natural(&at(0.0, alpha))[1]],
+        holding([r.natural(&at(-alpha, 0.0))[0], r.natural(&at(alpha, 0.0))[0]], 0),
+        holding([r.natural(&at(0.0, -alpha))[1], r.natural(&at(0.0, alpha))[1]], 1),
     );
     let field = |a: f64, b: f64| {
         let mut p = result.refined.params.values.clone();

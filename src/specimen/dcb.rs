@@ -569,6 +569,24 @@ impl DcbConfig {
         })
     }
 
+    /// The mode II fields a specimen loaded in mode II (ratio_r ≠ 1) takes from mode I
+    /// because the config does not give them (the defaults of [`Self::cohesive_params`]):
+    /// empty for pure mode I and for a config that gives all three.
+    pub fn mode_ii_defaulted(&self) -> Vec<&'static str> {
+        let c = &self.cohesive;
+        if self.specimen.ratio_r == 1.0 {
+            return Vec::new();
+        }
+        [
+            ("cohesive.tau_ii_mpa", c.tau_ii_mpa),
+            ("cohesive.k0_ii_n_per_mm3", c.k0_ii_n_per_mm3),
+            ("cohesive.g_iic_n_per_mm", c.g_iic_n_per_mm),
+        ]
+        .into_iter()
+        .filter_map(|(name, v)| v.is_none().then_some(name))
+        .collect()
+    }
+
     /// The cohesive parameters (mode II defaults to mode I).
     pub fn cohesive_params(&self) -> CohesiveParams {
         let c = self.cohesive;
@@ -618,13 +636,12 @@ impl DcbConfig {
     /// # Errors
     /// The build's [`InputError`].
     pub fn beam_model(&self) -> Result<Box<dyn SpecimenModel>, InputError> {
-        Ok(self.with_kinematics(Box::new(self.build_beam()?), self.arm_moduli().0))
+        Ok(self.with_kinematics(Box::new(self.build_beam()?), self.plane_beam_modulus()))
     }
 
     /// `model` with the arms' kinematics of this config ([`Kinematics`]): itself for linear
     /// arms, wrapped in [`ElasticaArms`] with the bending stiffness E′Bh³/12 of the model's
-    /// own arm modulus `modulus` (the SSPH model's [`Self::plane_beam_modulus`], the beam
-    /// model's E′ of [`Self::arm_moduli`]).
+    /// own arm modulus `modulus` ([`Self::plane_beam_modulus`], of both models).
     fn with_kinematics(&self, model: Box<dyn SpecimenModel>, modulus: f64) -> Box<dyn SpecimenModel> {
         match self.kinematics.arms {
             ArmKinematics::Linear => model,
@@ -646,16 +663,18 @@ impl DcbConfig {
         }
     }
 
-    /// The modulus E′ and shear modulus G of the beam model's Timoshenko arm: the isotropic arm
-    /// takes E/(1−ν²) and E/(2(1+ν)) whatever the plane (as it always has: a plane-stress
-    /// config's beam model is 1/(1−ν²) stiffer than its SSPH model, docs/limitations.md); an
-    /// orthotropic arm takes E′ of its plane ([`crate::material::Orthotropic::beam_modulus`])
-    /// and G₁₂ (the shear correction κ = 5/6 is the beam model's).
+    /// The modulus E′ and shear modulus G of the beam model's Timoshenko arm: E′ of the
+    /// config's plane as the SSPH model's arm has it ([`Self::plane_beam_modulus`]: E/(1−ν²)
+    /// in plane strain, E in plane stress; an orthotropic arm's
+    /// [`crate::material::Orthotropic::beam_modulus`]), and E/(2(1+ν)) or G₁₂ (the shear
+    /// correction κ = 5/6 is the beam model's). Until stop 31 the isotropic arm took
+    /// E/(1−ν²) in plane stress too, 1/(1−ν²) stiffer than the SSPH model of its config.
     pub fn arm_moduli(&self) -> (f64, f64) {
-        match self.adherend {
-            Material::Isotropic(Elastic { e, nu }) => (e / (1.0 - nu * nu), e / (2.0 * (1.0 + nu))),
-            Material::Orthotropic(o) => (o.beam_modulus(self.numerics.unwrap_or_default().plane), o.g12),
-        }
+        let shear = match self.adherend {
+            Material::Isotropic(Elastic { e, nu }) => e / (2.0 * (1.0 + nu)),
+            Material::Orthotropic(o) => o.g12,
+        };
+        (self.plane_beam_modulus(), shear)
     }
 
     /// This case with the loading ending just past `end_mm` at the config's step density
@@ -708,6 +727,46 @@ mod tests {
         let cfg: DcbConfig = toml::from_str(text).unwrap();
         cfg.validate().unwrap();
         cfg
+    }
+
+    #[test]
+    fn the_beam_model_takes_the_configs_plane_and_refuses_an_adhesive_layer() {
+        let mut cfg = config(include_str!("../../configs/paper_mode1_a50.toml"));
+        let Material::Isotropic(Elastic { e, nu }) = cfg.adherend else {
+            panic!("isotropic")
+        };
+        assert_eq!(
+            cfg.arm_moduli(),
+            (e / (1.0 - nu * nu), e / (2.0 * (1.0 + nu))),
+            "plane strain"
+        );
+        cfg.numerics = Some(MlpgParams {
+            plane: Plane::Stress,
+            ..cfg.numerics.unwrap_or_default()
+        });
+        assert_eq!(cfg.arm_moduli().0, e, "plane stress: the SSPH arm's E′");
+        assert_eq!(cfg.cbt_beam().unwrap().modulus, e);
+        let layered = config(include_str!("../../configs/paper_mode1_a50_adhesive.toml"));
+        let e = layered.build_beam().unwrap_err().to_string();
+        assert!(e.contains("--model beam") && e.contains("[adhesive] layer"), "{e}");
+    }
+
+    #[test]
+    fn a_mode_ii_loaded_config_names_the_mode_ii_fields_it_takes_from_mode_i() {
+        let mixed = config(include_str!("../../configs/mixed_R-2_a80.toml"));
+        assert!(
+            mixed.mode_ii_defaulted().is_empty(),
+            "the shipped config gives all three"
+        );
+        let mut bare = mixed.clone();
+        (bare.cohesive.tau_ii_mpa, bare.cohesive.g_iic_n_per_mm) = (None, None);
+        assert_eq!(
+            bare.mode_ii_defaulted(),
+            ["cohesive.tau_ii_mpa", "cohesive.g_iic_n_per_mm"]
+        );
+        assert_eq!(bare.cohesive_params().tau_ii, bare.cohesive.tau_mpa);
+        let mode_i = config(include_str!("../../configs/paper_mode1_a50.toml"));
+        assert!(mode_i.mode_ii_defaulted().is_empty(), "pure mode I has no mode II");
     }
 
     /// The isotropic adherend of a shipped config.

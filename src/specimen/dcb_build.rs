@@ -300,6 +300,13 @@ impl DcbConfig {
             "a pure mode I specimen (ratio_r = 1): the beam model is one arm by symmetry",
             self.specimen.ratio_r,
         )?;
+        InputError::require(
+            self.adhesive.is_none(),
+            "--model beam",
+            "a config without an [adhesive] layer: the beam model's arms rest on the cohesive law alone, so the \
+             layer's compliance would go into the fitted K₀ (use the SSPH model)",
+            "an [adhesive] layer",
+        )?;
         let g = &self.specimen;
         let d = &self.discretization;
         let (e_prime, g_shear) = self.arm_moduli();

@@ -284,8 +284,8 @@ pub const MAX_GRID_PARTICLES: f64 = 4e5;
 /// each grid.
 ///
 /// # Errors
-/// [`BulkError::Input`] for a grid above `MAX_GRID_PARTICLES` (before anything is built),
-/// and the build's and solve's errors.
+/// [`BulkError::Input`] for a grid above `MAX_GRID_PARTICLES` or repeated (before anything
+/// is built), and the build's and solve's errors.
 pub fn run_mms_study(
     grids: &[[usize; 2]],
     jitter: f64,
@@ -293,12 +293,19 @@ pub fn run_mms_study(
     par: Par,
     progress: &dyn Fn(),
 ) -> Result<(MmsStudy, Vec<MmsProfiles>), BulkError> {
-    for g in grids {
+    for (k, g) in grids.iter().enumerate() {
         // about 20 kB per particle (sparse rows, basis data, LU fill): refuse what cannot fit
         InputError::require(
             (g[0] as f64) * (g[1] as f64) <= MAX_GRID_PARTICLES,
             "grid",
             "nx·ny ≤ 400000 particles (about 8 GB at 20 kB each)",
+            format!("{}x{}", g[0], g[1]),
+        )?;
+        // a repeat would run twice and draw one point twice
+        InputError::require(
+            !grids[..k].contains(g),
+            "grid",
+            "each grid once",
             format!("{}x{}", g[0], g[1]),
         )?;
     }
@@ -366,16 +373,15 @@ mod tests {
     }
 
     #[test]
-    fn a_grid_too_large_for_memory_is_refused_before_anything_is_built() {
-        let e = run_mms_study(
-            &[[21, 11], [100_000, 100_000]],
-            0.0,
-            MlpgParams::default(),
-            Par::Seq,
-            &|| {},
-        )
-        .unwrap_err()
-        .to_string();
+    fn a_grid_too_large_for_memory_or_repeated_is_refused_before_anything_is_built() {
+        let refused = |grids: &[[usize; 2]]| {
+            run_mms_study(grids, 0.0, MlpgParams::default(), Par::Seq, &|| {})
+                .unwrap_err()
+                .to_string()
+        };
+        let e = refused(&[[21, 11], [100_000, 100_000]]);
         assert!(e.contains("nx·ny ≤ 400000") && e.contains("100000x100000"), "{e}");
+        let e = refused(&[[21, 11], [41, 21], [21, 11]]);
+        assert!(e.contains("each grid once") && e.contains("21x11"), "{e}");
     }
 }

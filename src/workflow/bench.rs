@@ -14,7 +14,7 @@ use crate::bench::{
     dominating, named_ladders, relate_to_finest, run_ladder, scaling_exponent, Family, LadderRun, Level,
 };
 use crate::cohesive::BilinearLaw;
-use crate::doe::{check_lambda, FitOptions, Region, TargetCurve};
+use crate::doe::{check_lambdas, FitOptions, Region, TargetCurve};
 use crate::error::InputError;
 use crate::io::{read_dcb_config, read_load_curve};
 use crate::par::Par;
@@ -274,7 +274,7 @@ pub fn bench_identification(
     progress: &dyn Progress,
 ) -> Result<Vec<(String, Vec<IdentificationRun>)>, WorkflowError> {
     InputError::require(!job.lambdas.is_empty(), "lambdas", "at least one λ", "none")?;
-    job.lambdas.iter().try_for_each(|&l| check_lambda(l))?;
+    check_lambdas(&job.lambdas)?;
     let base = read_dcb_config(&job.config)?;
     let exp = TargetCurve::new(read_load_curve(&job.exp)?).map_err(|error| WorkflowError::Experiment {
         file: job.exp.display().to_string(),

@@ -179,9 +179,12 @@ pub(crate) fn calibrate_config(
         CalibrationTarget::Modulus => cfg.adherend.axial_modulus(),
         CalibrationTarget::CrackLength => cfg.specimen.crack_length_mm,
     };
-    let calibration = solve(target, nominal, line.compliance_mm_per_n, |v| {
+    let mut calibration = solve(target, nominal, line.compliance_mm_per_n, |v| {
         model_compliance(&with_value(cfg, target, v), kind, k0)
     })?;
+    if target == CalibrationTarget::Modulus {
+        calibration.field = cfg.adherend.axial_modulus_field();
+    }
     Ok((with_value(cfg, target, calibration.calibrated), line, calibration))
 }
 

@@ -23,9 +23,9 @@ use crate::analysis::{Calibration, CalibrationTarget, InitialLine, CALIBRATION_W
 use crate::cohesive::CohesiveLaw;
 use crate::doe::config_law;
 use crate::doe::{
-    check_lambda, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, Derivatives, DesignFailure, Factor,
-    FitError, FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Propagation, Refinement, Region,
-    RunCache, RunStoreChoice, Scale, Target, TargetCurve, K0_I, TAU_I,
+    check_lambda, check_lambdas, fit as fit_at, fit_quality, sweep as sweep_at, CcdKind, Core, Derivatives,
+    DesignFailure, Factor, FitError, FitOptions, FitQuality, FitResult, ForwardModel, ModeIForward, Prior, Propagation,
+    Refinement, Region, RunCache, RunStoreChoice, Scale, Target, TargetCurve, K0_I, TAU_I,
 };
 use crate::error::InputError;
 use crate::io::{gic_from_summary, read_dcb_config, record_label, IoError, RecordFormat};
@@ -813,6 +813,9 @@ fn assess(
     warnings.extend(quality.warning.clone());
     warnings.extend(crate::analysis::LargeOpening::of(curve, !record.cfg.kinematics.is_linear()).warning);
     warnings.extend(discretization.warning.clone());
+    warnings.extend(super::plausibility::mode_ii_default_warning(&record.cfg));
+    // the note that says so, among the warnings that a reader of fit.json looks at
+    warnings.extend(r.notes.iter().filter(|n| n.starts_with("EXTRAPOLATION")).cloned());
     Ok(Assessment {
         quality,
         warnings,
@@ -1015,7 +1018,7 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
 /// # Errors
 /// As [`fit`], for every λ of `lambdas` (0 ≤ λ ≤ 1).
 pub fn sweep(job: &FitJob, lambdas: &[f64], progress: &dyn Progress) -> Result<SweepRun, WorkflowError> {
-    lambdas.iter().try_for_each(|&l| check_lambda(l))?;
+    check_lambdas(lambdas)?;
     let store = job.cache.open()?;
     refuse_joint(job, "a λ sweep")?;
     with_identification_threads(Par::default(), || {

@@ -206,6 +206,7 @@ pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, Wo
             })?;
         let mut warnings = plausibility.warnings.clone();
         warnings.extend(fit_quality.warning.clone());
+        warnings.extend(search_bound_warning(&fit));
         progress.tick();
         let p = model.params();
         let seconds = t0.elapsed().as_secs_f64();
@@ -233,4 +234,53 @@ pub fn fit_mode2(job: &Mode2Job, progress: &dyn Progress) -> Result<Mode2Run, Wo
             seconds,
         })
     })
+}
+
+/// The warning for a mode II fit whose interval reaches an end of the searched τ_II range:
+/// the record's optimum (at the bound itself) or its 95 % interval lies beyond it, so the
+/// estimate is the range's, not the record's. None when the interval closes inside it.
+fn search_bound_warning(fit: &crate::doe::Mode2Fit) -> Option<String> {
+    let [lo, hi] = fit.tau_bounds;
+    let open: Vec<String> = (fit.interval_open.iter().zip([("lower", lo), ("upper", hi)]))
+        .filter(|(&o, _)| o)
+        .map(|(_, (side, v))| format!("its {side} bound {v:.2} MPa"))
+        .collect();
+    (!open.is_empty()).then(|| {
+        format!(
+            "τ_II's 95 % interval reaches the searched range at {} (τ_II = {:.3} MPa): the record supports values \
+             beyond it; widen --tau-range (up to the law's limit √(2 G_IIc K₀_II))",
+            open.join(" and "),
+            fit.tau_ii_mpa
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::doe::{LinearRange, Mode2Fit};
+
+    #[test]
+    fn an_interval_at_the_searched_range_is_warned_of() {
+        let fit = |open: [bool; 2]| Mode2Fit {
+            tau_ii_mpa: 30.0,
+            e_f: 0.01,
+            range: LinearRange {
+                k_init_n_per_mm: 1000.0,
+                end_delta1_mm: 1.0,
+                records: 50,
+                ended_by: "peak",
+            },
+            tau_bounds: [30.0, 50.0],
+            interval_95_mpa: [30.0, 31.4],
+            interval_open: open,
+            evaluations: Vec::new(),
+        };
+        let w = search_bound_warning(&fit([true, false])).unwrap();
+        assert!(
+            w.contains("its lower bound 30.00 MPa") && w.contains("--tau-range"),
+            "{w}"
+        );
+        assert!(search_bound_warning(&fit([false, false])).is_none());
+    }
 }

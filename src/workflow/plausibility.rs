@@ -308,6 +308,21 @@ fn check_mode_and_compliance(
     Ok(check)
 }
 
+/// The warning for a specimen loaded in mode II (ratio_r ≠ 1) whose config does not give the
+/// mode II parameters ([`DcbConfig::mode_ii_defaulted`]): the mode I values stand in, and in a
+/// mode I fit move with the fitted ones. None when it gives them all, or in pure mode I.
+pub(crate) fn mode_ii_default_warning(cfg: &DcbConfig) -> Option<String> {
+    let defaulted = cfg.mode_ii_defaulted();
+    (!defaulted.is_empty()).then(|| {
+        format!(
+            "the specimen is loaded in mode II too (ratio_r = {}) and the config does not give {}: the mode I \
+             values stand in for them (and move with them in a fit); give them, or a fit_mode2.json to simulate --params",
+            cfg.specimen.ratio_r,
+            defaulted.join(", ")
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -55,11 +55,16 @@ pub(crate) fn checked_record(
 ) -> Result<CheckedRecord, WorkflowError> {
     let mut specimens = read_curve_records_with(path, &specimen.record.format(format)).map_err(|e| match e {
         IoError::MissingColumn {
-            file, column, found, ..
+            file,
+            column,
+            found,
+            example,
+            ..
         } if format.columns.is_none() && specimen.record.columns.is_some() => IoError::MissingColumn {
             file,
             column,
             found,
+            example,
             map_from: "; the column map is the config's [record] table (--columns overrides it)".into(),
         },
         e => e,
@@ -89,7 +94,7 @@ const RELOAD_FRACTION: f64 = 0.5;
 /// The warning for a record whose rows after its final break (removed by the cleaning) load
 /// again to [`RELOAD_FRACTION`] of the peak or more: a second test appended to the file,
 /// of which only the first is used.
-fn reloads_after_break(raw: &TestRecords, receipt: &CleaningReceipt) -> Option<String> {
+pub(crate) fn reloads_after_break(raw: &TestRecords, receipt: &CleaningReceipt) -> Option<String> {
     let span = receipt.after_break.as_ref()?;
     let (line, load) = (raw.lines.iter().zip(&raw.load1))
         .filter(|(l, _)| (span.first_line..=span.last_line).contains(l))

@@ -2,11 +2,13 @@
 //! `czm-fit reduce`; the outputs are written by [`crate::report::write_reduce_outputs`]).
 use std::path::PathBuf;
 
+use super::record::reloads_after_break;
 use super::WorkflowError;
 use crate::error::InputError;
 use crate::io::{build_summary, read_experiment_with, ExtraColumn, IoError, RecordFormat, ReduceConfig, Summary};
 use crate::reduction::{
-    likely_cause, pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction, RATIO_ERROR,
+    likely_cause, pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction,
+    TestRecords, RATIO_ERROR,
 };
 
 /// Relative difference between the modulus a specimen's C^(1/3) slope implies and the one
@@ -95,6 +97,9 @@ pub struct ReduceRun {
     pub locus: Option<Locus>,
     /// The summary that `summary.json` holds.
     pub summary: Summary,
+    /// What the records themselves raise (an appended second test, a crack column that is
+    /// the extension a − a₀), one per specimen and cause.
+    pub record_warnings: Vec<String>,
 }
 
 impl ReduceRun {
@@ -206,10 +211,24 @@ pub fn reduce_files(
         }
     }
     let (mut reductions, mut extras, mut receipts) = (Vec::new(), Vec::new(), Vec::new());
+    let mut record_warnings = Vec::new();
     for f in files {
         let format = config.record.format(&RecordFormat::default());
         for raw in read_experiment_with(f, &format)? {
             let (exp, receipt) = raw.cleaned(&config.record.cleaning(cleaning))?;
+            let name = &raw.records.specimen;
+            // specimens are named by their file's stem (and specimen column): one name, two records
+            if let Some(other) = reductions.iter().find(|r: &&SpecimenReduction| &r.specimen == name) {
+                return Err(IoError::Invalid {
+                    file: f.display().to_string(),
+                    message: format!(
+                        "its specimen is named {name}, as {}'s: the pooled results would mix them; rename one file",
+                        other.source
+                    ),
+                });
+            }
+            record_warnings.extend(reloads_after_break(&raw.records, &receipt).map(|w| format!("{name}: {w}")));
+            record_warnings.extend(crack_extension(&exp.records, beam.arm_thickness).map(|w| format!("{name}: {w}")));
             reductions.push(reduce_specimen(&exp.records, &beam, &opts)?);
             extras.push(exp.extra);
             receipts.push(receipt);
@@ -235,5 +254,21 @@ pub fn reduce_files(
         pooled,
         locus,
         summary,
+        record_warnings,
+    })
+}
+
+/// The warning for a crack column whose first measured value is below one arm thickness: a
+/// DCB's initial crack is many arm thicknesses long (ASTM D5528: about 50 mm on 1.5–2.5 mm
+/// arms), so the column likely holds the extension a − a₀, and every CBT quantity that uses
+/// a (Δ, G) is off by a₀.
+fn crack_extension(rec: &TestRecords, arm_thickness: f64) -> Option<String> {
+    let (k, a) = (rec.crack_length.iter().enumerate()).find_map(|(k, a)| a.map(|a| (k, a)))?;
+    (a < arm_thickness).then(|| {
+        format!(
+            "the crack column starts at {a} mm (line {}), less than one arm thickness ({arm_thickness} mm): the crack \
+             extension a − a₀ rather than the crack length a? Corrected beam theory needs a (add a₀ to the column)",
+            rec.lines[k]
+        )
     })
 }

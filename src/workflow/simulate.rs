@@ -13,7 +13,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::discretization::{check_discretization, DiscretizationCheck};
-use super::plausibility::RecordCheck;
+use super::plausibility::{mode_ii_default_warning, RecordCheck};
 use super::record::checked_record;
 use super::{ForwardKind, WorkflowError};
 use crate::analysis::{curve_mixity, CurveMixity, MixitySummary};
@@ -435,10 +435,11 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         .iter()
         .map(|p| apply_fitted_params(p, &mut cfg.cohesive))
         .collect::<Result<Vec<_>, _>>()?;
-    let warnings: Vec<String> = (job.params.iter().zip(&mode_ii))
+    let mut warnings: Vec<String> = (job.params.iter().zip(&mode_ii))
         .filter(|(_, &m)| !m)
         .filter_map(|(p, _)| modulus_mismatch(p, &cfg))
         .collect();
+    warnings.extend(mode_ii_default_warning(&cfg));
     if let Some(t) = job.tau {
         cfg.cohesive.tau_mpa = t;
     }

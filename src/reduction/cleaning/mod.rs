@@ -14,13 +14,18 @@
 //! 1 leading     the rows from the start with P_j ≤ f_lead·P_max (the load has not started):
 //!               all but the last of them are removed (the last is the loading origin)
 //! 2 break       the first row after the peak with P_j < f_break·P_max (the final break)
-//!               and every row after it are removed
+//!               and every row after it are removed; else a last row whose P is less than
+//!               half the row before's (a break, or a line cut while written)
+//!               a mode I record whose load is < 0 in most rows is refused (a machine's
+//!               sign convention: the column map negates a column, `load=-Force`)
 //! 3 envelope    travel t_j = δ_j for a mode I record (F₁ = F₂ on every row), else δ₁,j
 //!               (the top arm: in pure mode II δ₁ + δ₂ = 0); row j is kept iff t_j > t_i
 //!               for every kept row i < j: backward steps at load drops, duplicates and
 //!               unloading–reloading loops leave the strictly increasing loading envelope;
 //!               the removed rows after the last new maximum (unloading, the machine
-//!               stopping) are reported apart
+//!               stopping) are reported apart; when most rows step back and fewer than a
+//!               tenth of the file's rows would remain, the rows are not in the order they
+//!               were measured in, and the record is refused
 //! 4 crack       A_j = max_{i ≤ j} a_i over the measured crack lengths (running maximum);
 //!               A_j − a_j ≤ tol: a_j := A_j (tracking jitter);  A_j − a_j > tol: error
 //!               naming the line, a_j and A_j with its line
@@ -191,7 +196,7 @@ impl CleaningOptions {
         )?;
         req(
             self.crack_tolerance.is_none_or(|t| t > 0.0 && t.is_finite()),
-            "cleaning: crack_tolerance > 0 and finite [mm]",
+            "cleaning: crack_tolerance (--crack-tolerance) > 0 and finite [mm]",
         )?;
         req(
             !matches!(self.toe, Some(ToeMode::Shift(v)) if !v.is_finite()),

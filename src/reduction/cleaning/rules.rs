@@ -121,6 +121,24 @@ pub(super) fn clean(
     if peak <= 0.0 {
         return Err(cleaning_error(format!("no positive load in {} rows", rec.len())));
     }
+    // P is |F|: a mode I record's sign is checked here, before the rules read magnitudes
+    if rec.load1 == rec.load2 {
+        let negative: Vec<usize> = w.rows.iter().copied().filter(|&i| rec.load1[i] < 0.0).collect();
+        if 2 * negative.len() > w.rows.len() {
+            let lowest = negative
+                .iter()
+                .copied()
+                .min_by(|&a, &b| rec.load1[a].total_cmp(&rec.load1[b]));
+            let lowest = lowest.map_or(String::new(), |i| {
+                format!(", down to {} N at line {}", rec.load1[i], rec.lines[i])
+            });
+            return Err(cleaning_error(format!(
+                "the load is < 0 in {} of {} rows{lowest}: {SIGN_CONVENTION}, e.g. --columns load=-Force)",
+                negative.len(),
+                w.rows.len()
+            )));
+        }
+    }
     // 1 leading rows before the load starts.
     let lead = (w.rows.iter())
         .take_while(|&&i| w.load(i) <= options.lead_fraction * peak)
@@ -128,7 +146,14 @@ pub(super) fn clean(
     let leading = w.remove_first(lead.saturating_sub(1));
     // 2 the final break.
     let top = w.peak_position();
-    let brk = (top + 1..w.rows.len()).find(|&k| w.load(w.rows[k]) < options.break_fraction * peak);
+    let last = w.rows.len() - 1;
+    let brk = (top + 1..w.rows.len())
+        .find(|&k| w.load(w.rows[k]) < options.break_fraction * peak)
+        .or_else(|| {
+            // a last row that keeps less than LAST_ROW_KEEP of the load of the one before
+            let kept = w.load(w.rows[last]) / w.load(w.rows[last.max(1) - 1]);
+            (last > top && kept < LAST_ROW_KEEP).then_some(last)
+        });
     let after_break = brk.and_then(|k| w.remove_from(k));
     // 3 the loading envelope of the travel: δ (mode I), else δ₁.
     let travel = if rec.load1 == rec.load2 {
@@ -146,6 +171,17 @@ pub(super) fn clean(
         })
         .collect();
     let at_end = remove.last().copied().unwrap_or(false);
+    let stepped_back = remove.iter().filter(|&&r| r).count();
+    if 2 * stepped_back > remove.len() && 10 * (remove.len() - stepped_back) < rec.len() {
+        return Err(cleaning_error(format!(
+            "{stepped_back} of {} rows step back in the opening (it does not pass its earlier maximum), and {} of the \
+             file's {} rows would remain: are the rows in the order they were measured? (sort the file by its time \
+             column; a time column in the column map, time=COLUMN, is checked)",
+            remove.len(),
+            remove.len() - stepped_back,
+            rec.len()
+        )));
+    }
     let mut backward_steps = w.remove(&remove);
     let after_last_opening_maximum = if at_end { backward_steps.pop() } else { None };
     // 4 crack lengths that do not heal.
@@ -165,8 +201,7 @@ pub(super) fn clean(
             count(&mut backward_steps.iter().chain(&after_last_opening_maximum)),
             if 2 * non_positive > travel.len() {
                 format!(
-                    "; the opening is ≤ 0 in {non_positive} of {} rows: czm-fit takes openings and loads positive \
-                     as the arms separate (a machine that records them negative: negate its columns)",
+                    "; the opening is ≤ 0 in {non_positive} of {} rows: {SIGN_CONVENTION}, e.g. --columns opening=-Disp)",
                     travel.len()
                 )
             } else {
@@ -319,6 +354,20 @@ fn steepest_line(p: &[f64], d: &[f64], peak: f64) -> Option<(LineFit, [f64; 2], 
     lines.into_iter().find(|l| l.0.slope <= (1.0 + STEEPEST_TIE) * steepest)
 }
 
+/// The largest negative toe shift, a fraction of the opening at the peak load: a negative
+/// shift adds opening (the origin moved back, before the record's first row), which a
+/// machine zeroed under a small preload can ask for, but not half the opening to the peak.
+const NEGATIVE_SHIFT_LIMIT: f64 = 0.5;
+
+/// Rule 2 beside f_break: a last row that keeps less than this fraction of the load of the
+/// row before is the final break (or a line cut while the file was written: `46` for
+/// `467.6`); a stable test does not lose half its load in one sample.
+const LAST_ROW_KEEP: f64 = 0.5;
+
+/// What the errors of a record with the wrong sign say (the message closes its parenthesis).
+const SIGN_CONVENTION: &str = "czm-fit takes openings and loads positive as the arms separate (a machine \
+     that records them negative: negate its columns in the column map with a '-'";
+
 /// Rule 5: the toe line, the shift, and the rows at or before the new origin (with the
 /// steepest line, the rows before its window: the toe).
 fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeReceipt, String> {
@@ -394,6 +443,15 @@ fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeRec
         .count();
     let before = at_origin.max(toe_rows);
     let top = w.peak_position();
+    let peak_opening = rec.opening[w.rows[top]];
+    if s < 0.0 && -s > NEGATIVE_SHIFT_LIMIT * peak_opening {
+        return Err(format!(
+            "a toe shift of {s} mm adds {} mm to every opening, more than {NEGATIVE_SHIFT_LIMIT} of the \
+             opening at the peak load ({peak_opening} mm at line {}): a toe shift moves the origin \
+             forward to where the toe line meets zero load, by a positive shift",
+            -s, rec.lines[w.rows[top]]
+        ));
+    }
     if before > top {
         return Err(format!(
             "a toe shift of {s} mm removes the rows up to the peak load (opening {} mm at line {})",

@@ -104,6 +104,52 @@ fn records_that_cannot_be_cleaned_are_errors() {
         e.contains("toe shift of 5 mm") && e.contains("peak load") && e.contains("line 18"),
         "{e}"
     );
+    // a negative shift adds opening: a preload's 0.2 mm is taken, more than half of the
+    // 4 mm to the peak is refused
+    let back = |v: f64| CleaningOptions {
+        toe: Some(ToeMode::Shift(v)),
+        ..off()
+    };
+    let e = err(&records(&d, &p, &a), &back(-2.5));
+    assert!(e.contains("adds 2.5 mm") && e.contains("(4 mm at line 18)"), "{e}");
+    let (cleaned, _) = clean_records(&records(&d, &p, &a), &back(-0.2)).unwrap();
+    // the zero-load first row goes as before the load starts
+    assert!(
+        (cleaned.opening[0] - (d[1] + 0.2)).abs() < 1e-12,
+        "{:?}",
+        &cleaned.opening[..3]
+    );
+}
+
+#[test]
+fn a_negative_load_a_cut_last_line_and_rows_out_of_order_are_named() {
+    let (d, p, a) = dcb(40, 0.25);
+    // the machine's sign convention: refused with the map's negation, not read as |F|
+    let negative: Vec<f64> = p.iter().map(|f| -f).collect();
+    let e = err(&records(&d, &negative, &a), &off());
+    assert!(
+        e.contains("the load is < 0 in 39 of 40 rows") && e.contains("-100 N at line 18") && e.contains("load=-Force"),
+        "{e}"
+    );
+    // a last line cut while written (74.3 N → 6 N): the final break, not a point of the curve
+    let mut cut = p.clone();
+    cut[39] = 6.0;
+    let (cleaned, receipt) = clean_records(&records(&d, &cut, &a), &off()).unwrap();
+    assert_eq!(cleaned.opening.last(), Some(&d[38]));
+    assert_eq!(receipt.after_break.map(|r| r.rows), Some(1));
+    // a fall to more than half the load before at the end stays
+    let mut lower = p.clone();
+    lower[39] = 0.55 * p[38];
+    let (kept, _) = clean_records(&records(&d, &lower, &a), &off()).unwrap();
+    assert_eq!(kept.opening.last(), Some(&d[39]));
+    // rows in reverse order: most step back, and two would remain
+    let rev = |v: &[f64]| v.iter().rev().copied().collect::<Vec<f64>>();
+    let back: Vec<Option<f64>> = a.iter().rev().copied().collect();
+    let e = err(&records(&rev(&d), &rev(&p), &back), &off());
+    assert!(
+        e.contains("rows step back in the opening") && e.contains("sort the file by its time"),
+        "{e}"
+    );
 }
 
 #[test]
