@@ -737,6 +737,8 @@ fn a_calibration_that_does_not_settle_with_the_fitted_k0_says_so() {
     let run = workflow::fit(
         &FitJob {
             calibrate: Some(czm_fit::analysis::CalibrationTarget::Modulus),
+            // at λ = 1 (at 0.5 the passes settle since E_p compares like with like)
+            lambda: 1.0,
             ..FitJob::new(repo("experiments/mode1.csv"), ForwardKind::Beam)
         },
         &Silent,

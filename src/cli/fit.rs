@@ -465,8 +465,9 @@ pub fn run_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
     print_receipt(&run.record_cleaning);
     print_calibration(run.calibration.as_ref());
     print_warnings(&run.plausibility.warnings);
-    for ((r, q), d) in run.results.iter().zip(&run.fit_quality).zip(&run.discretization_checks) {
-        for w in q.warning.iter().chain(&d.warning) {
+    // each λ's own: its fit's (quality, large openings, discretization, EXTRAPOLATION, …)
+    for (r, warnings) in run.results.iter().zip(&run.warnings) {
+        for w in warnings.iter().filter(|w| !run.plausibility.warnings.contains(w)) {
             println!("warning: λ = {}: {w}", r.lambda);
         }
     }

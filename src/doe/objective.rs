@@ -10,12 +10,18 @@
 //! shipped synthetic experiment), and E_p carries that bias straight into τ_cr. P_exp is
 //! therefore the largest value of the record smoothed by local quadratic regression
 //! (Savitzky–Golay, degree 2) over a window of ±3 % of the opening range around each sample
-//! (at least 7 samples), and **P_num is the same smoother's largest value of the computed
+//! (at least 25 samples), and **P_num is the same smoother's largest value of the computed
 //! loads at the record's openings**: a like-for-like comparison, in which the smoother's own
 //! bias at a sharp peak (a quadratic through a DCB peak's corner flattens it) is the same on
 //! both sides and cancels, whatever the record's length. Compared with the computed curve's
 //! raw maximum, the smoothed P_exp of a 20 mm record peaking at 0.8 mm was 4.4 % low and put
-//! τ_cr at −30 % (test `a_sharp_early_peak_is_compared_like_for_like`). A record without
+//! τ_cr at −30 % (test `a_sharp_early_peak_is_compared_like_for_like`). Like for like, a
+//! wider window costs no bias, and it cuts the one that remains, the noise's: the largest of
+//! the smoothed values is biased up by a fraction of one smoothed value's scatter, 1.5 σ/√m
+//! for m samples; with at least 25 samples (7 before) the λ = 0.5 τ_cr of 1.5 %-noise beam
+//! records at 11.6 MPa, 3 seeds each, went from +6.0 % (RMS 8.3 %) to +0.3 % (2.5 %) on 200
+//! samples over 1.6 peak openings and from +4.2 % (6.8 %) to −2.9 % (3.1 %) on 50 over 13
+//! (records of 1000 samples: unchanged). A record without
 //! scatter needs no smoothing (which would only flatten its peak): the scatter is estimated
 //! from the deviations y_i − (y_{i−1} + y_{i+1})/2 (σ ≈ 1.4826·median|dev|/√1.5) and below
 //! 0.1 % of the peak P_exp and P_num are the largest sample and the largest computed load.
@@ -122,8 +128,15 @@ pub fn record_noise(points: &[(f64, f64)]) -> f64 {
     1.4826 * dev[dev.len() / 2] / 1.5f64.sqrt()
 }
 
+/// Half width of the smoothing window of P_exp and P_num, a fraction of the opening range.
+const SMOOTHING_HALF_WIDTH: f64 = 0.03;
+
+/// Fewest samples in a smoothing window (a record too sparse for ±3 % of its range takes
+/// the samples nearest each one).
+const MIN_SMOOTHING_SAMPLES: usize = 25;
+
 /// The largest value of `points` (opening, load) smoothed by local quadratic regression over
-/// ±3 % of the opening range around each point (at least 7 points; module doc); −∞ when no
+/// ±3 % of the opening range around each point (at least 25 points; module doc); −∞ when no
 /// window can be fitted. P_exp of a noisy record, and the smooth peak of a computed curve
 /// whose sensitivity the Gauss–Newton refinement uses (module doc of `refine`).
 pub(super) fn smoothed_peak(points: &[(f64, f64)]) -> f64 {
@@ -147,16 +160,18 @@ fn smoothed_peak_window(points: &[(f64, f64)]) -> Option<(usize, f64)> {
 /// of `points` ([`smoothed_peak`]), at its opening: linear in the values, so that with the
 /// values' rates it gives the rate of the smoothed value.
 fn smoothed_at(points: &[(f64, f64)], k: usize, value: impl Fn(usize) -> f64) -> Option<f64> {
-    let half = 0.03 * (points[points.len() - 1].0 - points[0].0);
+    let half = SMOOTHING_HALF_WIDTH * (points[points.len() - 1].0 - points[0].0);
     let d = points[k].0;
-    let mut window: Vec<(f64, f64)> = (0..points.len())
-        .filter(|&i| (points[i].0 - d).abs() <= half)
-        .map(|i| (points[i].0 - d, value(i)))
-        .collect();
-    if window.len() < 7 {
-        let (lo, hi) = (k.saturating_sub(3), (k + 4).min(points.len()));
-        window = (lo..hi).map(|i| (points[i].0 - d, value(i))).collect();
+    // the openings increase: the window is an index range
+    let (mut lo, mut hi) = (
+        points.partition_point(|p| p.0 < d - half),
+        points.partition_point(|p| p.0 <= d + half),
+    );
+    if hi - lo < MIN_SMOOTHING_SAMPLES {
+        let side = MIN_SMOOTHING_SAMPLES / 2;
+        (lo, hi) = (k.saturating_sub(side), (k + side + 1).min(points.len()));
     }
+    let window: Vec<(f64, f64)> = (lo..hi).map(|i| (points[i].0 - d, value(i))).collect();
     local_quadratic_at_zero(&window)
 }
 
@@ -442,8 +457,8 @@ mod tests {
             .collect();
         let e = TargetCurve::new(pts).unwrap();
         assert!(e.raw_peak_n > 101.0);
-        // the ±3 % window holds 13 samples: the scatter left after smoothing is below
-        // 1.5 %/√13 ≈ 0.4 %, far below the raw maximum's bias
+        // the window holds 25 samples (±3 % would hold 13): the scatter left after
+        // smoothing is about 1.5 %/√25 = 0.3 %, far below the raw maximum's bias
         assert!((e.peak_n - 100.0).abs() < 0.4, "{}", e.peak_n);
     }
 

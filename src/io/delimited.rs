@@ -138,17 +138,26 @@ fn windows_1252(b: u8) -> char {
     }
 }
 
-/// The lines of `text` with their 1-based numbers, without `\n` or `\r\n` (a text with
-/// `\r` alone as line end, the classic Mac's, is split at `\r`).
+/// The lines of `text` with their 1-based numbers: each of `\r\n`, `\n` and `\r` alone (the
+/// classic Mac's) ends a line, in any mixture (a file pieced together from two exports).
 pub(crate) fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
-    let end = if !text.contains('\n') && text.contains('\r') {
-        '\r'
-    } else {
-        '\n'
-    };
-    text.split(end)
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.strip_suffix('\r').unwrap_or(l)))
+    let mut rest = Some(text);
+    std::iter::from_fn(move || {
+        let t = rest?;
+        match t.find(['\r', '\n']) {
+            None => {
+                rest = None;
+                Some(t)
+            }
+            Some(i) => {
+                let end = if t[i..].starts_with("\r\n") { 2 } else { 1 };
+                rest = Some(&t[i + end..]);
+                Some(&t[..i])
+            }
+        }
+    })
+    .enumerate()
+    .map(|(k, l)| (k + 1, l))
 }
 
 /// True for a comment line (first non-blank character `#`).
@@ -400,5 +409,8 @@ mod tests {
         assert!(matches!(decode(b"plain,utf8"), Cow::Borrowed(_)));
         let lines: Vec<(usize, &str)> = numbered_lines("a,b\r1,2\r").collect();
         assert_eq!(lines, [(1, "a,b"), (2, "1,2"), (3, "")]);
+        // mixed line ends: each ends one line, none is lost or joined
+        let lines: Vec<(usize, &str)> = numbered_lines("a,b\r1,2\r\n3,4\n5,6").collect();
+        assert_eq!(lines, [(1, "a,b"), (2, "1,2"), (3, "3,4"), (4, "5,6")]);
     }
 }

@@ -47,7 +47,7 @@ mod locus;
 mod plateau;
 mod plausibility;
 mod r_curve;
-mod records;
+pub(crate) mod records;
 
 pub use cbt::{mixity_deg, partition, Beam, GiMethod};
 pub use cleaning::{

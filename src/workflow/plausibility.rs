@@ -185,6 +185,13 @@ pub const INITIAL_CRACK_TOLERANCE_MM: f64 = 0.5;
 fn initial_crack_mismatch(rec: &TestRecords, cfg: &DcbConfig) -> Option<String> {
     let (row, a) = (rec.crack_length.iter().enumerate()).find_map(|(i, a)| a.map(|a| (i, a)))?;
     let a0 = cfg.specimen.crack_length_mm;
+    if a < cfg.specimen.arm_thickness_mm {
+        return Some(format!(
+            "the record's first crack length is {a:.2} mm (line {}), less than one arm thickness: its crack column \
+             likely holds the extension a − a₀, not the crack length (the config's a₀ is {a0:.2} mm)",
+            rec.lines.get(row).copied().unwrap_or(0)
+        ));
+    }
     ((a - a0).abs() > INITIAL_CRACK_TOLERANCE_MM).then(|| {
         format!(
             "the record's first crack length is {a:.2} mm (line {}), the config's a₀ (specimen.crack_length_mm) {a0:.2} \
@@ -361,6 +368,21 @@ mod tests {
             assert_eq!(c.verdict, RatioVerdict::Warning, "{name}: {c:?}");
             assert!(check.warnings[0].contains("czm-fit calibrate"), "{:?}", check.warnings);
         }
+    }
+
+    #[test]
+    fn a_first_crack_length_below_one_arm_thickness_is_named_an_extension() {
+        let cfg = hartlen(40.0);
+        let crack = |a: f64| {
+            let d: Vec<f64> = (1..=20).map(|j| 0.1 * j as f64).collect();
+            let p: Vec<f64> = d.iter().map(|x| 10.0 * x).collect();
+            crate::reduction::records::tests::records(&d, &p, &vec![Some(a); 20])
+        };
+        let w = initial_crack_mismatch(&crack(0.3), &cfg).unwrap();
+        assert!(w.contains("the extension a − a₀"), "{w}");
+        let w = initial_crack_mismatch(&crack(37.0), &cfg).unwrap();
+        assert!(w.contains("the config's a₀") && !w.contains("extension"), "{w}");
+        assert!(initial_crack_mismatch(&crack(40.2), &cfg).is_none());
     }
 
     #[test]

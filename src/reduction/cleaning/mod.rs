@@ -14,8 +14,8 @@
 //! 1 leading     the rows from the start with P_j ≤ f_lead·P_max (the load has not started):
 //!               all but the last of them are removed (the last is the loading origin)
 //! 2 break       the first row after the peak with P_j < f_break·P_max (the final break)
-//!               and every row after it are removed; else a last row whose P is less than
-//!               half the row before's (a break, or a line cut while written)
+//!               and every row after it are removed; else the last rows whose P is each
+//!               less than half the row before's (a break, or a line cut while written)
 //!               a mode I record whose load is < 0 in most rows is refused (a machine's
 //!               sign convention: the column map negates a column, `load=-Force`)
 //! 3 envelope    travel t_j = δ_j for a mode I record (F₁ = F₂ on every row), else δ₁,j

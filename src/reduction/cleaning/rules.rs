@@ -150,9 +150,13 @@ pub(super) fn clean(
     let brk = (top + 1..w.rows.len())
         .find(|&k| w.load(w.rows[k]) < options.break_fraction * peak)
         .or_else(|| {
-            // a last row that keeps less than LAST_ROW_KEEP of the load of the one before
-            let kept = w.load(w.rows[last]) / w.load(w.rows[last.max(1) - 1]);
-            (last > top && kept < LAST_ROW_KEEP).then_some(last)
+            // the last rows each keeping less than LAST_ROW_KEEP of the load of the one before
+            let falls = |k: usize| k > top && w.load(w.rows[k]) < LAST_ROW_KEEP * w.load(w.rows[k - 1]);
+            let mut first = last + 1;
+            while first > 0 && falls(first - 1) {
+                first -= 1;
+            }
+            (first <= last).then_some(first)
         });
     let after_break = brk.and_then(|k| w.remove_from(k));
     // 3 the loading envelope of the travel: δ (mode I), else δ₁.
@@ -172,6 +176,13 @@ pub(super) fn clean(
         .collect();
     let at_end = remove.last().copied().unwrap_or(false);
     let stepped_back = remove.iter().filter(|&&r| r).count();
+    let non_positive = w.rows.iter().filter(|&&i| travel[i] <= 0.0).count();
+    if 2 * non_positive > w.rows.len() {
+        return Err(cleaning_error(format!(
+            "the opening is ≤ 0 in {non_positive} of {} rows: {SIGN_CONVENTION}, e.g. --columns opening=-Disp)",
+            w.rows.len()
+        )));
+    }
     if 2 * stepped_back > remove.len() && 10 * (remove.len() - stepped_back) < rec.len() {
         return Err(cleaning_error(format!(
             "{stepped_back} of {} rows step back in the opening (it does not pass its earlier maximum), and {} of the \
@@ -190,23 +201,14 @@ pub(super) fn clean(
     let toe = toe_rule(&mut w, options, peak).map_err(cleaning_error)?;
     if w.rows.len() < 2 {
         let count = |spans: &mut dyn Iterator<Item = &RowSpan>| spans.map(|r| r.rows).sum::<usize>();
-        let non_positive = travel.iter().filter(|&&d| d <= 0.0).count();
         return Err(cleaning_error(format!(
             "{} of {} rows remain after cleaning; at least 2 needed (removed: {} before the load starts, {} after \
-             the final break, {} where the opening does not pass its earlier maximum){}",
+             the final break, {} where the opening does not pass its earlier maximum)",
             w.rows.len(),
             rec.len(),
             count(&mut leading.iter()),
             count(&mut after_break.iter()),
             count(&mut backward_steps.iter().chain(&after_last_opening_maximum)),
-            if 2 * non_positive > travel.len() {
-                format!(
-                    "; the opening is ≤ 0 in {non_positive} of {} rows: {SIGN_CONVENTION}, e.g. --columns opening=-Disp)",
-                    travel.len()
-                )
-            } else {
-                String::new()
-            }
         )));
     }
     let s = toe.shift_mm;
@@ -447,8 +449,8 @@ fn toe_rule(w: &mut Work, options: &CleaningOptions, peak: f64) -> Result<ToeRec
     if s < 0.0 && -s > NEGATIVE_SHIFT_LIMIT * peak_opening {
         return Err(format!(
             "a toe shift of {s} mm adds {} mm to every opening, more than {NEGATIVE_SHIFT_LIMIT} of the \
-             opening at the peak load ({peak_opening} mm at line {}): a toe shift moves the origin \
-             forward to where the toe line meets zero load, by a positive shift",
+             opening at the peak load ({peak_opening} mm at line {}): a negative shift puts the origin \
+             before the first row (a machine zeroed under a small preload), not half the way to the peak",
             -s, rec.lines[w.rows[top]]
         ));
     }

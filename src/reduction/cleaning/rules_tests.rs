@@ -138,6 +138,11 @@ fn a_negative_load_a_cut_last_line_and_rows_out_of_order_are_named() {
     assert_eq!(cleaned.opening.last(), Some(&d[38]));
     assert_eq!(receipt.after_break.map(|r| r.rows), Some(1));
     // a fall to more than half the load before at the end stays
+    let mut two = p.clone();
+    (two[38], two[39]) = (0.45 * p[37], 0.2 * p[37]);
+    let (cleaned, receipt) = clean_records(&records(&d, &two, &a), &off()).unwrap();
+    assert_eq!(cleaned.opening.last(), Some(&d[37]), "a break over two rows");
+    assert_eq!(receipt.after_break.map(|r| r.rows), Some(2));
     let mut lower = p.clone();
     lower[39] = 0.55 * p[38];
     let (kept, _) = clean_records(&records(&d, &lower, &a), &off()).unwrap();
