@@ -79,11 +79,25 @@ fn other_law(base: &DcbConfig) -> Result<BilinearLaw, WorkflowError> {
 /// A config or reference that cannot be read, one reference per case missing, an unknown
 /// ladder, a level that fails (named).
 pub fn bench_forward(job: &ForwardBenchJob, progress: &dyn Progress) -> Result<ForwardBench, WorkflowError> {
+    let listed = |paths: &[PathBuf]| {
+        paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     InputError::require(
         job.configs.len() == job.references.len(),
         "references",
-        "one reference per case",
-        format!("{} cases, {} references", job.configs.len(), job.references.len()),
+        "one reference per case, in the order of the configs (--references defaults to the two shipped cases' \
+         references: give it with --configs)",
+        format!(
+            "{} cases ({}), {} references ({})",
+            job.configs.len(),
+            listed(&job.configs),
+            job.references.len(),
+            listed(&job.references)
+        ),
     )?;
     let families = named_ladders(&job.families)?;
     let levels: usize = families.iter().map(|f| f.1.len()).sum();
@@ -299,4 +313,23 @@ pub fn bench_identification(
         }
         Ok(cases)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_without_their_references_are_refused_naming_both_lists() {
+        let job = ForwardBenchJob {
+            configs: vec![PathBuf::from("a.toml")],
+            references: vec![PathBuf::from("ra.csv"), PathBuf::from("rb.csv")],
+            families: vec!["graded".into()],
+        };
+        let e = bench_forward(&job, &crate::workflow::Silent).unwrap_err().to_string();
+        assert!(
+            e.contains("1 cases (a.toml), 2 references (ra.csv, rb.csv)") && e.contains("--references"),
+            "{e}"
+        );
+    }
 }
