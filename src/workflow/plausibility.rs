@@ -180,17 +180,28 @@ pub(crate) fn check_record(
 /// about 1 % on the 40–50 mm cracks of DCB tests.
 pub const INITIAL_CRACK_TOLERANCE_MM: f64 = 0.5;
 
+/// The warning for a crack column whose first measured value is below one arm thickness: a
+/// DCB's initial crack is many arm thicknesses long (ASTM D5528: about 50 mm on 1.5–2.5 mm
+/// arms), so the column likely holds the extension a − a₀, and every CBT quantity that uses
+/// a (Δ, G) is off by a₀. `reduce` and the checks of a record against a config make it.
+pub(crate) fn crack_extension(rec: &TestRecords, arm_thickness: f64) -> Option<String> {
+    let (k, a) = (rec.crack_length.iter().enumerate()).find_map(|(k, a)| a.map(|a| (k, a)))?;
+    (a < arm_thickness).then(|| {
+        format!(
+            "the crack column starts at {a} mm (line {}), less than one arm thickness ({arm_thickness} mm): the \
+             extension a − a₀ rather than the crack length a? Corrected beam theory and the models need a (add a₀ to the column)",
+            rec.lines[k]
+        )
+    })
+}
+
 /// The warning for a record whose first measured crack length is not the config's a₀ (a copy
 /// of another specimen's config whose a₀ was not changed): a₀ sets the peak load.
 fn initial_crack_mismatch(rec: &TestRecords, cfg: &DcbConfig) -> Option<String> {
     let (row, a) = (rec.crack_length.iter().enumerate()).find_map(|(i, a)| a.map(|a| (i, a)))?;
     let a0 = cfg.specimen.crack_length_mm;
-    if a < cfg.specimen.arm_thickness_mm {
-        return Some(format!(
-            "the record's first crack length is {a:.2} mm (line {}), less than one arm thickness: its crack column \
-             likely holds the extension a − a₀, not the crack length (the config's a₀ is {a0:.2} mm)",
-            rec.lines.get(row).copied().unwrap_or(0)
-        ));
+    if let Some(w) = crack_extension(rec, cfg.specimen.arm_thickness_mm) {
+        return Some(w);
     }
     ((a - a0).abs() > INITIAL_CRACK_TOLERANCE_MM).then(|| {
         format!(

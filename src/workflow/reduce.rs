@@ -2,13 +2,13 @@
 //! `czm-fit reduce`; the outputs are written by [`crate::report::write_reduce_outputs`]).
 use std::path::PathBuf;
 
+use super::plausibility::crack_extension;
 use super::record::reloads_after_break;
 use super::WorkflowError;
 use crate::error::InputError;
 use crate::io::{build_summary, read_experiment_with, ExtraColumn, IoError, RecordFormat, ReduceConfig, Summary};
 use crate::reduction::{
-    likely_cause, pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction,
-    TestRecords, RATIO_ERROR,
+    likely_cause, pool, reduce_specimen, CleaningOptions, GiMethod, Locus, Mode, Pooled, SpecimenReduction, RATIO_ERROR,
 };
 
 /// Relative difference between the modulus a specimen's C^(1/3) slope implies and the one
@@ -255,20 +255,5 @@ pub fn reduce_files(
         locus,
         summary,
         record_warnings,
-    })
-}
-
-/// The warning for a crack column whose first measured value is below one arm thickness: a
-/// DCB's initial crack is many arm thicknesses long (ASTM D5528: about 50 mm on 1.5–2.5 mm
-/// arms), so the column likely holds the extension a − a₀, and every CBT quantity that uses
-/// a (Δ, G) is off by a₀.
-fn crack_extension(rec: &TestRecords, arm_thickness: f64) -> Option<String> {
-    let (k, a) = (rec.crack_length.iter().enumerate()).find_map(|(k, a)| a.map(|a| (k, a)))?;
-    (a < arm_thickness).then(|| {
-        format!(
-            "the crack column starts at {a} mm (line {}), less than one arm thickness ({arm_thickness} mm): the crack \
-             extension a − a₀ rather than the crack length a? Corrected beam theory needs a (add a₀ to the column)",
-            rec.lines[k]
-        )
     })
 }
