@@ -110,6 +110,16 @@ fn args(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
 }
 
+/// A line of an error report that only repeats what the lines before it already say (a cause
+/// that its error quotes, printed again under it).
+fn repeated_cause(stderr: &str) -> Option<&str> {
+    let lines: Vec<&str> = stderr.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+    lines.iter().enumerate().skip(1).find_map(|(k, line)| {
+        let text = line.trim_start_matches("caused by:").trim();
+        lines[..k].iter().any(|before| before.contains(text)).then_some(*line)
+    })
+}
+
 #[test]
 fn every_malformed_input_is_refused_or_repaired_with_a_message() {
     let dir = scratch("cases");
@@ -412,6 +422,17 @@ fn every_malformed_input_is_refused_or_repaired_with_a_message() {
             ]),
             expect: Expect::Refused(&["window", "0 ≤ low < high ≤ 1"]),
         },
+        Case {
+            name: "out folder inside a file",
+            args: args(&["--quiet", "--exp", &exp, "--out", &format!("{exp}/out")]),
+            expect: Expect::Refused(&["lies inside", "good.csv, which is a file"]),
+        },
+        // --- the system's reason is printed once, not again under its cause
+        Case {
+            name: "out folder unwritable",
+            args: args(&["--quiet", "--exp", &exp, "--out", "/proc/czm-fit-out"]),
+            expect: Expect::Refused(&["cannot write", "/proc/czm-fit-out"]),
+        },
     ];
     let mut failures = Vec::new();
     for case in cases.drain(..) {
@@ -419,7 +440,7 @@ fn every_malformed_input_is_refused_or_repaired_with_a_message() {
         let verdict = match (&case.expect, code) {
             (_, None) => Err(format!("no exit within {DEADLINE:?} (killed) or killed by a signal")),
             (Expect::Refused(parts), Some(1 | 2)) => match parts.iter().find(|p| !stderr.contains(*p)) {
-                None => Ok(()),
+                None => repeated_cause(&stderr).map_or(Ok(()), |line| Err(format!("`{line}` is printed twice"))),
                 Some(p) => Err(format!("stderr lacks `{p}`")),
             },
             (Expect::Repaired(parts), Some(0)) => match parts.iter().find(|p| !stdout.contains(*p)) {

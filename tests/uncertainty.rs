@@ -189,6 +189,58 @@ fn a_joint_fit_of_two_crack_lengths_narrows_the_interval() {
         );
     }
     assert!(wj <= wa.min(wb) * 1.05, "joint {wj} against {wa}, {wb}");
+    // records of one law agree: Q within its 0.99 quantile
+    let agreement = u.basis.record_agreement.as_ref().unwrap();
+    println!("record agreement of one law: {agreement:?}");
+    assert_eq!(agreement.degrees_of_freedom, 2);
+    assert!(!agreement.disagree(), "{agreement:?}");
+    assert!(ra.uncertainty.as_ref().unwrap().basis.record_agreement.is_none());
+}
+
+/// Records of two laws (τ_cr 11.6 and 9 MPa, 1.5 % noise) fitted jointly: the compromise's
+/// intervals hold neither truth, and the agreement test says the records do not share one
+/// law, each record's own estimate near its truth (linearized at the joint centre: within
+/// 10 %).
+#[test]
+fn records_of_two_laws_fitted_jointly_are_found_to_disagree() {
+    let k0 = 2940.0;
+    let a50 = coarse_model();
+    let mut cfg = coarse_config();
+    cfg.specimen.crack_length_mm = 40.0;
+    let a40 = ModeIForward::ssph(&cfg, Par::default()).unwrap();
+    let (a, b) = (record(&a50, 11.6, k0, 0.015, 7), record(&a40, 9.0, k0, 0.015, 8));
+    let opts = FitOptions::new(paper_region());
+    let joint = fit(
+        &[Target { model: &a50, exp: &a }, Target { model: &a40, exp: &b }],
+        0.5,
+        &opts,
+        &RunCache::default(),
+        &|| {},
+    )
+    .unwrap();
+    let agreement = joint
+        .uncertainty
+        .as_ref()
+        .unwrap()
+        .basis
+        .record_agreement
+        .clone()
+        .unwrap();
+    println!("two laws: joint {}, {agreement:?}", joint.refined.params.describe());
+    assert!(agreement.disagree(), "{agreement:?}");
+    let own_tau = |m: usize| agreement.per_record[m]["tau_i"];
+    assert!((own_tau(0) / 11.6 - 1.0).abs() < 0.1, "{agreement:?}");
+    assert!((own_tau(1) / 9.0 - 1.0).abs() < 0.1, "{agreement:?}");
+}
+
+/// The 0.99 quantiles of χ² against the tabulated ones: exact at ν = 1, 2; Wilson–Hilferty
+/// beyond, whose relative error falls from 0.2 % at ν = 3 (0.3 % allowed).
+#[test]
+fn chi_square_quantiles_at_0_99() {
+    for (nu, exact) in [(1, 6.6349), (2, 9.2103), (3, 11.3449), (4, 13.2767), (10, 23.2093)] {
+        let q = czm_fit::doe::chi2_99(nu);
+        assert!((q / exact - 1.0).abs() < 3e-3, "ν {nu}: {q} against {exact}");
+    }
 }
 
 /// A tight prior on K₀ (s = 0.02) pulls the refined K₀ to within a few per cent of its
@@ -355,4 +407,31 @@ fn joint_fits_report_every_record_and_refuse_mixed_kinds() {
     // a sweep of a joint fit is refused
     let e = workflow::sweep(&job, &[0.0, 1.0], &Silent).unwrap_err().to_string();
     assert!(e.contains("one record for this command"), "{e}");
+    // the same record twice, by another path: refused (it would narrow the intervals)
+    let twice = FitJob {
+        joint: vec![workflow::JointRecord {
+            exp: repo("experiments/../experiments/mode1.csv"),
+            config: None,
+        }],
+        ..job.clone()
+    };
+    let e = workflow::fit(&twice, &Silent).unwrap_err().to_string();
+    assert!(
+        e.contains("each record once") && e.contains("is") && e.contains("again"),
+        "{e}"
+    );
+    // configs that give a parameter that is not fitted two values: refused, naming it
+    let mut other_g = cfg.clone();
+    other_g.cohesive.g_ic_n_per_mm = 0.42;
+    let conf_g = dir.join("a65_g042.toml");
+    std::fs::write(&conf_g, toml::to_string(&other_g).unwrap()).unwrap();
+    let differing = FitJob {
+        joint: vec![workflow::JointRecord {
+            exp: rec.clone(),
+            config: Some(conf_g),
+        }],
+        ..job.clone()
+    };
+    let e = workflow::fit(&differing, &Silent).unwrap_err().to_string();
+    assert!(e.contains("g_ic 0.42") && e.contains("0.4663"), "{e}");
 }

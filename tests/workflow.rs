@@ -298,13 +298,22 @@ fn bench_stress_refuses_an_unknown_case_and_lists_the_known_ones() {
 }
 
 /// `sweep --distributions` records what the cleaning of the record did, as every command
-/// does: `table4.json` holds the `record_cleaning` receipt beside the fits (beam model:
-/// fast).
+/// does: `table4.json` holds the `record_cleaning` receipt beside the fits (distribution 1,
+/// the coarsest: a few seconds). The distributions are the SSPH model's; the beam model,
+/// which has none, is refused.
 #[test]
 fn distribution_fits_write_the_record_cleaning_receipt() {
     let dir = scratch("table4");
-    let job = FitJob {
+    let beam = FitJob {
         model: ForwardKind::Beam,
+        ..fit_job(repo("experiments/mode1.csv"))
+    };
+    let e = workflow::fit_distributions(&beam, &[1], &Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("the beam model has none"), "{e}");
+    let job = FitJob {
+        model: ForwardKind::Ssph,
         ..fit_job(repo("experiments/mode1.csv"))
     };
     let run = workflow::fit_distributions(&job, &[1], &Silent).unwrap();
@@ -371,6 +380,55 @@ fn simulate_takes_the_bridging_exponent_of_a_fit() {
 /// replaces the config's, and `summary.json` carries `reference: {peak_rel_error, e_f}`.
 /// The reference is the same run's own curve, so both are zero to the interpolation of
 /// E_f; a wrong law (the config's bilinear one) is far from it.
+/// A mixed-mode curve is reduced with its own arm loads and displacements, as its record is:
+/// the run's own curve written as a two-load record gives the figures of the simulated one
+/// (it was reduced as mode I, F₂ = F₁, which put the R = −2 curve's Δ at 90 mm against the
+/// record's 22 mm).
+#[test]
+fn the_r_curve_of_a_mixed_mode_curve_is_reduced_with_its_two_arm_loads() {
+    let dir = scratch("simulate-mixed-r-curve");
+    let config = repo("configs/mixed_R-2_a80.toml");
+    let first = workflow::simulate(&SimulateJob {
+        config: config.clone(),
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    let mut csv = String::from("delta1_mm,delta2_mm,load1_N,load2_N,crack_length_mm\n");
+    for p in first.curve.points.iter().skip(1) {
+        csv.push_str(&format!(
+            "{:e},{:e},{:e},{:e},{:e}\n",
+            p.delta1_mm, p.delta2_mm, p.load_n, p.load2_n, p.crack_length_mm
+        ));
+    }
+    let reference = dir.0.join("own.csv");
+    std::fs::write(&reference, csv).unwrap();
+    let second = workflow::simulate(&SimulateJob {
+        config,
+        reference: Some(reference),
+        ..SimulateJob::default()
+    })
+    .unwrap();
+    let c = second.summary.reference.unwrap().r_curve.unwrap();
+    println!("own mixed curve as reference: {c:?}");
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    assert!(rel(c.simulated.delta_mm, c.record.delta_mm) < 1e-9, "{c:?}");
+    assert!(
+        rel(c.simulated.plateau_g_n_per_mm, c.record.plateau_g_n_per_mm) < 1e-9,
+        "{c:?}"
+    );
+    assert!(
+        rel(c.simulated.initiation_g_n_per_mm, c.record.initiation_g_n_per_mm) < 1e-9,
+        "{c:?}"
+    );
+    // the record's R-curve is drawn over the simulated one, and the mode II law beside the mode I
+    let overlay = second.reference_r_curve.unwrap();
+    assert!(overlay.len() > 3, "{overlay:?}");
+    assert!(
+        second.shear_law_curve.is_some(),
+        "a mixed-mode curve draws the mode II law"
+    );
+}
+
 #[test]
 fn simulate_with_a_trilinear_fit_writes_the_reference_comparison() {
     let dir = scratch("simulate-trilinear");

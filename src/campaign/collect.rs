@@ -9,7 +9,8 @@
 //!                 the n lie outside their fit's ranges)
 //! tasks.csv      task, kind, seconds, forward runs, memory hits, disk hits (timings: not
 //!                deterministic, unlike the two tables above)
-//! parameters.png τ_cr against K₀ of every mode I fit, one panel per material, one series per λ
+//! parameters.png τ_cr against K₀ (log) of every mode I fit, one panel per material, one series per λ
+//!                (and per λ the extrapolated fits apart)
 //! ```
 //! Numbers are written in Rust's shortest round-trip form: two campaigns with the same
 //! results write the same bytes.
@@ -18,7 +19,7 @@ use std::collections::BTreeMap;
 use super::plan::Plan;
 use super::task::{state, TaskRecord, TaskState};
 use super::CampaignError;
-use crate::plot::{save_panels, Chart, Series, Style};
+use crate::plot::{save_panels, Chart, Scale, Series, Style};
 use crate::report::OutputFolder;
 
 /// A number or an empty cell.
@@ -120,9 +121,13 @@ pub fn tables(records: &[TaskRecord]) -> [String; 3] {
     [specimens, materials, tasks]
 }
 
-/// τ_cr against K₀ of every mode I fit: one panel per material, one series per λ.
+/// τ_cr against K₀ (a log axis: fits of one material spread over decades of K₀) of every
+/// mode I fit: one panel per material, one series per λ and a second one for the fits that
+/// extrapolate (an optimum outside its last design, whose value the record does not hold).
 fn charts(records: &[TaskRecord]) -> Vec<Chart> {
-    let mut series: BTreeMap<String, BTreeMap<u64, Vec<(f64, f64)>>> = BTreeMap::new();
+    // material → (λ's bits, extrapolated) → (τ_cr, K₀) of its fits
+    type ByLambda = BTreeMap<(u64, bool), Vec<(f64, f64)>>;
+    let mut series: BTreeMap<String, ByLambda> = BTreeMap::new();
     for r in records {
         let rows = &r.rows;
         for tau in rows.iter().filter(|x| x.parameter == crate::doe::TAU_I) {
@@ -133,7 +138,7 @@ fn charts(records: &[TaskRecord]) -> Vec<Chart> {
                 series
                     .entry(r.task.material.clone())
                     .or_default()
-                    .entry(l.to_bits())
+                    .entry((l.to_bits(), tau.extrapolated || k0.extrapolated))
                     .or_default()
                     .push((tau.value, k0.value));
             }
@@ -146,10 +151,15 @@ fn charts(records: &[TaskRecord]) -> Vec<Chart> {
                 format!("{material}: fitted (τ_cr, K₀) per specimen"),
                 "τ_cr [MPa]",
                 "K₀ [N/mm³]",
-            );
-            for (l, points) in by_lambda {
+            )
+            .scales(Scale::Linear, Scale::Log);
+            for ((l, extrapolated), points) in by_lambda {
                 c = c.with(Series::new(
-                    format!("λ = {}", f64::from_bits(l)),
+                    format!(
+                        "λ = {}{}",
+                        f64::from_bits(l),
+                        if extrapolated { ", extrapolated" } else { "" }
+                    ),
                     points,
                     Style::Markers,
                 ));

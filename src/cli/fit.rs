@@ -358,7 +358,19 @@ pub fn run_fit(args: &FitArgs, quiet: bool) -> Result<()> {
     )?;
     folder.commit()?;
     print_receipt(&run.record_cleaning);
-    print_calibration(run.calibration.as_ref());
+    if run.joint.is_empty() {
+        print_calibration(run.calibration.as_ref());
+    } else {
+        // each record of a joint fit has its own calibration
+        for (label, calibration) in std::iter::once((&run.exp_label, &run.calibration))
+            .chain(run.joint.iter().map(|j| (&j.exp_label, &j.calibration)))
+        {
+            if calibration.is_some() {
+                print!("{label}: ");
+                print_calibration(calibration.as_ref());
+            }
+        }
+    }
     print_warnings(&run.warnings);
     print_discretization_estimate(&run.discretization_check);
     let (s, r) = (&result.surface_optimum, &result.refined);

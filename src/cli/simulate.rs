@@ -115,6 +115,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<()> {
         locus: &sim.locus,
         width_mm: sim.config.specimen.width_mm,
         law_curve: &sim.law_curve,
+        shear_law_curve: sim.shear_law_curve.as_deref(),
         reference_r_curve: sim.reference_r_curve.as_deref(),
         band: sim.band.as_ref(),
         replicate_curves: &sim.replicate_curves,

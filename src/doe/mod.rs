@@ -41,6 +41,6 @@ pub use run_store::{
 pub use starts::{halton_screen, RefinementStart, MAX_STARTS, MIN_START_DISTANCE, SCREEN_RUNS_PER_FACTOR};
 pub use surface::{has_full_column_rank, model_matrix, quadratic_row, Canonical, QuadraticSurface, StationaryKind};
 pub use uncertainty::{
-    with_noise, ParameterUncertainty, RecordNoise, Uncertainty, UncertaintyBasis, CHI2_1_95, MAX_RECENTRING,
-    PROFILE_REACH, PROFILE_TOLERANCE, RECENTRE_TOLERANCE,
+    chi2_99, with_noise, ParameterUncertainty, RecordAgreement, RecordNoise, Uncertainty, UncertaintyBasis, CHI2_1_95,
+    MAX_RECENTRING, PROFILE_REACH, PROFILE_TOLERANCE, RECENTRE_TOLERANCE,
 };

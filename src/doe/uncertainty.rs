@@ -39,6 +39,18 @@
 //! variance by c; a model that does not describe the record (r₁ → 1) gets wide intervals
 //! instead of falsely narrow ones.
 //!
+//! **Do the records agree?** A joint fit takes its records as specimens of one law. Records
+//! of two materials, or of a specimen whose config is wrong, fit jointly at a compromise
+//! whose misfit each record's noise estimate absorbs, and the joint interval would then hold
+//! neither truth. So each record m gets its own estimate, linearized at the centre,
+//! u_m = u₀ + z_m with z_m = argmin ‖W_m(ρ_m + J_m z)‖ (its own noise a_m from the residual
+//! of that step, its information I_m = J̃_mᵀJ̃_m/a_m), and the homogeneity statistic
+//! Q = Σ_m (u_m − ū)ᵀ I_m (u_m − ū), ū = (Σ I_m)⁻¹ Σ I_m u_m, which is χ² with k(M − 1)
+//! degrees of freedom when the records share one law; above its 0.99 quantile the fit warns
+//! (`record_agreement` of the basis). The linearization is the joint centre's, so a record
+//! far from it gets an approximate own estimate; the test is one of consistency, not a
+//! replacement for fitting the records apart.
+//!
 //! **The discretization error in the budget.** With a coarser model (the same specimen on
 //! the coarser level of the a-posteriori check, [`super::ForwardModel::coarser`]) one more
 //! run at the estimate gives the Richardson estimate of this model's error at the samples,
@@ -139,6 +151,46 @@ pub struct ParameterUncertainty {
     pub verdict: String,
 }
 
+/// Whether the records of a joint fit share one law (`result.uncertainty_basis.record_agreement`;
+/// module doc, "Do the records agree?").
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecordAgreement {
+    /// Each record's own estimate, linearized at the likelihood's centre, by parameter, in the
+    /// order of the fit's records.
+    pub per_record: Vec<BTreeMap<String, f64>>,
+    /// Q = Σ_m (u_m − ū)ᵀ I_m (u_m − ū), u in ln θ.
+    pub statistic: f64,
+    /// k (M − 1): k parameters, M records.
+    pub degrees_of_freedom: usize,
+    /// χ² at 0.99 for those degrees of freedom ([`chi2_99`]): above it the records
+    /// disagree.
+    pub threshold_99: f64,
+}
+
+impl RecordAgreement {
+    /// True when Q exceeds its 0.99 quantile: the records' own estimates differ beyond their
+    /// noise.
+    pub fn disagree(&self) -> bool {
+        self.statistic > self.threshold_99
+    }
+}
+
+/// The 0.99 quantile of χ² with `nu` degrees of freedom: exact for ν = 1 ((Φ⁻¹(0.995))²) and
+/// ν = 2 (−2 ln 0.01), the Wilson–Hilferty cube beyond (within 0.3 % of the exact quantile
+/// from ν = 3 on: 11.37 against 11.34 at ν = 3, 15.09 against 15.09 at ν = 5).
+pub fn chi2_99(nu: usize) -> f64 {
+    const Z_99: f64 = 2.326_347_874_040_841;
+    match nu {
+        0 | 1 => 6.634_896_601_021_214,
+        2 => -2.0 * 0.01f64.ln(),
+        _ => {
+            let nu = nu as f64;
+            let c = 2.0 / (9.0 * nu);
+            nu * (1.0 - c + Z_99 * c.sqrt()).powi(3)
+        }
+    }
+}
+
 /// One record's part of the likelihood (`result.uncertainty_basis.records`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RecordNoise {
@@ -165,6 +217,8 @@ pub struct UncertaintyBasis {
     pub records: Vec<RecordNoise>,
     /// The coarser model of the discretization estimate, and its Richardson factor.
     pub coarser_model: Option<(String, f64)>,
+    /// Whether the records share one law (joint fits only; module doc).
+    pub record_agreement: Option<RecordAgreement>,
     /// The likelihood's (linearized) centre, by parameter.
     pub centre: BTreeMap<String, f64>,
     /// S_p − S_min at the 95 % bound (S in units of each record's a_m).
@@ -815,11 +869,13 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     let coarser_model = (problem.targets.first())
         .and_then(|t| t.model.coarser())
         .map(|(m, f)| (m.describe(), f));
+    let record_agreement = record_agreement(problem, lin, &local.variance);
     Uncertainty {
         parameters,
         basis: UncertaintyBasis {
             records,
             coarser_model,
+            record_agreement,
             centre: (problem.names.iter().cloned())
                 .zip(local.centre.iter().map(|u| u.exp()))
                 .collect(),
@@ -835,6 +891,55 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
             profiles_from_estimate,
         },
     }
+}
+
+/// Each record's own linearized estimate at `lin` and the homogeneity statistic Q of a
+/// joint fit (module doc); None for one record.
+fn record_agreement(problem: Problem, lin: &Linearization, variance: &[(f64, f64)]) -> Option<RecordAgreement> {
+    let (k, records) = (lin.point.len(), lin.base.len());
+    if records < 2 || k == 0 {
+        return None;
+    }
+    let u_lin = DVector::from_vec(logs(&lin.point));
+    let mut own = Vec::with_capacity(records);
+    for (m, (t, (r, d))) in problem.targets.iter().zip(lin.base.iter().zip(&lin.d)).enumerate() {
+        let n = r.samples.len();
+        let loads: Vec<f64> = t.exp.points.iter().zip(&r.samples).map(|(p, rho)| p.1 - rho).collect();
+        let w = noise_weights(variance[m], &loads);
+        let jac = DMatrix::from_fn(n, k, |i, j| w[i] * d.samples[j][i]);
+        let rho = DVector::from_iterator(n, (0..n).map(|i| w[i] * r.samples[i]));
+        let z = least_squares(&jac, &rho);
+        let e: Vec<f64> = (&rho + &jac * &z).iter().copied().collect();
+        let r1 = lag1_autocorrelation(&e);
+        let sigma2 = e.iter().map(|x| x * x).sum::<f64>() / n.saturating_sub(k).max(1) as f64;
+        let a = (1.0 + r1) / (1.0 - r1) * sigma2;
+        // a record with no residual (a noise-free copy of the model) has no own noise
+        if a.is_nan() || a <= 0.0 {
+            return None;
+        }
+        own.push((&u_lin + z, jac.transpose() * &jac / a));
+    }
+    // the information-weighted mean ū and Q = Σ (u_m − ū)ᵀ I_m (u_m − ū)
+    let total: DMatrix<f64> = own.iter().fold(DMatrix::zeros(k, k), |acc, (_, i)| acc + i);
+    let weighted: DVector<f64> = own.iter().fold(DVector::zeros(k), |acc, (u, i)| acc + i * u);
+    let mean = total.clone().pseudo_inverse(1e-12 * total.norm()).ok()? * weighted;
+    let statistic: f64 = own
+        .iter()
+        .map(|(u, i)| {
+            let du = u - &mean;
+            du.dot(&(i * &du))
+        })
+        .sum();
+    let degrees_of_freedom = k * (records - 1);
+    Some(RecordAgreement {
+        per_record: own
+            .iter()
+            .map(|(u, _)| (problem.names.iter().cloned()).zip(u.iter().map(|x| x.exp())).collect())
+            .collect(),
+        statistic,
+        degrees_of_freedom,
+        threshold_99: chi2_99(degrees_of_freedom),
+    })
 }
 
 /// The sentence of the error budget: the discretization shift against the noise's 1.96

@@ -12,6 +12,7 @@ mod delimited;
 mod record;
 mod record_columns;
 mod record_format;
+mod record_header;
 mod reduce_config;
 mod summary;
 mod units;
@@ -223,6 +224,30 @@ pub fn read_fit_specimen_modulus(path: &std::path::Path) -> Result<f64, IoError>
             "inputs.adherend_modulus_mpa is not a positive number (a fit.json of `czm-fit --exp` expected)".into(),
         )),
     }
+}
+
+/// The arm moduli E₁ \[MPa\] the records of a fit ran with: `inputs.adherend_modulus_mpa`,
+/// then each of `inputs.joint_records` for a joint fit; those that are not positive numbers
+/// are left out (an empty list: the file says none).
+///
+/// # Errors
+/// [`IoError`] for a file that cannot be read as JSON.
+pub fn read_fit_moduli(path: &std::path::Path) -> Result<Vec<f64>, IoError> {
+    let v = read_json(path)?;
+    let positive = |m: Option<&serde_json::Value>| {
+        m.and_then(serde_json::Value::as_f64)
+            .filter(|e| e.is_finite() && *e > 0.0)
+    };
+    let joint = v.pointer("/inputs/joint_records").and_then(serde_json::Value::as_array);
+    Ok(std::iter::once(positive(v.pointer("/inputs/adherend_modulus_mpa")))
+        .chain(
+            joint
+                .into_iter()
+                .flatten()
+                .map(|r| positive(r.get("adherend_modulus_mpa"))),
+        )
+        .flatten()
+        .collect())
 }
 
 /// Whether the fit file at `path` is a mode II fit (`fit_mode2.json`: `result.tau_ii_mpa`),

@@ -7,7 +7,8 @@
 //!      ─► rows ─► δ, F₁, F₂, δ₁, a, time in mm, N, s ─► one SpecimenRecord per specimen
 //! mode I:      δ = opening, δ₁ = δ/2, F₁ = F₂ = load
 //! mixed mode:  δ = δ₁ + δ₂, F₁, F₂
-//! rows         the first line that is neither blank nor a comment is the header; blank
+//! rows         the header is the first line that holds the columns (a machine's preamble
+//!              before it is skipped, a row of units under it read: record_header); blank
 //!              lines after the last record are ignored, a blank line between records is
 //!              a record with every value missing (an error)
 //! cells        missing trailing cells are empty; cells beyond the header must be empty
@@ -20,9 +21,10 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use super::delimited::{decode, detect_delimiter, is_blank, is_comment, numbered_lines, split_cells, Numbers};
-use super::record_columns::{layout, Layout, Role};
+use super::delimited::{decode, is_blank, is_comment, numbered_lines, split_cells, Numbers};
+use super::record_columns::{Layout, Role};
 use super::record_format::RecordFormat;
+use super::record_header::{find_header, units_row};
 use super::IoError;
 use crate::reduction::{clean_records, CleaningOptions, CleaningReceipt, ReductionError, TestRecords};
 
@@ -164,20 +166,25 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
         message: e.to_string(),
     })?;
     let text = decode(&bytes);
-    let mut lines = numbered_lines(&text).filter(|(_, l)| !is_comment(l));
-    let Some((header_line, header)) = lines.by_ref().find(|(_, l)| !is_blank(l)) else {
-        return Err(IoError::Empty { file });
+    let mut lines = numbered_lines(&text).filter(|(_, l)| !is_comment(l)).peekable();
+    let header = find_header(&file, &mut lines, format, require_crack)?;
+    let plan = match lines.peek() {
+        Some(&next) => match units_row(&file, next, &header, format)? {
+            Some(plan) => {
+                lines.next();
+                plan
+            }
+            None => header.plan,
+        },
+        None => header.plan,
     };
-    let sep = format.delimiter.unwrap_or_else(|| detect_delimiter(header)).byte();
+    let (sep, names) = (header.sep, header.names);
     let mut cells = Vec::new();
     let bad_line = |line: usize, why: String| IoError::BadLine {
         file: file.clone(),
         line,
         why,
     };
-    split_cells(header, sep, &mut cells).map_err(|why| bad_line(header_line, why))?;
-    let names: Vec<String> = cells.iter().map(|c| c.trim().to_string()).collect();
-    let plan = layout(&file, header_line, &names, format, require_crack)?;
     let mut rows = Rows {
         numbers: vec![Vec::new(); plan.numbers.len()],
         extra: vec![Vec::new(); plan.extra_names.len()],

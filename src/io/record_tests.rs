@@ -323,3 +323,69 @@ fn million_rows_read_in_linear_time() {
     );
     assert_eq!(r[0].records.len(), n);
 }
+
+#[test]
+fn a_machine_preamble_is_skipped_and_a_row_of_units_is_read() {
+    let data = "0,0,40\n0.5,10,40\n1.0,20,40.5\n";
+    // a Bluehill-like preamble (with its own separator and a blank line), then the header and
+    // a row of units: the load's unit, which the map leaves unstated, comes from the row
+    let text = format!("Sample ID,DCB-01\nWidth (mm);25\n\nDisp,Force,CrackExt\n(mm),[kN],mm\n{data}");
+    let r = read_tmp_with("bluehill.csv", &text, &mapped(HARTLEN)).unwrap();
+    let rec = &r[0].records;
+    assert_eq!(rec.load1, vec![0.0, 10_000.0, 20_000.0]);
+    assert_eq!(rec.opening, vec![0.0, 0.5, 1.0]);
+    assert_eq!(rec.lines, vec![6, 7, 8], "lines count the preamble and the units");
+    // a stated unit that the row confirms, and a negated column keeping its sign
+    let f = mapped("opening=Disp:mm,load=-Force,crack=CrackExt");
+    let r = read_tmp_with("neg.csv", &format!("Disp,Force,CrackExt\n(mm),(N),(mm)\n{data}"), &f).unwrap();
+    assert_eq!(r[0].records.load1, vec![0.0, -10.0, -20.0]);
+    // the fixed names with a row of units that agrees
+    let r = read_tmp(
+        "fixed.csv",
+        "displacement_mm,load_N,crack_length_mm\nmm,N,mm\n0,0,40\n1,5,40\n",
+    )
+    .unwrap();
+    assert_eq!(r[0].records.load1, vec![0.0, 5.0]);
+    // a row of units that contradicts the map or the name, or holds no unit of the column's
+    let e = map_err(
+        "kn.csv",
+        &format!("Disp,Force,CrackExt\nmm,kN,mm\n{data}"),
+        "opening=Disp,load=Force:N,crack=CrackExt",
+    );
+    assert!(
+        e.contains("line 2") && e.contains("says kN, the column map says N"),
+        "{e}"
+    );
+    let e = err(
+        "name.csv",
+        "displacement_mm,load_N,crack_length_mm\n(mm),(kN),(mm)\n0,0,40\n",
+    );
+    assert!(e.contains("says kN, the column's name says N"), "{e}");
+    let e = map_err(
+        "furlong.csv",
+        &format!("Disp,Force,CrackExt\nmm,furlong,mm\n{data}"),
+        HARTLEN,
+    );
+    assert!(
+        e.contains("'furlong'") && e.contains("not a unit of force (allowed: N, kN, lbf)"),
+        "{e}"
+    );
+    let e = map_err("dim.csv", &format!("Disp,Force,CrackExt\nN,N,mm\n{data}"), HARTLEN);
+    assert!(e.contains("column Disp") && e.contains("not a unit of length"), "{e}");
+    // a preamble without the columns anywhere before the data: the first line's error
+    let e = map_err("nohead.csv", &format!("Sample ID,DCB-01\nA,B,C\n{data}"), HARTLEN);
+    assert!(
+        e.contains("missing column 'Disp' (columns found: Sample ID,DCB-01)"),
+        "{e}"
+    );
+    // the search stops at the data: a header written after rows of numbers is not taken
+    let e = map_err(
+        "late.csv",
+        &format!("Title\n1,2,3\nDisp,Force,CrackExt\n{data}"),
+        HARTLEN,
+    );
+    assert!(e.contains("columns found: Title"), "{e}");
+    // a first data row that is a number row is read as data, not as units
+    let r = read_tmp_with("plain.csv", &format!("Disp,Force,CrackExt\n{data}"), &mapped(HARTLEN)).unwrap();
+    assert_eq!(r[0].records.load1, vec![0.0, 10.0, 20.0]);
+}

@@ -37,11 +37,20 @@ fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .map_err(DrawFailure::from)
 }
 
-/// The corner of the plot area that covers the fewest of `points` (in fractions of the axes,
-/// 0 to 1 from the lower left) under a legend of `entries` lines: a box 45 % of the width wide
-/// and 4 % + 6 % per entry of the height high. The upper corners first on a tie.
-fn emptiest_corner(points: &[(f64, f64)], entries: usize) -> SeriesLabelPosition {
-    let (w, h) = (0.45, (0.04 + 0.06 * entries as f64).min(0.6));
+/// The size of the legend box of `labels` in fractions of a plot area of `plot_px` pixels:
+/// plotters draws each entry 15 px high plus its spacing (about 22 px a line, 12 px of frame)
+/// and as wide as its text (about 8.5 px a character at size 15) plus the 20 px line sample
+/// and margins (about 50 px).
+fn legend_box(labels: &[&str], plot_px: (f64, f64)) -> (f64, f64) {
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
+    let (w, h) = (50.0 + 8.5 * chars, 12.0 + 22.0 * labels.len() as f64);
+    (w / plot_px.0.max(1.0), h / plot_px.1.max(1.0))
+}
+
+/// The corner of the plot area whose legend box of `(w, h)` (fractions of the axes) covers
+/// the fewest of `points` (fractions of the axes, 0 to 1 from the lower left), and how many
+/// it covers. The upper corners first on a tie.
+fn emptiest_corner(points: &[(f64, f64)], (w, h): (f64, f64)) -> (SeriesLabelPosition, usize) {
     let corners = [
         (SeriesLabelPosition::UpperRight, true, true),
         (SeriesLabelPosition::UpperLeft, false, true),
@@ -57,9 +66,26 @@ fn emptiest_corner(points: &[(f64, f64)], entries: usize) -> SeriesLabelPosition
     };
     // the first of equally covered corners
     (corners.into_iter())
-        .min_by_key(|&(_, right, upper)| covered(right, upper))
-        .map_or(SeriesLabelPosition::UpperRight, |(position, _, _)| position)
+        .map(|(position, right, upper)| (position, covered(right, upper)))
+        .min_by_key(|&(_, n)| n)
+        .expect("four corners")
 }
+
+/// Colours of the series (Tableau 10, which has no pale yellow to vanish on white), by
+/// order of first appearance of a label in a figure, so that a series keeps its colour in
+/// every panel.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
 
 /// How a series is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +158,9 @@ pub struct Chart {
     pub y_scale: Scale,
     /// Curves.
     pub series: Vec<Series>,
+    /// The y axis starts at zero or below (a quantity whose size, not its wiggle, is the
+    /// point: an R-curve's G).
+    pub y_from_zero: bool,
 }
 
 /// What the drawing backend (or the data) refused, as its message: plotters' errors are
@@ -165,7 +194,14 @@ impl Chart {
             x_scale: Scale::Linear,
             y_scale: Scale::Linear,
             series: Vec::new(),
+            y_from_zero: false,
         }
+    }
+
+    /// The y axis from zero (builder style; [`Chart::y_from_zero`]).
+    pub fn y_from_zero(mut self) -> Self {
+        self.y_from_zero = true;
+        self
     }
 
     /// Adds a series (builder style).
@@ -204,16 +240,30 @@ impl Chart {
         }
         Ok(match scale {
             Scale::Linear => {
-                let pad = if hi > lo {
+                // a span below 10⁻³ of the values' size is drawn as that: a constant carrying
+                // round-off (a mixity of 90° ± 10⁻⁷) is a flat line, not magnified noise
+                let least = 1e-3 * lo.abs().max(hi.abs());
+                let pad = if hi - lo > least {
                     0.05 * (hi - lo)
+                } else if least > 0.0 {
+                    0.5 * least.max(hi - lo)
                 } else {
-                    0.5 * lo.abs().max(1.0)
+                    0.5
                 };
                 (lo - pad, hi + pad)
             }
             Scale::Log => {
-                let (l, h) = (lo.log10().floor(), hi.log10().ceil());
-                (10f64.powf(l), 10f64.powf(if h > l { h } else { l + 1.0 }))
+                // the decades around the data; an end that sits on a decade gets 3 % of the
+                // span beyond it, so that its marker is not cut by the frame
+                let (a, b) = (lo.log10(), hi.log10());
+                let (l, h) = (a.floor(), b.ceil());
+                let h = if h > l { h } else { l + 1.0 };
+                let room = 0.03 * (h - l);
+                let on_decade = |v: f64, decade: f64| (v - decade).abs() < 1e-9;
+                (
+                    10f64.powf(if on_decade(a, l) { l - room } else { l }),
+                    10f64.powf(if on_decade(b, h) { h + room } else { h }),
+                )
             }
         })
     }
@@ -244,10 +294,30 @@ impl Chart {
         out
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), DrawFailure> {
+    /// Draws the chart on `root`, each series in the colour `color` gives its label.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        color: &dyn Fn(&str) -> RGBColor,
+    ) -> Result<(), DrawFailure> {
         let (x0, x1) = self.range(|p| p.0, self.x_scale)?;
-        let (y0, y1) = self.range(|p| p.1, self.y_scale)?;
-        let legend = emptiest_corner(&self.occupied((x0, x1), (y0, y1)), self.series.len());
+        let (mut y0, mut y1) = self.range(|p| p.1, self.y_scale)?;
+        if self.y_from_zero && self.y_scale == Scale::Linear {
+            y0 = y0.min(0.0);
+        }
+        let (width, height) = root.dim_in_pixel();
+        let plot_px = (f64::from(width) - 102.0, f64::from(height) - 102.0);
+        let labels: Vec<&str> = self.series.iter().map(|s| s.label.as_str()).collect();
+        let (w, h) = legend_box(&labels, plot_px);
+        let (mut legend, covered) = emptiest_corner(&self.occupied((x0, x1), (y0, y1)), (w, h));
+        if covered > 0 && h < 0.5 {
+            // no corner is free: room above the data for the legend
+            y1 = match self.y_scale {
+                Scale::Linear => y0 + (y1 - y0) / (1.0 - h),
+                Scale::Log => y0 * (y1 / y0).powf(1.0 / (1.0 - h)),
+            };
+            legend = SeriesLabelPosition::UpperRight;
+        }
         root.fill(&WHITE).map_err(DrawFailure::from)?;
         let mut builder = ChartBuilder::on(root);
         builder
@@ -258,25 +328,25 @@ impl Chart {
         match (self.x_scale, self.y_scale) {
             (Scale::Linear, Scale::Linear) => {
                 let chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(DrawFailure::from)?;
-                self.fill(chart, legend)
+                self.fill(chart, legend, color)
             }
             (Scale::Log, Scale::Linear) => {
                 let chart = builder
                     .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
                     .map_err(DrawFailure::from)?;
-                self.fill(chart, legend)
+                self.fill(chart, legend, color)
             }
             (Scale::Linear, Scale::Log) => {
                 let chart = builder
                     .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
                     .map_err(DrawFailure::from)?;
-                self.fill(chart, legend)
+                self.fill(chart, legend, color)
             }
             (Scale::Log, Scale::Log) => {
                 let chart = builder
                     .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
                     .map_err(DrawFailure::from)?;
-                self.fill(chart, legend)
+                self.fill(chart, legend, color)
             }
         }
     }
@@ -285,6 +355,7 @@ impl Chart {
         &self,
         mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
         legend: SeriesLabelPosition,
+        color_of: &dyn Fn(&str) -> RGBColor,
     ) -> Result<(), DrawFailure>
     where
         DB: DrawingBackend + 'a,
@@ -304,8 +375,8 @@ impl Chart {
             mesh.y_label_formatter(&log_tick);
         }
         mesh.draw().map_err(DrawFailure::from)?;
-        for (k, s) in self.series.iter().enumerate() {
-            let color = Palette99::pick(k).to_rgba();
+        for s in &self.series {
+            let color = color_of(&s.label).to_rgba();
             let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|&p| self.drawable(p)).collect();
             let line_style = ShapeStyle {
                 color,
@@ -347,8 +418,15 @@ pub fn save_panels(charts: &[Chart], path: &Path, size: (u32, u32)) -> Result<()
         charts: &[Chart],
         root: DrawingArea<DB, plotters::coord::Shift>,
     ) -> Result<(), DrawFailure> {
+        let mut labels: Vec<&str> = Vec::new();
+        for s in charts.iter().flat_map(|c| &c.series) {
+            if !labels.contains(&s.label.as_str()) {
+                labels.push(&s.label);
+            }
+        }
+        let color = |label: &str| PALETTE[labels.iter().position(|l| *l == label).unwrap_or(0) % PALETTE.len()];
         for (chart, area) in charts.iter().zip(root.split_evenly((charts.len().max(1), 1))) {
-            chart.draw(&area)?;
+            chart.draw(&area, &color)?;
         }
         root.present().map_err(DrawFailure::from)
     }
@@ -468,6 +546,10 @@ impl Heatmap<'_> {
         let marker_colors = [WHITE, RED, BLACK, MAGENTA, CYAN];
         for (k, (label, pts)) in self.markers.iter().enumerate() {
             let color = marker_colors[k % marker_colors.len()];
+            if pts.is_empty() {
+                // no legend entry for a set with nothing to show (a fit without failed runs)
+                continue;
+            }
             let size = if k == 0 { 4 } else { 7 };
             chart
                 .draw_series(pts.iter().map(|&p| {
@@ -519,13 +601,18 @@ mod tests {
     fn the_legend_goes_to_the_corner_the_data_leave_free() {
         let curve =
             |f: fn(f64) -> f64| -> Vec<(f64, f64)> { (0..=100).map(|i| i as f64 / 100.0).map(|u| (u, f(u))).collect() };
+        let corner = |points: &[(f64, f64)]| emptiest_corner(points, (0.45, 0.16)).0;
         let rising = curve(|u| (0.2 + 2.5 * u).min(0.95));
-        assert_eq!(emptiest_corner(&rising, 2), SeriesLabelPosition::LowerRight);
+        assert_eq!(corner(&rising), SeriesLabelPosition::LowerRight);
         let falling = curve(|u| 1.0 - u);
-        assert_eq!(emptiest_corner(&falling, 2), SeriesLabelPosition::UpperRight);
+        assert_eq!(corner(&falling), SeriesLabelPosition::UpperRight);
         let rising_line = curve(|u| u);
-        assert_eq!(emptiest_corner(&rising_line, 2), SeriesLabelPosition::UpperLeft);
-        assert_eq!(emptiest_corner(&[], 3), SeriesLabelPosition::UpperRight);
+        assert_eq!(corner(&rising_line), SeriesLabelPosition::UpperLeft);
+        assert_eq!(corner(&[]), SeriesLabelPosition::UpperRight);
+        // a curve through all four corners: every one is covered, and says how much
+        let zigzag = curve(|u| if u < 0.5 { 1.0 - 2.0 * u } else { 2.0 * u - 1.0 });
+        let through = [zigzag, curve(|u| 1.0 - (2.0 * u - 1.0).abs())].concat();
+        assert!(emptiest_corner(&through, (0.45, 0.16)).1 > 0);
     }
 
     /// A line's stretch between two far points counts where it is drawn, not only at its
@@ -542,7 +629,41 @@ mod tests {
         assert!(occupied
             .iter()
             .any(|&(u, v)| u > 0.55 && u < 1.0 && v > 0.55 && v < 1.0));
-        assert_eq!(emptiest_corner(&occupied, 1), SeriesLabelPosition::UpperLeft);
+        assert_eq!(
+            emptiest_corner(&occupied, (0.45, 0.1)).0,
+            SeriesLabelPosition::UpperLeft
+        );
+    }
+
+    /// The legend box grows with its longest label and its number of entries.
+    #[test]
+    fn the_legend_box_is_as_wide_as_its_longest_label() {
+        let (w1, h1) = legend_box(&["a"], (800.0, 400.0));
+        let (w2, h2) = legend_box(&["a", "a much longer label of forty characters."], (800.0, 400.0));
+        assert!((w1 - 58.5 / 800.0).abs() < 1e-12 && (h1 - 34.0 / 400.0).abs() < 1e-12);
+        assert!((w2 - 390.0 / 800.0).abs() < 1e-12 && (h2 - 56.0 / 400.0).abs() < 1e-12);
+    }
+
+    /// A constant with round-off is drawn flat about its value; a log axis leaves room at a
+    /// point that sits on a decade.
+    #[test]
+    fn axis_ranges_do_not_magnify_round_off_or_cut_points_on_a_decade() {
+        let flat = Chart::new("t", "x", "y").with(Series::new(
+            "psi",
+            vec![(0.0, 90.0), (1.0, 90.0 + 1.6e-7), (2.0, 90.0 - 1e-7)],
+            Style::Line,
+        ));
+        let (y0, y1) = flat.range(|p| p.1, Scale::Linear).unwrap();
+        assert!(y0 < 89.96 && y1 > 90.04 && y1 - y0 < 0.1, "{y0} {y1}");
+        let decades = Chart::new("t", "x", "y")
+            .scales(Scale::Log, Scale::Log)
+            .with(Series::new("e", vec![(0.1, 1e-3), (1.0, 1e-2)], Style::Markers));
+        let (x0, x1) = decades.range(|p| p.0, Scale::Log).unwrap();
+        assert!(x0 < 0.1 && x0 > 0.09 && x1 > 1.0 && x1 < 1.1, "{x0} {x1}");
+        let inside = Chart::new("t", "x", "y")
+            .scales(Scale::Log, Scale::Log)
+            .with(Series::new("e", vec![(0.2, 1e-3), (5.0, 1e-2)], Style::Markers));
+        assert_eq!(inside.range(|p| p.0, Scale::Log).unwrap(), (0.1, 10.0));
     }
 
     /// Log-axis tick labels read as the decades they are (the powers carry round-off), in

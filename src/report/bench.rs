@@ -1,7 +1,7 @@
 //! Files of the benchmarks: `results/bench/<name>.csv` and the time-against-error figure.
 use std::path::Path;
 
-use super::{write_file, ReportError};
+use super::{csv_field, write_file, ReportError};
 use crate::bench::identification::IdentificationRun;
 use crate::bench::stress::StressOutcome;
 use crate::bench::LadderRun;
@@ -150,7 +150,7 @@ pub fn write_identification(
             for o in &r.optima {
                 csv.push_str(&format!(
                     "{case},{},{},{:.4},{:.4},{:.4},{},{},{:.6},{:.3},{:e},{:e},{:e},{:e}\n",
-                    r.level.label(),
+                    csv_field(&r.level.label()),
                     r.size,
                     r.seconds_setup,
                     r.seconds_fit,

@@ -1,10 +1,10 @@
 //! Files of the identification: `fit.json`, `design.csv`, `curves.csv`, figures, Tables 3–4.
 use std::path::Path;
 
-use super::{write_file, ReportError};
+use super::{csv_field, write_file, ReportError};
 use serde::Serialize;
 
-use crate::doe::{DesignPoint, FitQuality, FitResult, TargetCurve};
+use crate::doe::{symbol_and_unit, DesignPoint, FitQuality, FitResult, TargetCurve};
 use crate::plot::{Chart, Heatmap, Series, Style};
 use crate::reduction::CleaningReceipt;
 use crate::solver::Curve;
@@ -149,6 +149,22 @@ fn confidence_region(r: &FitResult, xr: [f64; 2], yr: [f64; 2]) -> Option<Vec<(f
     Some(pts)
 }
 
+/// The legend of the linearized region: a closed ellipse, which says so when the profiles
+/// leave some of the first two parameters' sides unbounded by the data.
+fn region_label(r: &FitResult) -> String {
+    let open = (r.uncertainty.as_ref())
+        .map(|u| u.basis.parameters.iter().take(2))
+        .into_iter()
+        .flatten()
+        .flat_map(|name| interval(r, name))
+        .filter(Option::is_none)
+        .count();
+    match open {
+        0 => "95 % likelihood region (linearized)".into(),
+        n => format!("95 % likelihood region (linearized; the profiles leave {n} of its sides unbounded)"),
+    }
+}
+
 /// The 95 % profile interval of parameter `name` of `r`: its two ends (None for an unbounded
 /// side, or without an uncertainty).
 fn interval(r: &FitResult, name: &str) -> [Option<f64>; 2] {
@@ -280,7 +296,7 @@ fn design_csv(design: &[DesignPoint]) -> String {
             d.e_f,
             d.e_p,
             d.y,
-            d.error.as_deref().unwrap_or("").replace(',', ";")
+            csv_field(d.error.as_deref().unwrap_or(""))
         ));
     }
     csv
@@ -377,42 +393,75 @@ pub fn write_fit(
         x
     };
     // the last design's extent, widened to hold both optima (a refined optimum outside it,
-    // an extrapolation, was drawn clamped to the edge)
-    let optima = [&result.surface_optimum.params.values, &result.refined.params.values];
+    // an extrapolation, was drawn clamped to the edge) and the profile intervals' ends
+    let first_two = |p: &[f64]| (p[0], p[1]);
+    let ends = interval_ends(result);
+    let shown: Vec<[f64; 2]> = [&result.surface_optimum.params.values, &result.refined.params.values]
+        .into_iter()
+        .map(|p| [p[0], p[1]])
+        .chain(ends.iter().map(|&(x, y)| [x, y]))
+        .collect();
     let holding = |range: [f64; 2], j: usize| {
-        optima.iter().fold(range, |[lo, hi], p| {
+        shown.iter().fold(range, |[lo, hi], p| {
             let pad = 0.05 * (hi - lo);
             [lo.min(p[j] - pad), hi.max(p[j] + pad)]
         })
     };
+    // and 4 % of room, so that the axial points' markers are not cut by the frame
+    let room = |[lo, hi]: [f64; 2]| [lo - 0.04 * (hi - lo), hi + 0.04 * (hi - lo)];
     let (xr, yr) = (
-        holding([r.natural(&at(-alpha, 0.0))[0], r.natural(&at(alpha, 0.0))[0]], 0),
-        holding([r.natural(&at(0.0, -alpha))[1], r.natural(&at(0.0, alpha))[1]], 1),
+        room(holding(
+            [r.natural(&at(-alpha, 0.0))[0], r.natural(&at(alpha, 0.0))[0]],
+            0,
+        )),
+        room(holding(
+            [r.natural(&at(0.0, -alpha))[1], r.natural(&at(0.0, alpha))[1]],
+            1,
+        )),
     );
     let field = |a: f64, b: f64| {
         let mut p = result.refined.params.values.clone();
         (p[0], p[1]) = (a, b);
         s.value(&r.coded(&p))
     };
-    let first_two = |p: &[f64]| (p[0], p[1]);
     let (what, points) = match r.dim() {
         2 => ("response surface of Y", "design points"),
         _ => ("Y at the optimum's other factors", "design points (projected)"),
     };
+    let last_design = || result.design.iter().filter(|d| d.stage + 1 == result.stages.len());
+    let with_values = last_design().filter(|d| d.y.is_finite()).count();
+    // a quadratic through as many points as it has terms fits them exactly: R² says nothing
+    let r2 = if with_values > s.beta.len() {
+        format!("R² = {:.4}", s.r2)
+    } else {
+        format!(
+            "{with_values} runs with values for {} terms: exact, no R²",
+            s.beta.len()
+        )
+    };
+    let axis = |name: &str| match symbol_and_unit(name) {
+        (symbol, "") => symbol.to_string(),
+        (symbol, unit) => format!("{symbol} [{unit}]"),
+    };
     let heat = Heatmap {
-        title: format!("Fig. 10 analogue: {what} (λ = {}, R² = {:.4})", result.lambda, s.r2),
-        x_label: result.factors[0].clone(),
-        y_label: result.factors[1].clone(),
+        title: format!("Fig. 10 analogue: {what} (λ = {}, {r2})", result.lambda),
+        x_label: axis(&result.factors[0]),
+        y_label: axis(&result.factors[1]),
         x_range: xr,
         y_range: yr,
         field: &field,
         markers: vec![
             (
                 points.into(),
-                result
-                    .design
-                    .iter()
-                    .filter(|d| d.stage + 1 == result.stages.len())
+                last_design()
+                    .filter(|d| d.y.is_finite())
+                    .map(|d| first_two(&d.params.values))
+                    .collect(),
+            ),
+            (
+                "failed runs (no value)".into(),
+                last_design()
+                    .filter(|d| !d.y.is_finite())
                     .map(|d| first_two(&d.params.values))
                     .collect(),
             ),
@@ -421,10 +470,10 @@ pub fn write_fit(
                 vec![first_two(&result.surface_optimum.params.values)],
             ),
             ("refined optimum".into(), vec![first_two(&result.refined.params.values)]),
-            ("95 % profile interval ends".into(), interval_ends(result)),
+            ("95 % profile interval ends".into(), ends),
         ],
         contours: confidence_region(result, xr, yr)
-            .map(|pts| ("95 % likelihood region (linearized)".to_string(), pts))
+            .map(|pts| (region_label(result), pts))
             .into_iter()
             .collect(),
     };

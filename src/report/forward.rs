@@ -80,12 +80,15 @@ pub struct Simulation<'a> {
     pub width_mm: f64,
     /// The law's opening traction against the opening (pure mode I, monotonic): `law.png`.
     pub law_curve: &'a [(f64, f64)],
+    /// Its shear traction against the shear separation (pure mode II, monotonic), for a curve
+    /// with a mode II part: a second panel of `law.png`.
+    pub shear_law_curve: Option<&'a [(f64, f64)]>,
     /// The prediction band (`simulate --band`): `band.csv`, its edges drawn in `curve.png`.
     pub band: Option<&'a crate::analysis::PredictionBand>,
     /// The band's replicates' curves (`simulate --band --replicates`), drawn in `curve.png`
     /// under their fits' folder names (`summary.band.replicates.fits`).
     pub replicate_curves: &'a [Curve],
-    /// The reference record's R-curve (a − a₀, G_I), drawn over the simulated one in
+    /// The reference record's R-curve (a − a₀, G = G_I + G_II), drawn over the simulated one in
     /// `r_curve.png` ([`crate::workflow::RCurveComparison`]).
     pub reference_r_curve: Option<&'a [(f64, f64)]>,
 }
@@ -123,19 +126,40 @@ pub fn write_partial_curve(dir: &Path, partial: &Curve) -> Result<std::path::Pat
 /// a trilinear law gets a second panel on log axes, where its tip part (softening within a
 /// few hundredths of a millimetre from tens of MPa) and its bridging tail (a few per cent of
 /// that stress, to a failure opening tens of times further) each get their own decades.
-fn write_law_figure(dir: &Path, summary: &SimulationSummary, law_curve: &[(f64, f64)]) -> Result<(), ReportError> {
-    let parameters: Vec<String> = (summary.law_parameters.iter())
-        .map(|(name, value)| format!("{name} {}", crate::doe::significant(*value)))
-        .collect();
+fn write_law_figure(
+    dir: &Path,
+    summary: &SimulationSummary,
+    law_curve: &[(f64, f64)],
+    shear_law_curve: Option<&[(f64, f64)]>,
+) -> Result<(), ReportError> {
+    let parameters = |mode_ii: bool| -> String {
+        (summary.law_parameters.iter())
+            .filter(|(name, _)| name.contains("_ii") == mode_ii)
+            .map(|(name, value)| format!("{name} {}", crate::doe::significant(*value)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let panel = |title: String, points: Vec<(f64, f64)>| {
         Chart::new(title, "opening δn [mm]", "traction tn [MPa]").with(Series::new(
-            format!("{}: {}", summary.law, parameters.join(", ")),
+            format!("{}: {}", summary.law, parameters(false)),
             points,
             Style::Line,
         ))
     };
     let linear = panel(format!("cohesive law ({}), mode I", summary.law), law_curve.to_vec());
-    if summary.law == "trilinear" {
+    if let Some(shear) = shear_law_curve {
+        let mode_ii = Chart::new(
+            format!("cohesive law ({}), mode II", summary.law),
+            "shear separation δs [mm]",
+            "shear traction ts [MPa]",
+        )
+        .with(Series::new(
+            format!("{}: {}", summary.law, parameters(true)),
+            shear.to_vec(),
+            Style::Line,
+        ));
+        save_panels(&[linear, mode_ii], &dir.join("law.png"), (900, 1000))?;
+    } else if summary.law == "trilinear" {
         // tractions down to 10⁻³ of the peak: a power-law tail reaches 10⁻¹¹ near failure
         let peak = law_curve.iter().fold(0.0f64, |m, p| m.max(p.1));
         let visible = law_curve.iter().copied().filter(|p| p.1 >= 1e-3 * peak).collect();
@@ -193,7 +217,7 @@ pub fn write_simulation(
     write_file(dir, "curve.csv", &curve_csv(curve, sim.mixity))?;
     write_file(dir, "summary.json", &json)?;
     chart.save(&dir.join("curve.png"), (900, 600))?;
-    write_law_figure(dir, summary, sim.law_curve)?;
+    write_law_figure(dir, summary, sim.law_curve, sim.shear_law_curve)?;
     // Figs. 13–14 analogues once the crack grows: load and T-stress against crack length
     let growing: Vec<_> = curve
         .points
@@ -228,31 +252,61 @@ pub fn write_simulation(
         }
         if let Some(m) = sim.mixity {
             let a0 = curve.points[0].crack_length_mm;
-            let mut chart = Chart::new(
-                "R-curve of the simulated curve (CBT, Eq. 3.2)",
-                "crack extension a − a₀ [mm]",
-                "G_I [N/mm]",
-            );
+            let grown = || {
+                (curve.points.iter().zip(&m.steps))
+                    .filter(|(p, _)| p.crack_length_mm > a0)
+                    .map(|(p, s)| (p.crack_length_mm - a0, s))
+            };
+            // a curve with a mode II part: G = G_I + G_II, and its two parts
+            let mixed = grown().any(|(_, s)| s.g_ii != 0.0);
+            let mut chart = if mixed {
+                Chart::new(
+                    "R-curve of the simulated curve (CBT, Eqs. 3.2–3.3)",
+                    "crack extension a − a₀ [mm]",
+                    "G [N/mm]",
+                )
+            } else {
+                Chart::new(
+                    "R-curve of the simulated curve (CBT, Eq. 3.2)",
+                    "crack extension a − a₀ [mm]",
+                    "G_I [N/mm]",
+                )
+            }
+            .y_from_zero();
             if let Some(r) = sim.reference_r_curve {
                 chart = chart.with(Series::new(
-                    "reference record (CBT of its crack column)",
+                    format!(
+                        "reference record{} (CBT of its crack column)",
+                        if mixed { ", G_I + G_II" } else { "" }
+                    ),
                     r.to_vec(),
                     Style::Markers,
                 ));
             }
-            chart
-                .with(Series::new(
-                    "CBT of the simulated curve",
-                    curve
-                        .points
-                        .iter()
-                        .zip(&m.steps)
-                        .filter(|(p, _)| p.crack_length_mm > a0)
-                        .map(|(p, s)| (p.crack_length_mm - a0, s.g_i))
-                        .collect(),
-                    Style::Line,
-                ))
-                .save(&dir.join("r_curve.png"), (900, 600))?;
+            let total = grown().map(|(a, s)| (a, s.g_i + s.g_ii)).collect();
+            chart = chart.with(Series::new(
+                if mixed {
+                    "simulated curve, G_I + G_II"
+                } else {
+                    "CBT of the simulated curve"
+                },
+                total,
+                Style::Line,
+            ));
+            if mixed {
+                chart = chart
+                    .with(Series::new(
+                        "simulated curve, G_I",
+                        grown().map(|(a, s)| (a, s.g_i)).collect(),
+                        Style::Dashed,
+                    ))
+                    .with(Series::new(
+                        "simulated curve, G_II",
+                        grown().map(|(a, s)| (a, s.g_ii)).collect(),
+                        Style::Dashed,
+                    ));
+            }
+            chart.save(&dir.join("r_curve.png"), (900, 600))?;
         }
         let mixed = curve.points.iter().any(|p| p.dissipated_by_mode_nmm[1] > 0.0);
         if mixed {

@@ -53,6 +53,16 @@ pub enum ReportError {
     },
 }
 
+/// A text as one CSV field (RFC 4180): quoted, its quotes doubled, when it holds a comma, a
+/// quote or a line end (a level label `2,2,2,0.5`, a run's error message); as it is otherwise.
+pub(crate) fn csv_field(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\"")).into()
+    } else {
+        text.into()
+    }
+}
+
 /// Creates `dir` and writes `contents` to `dir/name`.
 pub(crate) fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, ReportError> {
     std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
@@ -76,4 +86,17 @@ pub(crate) fn csv(header: &[String], rows: impl Iterator<Item = Vec<f64>>) -> St
         let _ = writeln!(s, "{}", cells.join(","));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_fields_are_quoted_only_when_they_must_be() {
+        assert_eq!(csv_field("graded"), "graded");
+        assert_eq!(csv_field("2,2,2,0.5"), "\"2,2,2,0.5\"");
+        assert_eq!(csv_field("a \"b\", c"), "\"a \"\"b\"\", c\"");
+        assert_eq!(csv_field("two\nlines"), "\"two\nlines\"");
+    }
 }

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::FitChecks;
-use super::{write_file, ReportError};
+use super::{csv_field, write_file, ReportError};
 use crate::doe::Mode2Fit;
 use crate::plot::{Chart, Series, Style};
 use crate::solver::Curve;
@@ -51,7 +51,7 @@ pub fn write_mode2_fit(
             "{:e},{:e},{}\n",
             e.tau_ii_mpa,
             e.e_f,
-            e.error.as_deref().unwrap_or("").replace(',', ";")
+            csv_field(e.error.as_deref().unwrap_or(""))
         ));
     }
     let f_max = record.iter().map(|p| p.1).fold(0.0, f64::max);

@@ -46,6 +46,14 @@ pub enum OutputError {
         /// The folder as given.
         out: PathBuf,
     },
+    /// An ancestor of `out` is an existing file.
+    #[error("--out {out} lies inside {file}, which is a file: choose a folder")]
+    InsideAFile {
+        /// The folder as given.
+        out: PathBuf,
+        /// Its ancestor that is a file.
+        file: PathBuf,
+    },
     /// `out` is, or holds, an input of the command.
     #[error("--out {out} holds the input {input}: the run would replace what it reads; choose another output folder")]
     HoldsInput {
@@ -285,10 +293,16 @@ impl OutputFolder {
 /// (a run would replace what it reads); a folder that does not exist yet holds nothing.
 ///
 /// # Errors
-/// [`OutputError::NotAFolder`] or [`OutputError::HoldsInput`].
+/// [`OutputError::NotAFolder`], [`OutputError::InsideAFile`] or [`OutputError::HoldsInput`].
 pub fn refuse_unsafe_out(out: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
     if out.is_file() {
         return Err(OutputError::NotAFolder { out: out.to_path_buf() });
+    }
+    if let Some(file) = out.ancestors().skip(1).find(|a| a.is_file()) {
+        return Err(OutputError::InsideAFile {
+            out: out.to_path_buf(),
+            file: file.to_path_buf(),
+        });
     }
     let Ok(absolute) = out.canonicalize() else {
         return Ok(());

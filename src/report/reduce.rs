@@ -101,7 +101,7 @@ fn charts(run: &ReduceRun) -> Vec<(&'static str, Chart)> {
         "crack length a [mm]",
         "C^(1/3) [(mm/N)^(1/3)]",
     );
-    let mut rc = Chart::new("Resistance curve", "crack length a [mm]", "G [N/mm]");
+    let mut rc = Chart::new("Resistance curve", "crack length a [mm]", "G [N/mm]").y_from_zero();
     for r in &run.reductions {
         // The compliance records: the fit records, or (Δ given) the propagation records.
         let pts: Vec<(f64, f64)> = r

@@ -600,6 +600,50 @@ fn record_sources(job: &FitJob) -> Vec<(&Path, Option<&Path>)> {
         .collect()
 }
 
+/// The requirement that no record of a joint fit is given twice (the same file by any path):
+/// each record counts as a specimen of its own, and a copy would narrow the intervals with
+/// no new information.
+fn refuse_repeated_records(sources: &[(&Path, Option<&Path>)]) -> Result<(), InputError> {
+    let mut seen: Vec<(std::path::PathBuf, &Path)> = Vec::new();
+    for &(exp, _) in sources {
+        let canonical = exp.canonicalize().unwrap_or_else(|_| exp.to_path_buf());
+        if let Some((_, first)) = seen.iter().find(|(c, _)| *c == canonical) {
+            return Err(InputError::Requirement {
+                field: "--exp",
+                requirement: "each record once (a joint fit counts every record as a specimen)",
+                value: format!("{} is {} again", exp.display(), first.display()),
+            });
+        }
+        seen.push((canonical, exp));
+    }
+    Ok(())
+}
+
+/// The requirement that the records of a joint fit share the law's parameters that are not
+/// fitted (one law for all the specimens; a G_c that differs between the configs would be
+/// fitted as the first record's).
+fn check_joint_law(first: &DcbConfig, other: &DcbConfig, path: &Path, region: &Region) -> Result<(), WorkflowError> {
+    let ((law, _), (other_law, _)) = (config_law(first)?, config_law(other)?);
+    let fitted = |name: &str| region.factors.iter().any(|f| f.name == name);
+    let (values, others) = (law.parameters(), other_law.parameters());
+    let differing = (law.parameter_names().iter())
+        .zip(values.iter().zip(&others))
+        .find(|(name, (a, b))| !fitted(name) && (*a - *b).abs() > 1e-9 * a.abs().max(b.abs()));
+    match differing {
+        None => Ok(()),
+        Some((name, (a, b))) => Err(InputError::Requirement {
+            field: "--exp",
+            requirement: "joint records whose configs give the law's parameters that are not fitted one value \
+                          (fit the parameter as a --factor, or give every config the same value)",
+            value: format!(
+                "{name} {b} in the config of {} against {a} in the first record's",
+                path.display()
+            ),
+        }
+        .into()),
+    }
+}
+
 /// The requirement that every record of a joint fit is of the first record's kind: the
 /// same mode mixity R and the same law family.
 fn check_joint(first: &DcbConfig, other: &DcbConfig, path: &Path) -> Result<(), InputError> {
@@ -634,6 +678,7 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         spacing_tau,
     } = pass;
     let sources = record_sources(job);
+    refuse_repeated_records(&sources)?;
     let mut loaded = sources
         .iter()
         .map(|&(exp, config)| load_record(job, exp, config, distribution, spacing_tau))
@@ -649,6 +694,9 @@ fn prepare(job: &FitJob, distribution: Option<Distribution>, pass: Pass) -> Resu
         check_joint(&loaded[0].0, cfg, path)?;
     }
     let region = fit_region(job, law.as_ref(), &fixed)?;
+    for ((cfg, _, _), (path, _)) in loaded.iter().zip(&sources).skip(1) {
+        check_joint_law(&loaded[0].0, cfg, path, &region)?;
+    }
     let priors = (job.priors.iter())
         .map(|p| {
             Ok(Prior {
@@ -974,6 +1022,9 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             value: "none".into(),
         })?;
         let fitted_law = FittedLaw::of(&p.first().cfg, &result)?;
+        let labels: Vec<String> = p.records.iter().map(|r| r.exp_label.clone()).collect();
+        let joint_fit = labels.len() > 1;
+        let disagreement = disagreement_warning(&result, &labels);
         let mut records = p.records.into_iter();
         let main = records.next().ok_or_else(|| InputError::Requirement {
             field: "--exp",
@@ -1001,7 +1052,12 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             result,
             fitted,
             fit_quality: first.quality,
-            warnings: first.warnings.into_iter().chain(unsettled).collect(),
+            // a joint fit's first record's own warnings name it, as the other records' do
+            warnings: (first.warnings.into_iter())
+                .map(|w| if joint_fit { format!("{}: {w}", labels[0]) } else { w })
+                .chain(unsettled)
+                .chain(disagreement)
+                .collect(),
             inputs: p.inputs,
             calibration: main.calibration.map(|c| c.1),
             discretization_check: first.discretization,
@@ -1009,6 +1065,36 @@ pub fn fit(job: &FitJob, progress: &dyn Progress) -> Result<FitRun, WorkflowErro
             fitted_law,
         })
     })
+}
+
+/// The warning of a joint fit whose records do not share one law
+/// ([`crate::doe::RecordAgreement`]), each record's own estimate named by its `labels`.
+fn disagreement_warning(result: &FitResult, labels: &[String]) -> Option<String> {
+    let agreement = result.uncertainty.as_ref()?.basis.record_agreement.as_ref()?;
+    if !agreement.disagree() {
+        return None;
+    }
+    let own: Vec<String> = (agreement.per_record.iter().zip(labels))
+        .map(|(estimate, label)| {
+            let values: Vec<String> = (estimate.iter())
+                .map(|(name, value)| {
+                    let (symbol, unit) = crate::doe::symbol_and_unit(name);
+                    format!("{symbol} {} {unit}", crate::doe::significant(*value))
+                })
+                .collect();
+            format!("{label}: {}", values.join(", ").trim_end())
+        })
+        .collect();
+    Some(format!(
+        "the records do not share one law: their own estimates (linearized at the joint centre) differ \
+         beyond their noise (Q = {:.1} > {:.1}, the 0.99 quantile of χ² with {} degrees of freedom): {}; \
+         the joint estimate and its intervals describe none of them. Fit them apart, or check what differs \
+         between them (material, modulus, G_c, a₀, width)",
+        agreement.statistic,
+        agreement.threshold_99,
+        agreement.degrees_of_freedom,
+        own.join("; ")
+    ))
 }
 
 /// Fits at every λ of `lambdas` with one cache of forward runs (`czm-fit sweep`, the
@@ -1107,6 +1193,12 @@ pub fn fit_distributions(
     progress: &dyn Progress,
 ) -> Result<DistributionsRun, WorkflowError> {
     check_lambda(job.lambda)?;
+    InputError::require(
+        job.model == ForwardKind::Ssph,
+        "--distributions",
+        "the SSPH model (they are its particle distributions of Table 2; the beam model has none)",
+        "--model beam",
+    )?;
     let distributions = numbers
         .iter()
         .map(|&k| {
@@ -1344,11 +1436,17 @@ mod tests {
     #[test]
     fn distribution_numbers_are_those_of_table2() {
         assert_eq!(TABLE2.map(|d| d.number), [1, 2, 3]);
-        let job = FitJob::new("missing.csv".into(), ForwardKind::Beam);
+        let job = FitJob::new("missing.csv".into(), ForwardKind::Ssph);
         let e = fit_distributions(&job, &[4], &crate::workflow::Silent)
             .unwrap_err()
             .to_string();
         assert!(e.contains("distributions") && e.contains("got 4"), "{e}");
+        // the distributions are the SSPH model's: the beam model has none
+        let beam = FitJob::new("missing.csv".into(), ForwardKind::Beam);
+        let e = fit_distributions(&beam, &[1], &crate::workflow::Silent)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("the beam model has none"), "{e}");
         let e = fit(&FitJob { lambda: -0.1, ..job }, &crate::workflow::Silent)
             .unwrap_err()
             .to_string();

@@ -330,20 +330,30 @@ impl RCurveComparison {
     }
 }
 
-/// A mode I curve as the records of a test (F₁ = F₂ = the load, δ₁ = δ/2, every step with its
-/// crack length), so that the simulated curve is reduced as a record is.
+/// A curve as the records of a test, every step with its crack length, so that the simulated
+/// curve is reduced as a record is: a mode I curve as a mode I record (F₁ = F₂ = the load,
+/// δ₁ = δ/2), a curve whose arms carry different loads with its δ₁, F₁ and F₂ (a mixed-mode
+/// record; it was taken as mode I, F₂ = F₁, which put its R-curve off the record's).
 fn curve_records(curve: &Curve) -> TestRecords {
     let pts = &curve.points;
+    let mixed = pts.iter().any(|p| p.load2_n != p.load_n);
     TestRecords {
         specimen: "simulated".into(),
         source: "simulated curve".into(),
         lines: (1..=pts.len()).collect(),
         opening: pts.iter().map(|p| p.opening_mm).collect(),
-        delta1: pts.iter().map(|p| 0.5 * p.opening_mm).collect(),
+        delta1: pts
+            .iter()
+            .map(|p| if mixed { p.delta1_mm } else { 0.5 * p.opening_mm })
+            .collect(),
         load1: pts.iter().map(|p| p.load_n).collect(),
-        load2: pts.iter().map(|p| p.load_n).collect(),
+        load2: pts.iter().map(|p| if mixed { p.load2_n } else { p.load_n }).collect(),
         crack_length: pts.iter().map(|p| Some(p.crack_length_mm)).collect(),
-        columns: ColumnNames::mode_i(),
+        columns: if mixed {
+            ColumnNames::mixed()
+        } else {
+            ColumnNames::mode_i()
+        },
         initial_window: None,
     }
 }
@@ -367,24 +377,27 @@ pub struct SimulationRun {
     pub reference: Option<Vec<(f64, f64)>>,
     /// The curve against the reference, if one was given.
     pub against_reference: Option<ReferenceComparison>,
-    /// The reference's R-curve, (a − a₀ \[mm\], G_I \[N/mm\]) at its records beyond a₀, if it has
+    /// The reference's R-curve, (a − a₀ \[mm\], G = G_I + G_II \[N/mm\]) at its records beyond a₀, if it has
     /// one ([`RCurveComparison`]).
     pub reference_r_curve: Option<Vec<(f64, f64)>>,
     /// The law's opening traction against the opening (`law_curve`).
     pub law_curve: Vec<(f64, f64)>,
+    /// The law's shear traction against the shear separation, for a curve with a mode II
+    /// part (`law_curve`).
+    pub shear_law_curve: Option<Vec<(f64, f64)>>,
     /// The prediction band (only with `band`).
     pub band: Option<PredictionBand>,
     /// The replicates' curves on this config (only with `replicates`).
     pub replicate_curves: Vec<Curve>,
 }
 
-/// The opening traction of `law` along a monotonic pure opening from 0 to 1.1 times its
-/// failure opening, at 400 evenly spaced openings, 200 logarithmically spaced ones from a
-/// hundredth of its onset opening on (a trilinear law's tip part softens within a few per cent
-/// of its bridging part's range, drawn on a log axis in `law.png`) and at its onset opening
-/// (the kink).
-pub fn law_curve(law: &dyn crate::cohesive::CohesiveLaw) -> Vec<(f64, f64)> {
-    let (v0, end) = (law.onset_opening()[0], 1.1 * law.failure_opening()[0]);
+/// The traction of `law` along a monotonic pure separation in `direction` (0: opening δn,
+/// tn; 1: shear δs, ts) from 0 to 1.1 times its failure separation, at 400 evenly spaced
+/// separations, 200 logarithmically spaced ones from a hundredth of its onset separation on (a
+/// trilinear law's tip part softens within a few per cent of its bridging part's range, drawn
+/// on a log axis in `law.png`) and at its onset separation (the kink).
+pub fn law_curve(law: &dyn crate::cohesive::CohesiveLaw, direction: usize) -> Vec<(f64, f64)> {
+    let (v0, end) = (law.onset_opening()[direction], 1.1 * law.failure_opening()[direction]);
     let mut openings: Vec<f64> = (0..=400).map(|i| end * i as f64 / 400.0).collect();
     let first = 0.01 * v0;
     openings.extend((0..=200).map(|i| first * (end / first).powf(i as f64 / 200.0)));
@@ -394,9 +407,11 @@ pub fn law_curve(law: &dyn crate::cohesive::CohesiveLaw) -> Vec<(f64, f64)> {
     openings
         .into_iter()
         .map(|v| {
-            let r = law.respond([v, 0.0], state);
+            let mut separation = [0.0; 2];
+            separation[direction] = v;
+            let r = law.respond(separation, state);
             state = r.state;
-            (v, r.traction[0])
+            (v, r.traction[direction])
         })
         .collect()
 }
@@ -440,14 +455,22 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         .filter_map(|(p, _)| modulus_mismatch(p, &cfg))
         .collect();
     warnings.extend(mode_ii_default_warning(&cfg));
-    if let Some(t) = job.tau {
-        cfg.cohesive.tau_mpa = t;
-    }
-    if let Some(k) = job.k0 {
-        cfg.cohesive.k0_n_per_mm3 = k;
-    }
-    if let Some(g) = job.gic {
-        cfg.cohesive.g_ic_n_per_mm = g;
+    // a flag that replaces a value of a --params law is said (params_from lists the fit's)
+    let overrides = [
+        ("--tau", "τ_cr", job.tau, &mut cfg.cohesive.tau_mpa),
+        ("--k0", "K₀", job.k0, &mut cfg.cohesive.k0_n_per_mm3),
+        ("--gic", "G_Ic", job.gic, &mut cfg.cohesive.g_ic_n_per_mm),
+    ];
+    for (flag, symbol, value, field) in overrides {
+        let Some(value) = value else { continue };
+        if !job.params.is_empty() && value != *field {
+            warnings.push(format!(
+                "{flag} {value} replaces the {symbol} {} of the --params law: the run is not the fitted law \
+                 (params_from lists the fit's values)",
+                crate::doe::significant(*field)
+            ));
+        }
+        *field = value;
     }
     InputError::require(
         !(job.t_stress && job.model == ForwardKind::Beam),
@@ -602,7 +625,7 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             .points
             .iter()
             .filter(|p| p.propagating)
-            .map(|p| (p.a - a0, p.g_i))
+            .map(|p| (p.a - a0, p.g_i + p.g_ii))
             .collect()
     });
     let against_reference = reference.as_deref().map(|r| {
@@ -687,6 +710,9 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         large_opening,
         band: band_summary,
     };
+    let shear_law_curve = (curve.points.iter())
+        .any(|p| p.dissipated_by_mode_nmm[1] > 0.0)
+        .then(|| law_curve(law.as_ref(), 1));
     Ok(SimulationRun {
         config: cfg,
         curve,
@@ -697,7 +723,8 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
         reference,
         against_reference,
         reference_r_curve,
-        law_curve: law_curve(law.as_ref()),
+        law_curve: law_curve(law.as_ref(), 0),
+        shear_law_curve,
         band,
         replicate_curves,
     })
@@ -706,18 +733,31 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
 /// The warning for a mode I fit file whose law was fitted at another arm modulus than the
 /// config's (`inputs.adherend_modulus_mpa`, e.g. calibrated by `--calibrate modulus`): a law
 /// belongs to the modulus it was fitted at (docs/composites.md, "The series modulus"), and
-/// `--params` applies the law, not the modulus. None for a joint fit, a file without the
-/// modulus, or moduli within 0.1 %.
+/// `--params` applies the law, not the modulus. A joint fit ran its records at their own
+/// moduli (`inputs.joint_records`): the config's must be within 0.1 % of one of them. None
+/// for a file without the modulus, or a modulus within 0.1 %.
 fn modulus_mismatch(path: &std::path::Path, cfg: &DcbConfig) -> Option<String> {
-    let fitted = read_fit_specimen_modulus(path).ok()?;
+    let fitted = crate::io::read_fit_moduli(path).ok()?;
     let here = cfg.adherend.axial_modulus();
-    ((fitted / here - 1.0).abs() > 1e-3).then(|| {
+    let nearest = fitted
+        .iter()
+        .copied()
+        .min_by(|a, b| (a / here - 1.0).abs().total_cmp(&(b / here - 1.0).abs()))?;
+    let (lo, hi) = fitted
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &e| (l.min(e), h.max(e)));
+    let at = if hi / lo - 1.0 > 1e-3 {
+        format!("arm moduli of {lo:.0}–{hi:.0} MPa (its records' inputs.adherend_modulus_mpa)")
+    } else {
+        format!("an arm modulus of {nearest:.0} MPa (its inputs.adherend_modulus_mpa)")
+    };
+    ((nearest / here - 1.0).abs() > 1e-3).then(|| {
         format!(
-            "the law of {} was fitted at an arm modulus of {fitted:.0} MPa (its inputs.adherend_modulus_mpa), this \
-             config's is {here:.0} MPa ({:+.1} %): --params applies the law, not the modulus, and a law belongs to \
-             the modulus it was fitted at; set the config's modulus to the fit's to rerun the fit's specimen",
+            "the law of {} was fitted at {at}, this config's is {here:.0} MPa ({:+.1} % from the nearest): \
+             --params applies the law, not the modulus, and a law belongs to the modulus it was fitted at; set \
+             the config's modulus to the fit's to rerun the fit's specimen",
             path.display(),
-            100.0 * (here / fitted - 1.0)
+            100.0 * (here / nearest - 1.0)
         )
     })
 }
@@ -735,10 +775,32 @@ fn replicate_configs(job: &SimulateJob, cfg: &DcbConfig) -> Result<Vec<DcbConfig
     let n = job.replicates.len();
     InputError::require(job.band, "--replicates", "with --band (they widen it)", n)?;
     InputError::require(n >= 2, "--replicates", "two fits or more (a sample variance)", n)?;
+    let canonical: Vec<PathBuf> = (job.replicates.iter())
+        .map(|p| p.canonicalize().unwrap_or_else(|_| p.clone()))
+        .collect();
+    if let Some(k) = (1..n).find(|&k| canonical[..k].contains(&canonical[k])) {
+        return Err(InputError::Requirement {
+            field: "--replicates",
+            requirement: "each fit once (every replicate is a specimen of its own)",
+            value: format!("{} is given twice", job.replicates[k].display()),
+        }
+        .into());
+    }
     let configs = (job.replicates.iter())
         .map(|path| {
             let mut c = cfg.clone();
             apply_fitted_params(path, &mut c.cohesive)?;
+            InputError::require(
+                c.cohesive.law == cfg.cohesive.law,
+                "--replicates",
+                "fits of the run's law family (a replicate's scatter is of the same law's parameters)",
+                format!(
+                    "{}: {:?} against the run's {:?}",
+                    path.display(),
+                    c.cohesive.law,
+                    cfg.cohesive.law
+                ),
+            )?;
             c.adherend = c.adherend.with_axial_modulus(read_fit_specimen_modulus(path)?);
             c.validate().map_err(WorkflowError::Overrides)?;
             Ok(c)

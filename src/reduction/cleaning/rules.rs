@@ -133,9 +133,10 @@ pub(super) fn clean(
                 format!(", down to {} N at line {}", rec.load1[i], rec.lines[i])
             });
             return Err(cleaning_error(format!(
-                "the load is < 0 in {} of {} rows{lowest}: {SIGN_CONVENTION}, e.g. --columns load=-Force)",
+                "the load is < 0 in {} of {} rows{lowest}: {SIGN_CONVENTION}, e.g. load=-{})",
                 negative.len(),
-                w.rows.len()
+                w.rows.len(),
+                rec.columns.load1
             )));
         }
     }
@@ -179,8 +180,9 @@ pub(super) fn clean(
     let non_positive = w.rows.iter().filter(|&&i| travel[i] <= 0.0).count();
     if 2 * non_positive > w.rows.len() {
         return Err(cleaning_error(format!(
-            "the opening is ≤ 0 in {non_positive} of {} rows: {SIGN_CONVENTION}, e.g. --columns opening=-Disp)",
-            w.rows.len()
+            "the opening is ≤ 0 in {non_positive} of {} rows: {SIGN_CONVENTION}, e.g. {})",
+            w.rows.len(),
+            negated_openings(&rec.columns.opening)
         )));
     }
     if 2 * stepped_back > remove.len() && 10 * (remove.len() - stepped_back) < rec.len() {
@@ -368,7 +370,17 @@ const LAST_ROW_KEEP: f64 = 0.5;
 
 /// What the errors of a record with the wrong sign say (the message closes its parenthesis).
 const SIGN_CONVENTION: &str = "czm-fit takes openings and loads positive as the arms separate (a machine \
-     that records them negative: negate its columns in the column map with a '-'";
+     that records them negative: negate its columns with a '-' in the column map, --columns or the \
+     config's [record] table";
+
+/// The map entries that negate the opening column(s) `opening` (a mixed record's
+/// `delta1_col+delta2_col`).
+fn negated_openings(opening: &str) -> String {
+    match opening.split_once('+') {
+        Some((d1, d2)) => format!("delta1=-{d1},delta2=-{d2}"),
+        None => format!("opening=-{opening}"),
+    }
+}
 
 /// Rule 5: the toe line, the shift, and the rows at or before the new origin (with the
 /// steepest line, the rows before its window: the toe).

@@ -91,7 +91,10 @@ fn records_that_cannot_be_cleaned_are_errors() {
     // openings recorded negative (the machine's sign convention): the message says so
     let e = err(&records(&[-0.1, -0.2, -0.3], &[1.0, 1.0, 1.0], &[None; 3]), &off());
     assert!(
-        e.contains("the opening is ≤ 0 in 3 of 3 rows") && e.contains("negate"),
+        e.contains("the opening is ≤ 0 in 3 of 3 rows")
+            && e.contains("negate")
+            && e.contains("[record] table")
+            && e.contains("e.g. opening=-displacement_mm)"),
         "{e}"
     );
     let (d, p, a) = dcb(40, 0.25);
@@ -128,7 +131,9 @@ fn a_negative_load_a_cut_last_line_and_rows_out_of_order_are_named() {
     let negative: Vec<f64> = p.iter().map(|f| -f).collect();
     let e = err(&records(&d, &negative, &a), &off());
     assert!(
-        e.contains("the load is < 0 in 39 of 40 rows") && e.contains("-100 N at line 18") && e.contains("load=-Force"),
+        e.contains("the load is < 0 in 39 of 40 rows")
+            && e.contains("-100 N at line 18")
+            && e.contains("e.g. load=-load_N)"),
         "{e}"
     );
     // a last line cut while written (74.3 N → 6 N): the final break, not a point of the curve
