@@ -103,8 +103,9 @@ impl std::str::FromStr for CalibrationTarget {
 pub enum CalibrationError {
     /// The record has no initial linear part to fit.
     #[error(
-        "{rows} record row(s) with {lo:.4} N ≤ F ≤ {hi:.4} N before the load first exceeds {hi:.4} N: \
-         the initial compliance needs a line of positive slope through at least 3"
+        "{rows} record row(s) with {lo:.4} N ≤ F ≤ {hi:.4} N before the load first exceeds {hi:.4} N do not give \
+         the initial compliance: it needs at least 3 rows on a line of positive slope through them (--window, \
+         default 0.1,0.3 of the peak, should hold the initial linear part of the record only)"
     )]
     NoInitialLine {
         /// Rows in the window.

@@ -25,3 +25,4 @@ pub use discretization::{discretization_error, DiscretizationError};
 pub use elastica_arms::{onto_elastica, ElasticaArms, ELASTICA_M_MAX};
 pub use large_opening::{astm_d5528_f, elastic_bias, propagation_bias, LargeOpening, LARGE_OPENING_TOLERANCE};
 pub use mixity::{tip_mixity_deg, MixitySummary, GROWTH_WINDOW_MM};
+pub use student_t::t_95;

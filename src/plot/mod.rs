@@ -457,6 +457,32 @@ pub struct Heatmap<'a> {
     pub markers: Vec<(String, Vec<(f64, f64)>)>,
     /// Closed curves drawn as lines over the field (a confidence region): label and points.
     pub contours: Vec<(String, Vec<(f64, f64)>)>,
+    /// A logarithmic x axis (a factor coded in its logarithm); ignored unless the range is
+    /// positive.
+    pub x_log: bool,
+    /// A logarithmic y axis, as `x_log`.
+    pub y_log: bool,
+}
+
+/// Tick values of a log axis over `[a, b]` (0 < a < b): m × 10ᵏ inside it for m = 1, 1.5,
+/// 2…9, or for m = 1, 2, 5 when those would be more than 10.
+fn log_ticks([a, b]: [f64; 2]) -> Vec<f64> {
+    if !(a > 0.0 && b > a) {
+        return Vec::new();
+    }
+    let decades = a.log10().floor() as i32..=b.log10().ceil() as i32;
+    let inside = |multipliers: &[f64]| -> Vec<f64> {
+        (decades.clone())
+            .flat_map(|k| multipliers.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|v| (a..=b).contains(v))
+            .collect()
+    };
+    let all = inside(&[1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    if all.len() > 10 {
+        inside(&[1.0, 2.0, 5.0])
+    } else {
+        all
+    }
 }
 
 /// A perceptually ordered colour ramp (dark blue → teal → yellow) for t ∈ [0, 1].
@@ -476,7 +502,19 @@ fn ramp(t: f64) -> RGBColor {
 }
 
 impl Heatmap<'_> {
-    /// Writes a PNG (the colour scale runs over the field's range on a 120 × 120 grid).
+    /// The `i`-th of `n` grid lines over `[a, b]`: evenly spaced, or geometrically along a
+    /// log axis.
+    fn grid_line(i: usize, n: usize, [a, b]: [f64; 2], log: bool) -> f64 {
+        let t = i as f64 / n as f64;
+        if log {
+            a * (b / a).powf(t)
+        } else {
+            a + (b - a) * t
+        }
+    }
+
+    /// Writes a PNG (the colour scale runs over the field's range on a 120 × 120 grid, evenly
+    /// spaced along each axis, in its logarithm along a log axis).
     pub fn save(&self, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
         register_font();
         let err = |m: String| PlotError {
@@ -485,52 +523,97 @@ impl Heatmap<'_> {
         };
         let root = BitMapBackend::new(path, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        let n = 120;
+        let log = |[a, b]: [f64; 2], on: bool| on && a > 0.0 && b > a;
+        let (x_log, y_log) = (log(self.x_range, self.x_log), log(self.y_range, self.y_log));
         let [x0, x1] = self.x_range;
         let [y0, y1] = self.y_range;
-        let cell = |i: usize, a: f64, b: f64| a + (b - a) * i as f64 / n as f64;
-        let mut values = Vec::with_capacity(n * n);
-        for i in 0..n {
-            for j in 0..n {
-                values.push((self.field)(
-                    cell(i, x0, x1) + 0.5 * (x1 - x0) / n as f64,
-                    cell(j, y0, y1) + 0.5 * (y1 - y0) / n as f64,
-                ));
-            }
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(&self.title, (FAMILY, 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78);
+        // a log axis over less than a decade has no decade to label: ticks at 1–9 × 10ᵏ
+        let (xt, yt) = (log_ticks(self.x_range), log_ticks(self.y_range));
+        let (lo, hi) = match (x_log, y_log) {
+            (false, false) => self.fill(builder.build_cartesian_2d(x0..x1, y0..y1), (x_log, y_log)),
+            (true, false) => self.fill(
+                builder.build_cartesian_2d((x0..x1).log_scale().with_key_points(xt), y0..y1),
+                (x_log, y_log),
+            ),
+            (false, true) => self.fill(
+                builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale().with_key_points(yt)),
+                (x_log, y_log),
+            ),
+            (true, true) => self.fill(
+                builder.build_cartesian_2d(
+                    (x0..x1).log_scale().with_key_points(xt),
+                    (y0..y1).log_scale().with_key_points(yt),
+                ),
+                (x_log, y_log),
+            ),
         }
+        .map_err(|e| err(e.0))?;
+        root.draw(&Text::new(
+            format!("Y from {lo:.4} (dark) to {hi:.4} (light)"),
+            (90, size.1 as i32 - 18),
+            (FAMILY, 14),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))
+    }
+
+    /// Draws the field, the contours, the markers and the legend on the chart that `built`
+    /// made; returns the field's range (lo, hi).
+    fn fill<'a, DB, X, Y, E>(
+        &self,
+        built: Result<ChartContext<'a, DB, Cartesian2d<X, Y>>, DrawingAreaErrorKind<E>>,
+        (x_log, y_log): (bool, bool),
+    ) -> Result<(f64, f64), DrawFailure>
+    where
+        DB: DrawingBackend<ErrorType = E> + 'a,
+        E: std::error::Error + Send + Sync,
+        X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+        Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    {
+        let mut chart = built.map_err(DrawFailure::from)?;
+        let n = 120;
+        let xs: Vec<f64> = (0..=n).map(|i| Self::grid_line(i, n, self.x_range, x_log)).collect();
+        let ys: Vec<f64> = (0..=n).map(|j| Self::grid_line(j, n, self.y_range, y_log)).collect();
+        let mid = |v: &[f64], i: usize, log: bool| {
+            if log {
+                (v[i] * v[i + 1]).sqrt()
+            } else {
+                0.5 * (v[i] + v[i + 1])
+            }
+        };
+        let values: Vec<f64> = (0..n * n)
+            .map(|k| (self.field)(mid(&xs, k / n, x_log), mid(&ys, k % n, y_log)))
+            .collect();
         let (lo, hi) = values
             .iter()
             .filter(|v| v.is_finite())
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&self.title, (FAMILY, 22))
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(78)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style((FAMILY, 15))
             .axis_desc_style((FAMILY, 17))
-            .disable_mesh()
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+            .disable_mesh();
+        if x_log {
+            mesh.x_label_formatter(&log_tick);
+        }
+        if y_log {
+            mesh.y_label_formatter(&log_tick);
+        }
+        mesh.draw().map_err(DrawFailure::from)?;
         chart
             .draw_series((0..n * n).map(|k| {
                 let (i, j) = (k / n, k % n);
                 let t = if hi > lo { (values[k] - lo) / (hi - lo) } else { 0.5 };
-                Rectangle::new(
-                    [
-                        (cell(i, x0, x1), cell(j, y0, y1)),
-                        (cell(i + 1, x0, x1), cell(j + 1, y0, y1)),
-                    ],
-                    ramp(t).filled(),
-                )
+                Rectangle::new([(xs[i], ys[j]), (xs[i + 1], ys[j + 1])], ramp(t).filled())
             }))
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(DrawFailure::from)?;
         for (label, pts) in &self.contours {
             let style = ShapeStyle {
                 color: WHITE.to_rgba(),
@@ -539,7 +622,7 @@ impl Heatmap<'_> {
             };
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), style))
-                .map_err(|e| err(e.to_string()))?
+                .map_err(DrawFailure::from)?
                 .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
@@ -551,42 +634,21 @@ impl Heatmap<'_> {
                 continue;
             }
             let size = if k == 0 { 4 } else { 7 };
+            let style = ShapeStyle {
+                color: color.to_rgba(),
+                filled: k == 0,
+                stroke_width: 2,
+            };
             chart
-                .draw_series(pts.iter().map(|&p| {
-                    Circle::new(
-                        p,
-                        size,
-                        ShapeStyle {
-                            color: color.to_rgba(),
-                            filled: k == 0,
-                            stroke_width: 2,
-                        },
-                    )
-                }))
-                .map_err(|e| err(e.to_string()))?
+                .draw_series(pts.iter().map(|&p| Circle::new(p, size, style)))
+                .map_err(DrawFailure::from)?
                 .label(label.as_str())
-                .legend(move |(x, y)| {
-                    Circle::new(
-                        (x + 10, y),
-                        size,
-                        ShapeStyle {
-                            color: color.to_rgba(),
-                            filled: k == 0,
-                            stroke_width: 2,
-                        },
-                    )
-                });
+                .legend(move |(x, y)| Circle::new((x + 10, y), size, style));
         }
         // over a filled field every corner covers data: the contours' and markers' legend
         // stays where the eye looks first
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| err(e.0))?;
-        root.draw(&Text::new(
-            format!("Y from {lo:.4} (dark) to {hi:.4} (light)"),
-            (90, size.1 as i32 - 18),
-            (FAMILY, 14),
-        ))
-        .map_err(|e| err(e.to_string()))?;
-        root.present().map_err(|e| err(e.to_string()))
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        Ok((lo, hi))
     }
 }
 
@@ -633,6 +695,20 @@ mod tests {
             emptiest_corner(&occupied, (0.45, 0.1)).0,
             SeriesLabelPosition::UpperLeft
         );
+    }
+
+    /// A log axis within one decade gets its 1, 1.5, 2–9 × 10ᵏ ticks; a wide one 1, 2, 5 × 10ᵏ.
+    #[test]
+    fn log_ticks_label_axes_shorter_than_a_decade() {
+        assert_eq!(
+            log_ticks([1100.0, 5800.0]),
+            vec![1500.0, 2000.0, 3000.0, 4000.0, 5000.0]
+        );
+        assert_eq!(
+            log_ticks([0.5, 200.0]),
+            vec![0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0]
+        );
+        assert!(log_ticks([0.0, 1.0]).is_empty());
     }
 
     /// The legend box grows with its longest label and its number of entries.

@@ -476,6 +476,9 @@ pub fn write_fit(
             .map(|pts| (region_label(result), pts))
             .into_iter()
             .collect(),
+        // a factor coded in its logarithm on a log axis, where its design is symmetric
+        x_log: r.factors[0].scale == crate::doe::Scale::Log,
+        y_log: r.factors[1].scale == crate::doe::Scale::Log,
     };
     heat.save(&dir.join("surface.png"), (900, 700))?;
     Ok(())

@@ -677,6 +677,9 @@ pub fn simulate(job: &SimulateJob) -> Result<SimulationRun, WorkflowError> {
             },
         }
     });
+    if let Some(r) = band_summary.as_ref().and_then(|b| b.replicates.as_ref()) {
+        warnings.extend(centre_off_replicates(peak.load_n, &r.peak_n));
+    }
     let summary = SimulationSummary {
         config: job.config.display().to_string(),
         tau_mpa: cfg.cohesive.tau_mpa,
@@ -762,6 +765,27 @@ fn modulus_mismatch(path: &std::path::Path, cfg: &DcbConfig) -> Option<String> {
     })
 }
 
+/// The warning for a band whose `--params` law, which stands for the replicates' mean
+/// (docs/identification.md, "The scatter between specimens"), has a peak outside the 95 %
+/// interval of that mean, x̄ ± t₀.₉₇₅(n − 1) s/√n of the replicates' peaks: the band is then
+/// centred on a law the replicates do not support. None with fewer than two finite peaks.
+fn centre_off_replicates(centre_peak: f64, replicate_peaks: &[f64]) -> Option<String> {
+    let n = replicate_peaks.len();
+    if n < 2 || !replicate_peaks.iter().all(|p| p.is_finite()) {
+        return None;
+    }
+    let mean = replicate_peaks.iter().sum::<f64>() / n as f64;
+    let s = (replicate_peaks.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+    let half = crate::analysis::t_95((n - 1) as f64) * s / (n as f64).sqrt();
+    ((centre_peak - mean).abs() > half).then(|| {
+        format!(
+            "the --params law's peak {centre_peak:.1} N lies outside the replicates' mean peak {mean:.1} ± {half:.1} N \
+             (95 %, {n} replicates): the band takes that law for the replicates' mean, which they do not support; \
+             fit the law to these specimens (a joint fit) or take replicates of the law's series"
+        )
+    })
+}
+
 /// The configs of `job`'s replicates: `cfg` (the run's, overrides and extent applied) with each
 /// replicate fit's law and arm modulus (all moduli scaled together).
 ///
@@ -817,4 +841,25 @@ fn replicate_configs(job: &SimulateJob, cfg: &DcbConfig) -> Result<Vec<DcbConfig
         )?;
     }
     Ok(configs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::centre_off_replicates;
+
+    /// Replicates' peaks 100, 104, 108 N (mean 104, s 4, t₀.₉₇₅(2) = 4.303: ± 9.94 N): a centre
+    /// at 110 N is supported, one at 115 N is not; fewer than two peaks, or a run that stopped
+    /// without a peak, give no verdict.
+    #[test]
+    fn a_band_centre_outside_the_replicates_mean_interval_is_named() {
+        let peaks = [100.0, 104.0, 108.0];
+        assert!(centre_off_replicates(110.0, &peaks).is_none());
+        let w = centre_off_replicates(115.0, &peaks).unwrap();
+        assert!(
+            w.contains("115.0 N") && w.contains("104.0 ± 9.9 N") && w.contains("3 replicates"),
+            "{w}"
+        );
+        assert!(centre_off_replicates(200.0, &[100.0]).is_none());
+        assert!(centre_off_replicates(200.0, &[100.0, f64::NAN]).is_none());
+    }
 }
