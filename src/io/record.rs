@@ -193,6 +193,20 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
     let mut ids: HashMap<String, usize> = HashMap::new();
     let mut numbers = Numbers::new(sep);
     let mut blank = None;
+    // the last line with content: one that ends before a column it must hold was cut while
+    // the file was written (a cell cut inside its number is the cleaning's final break)
+    let last_line = numbered_lines(&text)
+        .filter(|(_, l)| !is_comment(l) && !is_blank(l))
+        .map(|(n, _)| n)
+        .last();
+    let cut_short = |line: usize, j: usize, cells: usize, why: String| {
+        // the line holds fewer cells than the header, and the missing one is its last or beyond
+        if Some(line) == last_line && why == "missing value" && cells < names.len() && j + 1 >= cells {
+            format!("{why}: the file's last line ends before this column (a line cut while the file was written? remove it)")
+        } else {
+            why
+        }
+    };
     for (line, text) in lines {
         if is_blank(text) {
             blank = blank.or(Some(line));
@@ -214,7 +228,7 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
                     let (name, factor) = &plan.numbers[k];
                     let v = number_cell(&mut numbers, cell)
                         .and_then(|v| physical(v * factor))
-                        .map_err(|why| bad_value(&file, line, name, cell, why))?;
+                        .map_err(|why| bad_value(&file, line, name, cell, cut_short(line, j, cells.len(), why)))?;
                     rows.numbers[k].push(v);
                 }
                 Role::Crack => {

@@ -389,3 +389,19 @@ fn a_machine_preamble_is_skipped_and_a_row_of_units_is_read() {
     let r = read_tmp_with("plain.csv", &format!("Disp,Force,CrackExt\n{data}"), &mapped(HARTLEN)).unwrap();
     assert_eq!(r[0].records.load1, vec![0.0, 10.0, 20.0]);
 }
+
+#[test]
+fn a_last_line_cut_before_a_column_is_named_as_cut() {
+    let cut = "Disp,Force,CrackExt\n0,0,40\n0.5,10,40\n1.0,\n\n";
+    let e = map_err("cut.csv", cut, HARTLEN);
+    assert!(
+        e.contains("line 4")
+            && e.contains("column Force")
+            && e.contains("the file's last line ends before this column"),
+        "{e}"
+    );
+    // a missing value inside the file is only that
+    let inside = "Disp,Force,CrackExt\n0,0,40\n0.5,,40\n1.0,20,40\n";
+    let e = map_err("inside.csv", inside, HARTLEN);
+    assert!(e.contains("missing value") && !e.contains("last line"), "{e}");
+}
