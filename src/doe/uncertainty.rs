@@ -406,7 +406,7 @@ impl Local {
         let u_lin = DVector::from_vec(logs(&lin.point));
         // the model's loads at each record's samples, for the variance function
         let loads: Vec<Vec<f64>> = (problem.targets.iter().zip(&lin.base))
-            .map(|(t, r)| t.exp.points.iter().zip(&r.samples).map(|(p, rho)| p.1 - rho).collect())
+            .map(|(t, r)| model_loads(t, r))
             .collect();
         // the noise of each record, from the least-squares residuals at the centre: unweighted,
         // then weighted by the variance function of the first pass (module doc)
@@ -893,6 +893,13 @@ pub(super) fn analyse(problem: Problem, lin: &Linearization, estimate: &[f64], p
     }
 }
 
+/// The model's loads f = f_exp − ρ at a record's samples, for its variance function.
+fn model_loads(target: &super::Target, residuals: &Residuals) -> Vec<f64> {
+    (target.exp.points.iter().zip(&residuals.samples))
+        .map(|(p, rho)| p.1 - rho)
+        .collect()
+}
+
 /// Each record's own linearized estimate at `lin` and the homogeneity statistic Q of a
 /// joint fit (module doc); None for one record.
 fn record_agreement(problem: Problem, lin: &Linearization, variance: &[(f64, f64)]) -> Option<RecordAgreement> {
@@ -904,8 +911,7 @@ fn record_agreement(problem: Problem, lin: &Linearization, variance: &[(f64, f64
     let mut own = Vec::with_capacity(records);
     for (m, (t, (r, d))) in problem.targets.iter().zip(lin.base.iter().zip(&lin.d)).enumerate() {
         let n = r.samples.len();
-        let loads: Vec<f64> = t.exp.points.iter().zip(&r.samples).map(|(p, rho)| p.1 - rho).collect();
-        let w = noise_weights(variance[m], &loads);
+        let w = noise_weights(variance[m], &model_loads(t, r));
         let jac = DMatrix::from_fn(n, k, |i, j| w[i] * d.samples[j][i]);
         let rho = DVector::from_iterator(n, (0..n).map(|i| w[i] * r.samples[i]));
         let z = least_squares(&jac, &rho);

@@ -199,14 +199,6 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
         .filter(|(_, l)| !is_comment(l) && !is_blank(l))
         .map(|(n, _)| n)
         .last();
-    let cut_short = |line: usize, j: usize, cells: usize, why: String| {
-        // the line holds fewer cells than the header, and the missing one is its last or beyond
-        if Some(line) == last_line && why == "missing value" && cells < names.len() && j + 1 >= cells {
-            format!("{why}: the file's last line ends before this column (a line cut while the file was written? remove it)")
-        } else {
-            why
-        }
-    };
     for (line, text) in lines {
         if is_blank(text) {
             blank = blank.or(Some(line));
@@ -217,6 +209,9 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
             return Err(bad_value(&file, b, &plan.numbers[0].0, "", why));
         }
         split_cells(text, sep, &mut cells).map_err(|why| bad_line(line, why))?;
+        // the last line, with fewer cells than the header: an empty cell at its end or beyond
+        // was cut while the file was written
+        let cut_from = (Some(line) == last_line && cells.len() < names.len()).then(|| cells.len().saturating_sub(1));
         if cells.iter().skip(names.len()).any(|c| !c.trim().is_empty()) {
             let why = format!("{} cells, but the header has {} columns", cells.len(), names.len());
             return Err(bad_line(line, why));
@@ -228,7 +223,14 @@ fn read_specimens(path: &Path, format: &RecordFormat, require_crack: bool) -> Re
                     let (name, factor) = &plan.numbers[k];
                     let v = number_cell(&mut numbers, cell)
                         .and_then(|v| physical(v * factor))
-                        .map_err(|why| bad_value(&file, line, name, cell, cut_short(line, j, cells.len(), why)))?;
+                        .map_err(|why| match cut_from {
+                            Some(from) if j >= from && cell.is_empty() => format!(
+                                "{why}: the file's last line ends before this column (a line cut while the file was \
+                                 written? remove it)"
+                            ),
+                            _ => why,
+                        })
+                        .map_err(|why| bad_value(&file, line, name, cell, why))?;
                     rows.numbers[k].push(v);
                 }
                 Role::Crack => {

@@ -604,19 +604,15 @@ fn record_sources(job: &FitJob) -> Vec<(&Path, Option<&Path>)> {
 /// each record counts as a specimen of its own, and a copy would narrow the intervals with
 /// no new information.
 fn refuse_repeated_records(sources: &[(&Path, Option<&Path>)]) -> Result<(), InputError> {
-    let mut seen: Vec<(std::path::PathBuf, &Path)> = Vec::new();
-    for &(exp, _) in sources {
-        let canonical = exp.canonicalize().unwrap_or_else(|_| exp.to_path_buf());
-        if let Some((_, first)) = seen.iter().find(|(c, _)| *c == canonical) {
-            return Err(InputError::Requirement {
-                field: "--exp",
-                requirement: "each record once (a joint fit counts every record as a specimen)",
-                value: format!("{} is {} again", exp.display(), first.display()),
-            });
-        }
-        seen.push((canonical, exp));
+    let records: Vec<&Path> = sources.iter().map(|&(exp, _)| exp).collect();
+    match super::repeated_file(&records) {
+        None => Ok(()),
+        Some((first, again)) => Err(InputError::Requirement {
+            field: "--exp",
+            requirement: "each record once (a joint fit counts every record as a specimen)",
+            value: format!("{} is {} again", records[again].display(), records[first].display()),
+        }),
     }
-    Ok(())
 }
 
 /// The requirement that the records of a joint fit share the law's parameters that are not

@@ -78,3 +78,18 @@ impl Progress for Silent {
     fn stage(&self, _what: &str, _len: usize) {}
     fn tick(&self) {}
 }
+
+/// The first of `paths` that names the same file as an earlier one (compared by canonical
+/// path, as given when it does not resolve): (the earlier's index, the repeat's). A record or
+/// fit given twice would count one specimen as two.
+pub(crate) fn repeated_file<P: AsRef<std::path::Path>>(paths: &[P]) -> Option<(usize, usize)> {
+    let canonical: Vec<std::path::PathBuf> = (paths.iter().map(AsRef::as_ref))
+        .map(|p| p.canonicalize().unwrap_or_else(|_| p.to_path_buf()))
+        .collect();
+    (1..canonical.len()).find_map(|k| {
+        canonical[..k]
+            .iter()
+            .position(|c| *c == canonical[k])
+            .map(|first| (first, k))
+    })
+}

@@ -201,14 +201,11 @@ pub fn reduce_files(
         });
     }
     // the same file twice would be pooled twice (one specimen counted as two)
-    for (k, f) in files.iter().enumerate() {
-        let canonical = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
-        if files[..k].iter().any(|g| canonical(g) == canonical(f)) {
-            return Err(IoError::Invalid {
-                file: f.display().to_string(),
-                message: "given twice: each record file may be reduced once".into(),
-            });
-        }
+    if let Some((_, k)) = super::repeated_file(files) {
+        return Err(IoError::Invalid {
+            file: files[k].display().to_string(),
+            message: "given twice: each record file may be reduced once".into(),
+        });
     }
     let (mut reductions, mut extras, mut receipts) = (Vec::new(), Vec::new(), Vec::new());
     let mut record_warnings = Vec::new();

@@ -799,10 +799,7 @@ fn replicate_configs(job: &SimulateJob, cfg: &DcbConfig) -> Result<Vec<DcbConfig
     let n = job.replicates.len();
     InputError::require(job.band, "--replicates", "with --band (they widen it)", n)?;
     InputError::require(n >= 2, "--replicates", "two fits or more (a sample variance)", n)?;
-    let canonical: Vec<PathBuf> = (job.replicates.iter())
-        .map(|p| p.canonicalize().unwrap_or_else(|_| p.clone()))
-        .collect();
-    if let Some(k) = (1..n).find(|&k| canonical[..k].contains(&canonical[k])) {
+    if let Some((_, k)) = super::repeated_file(&job.replicates) {
         return Err(InputError::Requirement {
             field: "--replicates",
             requirement: "each fit once (every replicate is a specimen of its own)",
